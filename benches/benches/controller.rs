@@ -1,0 +1,48 @@
+//! Per-sample cost of the [Abry16] controller, with and without the flow-table inverse.
+#![allow(missing_docs)]
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use pneu_core::Real;
+use pneu_core::control::{Backstepping, BacksteppingParams, Measurement, Reference, ServoController};
+use pneu_core::flow::default_table;
+use std::hint::black_box;
+
+fn inputs<T: Real>(k: usize) -> (Measurement<T>, Reference<T>) {
+    let x = k as f64 * 1e-3;
+    let f = T::from_f64;
+    (
+        Measurement { position_m: f(0.001 * x.sin()), velocity_m_s: f(0.02 * x.cos()), pressure_p_pa: f(4.2e5), pressure_n_pa: f(3.9e5) },
+        Reference { stiffness_n_per_m: f(3e5), ..Reference::default() },
+    )
+}
+
+fn bench_step<T: Real>(c: &mut Criterion, name: &str) {
+    let law = Backstepping::new(BacksteppingParams::<T>::default()).expect("defaults are valid");
+    let mut servo = ServoController::new(law, default_table::<T>());
+    let mut law = law;
+    let mut k = 0usize;
+    c.bench_function(&format!("backstepping_step_{name}"), |b| {
+        b.iter(|| {
+            k = k.wrapping_add(1);
+            let (m, r) = inputs::<T>(k & 1023);
+            black_box(law.step(black_box(&m), black_box(&r)))
+        })
+    });
+    c.bench_function(&format!("servo_step_with_table_{name}"), |b| {
+        b.iter(|| {
+            k = k.wrapping_add(1);
+            let (m, r) = inputs::<T>(k & 1023);
+            black_box(servo.step(black_box(&m), black_box(&r)))
+        })
+    });
+}
+
+fn benches(c: &mut Criterion) {
+    bench_step::<f64>(c, "f64");
+    bench_step::<f32>(c, "f32");
+    let t = default_table::<f64>();
+    c.bench_function("table_inverse_f64", |b| b.iter(|| black_box(t.voltage(black_box(4.3e5), black_box(0.004)))));
+}
+
+criterion_group!(group, benches);
+criterion_main!(group);

@@ -1,0 +1,279 @@
+//! The servovalve flow table and its inverse, [Abry16] Sec. III-C and Fig. 4.
+//!
+//! A measured map of mass flow into the chamber (kg/s) over a grid of chamber pressure (Pa
+//! absolute) × control voltage (V). The forward map interpolates bilinearly; the inverse finds
+//! the voltage that gives a desired flow at a measured pressure: interpolate the flow curve in
+//! pressure, then invert it in voltage on its monotonic branch.
+//!
+//! Storage is one buffer `S: AsRef<[T]>` laid out as `[pressures (np) | voltages (nu) |
+//! flows (np*nu, row-major: flows[i*nu + j] at pressures[i], voltages[j])]`, so a table can
+//! live in a `static` array (no_std), an owned array ([`crate::flow::default_table`]) or a
+//! `Vec` (CSV loading, feature `std`).
+
+use crate::error::{ParamError, finite, positive};
+use crate::Real;
+
+/// How the inverse met the request.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InverseStatus {
+    /// The flow is achievable; the voltage gives it exactly (on the interpolated table).
+    #[default]
+    Exact,
+    /// The flow is below the least achievable at this pressure: lowest voltage returned.
+    SaturatedLow,
+    /// The flow is above the largest achievable at this pressure: highest voltage returned.
+    SaturatedHigh,
+    /// The pressure or the flow is not finite: the neutral voltage returned.
+    InvalidInput,
+}
+
+/// A voltage command computed by [`FlowTable::voltage`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct VoltageCommand<T> {
+    /// Control voltage (V).
+    pub voltage_v: T,
+    /// Whether the request was met or clamped.
+    pub status: InverseStatus,
+}
+
+/// A validated servovalve flow table.
+///
+/// ```
+/// use pneu_core::flow::{FlowTable, InverseStatus};
+/// // 2 pressures × 3 voltages: [p | u | q]
+/// let data = [1e5_f64, 7e5,  0.0, 5.0, 10.0,  -0.001, 0.0, 0.02,  -0.015, 0.0, 0.001];
+/// let t = FlowTable::new(2, 3, data, 5.0).unwrap();
+/// let cmd = t.voltage(4e5, 0.005);
+/// assert_eq!(cmd.status, InverseStatus::Exact);
+/// assert!((t.flow(4e5, cmd.voltage_v) - 0.005).abs() < 1e-15);
+/// assert_eq!(t.voltage(4e5, 0.5).status, InverseStatus::SaturatedHigh);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlowTable<T, S> {
+    np: usize,
+    nu: usize,
+    data: S,
+    neutral: T,
+}
+
+impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
+    /// Validates and wraps a table of `np` pressures × `nu` voltages (both >= 2) in the buffer
+    /// layout above. Rejects: a wrong length, non-finite values, non-positive or unsorted
+    /// pressures, unsorted voltages, a row that decreases in voltage, and a neutral voltage
+    /// outside the voltage range.
+    pub fn new(np: usize, nu: usize, data: S, neutral_voltage_v: T) -> Result<Self, ParamError> {
+        if np < 2 {
+            return Err(ParamError::Shape { field: "pressures_pa", expected: 2, found: np });
+        }
+        if nu < 2 {
+            return Err(ParamError::Shape { field: "voltages_v", expected: 2, found: nu });
+        }
+        let d = data.as_ref();
+        let need = np + nu + np * nu;
+        if d.len() != need {
+            return Err(ParamError::Shape { field: "flow_table", expected: need, found: d.len() });
+        }
+        let (p, rest) = d.split_at(np);
+        let (u, q) = rest.split_at(nu);
+        for &x in p {
+            positive("pressures_pa", x)?;
+        }
+        for &x in u {
+            finite("voltages_v", x)?;
+        }
+        for &x in q {
+            finite("mass_flows_kg_s", x)?;
+        }
+        if let Some(i) = (1..np).find(|&i| !(p[i] > p[i - 1])) {
+            return Err(ParamError::NotSorted { field: "pressures_pa", index: i });
+        }
+        if let Some(j) = (1..nu).find(|&j| !(u[j] > u[j - 1])) {
+            return Err(ParamError::NotSorted { field: "voltages_v", index: j });
+        }
+        for (row, r) in q.chunks_exact(nu).enumerate() {
+            if let Some(j) = (1..nu).find(|&j| r[j] < r[j - 1]) {
+                return Err(ParamError::NotMonotonic { field: "mass_flows_kg_s", row, index: j });
+            }
+        }
+        finite("neutral_voltage_v", neutral_voltage_v)?;
+        if neutral_voltage_v < u[0] || neutral_voltage_v > u[nu - 1] {
+            return Err(ParamError::TooLarge {
+                field: "neutral_voltage_v",
+                value: neutral_voltage_v.to_f64(),
+                bound: u[nu - 1].to_f64(),
+                inclusive: true,
+                rule: "inside the table's voltage range",
+            });
+        }
+        Ok(FlowTable { np, nu, data, neutral: neutral_voltage_v })
+    }
+
+    /// Wraps a table known to be valid (the crate's own generated tables).
+    pub(crate) fn from_valid(np: usize, nu: usize, data: S, neutral_voltage_v: T) -> Self {
+        FlowTable { np, nu, data, neutral: neutral_voltage_v }
+    }
+
+    /// Pressure axis (Pa absolute), strictly increasing.
+    #[inline]
+    pub fn pressures_pa(&self) -> &[T] {
+        &self.data.as_ref()[..self.np]
+    }
+    /// Voltage axis (V), strictly increasing.
+    #[inline]
+    pub fn voltages_v(&self) -> &[T] {
+        &self.data.as_ref()[self.np..self.np + self.nu]
+    }
+    /// Mass flows (kg/s, positive into the chamber), row-major `[pressure][voltage]`.
+    #[inline]
+    pub fn flows_kg_s(&self) -> &[T] {
+        &self.data.as_ref()[self.np + self.nu..]
+    }
+    /// The voltage that closes the valve (V), returned on invalid input and preferred inside a
+    /// zero-flow dead zone.
+    #[inline]
+    pub fn neutral_voltage_v(&self) -> T {
+        self.neutral
+    }
+    /// Number of entries `np*nu`.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.np * self.nu
+    }
+    /// Always `false` (a valid table has at least 2×2 entries).
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// Bracketing index `i` (`p[i] <= p <= p[i+1]`) and weight `w ∈ [0, 1]`, `p` clamped.
+    #[inline]
+    fn bracket(axis: &[T], x: T) -> (usize, T) {
+        let n = axis.len();
+        let x = x.clamp_to(axis[0], axis[n - 1]);
+        let i = axis.partition_point(|&a| a <= x).clamp(1, n - 1) - 1;
+        let w = ((x - axis[i]) / (axis[i + 1] - axis[i])).clamp_to(T::ZERO, T::ONE);
+        (i, w)
+    }
+
+    /// Flow curve value at column `j` for the pressure bracket `(i, w)`.
+    #[inline]
+    fn row(&self, i: usize, w: T, j: usize) -> T {
+        let q = self.flows_kg_s();
+        let (a, b) = (q[i * self.nu + j], q[(i + 1) * self.nu + j]);
+        a + w * (b - a)
+    }
+
+    /// Forward map: mass flow (kg/s) at chamber pressure `p_pa` and voltage `u_v`, bilinear
+    /// interpolation; inputs outside the grid are clamped to its edges. NaN input gives 0.
+    pub fn flow(&self, p_pa: T, u_v: T) -> T {
+        if !(p_pa.is_finite() && u_v.is_finite()) {
+            return T::ZERO;
+        }
+        let (i, w) = Self::bracket(self.pressures_pa(), p_pa);
+        let (j, s) = Self::bracket(self.voltages_v(), u_v);
+        let (a, b) = (self.row(i, w, j), self.row(i, w, j + 1));
+        a + s * (b - a)
+    }
+
+    /// Least and largest achievable flow `(qmin, qmax)` (kg/s) at pressure `p_pa` (clamped to
+    /// the grid; NaN gives `(0, 0)`).
+    pub fn flow_range(&self, p_pa: T) -> (T, T) {
+        if !p_pa.is_finite() {
+            return (T::ZERO, T::ZERO);
+        }
+        let (i, w) = Self::bracket(self.pressures_pa(), p_pa);
+        (self.row(i, w, 0), self.row(i, w, self.nu - 1))
+    }
+
+    /// Inverse map: the voltage that gives `q_kg_s` at chamber pressure `p_pa`.
+    ///
+    /// The flow curve at `p` is non-decreasing in voltage. Where it equals `q` on an interval
+    /// (a dead zone), the point of that interval closest to the neutral voltage is returned.
+    /// Flows beyond the achievable range give the end voltage and a saturation status. Never
+    /// panics; O(nu).
+    pub fn voltage(&self, p_pa: T, q_kg_s: T) -> VoltageCommand<T> {
+        if !(p_pa.is_finite() && q_kg_s.is_finite()) {
+            return VoltageCommand { voltage_v: self.neutral, status: InverseStatus::InvalidInput };
+        }
+        let u = self.voltages_v();
+        let nu = self.nu;
+        let (i, w) = Self::bracket(self.pressures_pa(), p_pa);
+        if q_kg_s < self.row(i, w, 0) {
+            return VoltageCommand { voltage_v: u[0], status: InverseStatus::SaturatedLow };
+        }
+        if q_kg_s > self.row(i, w, nu - 1) {
+            return VoltageCommand { voltage_v: u[nu - 1], status: InverseStatus::SaturatedHigh };
+        }
+        let interp = |j: usize, a: T, b: T| {
+            if b > a { u[j] + (q_kg_s - a) / (b - a) * (u[j + 1] - u[j]) } else { u[j] }
+        };
+        // lowest voltage reaching q
+        let mut lo = u[0];
+        for j in 0..nu - 1 {
+            let (a, b) = (self.row(i, w, j), self.row(i, w, j + 1));
+            if b >= q_kg_s {
+                lo = interp(j, a, b);
+                break;
+            }
+        }
+        // highest voltage not exceeding q
+        let mut hi = u[nu - 1];
+        for j in (0..nu - 1).rev() {
+            let (a, b) = (self.row(i, w, j), self.row(i, w, j + 1));
+            if a <= q_kg_s {
+                hi = if b > a { interp(j, a, b) } else { u[j + 1] };
+                break;
+            }
+        }
+        let hi = hi.max(lo);
+        VoltageCommand { voltage_v: self.neutral.clamp_to(lo, hi), status: InverseStatus::Exact }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small() -> FlowTable<f64, [f64; 11]> {
+        FlowTable::new(2, 3, [1e5, 7e5, 0.0, 5.0, 10.0, -0.001, 0.0, 0.02, -0.015, 0.0, 0.001], 5.0).unwrap()
+    }
+
+    #[test]
+    fn bad_tables_are_rejected_by_name() {
+        let e = FlowTable::new(2, 3, [1e5, 7e5, 0.0, 5.0, 10.0, -0.001, 0.0, 0.02, -0.015, 0.0], 5.0).unwrap_err();
+        assert_eq!(e, ParamError::Shape { field: "flow_table", expected: 11, found: 10 });
+        let e = FlowTable::new(2, 3, [7e5, 1e5, 0.0, 5.0, 10.0, -0.001, 0.0, 0.02, -0.015, 0.0, 0.001], 5.0).unwrap_err();
+        assert_eq!(e, ParamError::NotSorted { field: "pressures_pa", index: 1 });
+        let e = FlowTable::new(2, 3, [1e5, 7e5, 0.0, 5.0, 10.0, -0.001, 0.0, 0.02, -0.015, 0.002, 0.001], 5.0).unwrap_err();
+        assert_eq!(e, ParamError::NotMonotonic { field: "mass_flows_kg_s", row: 1, index: 2 });
+        let e = FlowTable::new(2, 3, [1e5, 7e5, 0.0, 5.0, 10.0, -0.001, f64::NAN, 0.02, -0.015, 0.0, 0.001], 5.0).unwrap_err();
+        assert_eq!(e, ParamError::NotFinite { field: "mass_flows_kg_s" });
+        let e = FlowTable::new(2, 3, [1e5, 7e5, 0.0, 5.0, 10.0, -0.001, 0.0, 0.02, -0.015, 0.0, 0.001], 11.0).unwrap_err();
+        assert_eq!(e.field(), "neutral_voltage_v");
+        assert!(FlowTable::new(1, 3, [1e5, 0.0, 5.0, 10.0, 0.0, 0.0, 0.0], 5.0).is_err());
+    }
+
+    #[test]
+    fn forward_is_bilinear_and_clamped() {
+        let t = small();
+        assert_eq!(t.flow(1e5, 10.0), 0.02);
+        assert_eq!(t.flow(4e5, 10.0), 0.5 * (0.02 + 0.001));
+        assert_eq!(t.flow(0.5e5, 12.0), 0.02); // clamped to the grid
+        assert_eq!(t.flow(f64::NAN, 5.0), 0.0);
+    }
+
+    #[test]
+    fn dead_zone_prefers_neutral_and_saturation_is_flagged() {
+        // row with a zero plateau over [0, 5] V
+        let t = FlowTable::new(2, 3, [1e5, 7e5, 0.0, 5.0, 10.0, 0.0, 0.0, 0.02, -0.015, 0.0, 0.0], 5.0).unwrap();
+        assert_eq!(t.voltage(1e5, 0.0).voltage_v, 5.0);
+        assert_eq!(t.voltage(7e5, 0.0).voltage_v, 5.0);
+        let c = t.voltage(1e5, -0.001);
+        assert_eq!((c.voltage_v, c.status), (0.0, InverseStatus::SaturatedLow));
+        let c = t.voltage(7e5, 0.001);
+        assert_eq!((c.voltage_v, c.status), (10.0, InverseStatus::SaturatedHigh));
+        let c = t.voltage(f64::NAN, 0.001);
+        assert_eq!((c.voltage_v, c.status), (5.0, InverseStatus::InvalidInput));
+        assert_eq!(t.flow_range(4e5), (-0.0075, 0.01));
+    }
+}

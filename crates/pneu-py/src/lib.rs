@@ -1,0 +1,16 @@
+//! Python bindings of pneu: the `pneu._pneu` extension module. Thin wrappers and error mapping
+//! only; every computation lives in `pneu-core` and `pneu-sim`.
+#![allow(missing_docs)] // pyo3 macros generate undocumented items; the .pyi carries the docs
+
+mod error;
+mod tuning;
+
+use pyo3::prelude::*;
+
+/// The `pneu._pneu` extension module.
+#[pymodule]
+fn _pneu(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    tuning::register(m)?;
+    Ok(())
+}
