@@ -1,5 +1,5 @@
 //! Per-sample cost of the [Abry16] controller, with and without the flow-table inverse.
-#![allow(missing_docs)]
+#![allow(missing_docs, clippy::expect_used)] // a bench may stop on invalid defaults
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pneu_core::Real;
@@ -11,7 +11,12 @@ fn inputs<T: Real>(k: usize) -> (Measurement<T>, Reference<T>) {
     let x = k as f64 * 1e-3;
     let f = T::from_f64;
     (
-        Measurement { position_m: f(0.001 * x.sin()), velocity_m_s: f(0.02 * x.cos()), pressure_p_pa: f(4.2e5), pressure_n_pa: f(3.9e5) },
+        Measurement {
+            position_m: f(0.001 * x.sin()),
+            velocity_m_s: f(0.02 * x.cos()),
+            pressure_p_pa: f(4.2e5),
+            pressure_n_pa: f(3.9e5),
+        },
         Reference { stiffness_n_per_m: f(3e5), ..Reference::default() },
     )
 }

@@ -4,10 +4,10 @@
 //! `y` is the piston position (0 at mid-stroke, m), `v = dy/dt` (m/s), `pP`, `pN` the absolute
 //! chamber pressures (Pa). Mass flows are positive into the chamber (kg/s).
 
+use crate::Real;
 use crate::error::{ParamError, finite, greater, non_negative, positive};
 use crate::friction::friction_force;
 use crate::transform::{AtFlows, ChamberFlows};
-use crate::Real;
 
 /// Parameters of the symmetric cylinder and its air supply (all SI, pressures absolute).
 ///
@@ -178,10 +178,7 @@ impl<T: Real> Cylinder<T> {
         let rt = self.p.gas_constant_j_kg_k * self.p.temperature_k;
         let k = self.p.polytropic_index;
         let s = self.p.area_m2;
-        (
-            k * rt / vp * (q.qm_p_kg_s - s * p_p_pa * v_m_s / rt),
-            k * rt / vn * (q.qm_n_kg_s + s * p_n_pa * v_m_s / rt),
-        )
+        (k * rt / vp * (q.qm_p_kg_s - s * p_p_pa * v_m_s / rt), k * rt / vn * (q.qm_n_kg_s + s * p_n_pa * v_m_s / rt))
     }
 
     /// Piston acceleration `dv/dt = (Fpneu - b*v - Fdry(v) - Fext)/M` in m/s², eq. (4)-(5).

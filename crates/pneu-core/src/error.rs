@@ -113,10 +113,9 @@ impl fmt::Display for ParamError {
             ParamError::NotSorted { field, index } => {
                 write!(f, "{field} must be strictly increasing (fails at index {index})")
             }
-            ParamError::NotMonotonic { field, row, index } => write!(
-                f,
-                "{field} must be non-decreasing in voltage (row {row} decreases at column {index})"
-            ),
+            ParamError::NotMonotonic { field, row, index } => {
+                write!(f, "{field} must be non-decreasing in voltage (row {row} decreases at column {index})")
+            }
             ParamError::Shape { field, expected, found } => {
                 write!(f, "{field} has length {found}, expected {expected}")
             }
@@ -133,23 +132,12 @@ pub(crate) fn finite<T: Real>(field: &'static str, value: T) -> Result<T, ParamE
 }
 
 /// Checks `value > bound` (strict), after finiteness.
-pub(crate) fn greater<T: Real>(
-    field: &'static str,
-    value: T,
-    bound: T,
-    rule: &'static str,
-) -> Result<T, ParamError> {
+pub(crate) fn greater<T: Real>(field: &'static str, value: T, bound: T, rule: &'static str) -> Result<T, ParamError> {
     finite(field, value)?;
     if value > bound {
         Ok(value)
     } else {
-        Err(ParamError::TooSmall {
-            field,
-            value: value.to_f64(),
-            bound: bound.to_f64(),
-            inclusive: false,
-            rule,
-        })
+        Err(ParamError::TooSmall { field, value: value.to_f64(), bound: bound.to_f64(), inclusive: false, rule })
     }
 }
 
@@ -169,23 +157,12 @@ pub(crate) fn non_negative<T: Real>(field: &'static str, value: T) -> Result<T, 
 }
 
 /// Checks `value < bound` (strict), after finiteness.
-pub(crate) fn less<T: Real>(
-    field: &'static str,
-    value: T,
-    bound: T,
-    rule: &'static str,
-) -> Result<T, ParamError> {
+pub(crate) fn less<T: Real>(field: &'static str, value: T, bound: T, rule: &'static str) -> Result<T, ParamError> {
     finite(field, value)?;
     if value < bound {
         Ok(value)
     } else {
-        Err(ParamError::TooLarge {
-            field,
-            value: value.to_f64(),
-            bound: bound.to_f64(),
-            inclusive: false,
-            rule,
-        })
+        Err(ParamError::TooLarge { field, value: value.to_f64(), bound: bound.to_f64(), inclusive: false, rule })
     }
 }
 

@@ -68,16 +68,18 @@ pub trait Real:
     fn abs(self) -> Self;
     /// `true` unless NaN or infinite.
     fn is_finite(self) -> bool;
+    /// `true` for NaN.
+    fn is_nan(self) -> bool;
 
     /// The larger of two values; if one is NaN, returns the other.
     #[inline]
     fn max(self, o: Self) -> Self {
-        if self >= o || o != o { self } else { o }
+        if self >= o || o.is_nan() { self } else { o }
     }
     /// The smaller of two values; if one is NaN, returns the other.
     #[inline]
     fn min(self, o: Self) -> Self {
-        if self <= o || o != o { self } else { o }
+        if self <= o || o.is_nan() { self } else { o }
     }
     /// Clamps to `[lo, hi]` (`lo <= hi`); NaN maps to `lo`.
     #[inline]
@@ -155,6 +157,10 @@ macro_rules! impl_real {
             #[inline]
             fn is_finite(self) -> bool {
                 <$t>::is_finite(self)
+            }
+            #[inline]
+            fn is_nan(self) -> bool {
+                <$t>::is_nan(self)
             }
         }
     };

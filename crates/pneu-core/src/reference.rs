@@ -2,8 +2,8 @@
 //! and stiffness references with their rate `(Kd, dKd/dt)`, as the [Abry16] law (16)-(31)
 //! needs them.
 
-use crate::error::{ParamError, finite, positive};
 use crate::Real;
+use crate::error::{ParamError, finite, positive};
 
 /// A position reference sample: `yd` (m) and its first three time derivatives.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -56,7 +56,8 @@ impl<T: Real> Move<T> {
         let start = finite("start_m", start_m)?;
         let end = finite("end_m", end_m)?;
         let t0 = finite("t0_s", t0_s)?;
-        let (vmax, amax, jmax) = (positive("vmax_m_s", vmax_m_s)?, positive("amax_m_s2", amax_m_s2)?, positive("jmax_m_s3", jmax_m_s3)?);
+        let (vmax, amax, jmax) =
+            (positive("vmax_m_s", vmax_m_s)?, positive("amax_m_s2", amax_m_s2)?, positive("jmax_m_s3", jmax_m_s3)?);
         let d = (end - start).abs();
         let duration = (T::from_f64(1.875) * d / vmax)
             .max((T::from_f64(5.773_502_691_896_258) * d / amax).sqrt())

@@ -1,4 +1,5 @@
 //! Closed-loop properties of the [Abry16] law on its own model, faults, precision, robustness.
+#![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
 use pneu_core::control::{Backstepping, BacksteppingParams, Fault, Measurement, Reference, ServoController};
 use pneu_core::flow::{InverseStatus, default_table};

@@ -34,7 +34,12 @@ fn step_does_not_allocate() {
             let x = k as f64 * 0.01;
             let y = if k % 97 == 0 { f64::NAN } else { 0.02 * x.sin() };
             (
-                Measurement { position_m: y, velocity_m_s: 0.1 * x.cos(), pressure_p_pa: 3e5 + 2e5 * x.sin(), pressure_n_pa: 4e5 },
+                Measurement {
+                    position_m: y,
+                    velocity_m_s: 0.1 * x.cos(),
+                    pressure_p_pa: 3e5 + 2e5 * x.sin(),
+                    pressure_n_pa: 4e5,
+                },
                 Reference { stiffness_n_per_m: 3e5, ..Reference::default() },
             )
         })

@@ -14,12 +14,12 @@
 //! with valves of a few ms lag. `C4` sets `dz4/dt = dKd/dt - C4*z4`; stiffness precision is
 //! less critical (Sec. VIII-F), so `C4` can be smaller (default 30 1/s).
 
+use crate::Real;
 use crate::control::fault::Fault;
 use crate::control::tuning::{Tuning, min_damping};
 use crate::cylinder::{Cylinder, CylinderParams};
 use crate::error::{ParamError, non_negative, positive};
 use crate::transform::{AtFlows, ChamberFlows, from_at};
-use crate::Real;
 
 /// Parameters of the backstepping controller (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -299,7 +299,8 @@ impl<T: Real> Backstepping<T> {
         let (y, v) = (m.position_m, m.velocity_m_s);
         let fdry = self.cyl.friction(v) - b * v;
         // (29) with erratum A4 for f2
-        let f0 = (mm * mm * r.jerk_m_s3 + mm * e.kpneu_n_per_m * v - b * b * v - b * fdry + b * e.fpneu_n) / (mm * k.b1);
+        let f0 =
+            (mm * mm * r.jerk_m_s3 + mm * e.kpneu_n_per_m * v - b * b * v - b * fdry + b * e.fpneu_n) / (mm * k.b1);
         let f1 = -mm * (c1 * c1 * c1 - T::TWO * c1 - c2) / k.b1;
         let f2 = (mm * mm * (c1 * c1 + c1 * c2 + c2 * c2 - T::ONE) - T::ONE) / (mm * k.b1);
         let f3 = -(c1 + c2 + self.c3) / k.b1;
@@ -331,7 +332,12 @@ impl<T: Real> Backstepping<T> {
     /// Never panics, never allocates. On a fault (see [`Fault`]) it returns zero flows (both
     /// chambers closed, holding their air) with the flags set, leaves `z3i` unchanged, and
     /// resumes normally at the next valid sample.
-    pub fn step_with_limits(&mut self, m: &Measurement<T>, r: &Reference<T>, lim: &FlowLimits<T>) -> BacksteppingOutput<T> {
+    pub fn step_with_limits(
+        &mut self,
+        m: &Measurement<T>,
+        r: &Reference<T>,
+        lim: &FlowLimits<T>,
+    ) -> BacksteppingOutput<T> {
         let fault = self.check(m, r);
         if fault.is_fault() {
             return BacksteppingOutput { fault, z3i_n_s: self.z3i, ..BacksteppingOutput::default() };
@@ -343,27 +349,37 @@ impl<T: Real> Backstepping<T> {
         let (plo, phi) = sanitize(lim.p_kg_s, self.qmax);
         let (nlo, nhi) = sanitize(lim.n_kg_s, self.qmax);
         let want = from_at(v0, vp, vn, at);
-        let inside = |q: ChamberFlows<T>| {
-            q.qm_p_kg_s >= plo && q.qm_p_kg_s <= phi && q.qm_n_kg_s >= nlo && q.qm_n_kg_s <= nhi
-        };
-        let (flows, saturated, force_saturated) = if inside(want) && want.qm_p_kg_s.is_finite() && want.qm_n_kg_s.is_finite() {
-            (want, false, false)
-        } else {
-            // range of qmT keeping both chambers feasible for this qmA, from (32)
-            let two_v0 = T::TWO * v0;
-            let qa = at.qm_a_kg_s;
-            let lo = (two_v0 * plo / vp - qa).max(two_v0 * nlo / vn + qa);
-            let hi = (two_v0 * phi / vp - qa).min(two_v0 * nhi / vn + qa);
-            if lo <= hi && qa.is_finite() {
-                let qt = at.qm_t_kg_s.clamp_to(lo, hi);
-                let q = from_at(v0, vp, vn, AtFlows { qm_a_kg_s: qa, qm_t_kg_s: qt });
-                // rounding may leave q a few ulps outside: clamp (does not change qmA materially)
-                (ChamberFlows { qm_p_kg_s: q.qm_p_kg_s.clamp_to(plo, phi), qm_n_kg_s: q.qm_n_kg_s.clamp_to(nlo, nhi) }, true, false)
+        let inside =
+            |q: ChamberFlows<T>| q.qm_p_kg_s >= plo && q.qm_p_kg_s <= phi && q.qm_n_kg_s >= nlo && q.qm_n_kg_s <= nhi;
+        let (flows, saturated, force_saturated) =
+            if inside(want) && want.qm_p_kg_s.is_finite() && want.qm_n_kg_s.is_finite() {
+                (want, false, false)
             } else {
-                let q = ChamberFlows { qm_p_kg_s: want.qm_p_kg_s.clamp_to(plo, phi), qm_n_kg_s: want.qm_n_kg_s.clamp_to(nlo, nhi) };
-                (q, true, true)
-            }
-        };
+                // range of qmT keeping both chambers feasible for this qmA, from (32)
+                let two_v0 = T::TWO * v0;
+                let qa = at.qm_a_kg_s;
+                let lo = (two_v0 * plo / vp - qa).max(two_v0 * nlo / vn + qa);
+                let hi = (two_v0 * phi / vp - qa).min(two_v0 * nhi / vn + qa);
+                if lo <= hi && qa.is_finite() {
+                    let qt = at.qm_t_kg_s.clamp_to(lo, hi);
+                    let q = from_at(v0, vp, vn, AtFlows { qm_a_kg_s: qa, qm_t_kg_s: qt });
+                    // rounding may leave q a few ulps outside: clamp (does not change qmA materially)
+                    (
+                        ChamberFlows {
+                            qm_p_kg_s: q.qm_p_kg_s.clamp_to(plo, phi),
+                            qm_n_kg_s: q.qm_n_kg_s.clamp_to(nlo, nhi),
+                        },
+                        true,
+                        false,
+                    )
+                } else {
+                    let q = ChamberFlows {
+                        qm_p_kg_s: want.qm_p_kg_s.clamp_to(plo, phi),
+                        qm_n_kg_s: want.qm_n_kg_s.clamp_to(nlo, nhi),
+                    };
+                    (q, true, true)
+                }
+            };
         let z3i_used = self.z3i;
         if !force_saturated {
             let next = self.z3i + self.ts * e.z3_n;

@@ -2,9 +2,9 @@
 //! (Sec. III-C, Fig. 4), one valve per chamber. This is the complete per-sample computation
 //! that runs on the bench: measurements and references in, two valve voltages out.
 
+use crate::Real;
 use crate::control::backstepping::{Backstepping, BacksteppingOutput, FlowLimits, Measurement, Reference};
 use crate::flow::{FlowTable, InverseStatus};
-use crate::Real;
 
 /// What one [`ServoController`] sample returns.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -81,6 +81,12 @@ impl<T: Real, S: AsRef<[T]>> ServoController<T, S> {
         }
         let cp = self.table.voltage(m.pressure_p_pa, law.flows.qm_p_kg_s);
         let cn = self.table.voltage(m.pressure_n_pa, law.flows.qm_n_kg_s);
-        ServoOutput { law, voltage_p_v: cp.voltage_v, voltage_n_v: cn.voltage_v, status_p: cp.status, status_n: cn.status }
+        ServoOutput {
+            law,
+            voltage_p_v: cp.voltage_v,
+            voltage_n_v: cn.voltage_v,
+            status_p: cp.status,
+            status_n: cn.status,
+        }
     }
 }

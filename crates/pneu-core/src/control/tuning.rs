@@ -4,8 +4,8 @@
 //! damping `Bcl = M*(C1 + C2)` (39). Erratum A5: the "1" carries units of 1/s², so everything is
 //! in SI (N/m, N·s/m, kg) and the law changes if you change units.
 
-use crate::error::{ParamError, greater, positive};
 use crate::Real;
+use crate::error::{ParamError, greater, positive};
 
 /// A validated closed-loop tuning: `(Kcl, Bcl)` and the gains `(C1, C2)` that realise it.
 ///

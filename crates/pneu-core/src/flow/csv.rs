@@ -18,9 +18,9 @@ use std::fmt;
 use std::string::String;
 use std::vec::Vec;
 
+use crate::Real;
 use crate::error::ParamError;
 use crate::flow::table::FlowTable;
-use crate::Real;
 
 /// The header line of the CSV format.
 pub const CSV_HEADER: &str = "pressure_pa,voltage_v,mass_flow_kg_s";
@@ -153,7 +153,12 @@ impl<T: Real> FlowTable<T, Vec<T>> {
     }
 
     /// Builds an owned table from separate axes and a row-major flow array.
-    pub fn from_axes(pressures_pa: &[T], voltages_v: &[T], flows_kg_s: &[T], neutral_voltage_v: T) -> Result<Self, ParamError> {
+    pub fn from_axes(
+        pressures_pa: &[T],
+        voltages_v: &[T],
+        flows_kg_s: &[T],
+        neutral_voltage_v: T,
+    ) -> Result<Self, ParamError> {
         let mut data = Vec::with_capacity(pressures_pa.len() + voltages_v.len() + flows_kg_s.len());
         data.extend_from_slice(pressures_pa);
         data.extend_from_slice(voltages_v);
@@ -208,7 +213,10 @@ mod tests {
     #[test]
     fn csv_errors_carry_line_and_field() {
         let bad = "# c\npressure_pa,voltage_v,mass_flow_kg_s\n1e5,0,0\n1e5,x,0\n";
-        assert_eq!(FlowTable::<f64, Vec<f64>>::from_csv(bad, 5.0).unwrap_err(), CsvError::Field { line: 4, column: "voltage_v" });
+        assert_eq!(
+            FlowTable::<f64, Vec<f64>>::from_csv(bad, 5.0).unwrap_err(),
+            CsvError::Field { line: 4, column: "voltage_v" }
+        );
         let bad = "p,u,q\n";
         assert_eq!(FlowTable::<f64, Vec<f64>>::from_csv(bad, 5.0).unwrap_err(), CsvError::Header { line: 1 });
         let bad = "pressure_pa,voltage_v,mass_flow_kg_s\n1e5,0,0\n1e5,10,1\n7e5,0,-1\n";
@@ -224,6 +232,9 @@ mod tests {
             CsvError::Invalid(ParamError::NotMonotonic { row: 0, index: 1, .. })
         ));
         let bad = "pressure_pa,voltage_v,mass_flow_kg_s\n1e5,0\n";
-        assert_eq!(FlowTable::<f64, Vec<f64>>::from_csv(bad, 5.0).unwrap_err(), CsvError::FieldCount { line: 2, found: 2 });
+        assert_eq!(
+            FlowTable::<f64, Vec<f64>>::from_csv(bad, 5.0).unwrap_err(),
+            CsvError::FieldCount { line: 2, found: 2 }
+        );
     }
 }

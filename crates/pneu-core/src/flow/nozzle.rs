@@ -3,8 +3,8 @@
 //! Both valve models of the project (the proportional servovalve and the on/off valve) and the
 //! leakage paths of the simulator use this one function.
 
-use crate::error::{ParamError, greater, less, positive};
 use crate::Real;
+use crate::error::{ParamError, greater, less, positive};
 
 /// Parameters of the nozzle flow law (SI).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -114,11 +114,7 @@ impl<T: Real> Nozzle<T> {
     /// The four regimes (23)-(26) of [Zheng16] are the two signs times choked/subsonic.
     #[inline]
     pub fn mass_flow(&self, area_m2: T, p1_pa: T, p2_pa: T) -> T {
-        if p1_pa >= p2_pa {
-            area_m2 * self.flux(p1_pa, p2_pa)
-        } else {
-            -(area_m2 * self.flux(p2_pa, p1_pa))
-        }
+        if p1_pa >= p2_pa { area_m2 * self.flux(p1_pa, p2_pa) } else { -(area_m2 * self.flux(p2_pa, p1_pa)) }
     }
 
     /// `true` when the flow between `p1_pa` and `p2_pa` is choked (`min/max <= Cr`).
@@ -162,7 +158,8 @@ mod tests {
         p.critical_ratio = p.theoretical_critical_ratio();
         let n = Nozzle::new(p).unwrap();
         let pu = 6e5;
-        let (a, b) = (n.flux(pu, pu * p.critical_ratio * (1.0 - 1e-9)), n.flux(pu, pu * p.critical_ratio * (1.0 + 1e-9)));
+        let (a, b) =
+            (n.flux(pu, pu * p.critical_ratio * (1.0 - 1e-9)), n.flux(pu, pu * p.critical_ratio * (1.0 + 1e-9)));
         assert!((a - b).abs() < 1e-7 * a);
         // erratum Z4: with Cr = 0.5 the subsonic branch at 0.5 is ~0.2 % below the choked value
         let m = nozzle();

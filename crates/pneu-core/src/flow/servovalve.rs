@@ -9,10 +9,10 @@
 //! The simulator's servovalve uses the same [`ServovalveModel::orifice_areas`] and
 //! [`ServovalveModel::flow_at_spool`], adding spool dynamics in front of them.
 
+use crate::Real;
 use crate::error::{ParamError, greater, less, positive};
 use crate::flow::nozzle::{Nozzle, NozzleParams};
 use crate::flow::table::FlowTable;
-use crate::Real;
 
 /// Parameters of the servovalve model (SI; voltages in V).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -109,7 +109,8 @@ impl<T: Real> ServovalveModel<T> {
     #[inline]
     pub fn flow_at_spool(&self, p_pa: T, x: T) -> T {
         let (a_s, a_e) = self.orifice_areas(x);
-        self.nozzle.mass_flow(a_s, self.p.supply_pressure_pa, p_pa) - self.nozzle.mass_flow(a_e, p_pa, self.p.exhaust_pressure_pa)
+        self.nozzle.mass_flow(a_s, self.p.supply_pressure_pa, p_pa)
+            - self.nozzle.mass_flow(a_e, p_pa, self.p.exhaust_pressure_pa)
     }
 
     /// Steady-state mass flow into the chamber (kg/s) at pressure `p_pa` and voltage `u_v`.
@@ -181,7 +182,11 @@ mod tests {
         assert_eq!(t.flow(4e5, 5.0), 0.0);
         // subsonic supply at 6 bar, by hand: Cf*A*Pu*sqrt(2c/(R*T*(c-1)))*sqrt(r^(2/c) - r^((c+1)/c))
         let r: f64 = 6.0 / 7.0;
-        let hand = 0.8 * 1.891e-5 * 7e5 * (2.8 / (287.0 * 293.0 * 0.4)).sqrt() * (r.powf(2.0 / 1.4) - r.powf(2.4 / 1.4)).sqrt();
+        let hand = 0.8
+            * 1.891e-5
+            * 7e5
+            * (2.8 / (287.0 * 293.0 * 0.4)).sqrt()
+            * (r.powf(2.0 / 1.4) - r.powf(2.4 / 1.4)).sqrt();
         assert!((t.flow(6e5, 10.0) - hand).abs() < 1e-12, "{} vs {hand}", t.flow(6e5, 10.0));
         assert_eq!(t.pressures_pa()[0], 1e5);
         assert_eq!(t.voltages_v()[20], 10.0);

@@ -10,8 +10,8 @@
 //! live in a `static` array (no_std), an owned array ([`crate::flow::default_table`]) or a
 //! `Vec` (CSV loading, feature `std`).
 
-use crate::error::{ParamError, finite, positive};
 use crate::Real;
+use crate::error::{ParamError, finite, positive};
 
 /// How the inverse met the request.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -242,13 +242,17 @@ mod tests {
     fn bad_tables_are_rejected_by_name() {
         let e = FlowTable::new(2, 3, [1e5, 7e5, 0.0, 5.0, 10.0, -0.001, 0.0, 0.02, -0.015, 0.0], 5.0).unwrap_err();
         assert_eq!(e, ParamError::Shape { field: "flow_table", expected: 11, found: 10 });
-        let e = FlowTable::new(2, 3, [7e5, 1e5, 0.0, 5.0, 10.0, -0.001, 0.0, 0.02, -0.015, 0.0, 0.001], 5.0).unwrap_err();
+        let e =
+            FlowTable::new(2, 3, [7e5, 1e5, 0.0, 5.0, 10.0, -0.001, 0.0, 0.02, -0.015, 0.0, 0.001], 5.0).unwrap_err();
         assert_eq!(e, ParamError::NotSorted { field: "pressures_pa", index: 1 });
-        let e = FlowTable::new(2, 3, [1e5, 7e5, 0.0, 5.0, 10.0, -0.001, 0.0, 0.02, -0.015, 0.002, 0.001], 5.0).unwrap_err();
+        let e =
+            FlowTable::new(2, 3, [1e5, 7e5, 0.0, 5.0, 10.0, -0.001, 0.0, 0.02, -0.015, 0.002, 0.001], 5.0).unwrap_err();
         assert_eq!(e, ParamError::NotMonotonic { field: "mass_flows_kg_s", row: 1, index: 2 });
-        let e = FlowTable::new(2, 3, [1e5, 7e5, 0.0, 5.0, 10.0, -0.001, f64::NAN, 0.02, -0.015, 0.0, 0.001], 5.0).unwrap_err();
+        let e = FlowTable::new(2, 3, [1e5, 7e5, 0.0, 5.0, 10.0, -0.001, f64::NAN, 0.02, -0.015, 0.0, 0.001], 5.0)
+            .unwrap_err();
         assert_eq!(e, ParamError::NotFinite { field: "mass_flows_kg_s" });
-        let e = FlowTable::new(2, 3, [1e5, 7e5, 0.0, 5.0, 10.0, -0.001, 0.0, 0.02, -0.015, 0.0, 0.001], 11.0).unwrap_err();
+        let e =
+            FlowTable::new(2, 3, [1e5, 7e5, 0.0, 5.0, 10.0, -0.001, 0.0, 0.02, -0.015, 0.0, 0.001], 11.0).unwrap_err();
         assert_eq!(e.field(), "neutral_voltage_v");
         assert!(FlowTable::new(1, 3, [1e5, 0.0, 5.0, 10.0, 0.0, 0.0, 0.0], 5.0).is_err());
     }
