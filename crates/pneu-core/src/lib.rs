@@ -10,6 +10,8 @@
 //!   servo wrapper with the flow-table inverse.
 //! - [`flow`]: the nozzle law (21)-(26) of [Zheng16], the servovalve flow table and its inverse.
 //! - [`reference`]: position and stiffness reference generators.
+//! - [`predictor`]: chamber pressure prediction over a valve horizon, [Zheng16] (20), (27)-(32).
+//! - [`spring`]: the single-rod cylinder as a variable-stiffness spring, [Zheng16] (1)-(19).
 //!
 //! ```
 //! use pneu_core::control::{Backstepping, BacksteppingParams, Measurement, Reference, ServoController};
@@ -44,8 +46,10 @@ pub mod cylinder;
 mod error;
 pub mod flow;
 pub mod friction;
+pub mod predictor;
 mod real;
 pub mod reference;
+pub mod spring;
 pub mod transform;
 
 pub use cylinder::{Cylinder, CylinderParams, StrictFeedbackConstants};

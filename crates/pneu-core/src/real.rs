@@ -56,6 +56,10 @@ pub trait Real:
     fn exp(self) -> Self;
     /// Natural logarithm.
     fn ln(self) -> Self;
+    /// `ln(1 + self)`, accurate near 0.
+    fn ln_1p(self) -> Self;
+    /// `exp(self) - 1`, accurate near 0.
+    fn exp_m1(self) -> Self;
     /// `self` raised to the power `e`.
     fn powf(self, e: Self) -> Self;
     /// Cube root.
@@ -106,7 +110,7 @@ pub trait Real:
 }
 
 macro_rules! impl_real {
-    ($t:ty, $sqrt:ident, $exp:ident, $ln:ident, $pow:ident, $cbrt:ident, $sin:ident, $cos:ident, $fabs:ident) => {
+    ($t:ty, $sqrt:ident, $exp:ident, $ln:ident, $pow:ident, $cbrt:ident, $sin:ident, $cos:ident, $fabs:ident, $log1p:ident, $expm1:ident) => {
         impl Real for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
@@ -133,6 +137,14 @@ macro_rules! impl_real {
             #[inline]
             fn ln(self) -> Self {
                 libm::$ln(self)
+            }
+            #[inline]
+            fn ln_1p(self) -> Self {
+                libm::$log1p(self)
+            }
+            #[inline]
+            fn exp_m1(self) -> Self {
+                libm::$expm1(self)
             }
             #[inline]
             fn powf(self, e: Self) -> Self {
@@ -166,8 +178,8 @@ macro_rules! impl_real {
     };
 }
 
-impl_real!(f32, sqrtf, expf, logf, powf, cbrtf, sinf, cosf, fabsf);
-impl_real!(f64, sqrt, exp, log, pow, cbrt, sin, cos, fabs);
+impl_real!(f32, sqrtf, expf, logf, powf, cbrtf, sinf, cosf, fabsf, log1pf, expm1f);
+impl_real!(f64, sqrt, exp, log, pow, cbrt, sin, cos, fabs, log1p, expm1);
 
 #[cfg(test)]
 mod tests {
