@@ -59,7 +59,7 @@ fn charging_and_exhausting_cross_the_boundary_at_the_right_pressure() {
     assert!(p < 653e3, "and never passes the supply");
     // choked exhaust has a 50 ms time constant here: 6 bar reaches Patm/Cr after 55 ms
     let p = pred.predict(6e5, v, 0.0, ValvePosition::Exhaust, 0.1);
-    assert!(p < 101_325.0 / 0.5 && p >= 101_325.0, "{p}");
+    assert!((101_325.0..101_325.0 / 0.5).contains(&p), "{p}");
 }
 
 #[test]
