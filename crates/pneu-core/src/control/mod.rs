@@ -1,8 +1,12 @@
 //! Controllers, one law per file: the [Abry16] backstepping law, its tuning, and the servo
-//! wrapper that turns flows into valve voltages.
+//! wrapper that turns flows into valve voltages; the [Zheng16] predictive on/off valve
+//! controller and its PID force-loop baseline.
 
 mod backstepping;
 mod fault;
+mod pid;
+mod pid_spring;
+mod predictive;
 mod servo;
 mod tuning;
 
@@ -10,5 +14,11 @@ pub use backstepping::{
     Backstepping, BacksteppingOutput, BacksteppingParams, Errors, FlowLimits, Measurement, Reference,
 };
 pub use fault::Fault;
+pub use pid::{Pid, PidOutput, PidParams};
+pub use pid_spring::{PidSpring, PidSpringOutput, PidSpringParams};
+pub use predictive::{
+    ChamberOutput, Horizon, PredictiveController, PredictiveOutput, PredictiveParams, SpringCommand, SpringMeasurement,
+    SwitchEvent,
+};
 pub use servo::{ServoController, ServoOutput};
 pub use tuning::{ClosedLoopResponse, Tuning, min_damping};

@@ -1,0 +1,136 @@
+//! The PID artificial-spring baseline of [Zheng16] Sec. 4: a force loop on one proportional
+//! 5/3 valve that makes the cylinder follow `Fd = -K*(x - xe) - B*v`.
+
+use crate::Real;
+use crate::control::fault::Fault;
+use crate::control::pid::{Pid, PidOutput, PidParams};
+use crate::control::predictive::{SpringCommand, SpringMeasurement};
+use crate::error::{ParamError, non_negative, positive};
+use crate::spring::{Spring, SpringParams};
+
+/// Parameters of the PID spring.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PidSpringParams<T> {
+    /// The cylinder (for the force (1)).
+    pub spring: SpringParams<T>,
+    /// The force PID: error in N, output the normalised valve command in `[-1, 1]`
+    /// (+1: chamber a to supply, b to exhaust). Default `Kp` = 2e-3 1/N, `Ki` = 0.1 1/(N·s),
+    /// `Kd` = 0, 1 kHz. *Assumption:* [Zheng16] gives no gains; these were chosen on the
+    /// simulated bench for a stable loop with a few ms valve lag.
+    pub pid: PidParams<T>,
+    /// Spring damping `B` (N·s/m) of the desired force. Default 0 (a pure spring, (33)).
+    pub damping_n_s_per_m: T,
+    /// Valve voltage at command 0 (V). Default 5 (Festo MPYE 0-10 V).
+    pub neutral_voltage_v: T,
+    /// Voltage swing from neutral to command ±1 (V). Default 5.
+    pub half_span_v: T,
+}
+
+impl<T: Real> Default for PidSpringParams<T> {
+    fn default() -> Self {
+        PidSpringParams {
+            spring: SpringParams::default(),
+            pid: PidParams {
+                kp: T::from_f64(2e-3),
+                ki: T::from_f64(0.1),
+                kd: T::ZERO,
+                derivative_filter_s: T::from_f64(2e-3),
+                output_min: -T::ONE,
+                output_max: T::ONE,
+                sample_period_s: T::from_f64(1e-3),
+            },
+            damping_n_s_per_m: T::ZERO,
+            neutral_voltage_v: T::from_f64(5.0),
+            half_span_v: T::from_f64(5.0),
+        }
+    }
+}
+
+/// One sample of the PID spring.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PidSpringOutput<T> {
+    /// Normalised valve command in `[-1, 1]` (+1: chamber a to supply).
+    pub command: T,
+    /// The same as a valve voltage (V): `neutral + half_span*command`.
+    pub voltage_v: T,
+    /// Desired force `Fd = -K*(x - xe) - B*v` (N).
+    pub desired_force_n: T,
+    /// Measured force (1) (N).
+    pub force_n: T,
+    /// PID terms.
+    pub pid: PidOutput<T>,
+    /// Fault flags; on a fault the command is 0 (valve centred).
+    pub fault: Fault,
+}
+
+/// The closed-loop artificial spring of [Zheng16] Sec. 4.
+///
+/// ```
+/// use pneu_core::control::{PidSpring, PidSpringParams, SpringCommand, SpringMeasurement};
+/// let mut c = PidSpring::new(PidSpringParams::<f64>::default()).unwrap();
+/// let m = SpringMeasurement { position_m: 0.01, velocity_m_s: 0.0, pressure_a_pa: 3e5, pressure_b_pa: 3e5 };
+/// let out = c.step(&m, &SpringCommand { stiffness_n_per_m: 5e3, equilibrium_m: 0.0 });
+/// assert_eq!(out.desired_force_n, -50.0);
+/// assert!(out.command < 0.0); // push back toward xe: vent a, fill b
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PidSpring<T> {
+    spring: Spring<T>,
+    pid: Pid<T>,
+    b: T,
+    u0: T,
+    span: T,
+}
+
+impl<T: Real> PidSpring<T> {
+    /// Validates the spring, the PID, `B >= 0` and the voltage map.
+    pub fn new(p: PidSpringParams<T>) -> Result<Self, ParamError> {
+        Ok(PidSpring {
+            spring: Spring::new(p.spring)?,
+            pid: Pid::new(p.pid)?,
+            b: non_negative("damping_n_s_per_m", p.damping_n_s_per_m)?,
+            u0: crate::error::finite("neutral_voltage_v", p.neutral_voltage_v)?,
+            span: positive("half_span_v", p.half_span_v)?,
+        })
+    }
+
+    /// The spring model.
+    #[inline]
+    pub fn spring(&self) -> &Spring<T> {
+        &self.spring
+    }
+
+    /// Clears the PID state.
+    pub fn reset(&mut self) {
+        self.pid.reset();
+    }
+
+    /// One sample. Never panics, never allocates; a non-finite or non-positive measurement or
+    /// a non-finite command gives command 0 (valve centred) with the fault flag.
+    pub fn step(&mut self, m: &SpringMeasurement<T>, cmd: &SpringCommand<T>) -> PidSpringOutput<T> {
+        let vals = [m.position_m, m.velocity_m_s, m.pressure_a_pa, m.pressure_b_pa];
+        let mut fault = Fault::NONE;
+        if !vals.iter().all(|x| x.is_finite()) {
+            fault |= Fault::NON_FINITE_MEASUREMENT;
+        } else if !(m.pressure_a_pa > T::ZERO && m.pressure_b_pa > T::ZERO) {
+            fault |= Fault::PRESSURE_OUT_OF_RANGE;
+        }
+        if !(cmd.stiffness_n_per_m.is_finite() && cmd.equilibrium_m.is_finite() && cmd.stiffness_n_per_m >= T::ZERO) {
+            fault |= Fault::INVALID_REFERENCE;
+        }
+        if fault.is_fault() {
+            return PidSpringOutput { voltage_v: self.u0, fault, ..PidSpringOutput::default() };
+        }
+        let fd = -cmd.stiffness_n_per_m * (m.position_m - cmd.equilibrium_m) - self.b * m.velocity_m_s;
+        let f = self.spring.force(m.pressure_a_pa, m.pressure_b_pa);
+        let pid = self.pid.step(fd, f);
+        PidSpringOutput {
+            command: pid.output,
+            voltage_v: self.u0 + self.span * pid.output,
+            desired_force_n: fd,
+            force_n: f,
+            pid,
+            fault,
+        }
+    }
+}

@@ -1,0 +1,363 @@
+//! Predictive on/off valve control of the pneumatic spring, [Zheng16] Sec. 3 and Fig. 3.
+//!
+//! On a new `(K, xe)` the desired air masses come from the inverse (16)-(19). Each chamber's
+//! three-position closed-centre valve opens toward the supply or the exhaust (or stays shut
+//! inside a mass dead-band), and every control period the pressure at the end of a horizon is
+//! predicted by (20), (27)-(32); the valve closes as soon as the prediction reaches the
+//! desired pressure. One valve cycle per chamber per command: the chambers then stay closed,
+//! and the air they hold is the spring.
+//!
+//! # Horizons
+//! - [`Horizon::Fixed`]: the paper's: predict over a fixed `Ts` ("the time for the valve to
+//!   switch to the closed position after the valve control signal is received"), from the
+//!   current pressure, as if the valve were open now.
+//! - [`Horizon::DelayAware`] (erratum Z8): predict over the flow time actually left if the
+//!   valve were told to close now: `close_delay - max(0, t_open_cmd + open_delay - t)`. While
+//!   the valve has not opened yet, the measured pressure has not moved, and the fixed horizon
+//!   counts flow the valve will never pass: pulses shorter than the valve delay then miss.
+
+use crate::Real;
+use crate::control::fault::Fault;
+use crate::error::{ParamError, non_negative, positive};
+use crate::flow::NozzleParams;
+use crate::predictor::{Predictor, PredictorParams, ValvePosition};
+use crate::spring::{AirMasses, Spring, SpringParams, StiffnessAt};
+
+/// The prediction horizon of the switching decision.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Horizon<T> {
+    /// The paper's fixed horizon `Ts` (s).
+    Fixed {
+        /// `Ts` (s).
+        horizon_s: T,
+    },
+    /// The delay-aware horizon of erratum Z8, from the valve delays in the parameters.
+    DelayAware,
+}
+
+/// Parameters of the predictive switching controller (SI, pressures absolute).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PredictiveParams<T> {
+    /// The cylinder ([Zheng16] Table 1); its supply and atmospheric pressures feed the valves.
+    pub spring: SpringParams<T>,
+    /// Nozzle law of the valves (Table 1: `Cf` = 0.8, `Cr` = 0.5, `c` = 1.4).
+    pub nozzle: NozzleParams<T>,
+    /// Valve opening area `Av` (m²). Default 2.5e-6 (see [`PredictorParams::valve_area_m2`]).
+    pub valve_area_m2: T,
+    /// RK4 steps of the unchoked prediction. Default 8.
+    pub substeps: u32,
+    /// Control period (s). Default 1e-3. *Assumption:* not given in [Zheng16].
+    pub control_period_s: T,
+    /// Delay from an open command to flow (s). Default 5e-3. *Assumption:* SMC rates the
+    /// VQ1000 series at about 10 ms response or less; 5 ms is the dead time before flow.
+    pub open_delay_s: T,
+    /// Delay from a close command to the end of flow (s). Default 5e-3, as above.
+    pub close_delay_s: T,
+    /// Which horizon decides the closing. Default [`Horizon::DelayAware`].
+    pub horizon: Horizon<T>,
+    /// Mass dead-band, relative to the target mass: no cycle if `|m - m_target| <= band*m`.
+    /// Default 0.01.
+    pub mass_deadband: T,
+    /// Where the stiffness row of the inverse is evaluated (erratum Z7). Default at `xe`.
+    pub stiffness_at: StiffnessAt,
+    /// Close at the sample nearest the target rather than the first one past it: close now
+    /// if the shortfall of closing now is smaller than the overshoot of closing one period
+    /// later. Halves the quantisation error of a 1 ms decision grid. Default `true`; the
+    /// paper's rule (first prediction past the target) is `false`.
+    pub nearest_sample: bool,
+}
+
+impl<T: Real> Default for PredictiveParams<T> {
+    fn default() -> Self {
+        PredictiveParams {
+            spring: SpringParams::default(),
+            nozzle: NozzleParams::default(),
+            valve_area_m2: T::from_f64(2.5e-6),
+            substeps: 8,
+            control_period_s: T::from_f64(1e-3),
+            open_delay_s: T::from_f64(5e-3),
+            close_delay_s: T::from_f64(5e-3),
+            horizon: Horizon::DelayAware,
+            mass_deadband: T::from_f64(0.01),
+            stiffness_at: StiffnessAt::Equilibrium,
+            nearest_sample: true,
+        }
+    }
+}
+
+impl<T: Real> PredictiveParams<T> {
+    /// The paper's configuration: fixed horizon `Ts` equal to the close delay, closing at the
+    /// first prediction past the target.
+    pub fn paper(mut self) -> Self {
+        self.horizon = Horizon::Fixed { horizon_s: self.close_delay_s };
+        self.nearest_sample = false;
+        self
+    }
+}
+
+/// One sample of the measured state of the spring cylinder.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SpringMeasurement<T> {
+    /// Position `x` from mid-stroke (m).
+    pub position_m: T,
+    /// Velocity `dx/dt` (m/s).
+    pub velocity_m_s: T,
+    /// Chamber a pressure (Pa absolute).
+    pub pressure_a_pa: T,
+    /// Chamber b pressure (Pa absolute).
+    pub pressure_b_pa: T,
+}
+
+/// A spring command: the desired stiffness and equilibrium.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SpringCommand<T> {
+    /// Desired stiffness `K` (N/m).
+    pub stiffness_n_per_m: T,
+    /// Desired equilibrium `xe` (m from mid-stroke).
+    pub equilibrium_m: T,
+}
+
+/// A valve switching event in one sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SwitchEvent {
+    /// No change.
+    #[default]
+    None,
+    /// The valve was opened (to supply or exhaust) or reversed.
+    Opened,
+    /// The valve was closed: the prediction reached the target, the cycle is complete.
+    Closed,
+    /// The valve was closed by a fault or an infeasible command.
+    Aborted,
+}
+
+/// The per-chamber part of the output.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ChamberOutput<T> {
+    /// Valve command.
+    pub valve: ValvePosition,
+    /// What changed this sample.
+    pub event: SwitchEvent,
+    /// Target air mass (kg).
+    pub target_mass_kg: T,
+    /// Target pressure at the current position (Pa).
+    pub target_pressure_pa: T,
+    /// Pressure predicted at the end of the horizon (Pa); the measured pressure when closed.
+    pub predicted_pressure_pa: T,
+}
+
+/// What one controller sample returns.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PredictiveOutput<T> {
+    /// Chamber a.
+    pub a: ChamberOutput<T>,
+    /// Chamber b.
+    pub b: ChamberOutput<T>,
+    /// Fault flags: on any, both valves are closed (chambers hold their air).
+    pub fault: Fault,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Chamber<T> {
+    valve: ValvePosition,
+    opened_at_s: T,
+    target_kg: T,
+}
+
+/// The [Zheng16] predictive switching controller.
+///
+/// ```
+/// use pneu_core::control::{PredictiveController, PredictiveParams, SpringCommand, SpringMeasurement};
+/// use pneu_core::predictor::ValvePosition;
+/// let mut c = PredictiveController::new(PredictiveParams::<f64>::default()).unwrap();
+/// let m = SpringMeasurement { position_m: 0.0, velocity_m_s: 0.0, pressure_a_pa: 101_325.0, pressure_b_pa: 101_325.0 };
+/// let out = c.update(&m, &SpringCommand { stiffness_n_per_m: 15e3, equilibrium_m: 5e-3 });
+/// // from atmospheric chambers both must fill
+/// assert_eq!((out.a.valve, out.b.valve), (ValvePosition::Supply, ValvePosition::Supply));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PredictiveController<T> {
+    spring: Spring<T>,
+    predictor: Predictor<T>,
+    p: PredictiveParams<T>,
+    now_s: T,
+    command: Option<SpringCommand<T>>,
+    replan: bool,
+    chambers: [Chamber<T>; 2],
+}
+
+impl<T: Real> PredictiveController<T> {
+    /// Validates the spring, the valve and nozzle, the period and delays (`> 0`, `>= 0`), a
+    /// fixed horizon `> 0`, and a dead-band in `[0, 1)`.
+    pub fn new(p: PredictiveParams<T>) -> Result<Self, ParamError> {
+        let spring = Spring::new(p.spring)?;
+        let predictor = Predictor::new(PredictorParams {
+            nozzle: p.nozzle,
+            valve_area_m2: p.valve_area_m2,
+            supply_pressure_pa: p.spring.supply_pressure_pa,
+            exhaust_pressure_pa: p.spring.atmospheric_pressure_pa,
+            substeps: p.substeps,
+        })?;
+        positive("control_period_s", p.control_period_s)?;
+        non_negative("open_delay_s", p.open_delay_s)?;
+        non_negative("close_delay_s", p.close_delay_s)?;
+        if let Horizon::Fixed { horizon_s } = p.horizon {
+            positive("horizon_s", horizon_s)?;
+        }
+        non_negative("mass_deadband", p.mass_deadband)?;
+        crate::error::less("mass_deadband", p.mass_deadband, T::ONE, "")?;
+        let idle = Chamber { valve: ValvePosition::Closed, opened_at_s: T::ZERO, target_kg: T::ZERO };
+        Ok(PredictiveController {
+            spring,
+            predictor,
+            p,
+            now_s: T::ZERO,
+            command: None,
+            replan: false,
+            chambers: [idle; 2],
+        })
+    }
+
+    /// The spring model.
+    #[inline]
+    pub fn spring(&self) -> &Spring<T> {
+        &self.spring
+    }
+    /// The predictor.
+    #[inline]
+    pub fn predictor(&self) -> &Predictor<T> {
+        &self.predictor
+    }
+    /// The validated parameters.
+    #[inline]
+    pub fn params(&self) -> &PredictiveParams<T> {
+        &self.p
+    }
+    /// The target masses of the current command (zero before the first one).
+    pub fn target(&self) -> AirMasses<T> {
+        AirMasses { mass_a_kg: self.chambers[0].target_kg, mass_b_kg: self.chambers[1].target_kg }
+    }
+
+    /// Forgets the command and closes both valves.
+    pub fn reset(&mut self) {
+        self.command = None;
+        self.replan = false;
+        for c in &mut self.chambers {
+            c.valve = ValvePosition::Closed;
+        }
+    }
+
+    fn check(&self, m: &SpringMeasurement<T>) -> Fault {
+        let mut f = Fault::NONE;
+        let v = [m.position_m, m.velocity_m_s, m.pressure_a_pa, m.pressure_b_pa];
+        if !v.iter().all(|x| x.is_finite()) {
+            f |= Fault::NON_FINITE_MEASUREMENT;
+        }
+        let pmax = T::TWO * self.p.spring.supply_pressure_pa;
+        let bad = |x: T| x.is_finite() && !(x > T::ZERO && x <= pmax);
+        if bad(m.pressure_a_pa) || bad(m.pressure_b_pa) {
+            f |= Fault::PRESSURE_OUT_OF_RANGE;
+        }
+        if m.position_m.is_finite() && m.position_m.abs() > self.p.spring.stroke_m * T::HALF {
+            f |= Fault::POSITION_OUT_OF_RANGE;
+        }
+        f
+    }
+
+    fn close_all(&mut self, out: &mut PredictiveOutput<T>) {
+        for (c, o) in self.chambers.iter_mut().zip([&mut out.a, &mut out.b]) {
+            if c.valve != ValvePosition::Closed {
+                o.event = SwitchEvent::Aborted;
+            }
+            c.valve = ValvePosition::Closed;
+            o.valve = ValvePosition::Closed;
+        }
+    }
+
+    /// One control period. `cmd` is the current command; a change of it (or the first valid
+    /// sample after a fault) starts new valve cycles. Never panics, never allocates. On a bad
+    /// measurement or an infeasible command both valves close and the flags say why; the next
+    /// valid sample re-plans from the measured state.
+    pub fn update(&mut self, m: &SpringMeasurement<T>, cmd: &SpringCommand<T>) -> PredictiveOutput<T> {
+        let mut out = PredictiveOutput::default();
+        let now = self.now_s;
+        self.now_s += self.p.control_period_s;
+        out.fault = self.check(m);
+        if out.fault.is_fault() {
+            self.close_all(&mut out);
+            self.replan = true;
+            return out;
+        }
+        let x = m.position_m;
+        let pressures = [m.pressure_a_pa, m.pressure_b_pa];
+        if self.command != Some(*cmd) || self.replan {
+            match self.spring.masses_for(cmd.stiffness_n_per_m, cmd.equilibrium_m, x, self.p.stiffness_at) {
+                Ok(t) => {
+                    self.command = Some(*cmd);
+                    self.replan = false;
+                    let now_m = self.spring.masses(m.pressure_a_pa, m.pressure_b_pa, x);
+                    let pairs = [(now_m.mass_a_kg, t.mass_a_kg), (now_m.mass_b_kg, t.mass_b_kg)];
+                    for ((c, o), (mn, mt)) in self.chambers.iter_mut().zip([&mut out.a, &mut out.b]).zip(pairs) {
+                        c.target_kg = mt;
+                        let want = if (mt - mn).abs() <= self.p.mass_deadband * mt {
+                            ValvePosition::Closed
+                        } else if mt > mn {
+                            ValvePosition::Supply
+                        } else {
+                            ValvePosition::Exhaust
+                        };
+                        if want != c.valve {
+                            o.event =
+                                if want == ValvePosition::Closed { SwitchEvent::Closed } else { SwitchEvent::Opened };
+                            c.valve = want;
+                            c.opened_at_s = now;
+                        }
+                    }
+                }
+                Err(_) => {
+                    out.fault = Fault::INVALID_REFERENCE;
+                    self.close_all(&mut out);
+                    self.replan = true; // keep trying while the command stays infeasible
+                    return out;
+                }
+            }
+        }
+        let (va, vb) = self.spring.volumes(x);
+        let (dva, dvb) = self.spring.volume_rates(m.velocity_m_s);
+        let vols = [(va, dva), (vb, dvb)];
+        let rt = self.spring.rt();
+        for (i, (c, o)) in self.chambers.iter_mut().zip([&mut out.a, &mut out.b]).enumerate() {
+            let (v, vdot) = vols[i];
+            let p0 = pressures[i];
+            o.target_mass_kg = c.target_kg;
+            o.target_pressure_pa = c.target_kg * rt / v;
+            o.predicted_pressure_pa = p0;
+            if c.valve != ValvePosition::Closed {
+                let h = match self.p.horizon {
+                    Horizon::Fixed { horizon_s } => horizon_s,
+                    Horizon::DelayAware => {
+                        let wait = (c.opened_at_s + self.p.open_delay_s - now).max(T::ZERO);
+                        (self.p.close_delay_s - wait).max(T::ZERO)
+                    }
+                };
+                let pred = self.predictor.predict(p0, v, vdot, c.valve, h);
+                o.predicted_pressure_pa = pred;
+                let target = o.target_pressure_pa;
+                // signed progress toward the target: >= 0 once the prediction reaches it
+                let sign = if c.valve == ValvePosition::Supply { T::ONE } else { -T::ONE };
+                let past_now = sign * (pred - target);
+                let reached = past_now >= T::ZERO
+                    || (self.p.nearest_sample && {
+                        let next = self.predictor.predict(p0, v, vdot, c.valve, h + self.p.control_period_s);
+                        sign * (next - target) > -past_now
+                    });
+                if reached {
+                    c.valve = ValvePosition::Closed;
+                    o.event = SwitchEvent::Closed;
+                }
+            }
+            o.valve = c.valve;
+        }
+        out
+    }
+}
