@@ -16,7 +16,7 @@
 
 use crate::Real;
 use crate::error::{ParamError, greater, positive};
-use crate::flow::{Nozzle, NozzleParams};
+use crate::flow::{FluxTable, Nozzle, NozzleParams};
 
 /// The position of a chamber's three-position valve.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
@@ -46,6 +46,10 @@ pub struct PredictorParams<T> {
     pub exhaust_pressure_pa: T,
     /// RK4 steps over an unchoked stretch of the horizon. Default 8 (see the accuracy test).
     pub substeps: u32,
+    /// Evaluate the subsonic flow through [`FluxTable`] (the paper's look-up table) instead
+    /// of the exact `powf` form. Default `true`: as accurate (5e-6 of the choked flux) and
+    /// measured about 4× faster per prediction on x86-64 (`cargo bench -p pneu-benches`).
+    pub use_flux_table: bool,
 }
 
 impl<T: Real> Default for PredictorParams<T> {
@@ -56,6 +60,7 @@ impl<T: Real> Default for PredictorParams<T> {
             supply_pressure_pa: T::from_f64(653e3),
             exhaust_pressure_pa: T::from_f64(101_325.0),
             substeps: 8,
+            use_flux_table: true,
         }
     }
 }
@@ -74,6 +79,7 @@ impl<T: Real> Default for PredictorParams<T> {
 pub struct Predictor<T> {
     p: PredictorParams<T>,
     nozzle: Nozzle<T>,
+    table: FluxTable<T>,
     rt: T,
     /// `Av*Cf*C*` (m·s): choked mass flow per unit upstream pressure.
     choked_per_pa: T,
@@ -92,7 +98,7 @@ impl<T: Real> Predictor<T> {
         let rt = p.nozzle.gas_constant_j_kg_k * p.nozzle.temperature_k;
         // flux(Pu, 0) is the choked flux Cf*Pu*C*: evaluate at Pu = 1 Pa
         let choked_per_pa = av * nozzle.flux(T::ONE, T::ZERO);
-        Ok(Predictor { p, nozzle, rt, choked_per_pa })
+        Ok(Predictor { p, nozzle, table: FluxTable::new(nozzle), rt, choked_per_pa })
     }
 
     /// The validated parameters.
@@ -106,10 +112,14 @@ impl<T: Real> Predictor<T> {
     #[inline]
     pub fn mass_flow(&self, p_pa: T, pos: ValvePosition) -> T {
         let av = self.p.valve_area_m2;
+        let (ps, pe) = (self.p.supply_pressure_pa, self.p.exhaust_pressure_pa);
+        let t = self.p.use_flux_table;
         match pos {
             ValvePosition::Closed => T::ZERO,
-            ValvePosition::Supply => self.nozzle.mass_flow(av, self.p.supply_pressure_pa, p_pa),
-            ValvePosition::Exhaust => -self.nozzle.mass_flow(av, p_pa, self.p.exhaust_pressure_pa),
+            ValvePosition::Supply if t => self.table.mass_flow(av, ps, p_pa),
+            ValvePosition::Supply => self.nozzle.mass_flow(av, ps, p_pa),
+            ValvePosition::Exhaust if t => -self.table.mass_flow(av, p_pa, pe),
+            ValvePosition::Exhaust => -self.nozzle.mass_flow(av, p_pa, pe),
         }
     }
 

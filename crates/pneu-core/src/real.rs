@@ -74,6 +74,8 @@ pub trait Real:
     fn is_finite(self) -> bool;
     /// `true` for NaN.
     fn is_nan(self) -> bool;
+    /// `floor(self)` as an index, saturating: negative and NaN give 0.
+    fn floor_index(self) -> usize;
 
     /// The larger of two values; if one is NaN, returns the other.
     #[inline]
@@ -173,6 +175,10 @@ macro_rules! impl_real {
             #[inline]
             fn is_nan(self) -> bool {
                 <$t>::is_nan(self)
+            }
+            #[inline]
+            fn floor_index(self) -> usize {
+                self as usize
             }
         }
     };

@@ -22,7 +22,15 @@ fn reference(p: &Predictor<f64>, p0: f64, v: f64, vdot: f64, pos: ValvePosition,
 
 #[test]
 fn predictor_matches_fine_integration_in_every_regime() {
-    let pred = Predictor::new(PredictorParams::<f64>::default()).unwrap();
+    let exact = Predictor::new(PredictorParams::<f64> { use_flux_table: false, ..PredictorParams::default() }).unwrap();
+    for use_flux_table in [false, true] {
+        let pred = Predictor::new(PredictorParams::<f64> { use_flux_table, ..PredictorParams::default() }).unwrap();
+        check_regimes(&exact, &pred);
+    }
+}
+
+/// `pred` against a fine RK4 of the exact nozzle law (`exact`).
+fn check_regimes(exact: &Predictor<f64>, pred: &Predictor<f64>) {
     let v = 572e-6 * 0.0362; // chamber a at mid-stroke, 20.7 cm³
     let vdots = [0.0, 572e-6 * 0.1, -572e-6 * 0.1]; // still, ±0.1 m/s
     // (start pressure, valve, horizon): regimes and boundary crossings, at 653 kPa supply
@@ -38,7 +46,7 @@ fn predictor_matches_fine_integration_in_every_regime() {
     let mut worst: f64 = 0.0;
     for &(p0, pos, h) in &cases {
         for &vdot in &vdots {
-            let want = reference(&pred, p0, v, vdot, pos, h);
+            let want = reference(exact, p0, v, vdot, pos, h);
             let got = pred.predict(p0, v, vdot, pos, h);
             // 0.2 % of the pressure change (+1 Pa): well below the 5 % mass target of the
             // switching controller and the ~0.5 % accuracy of the chamber pressure sensors.

@@ -197,6 +197,7 @@ impl<T: Real> PredictiveController<T> {
             supply_pressure_pa: p.spring.supply_pressure_pa,
             exhaust_pressure_pa: p.spring.atmospheric_pressure_pa,
             substeps: p.substeps,
+            use_flux_table: true,
         })?;
         positive("control_period_s", p.control_period_s)?;
         non_negative("open_delay_s", p.open_delay_s)?;

@@ -3,12 +3,14 @@
 
 #[cfg(feature = "std")]
 mod csv;
+mod flux_table;
 mod nozzle;
 mod servovalve;
 mod table;
 
 #[cfg(feature = "std")]
 pub use csv::{CSV_HEADER, CsvError};
+pub use flux_table::{FLUX_TABLE_POINTS, FluxTable};
 pub use nozzle::{Nozzle, NozzleParams};
 pub use servovalve::{
     DEFAULT_TABLE_LEN, DEFAULT_TABLE_PRESSURES, DEFAULT_TABLE_VOLTAGES, ServovalveModel, ServovalveParams,

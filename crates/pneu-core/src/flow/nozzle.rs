@@ -104,8 +104,7 @@ impl<T: Real> Nozzle<T> {
         if ratio <= self.p.critical_ratio {
             cf_pu * self.choked
         } else {
-            let s = (ratio.powf(self.e1) - ratio.powf(self.e2)).max(T::ZERO);
-            cf_pu * self.subsonic * s.sqrt()
+            cf_pu * self.subsonic * self.flow_function(ratio)
         }
     }
 
@@ -115,6 +114,22 @@ impl<T: Real> Nozzle<T> {
     #[inline]
     pub fn mass_flow(&self, area_m2: T, p1_pa: T, p2_pa: T) -> T {
         if p1_pa >= p2_pa { area_m2 * self.flux(p1_pa, p2_pa) } else { -(area_m2 * self.flux(p2_pa, p1_pa)) }
+    }
+
+    /// `sqrt(c/(R*T)*(2/(c+1))^((c+1)/(c-1)))` (s/m), the choked flux per `Cf*Pu`.
+    #[inline]
+    pub(crate) fn choked_coefficient(&self) -> T {
+        self.choked
+    }
+    /// `sqrt(2c/(R*T*(c-1)))` (s/m), the subsonic flux per `Cf*Pu*g(r)`.
+    #[inline]
+    pub(crate) fn subsonic_coefficient(&self) -> T {
+        self.subsonic
+    }
+    /// The subsonic flow function `g(r) = sqrt(r^(2/c) - r^((c+1)/c))`, `r = Pd/Pu`.
+    #[inline]
+    pub(crate) fn flow_function(&self, r: T) -> T {
+        (r.powf(self.e1) - r.powf(self.e2)).max(T::ZERO).sqrt()
     }
 
     /// `true` when the flow between `p1_pa` and `p2_pa` is choked (`min/max <= Cr`).
