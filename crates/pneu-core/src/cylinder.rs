@@ -14,6 +14,7 @@ use crate::transform::{AtFlows, ChamberFlows};
 /// The defaults are the [Abry16] bench (Sec. II, Table I). Values that the paper does not give
 /// are marked *assumption* with their reason.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct CylinderParams<T> {
     /// Piston effective area `S` (m²). Default 7.238e-3: 100 mm piston, 28 mm rod (Table I).
     pub area_m2: T,

@@ -20,6 +20,7 @@ use crate::flow::{FluxTable, Nozzle, NozzleParams};
 
 /// The position of a chamber's three-position valve.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub enum ValvePosition {
     /// Centre position: the chamber is closed.
     #[default]
@@ -32,6 +33,7 @@ pub enum ValvePosition {
 
 /// Parameters of the pressure predictor (SI, pressures absolute).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct PredictorParams<T> {
     /// Nozzle law of the valve ([Zheng16] Table 1 defaults; its temperature is the gas
     /// temperature of the isothermal chamber).

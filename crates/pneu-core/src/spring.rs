@@ -12,6 +12,7 @@ use crate::error::{ParamError, finite, greater, positive};
 /// Defaults are [Zheng16] Table 1 (Bimba 092.59-DPV), with the supply pressure taken as
 /// absolute (erratum Z3).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct SpringParams<T> {
     /// Piston area on the rodless side `Aa` (m²). Default 572e-6.
     pub area_a_m2: T,
@@ -51,6 +52,7 @@ impl<T: Real> Default for SpringParams<T> {
 
 /// Where the stiffness row (17) of the inverse is evaluated (erratum Z7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub enum StiffnessAt {
     /// At the current position `x`, as printed in [Zheng16] (17).
     CurrentPosition,

@@ -23,6 +23,7 @@ use crate::transform::{AtFlows, ChamberFlows, from_at};
 
 /// Parameters of the backstepping controller (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct BacksteppingParams<T> {
     /// The controller's model of the cylinder (it need not equal the plant).
     pub cylinder: CylinderParams<T>,
@@ -45,6 +46,12 @@ pub struct BacksteppingParams<T> {
     /// Largest plausible velocity magnitude (m/s); beyond it the sample is a fault. Default 5,
     /// above any speed a 50 mm-stroke pneumatic cylinder reaches (typically <= 2 m/s).
     pub max_velocity_m_s: T,
+    /// Optional budget (1/s) for the force loop's proportional gain `C1 + C2 + C3` of (29).
+    /// `C1 + C2 = Bcl/M` grows with `Kcl`; with a budget, `C3` is lowered to
+    /// `max(budget - (C1 + C2), C3/4)` and `Ki` scaled to keep `Ki/C3²`, so that valve lag and
+    /// sampling do not turn high-`Kcl` settings into limit cycles (erratum A10). Default `None`
+    /// (the paper's fixed `C3`, `Ki`).
+    pub force_gain_budget_per_s: Option<T>,
 }
 
 impl<T: Real> Default for BacksteppingParams<T> {
@@ -61,6 +68,7 @@ impl<T: Real> Default for BacksteppingParams<T> {
             max_flow_kg_s: T::from_f64(0.025),
             sample_period_s: T::from_f64(0.002),
             max_velocity_m_s: T::from_f64(5.0),
+            force_gain_budget_per_s: None,
         }
     }
 }
@@ -166,6 +174,9 @@ pub struct Backstepping<T> {
     qmax: T,
     ts: T,
     vmax: T,
+    budget: Option<T>,
+    c3_eff: T,
+    ki_eff: T,
     z3i: T,
 }
 
@@ -184,8 +195,34 @@ impl<T: Real> Backstepping<T> {
             qmax: positive("max_flow_kg_s", p.max_flow_kg_s)?,
             ts: positive("sample_period_s", p.sample_period_s)?,
             vmax: positive("max_velocity_m_s", p.max_velocity_m_s)?,
+            budget: match p.force_gain_budget_per_s {
+                Some(b) => Some(positive("force_gain_budget_per_s", b)?),
+                None => None,
+            },
+            c3_eff: p.c3_per_s,
+            ki_eff: p.ki_per_s2,
             z3i: T::ZERO,
-        })
+        }
+        .scheduled())
+    }
+
+    /// Recomputes the effective `C3`, `Ki` from the budget and the current tuning.
+    fn scheduled(mut self) -> Self {
+        let (c3, ki) = (self.c3, self.ki);
+        (self.c3_eff, self.ki_eff) = match self.budget {
+            None => (c3, ki),
+            Some(b) => {
+                let c12 = self.tuning.c1() + self.tuning.c2();
+                let c3e = (b - c12).min(c3).max(c3 * T::from_f64(0.25));
+                (c3e, ki * (c3e / c3) * (c3e / c3))
+            }
+        };
+        self
+    }
+
+    /// The `(C3, Ki)` in use (after the optional force-gain budget).
+    pub fn force_gains(&self) -> (T, T) {
+        (self.c3_eff, self.ki_eff)
     }
 
     /// The controller's cylinder model.
@@ -217,12 +254,14 @@ impl<T: Real> Backstepping<T> {
     /// Changes `(Kcl, Bcl)` for the next sample, validated by (43). On error the tuning is kept.
     pub fn set_tuning(&mut self, kcl_n_per_m: T, bcl_n_s_per_m: T) -> Result<(), ParamError> {
         self.tuning = Tuning::new(self.tuning.mass_kg(), kcl_n_per_m, bcl_n_s_per_m)?;
+        *self = self.scheduled();
         Ok(())
     }
 
     /// Changes `Kcl` with the minimal `Bcl` of (43) (the paper's "Bcl minimal").
     pub fn set_tuning_min_damping(&mut self, kcl_n_per_m: T) -> Result<(), ParamError> {
         self.tuning = Tuning::with_min_damping(self.tuning.mass_kg(), kcl_n_per_m)?;
+        *self = self.scheduled();
         Ok(())
     }
 
@@ -303,8 +342,8 @@ impl<T: Real> Backstepping<T> {
             (mm * mm * r.jerk_m_s3 + mm * e.kpneu_n_per_m * v - b * b * v - b * fdry + b * e.fpneu_n) / (mm * k.b1);
         let f1 = -mm * (c1 * c1 * c1 - T::TWO * c1 - c2) / k.b1;
         let f2 = (mm * mm * (c1 * c1 + c1 * c2 + c2 * c2 - T::ONE) - T::ONE) / (mm * k.b1);
-        let f3 = -(c1 + c2 + self.c3) / k.b1;
-        let f4 = -self.ki / k.b1;
+        let f3 = -(c1 + c2 + self.c3_eff) / k.b1;
+        let f4 = -self.ki_eff / k.b1;
         let qma = f0 + f1 * e.z1_m + f2 * e.z2_m_s + f3 * e.z3_n + f4 * z3i_n_s;
         // (31)
         let (vp, vn) = self.cyl.volumes(y);

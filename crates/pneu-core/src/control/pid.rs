@@ -6,6 +6,7 @@ use crate::error::{ParamError, greater, non_negative, positive};
 
 /// PID parameters (gains in output units per error unit, time constants in s).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct PidParams<T> {
     /// Proportional gain `Kp` (output/error).
     pub kp: T,

@@ -10,6 +10,7 @@ use crate::spring::{Spring, SpringParams};
 
 /// Parameters of the PID spring.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct PidSpringParams<T> {
     /// The cylinder (for the force (1)).
     pub spring: SpringParams<T>,

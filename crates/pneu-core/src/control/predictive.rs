@@ -12,7 +12,8 @@
 //!   switch to the closed position after the valve control signal is received"), from the
 //!   current pressure, as if the valve were open now.
 //! - [`Horizon::DelayAware`] (erratum Z8): predict over the flow time actually left if the
-//!   valve were told to close now: `close_delay - max(0, t_open_cmd + open_delay - t)`. While
+//!   valve were told to close now: `close_delay - max(0, t_open_cmd + open_delay - t)`, plus
+//!   the closing tail of a first-order opening (see [`PredictiveParams::opening_time_s`]). While
 //!   the valve has not opened yet, the measured pressure has not moved, and the fixed horizon
 //!   counts flow the valve will never pass: pulses shorter than the valve delay then miss.
 
@@ -25,6 +26,7 @@ use crate::spring::{AirMasses, Spring, SpringParams, StiffnessAt};
 
 /// The prediction horizon of the switching decision.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub enum Horizon<T> {
     /// The paper's fixed horizon `Ts` (s).
     Fixed {
@@ -37,6 +39,7 @@ pub enum Horizon<T> {
 
 /// Parameters of the predictive switching controller (SI, pressures absolute).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct PredictiveParams<T> {
     /// The cylinder ([Zheng16] Table 1); its supply and atmospheric pressures feed the valves.
     pub spring: SpringParams<T>,
@@ -53,6 +56,11 @@ pub struct PredictiveParams<T> {
     pub open_delay_s: T,
     /// Delay from a close command to the end of flow (s). Default 5e-3, as above.
     pub close_delay_s: T,
+    /// Time constant `tau` of a first-order opening and closing after the delays (s).
+    /// Default 0 (pure delays). With it the delay-aware horizon adds `tau*a`, `a` the
+    /// opening reached: the flow of the closing tail, which the opening lag does not cancel
+    /// once the valve is (partly) open.
+    pub opening_time_s: T,
     /// Which horizon decides the closing. Default [`Horizon::DelayAware`].
     pub horizon: Horizon<T>,
     /// Mass dead-band, relative to the target mass: no cycle if `|m - m_target| <= band*m`.
@@ -77,6 +85,7 @@ impl<T: Real> Default for PredictiveParams<T> {
             control_period_s: T::from_f64(1e-3),
             open_delay_s: T::from_f64(5e-3),
             close_delay_s: T::from_f64(5e-3),
+            opening_time_s: T::ZERO,
             horizon: Horizon::DelayAware,
             mass_deadband: T::from_f64(0.01),
             stiffness_at: StiffnessAt::Equilibrium,
@@ -202,6 +211,7 @@ impl<T: Real> PredictiveController<T> {
         positive("control_period_s", p.control_period_s)?;
         non_negative("open_delay_s", p.open_delay_s)?;
         non_negative("close_delay_s", p.close_delay_s)?;
+        non_negative("opening_time_s", p.opening_time_s)?;
         if let Horizon::Fixed { horizon_s } = p.horizon {
             positive("horizon_s", horizon_s)?;
         }
@@ -337,8 +347,14 @@ impl<T: Real> PredictiveController<T> {
                 let h = match self.p.horizon {
                     Horizon::Fixed { horizon_s } => horizon_s,
                     Horizon::DelayAware => {
-                        let wait = (c.opened_at_s + self.p.open_delay_s - now).max(T::ZERO);
-                        (self.p.close_delay_s - wait).max(T::ZERO)
+                        // flow started (or starts) at opened_at + open_delay; with a first-order
+                        // opening of time constant tau, the effective open time still to come if
+                        // told to close now is close_delay - wait + tau*a(since)
+                        let started = now - (c.opened_at_s + self.p.open_delay_s);
+                        let wait = (-started).max(T::ZERO);
+                        let tau = self.p.opening_time_s;
+                        let a = if tau > T::ZERO && started > T::ZERO { -(-started / tau).exp_m1() } else { T::ZERO };
+                        (self.p.close_delay_s - wait + tau * a).max(T::ZERO)
                     }
                 };
                 let pred = self.predictor.predict(p0, v, vdot, c.valve, h);

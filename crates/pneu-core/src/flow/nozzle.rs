@@ -8,6 +8,7 @@ use crate::error::{ParamError, greater, less, positive};
 
 /// Parameters of the nozzle flow law (SI).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct NozzleParams<T> {
     /// Discharge coefficient `Cf` (dimensionless, (0, 1]). Default 0.8 ([Zheng16] Table 1).
     pub discharge_coefficient: T,

@@ -16,6 +16,7 @@ use crate::flow::table::FlowTable;
 
 /// Parameters of the servovalve model (SI; voltages in V).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct ServovalveParams<T> {
     /// Supply pressure (Pa absolute). Default 7e5 ([Abry16] Sec. II).
     pub supply_pressure_pa: T,

@@ -1,0 +1,8 @@
+//! The papers' experiments as data: schedules, durations, and the windows their metrics are
+//! measured in.
+
+pub mod abry16;
+pub mod zheng16;
+
+pub use abry16::{Abry16Scenario, ForceStep, MeasureWindow, PositionProfile, TuningStep};
+pub use zheng16::{CommandStep, Zheng16Scenario};

@@ -1,0 +1,97 @@
+//! [Abry16] acceptance on the simulated benches (issue 4).
+#![allow(clippy::unwrap_used)]
+
+use pneu_sim::bench::Abry16Bench;
+use pneu_sim::metrics::{StiffnessMeasure, abry16_stiffness, mass_bookkeeping_error};
+use pneu_sim::run_abry16;
+use pneu_sim::scenario::abry16;
+use pneu_sim::sweep::sweep;
+
+fn measure(bench: &Abry16Bench, sc: &pneu_sim::scenario::Abry16Scenario) -> Vec<StiffnessMeasure> {
+    let tr = run_abry16(bench, sc).unwrap();
+    abry16_stiffness(&tr, sc)
+}
+
+#[test]
+fn sanity_ideal_bench_gives_exact_stiffness() {
+    // erratum A10: plant = controller model, ideal flows, exact sensors -> Kclm = Kcl
+    for m in measure(&Abry16Bench::ideal(), &abry16::test1()) {
+        assert!(m.dkcl_pct.abs() < 0.1, "Kcl {} dKcl {} %", m.kcl_n_per_m, m.dkcl_pct);
+    }
+}
+
+#[test]
+fn test1_and_test2_keep_the_paper_precision_on_the_realistic_bench() {
+    let b = Abry16Bench::realistic();
+    for sc in [abry16::test1(), abry16::test2()] {
+        let ms = measure(&b, &sc);
+        assert_eq!(ms.len(), if sc.name.ends_with('1') { 4 } else { 3 });
+        for m in ms {
+            // the paper's claim: |dKcl| <= 10 %
+            assert!(m.dkcl_pct.abs() <= 10.0, "{} Kcl {} F {}: {} %", sc.name, m.kcl_n_per_m, m.fext_n, m.dkcl_pct);
+            assert!(m.settling_time_s < 1.0, "{} settles: {} s", sc.name, m.settling_time_s);
+        }
+    }
+}
+
+#[test]
+fn test2_force_error_transient_is_bounded() {
+    // [Abry16] reports |z3| < 20 % of Fext. On this bench the transient peak is ~45-50 %:
+    // the 8 ms motor step outruns a force loop that 100 Hz valves at 500 Hz cannot make
+    // faster than C3 ~ 200 1/s (C3 >= 300 limit-cycles; the ideal bench reaches 11 % at
+    // C3 = 600). This bound pins today's behaviour so a regression shows.
+    for m in measure(&Abry16Bench::realistic(), &abry16::test2()) {
+        assert!(m.z3_peak_pct_of_fext < 60.0, "F {}: z3 peak {} %", m.fext_n, m.z3_peak_pct_of_fext);
+    }
+}
+
+#[test]
+fn test4_valve_work_falls_as_kpneu_nears_kcl() {
+    let ms = measure(&Abry16Bench::realistic(), &abry16::test4());
+    let q: Vec<f64> = ms.iter().map(|m| m.qma_peak_g_per_s).collect();
+    assert!(q[0] > q[1] && q[1] > q[2], "peak |qmA| {q:?} (Table V: 2.94, 1.97, 1.51 g/s)");
+    for m in &ms {
+        assert!(m.dkcl_pct.abs() <= 10.0);
+    }
+}
+
+#[test]
+fn test5_tracking_error_is_fext_over_kcl() {
+    let m = measure(&Abry16Bench::realistic(), &abry16::test5())[0];
+    // 1000 N / 5e5 N/m = 2 mm, +-10 % (issue 4)
+    assert!((m.deflection_m - 2e-3).abs() <= 0.2e-3, "deflection {} mm", 1e3 * m.deflection_m);
+}
+
+#[test]
+fn test6_whole_range_within_ten_percent_and_settled() {
+    let b = Abry16Bench::realistic();
+    let kcls = abry16::test6_kcls(41);
+    let ms = sweep(&kcls, None, |&k| measure(&b, &abry16::test6_point(k))[0]);
+    for m in &ms {
+        assert!(m.dkcl_pct.abs() <= 10.0, "Kcl {}: {} %", m.kcl_n_per_m, m.dkcl_pct);
+        // no limit cycle: the response settles well inside the 2 s loaded window
+        assert!(m.settling_time_s < 1.0, "Kcl {} settles in {} s", m.kcl_n_per_m, m.settling_time_s);
+    }
+    // identical results on one thread
+    let serial = sweep(&kcls[..6], Some(1), |&k| measure(&b, &abry16::test6_point(k))[0]);
+    assert_eq!(&ms[..6], &serial[..]);
+}
+
+#[test]
+fn air_bookkeeping_closes_to_1e9() {
+    let tr = run_abry16(&Abry16Bench::realistic(), &abry16::test2()).unwrap();
+    let e = mass_bookkeeping_error(&tr);
+    assert!(e < 1e-9, "bookkeeping {e}");
+}
+
+#[test]
+fn plant_step_converged_for_table_iii() {
+    // halving the plant step changes the Table III results by less than 0.1 %
+    let sc = abry16::test1();
+    let a = measure(&Abry16Bench::realistic(), &sc);
+    let b = measure(&Abry16Bench { plant_step_s: 5e-5, ..Abry16Bench::realistic() }, &sc);
+    for (x, y) in a.iter().zip(&b) {
+        let rel = (x.kclm_n_per_m - y.kclm_n_per_m).abs() / y.kclm_n_per_m;
+        assert!(rel < 1e-3, "Kcl {}: {rel}", x.kcl_n_per_m);
+    }
+}
