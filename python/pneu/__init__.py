@@ -5,6 +5,24 @@ damping tuning) and [Zheng16] (the cylinder as a variable-stiffness spring). All
 are SI; pressures are absolute Pa.
 """
 
-from pneu._pneu import Tuning, __version__, min_damping
+from pneu._pneu import (
+    SimulationError,
+    Trace,
+    Tuning,
+    __version__,
+    bench_toml,
+    min_damping,
+    run_scenario,
+    scenario_names,
+)
 
-__all__ = ["Tuning", "min_damping", "__version__"]
+__all__ = [
+    "SimulationError",
+    "Trace",
+    "Tuning",
+    "__version__",
+    "bench_toml",
+    "min_damping",
+    "run_scenario",
+    "scenario_names",
+]

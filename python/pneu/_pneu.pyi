@@ -1,5 +1,10 @@
 """Type stubs of the compiled extension ``pneu._pneu``."""
 
+import os
+
+import numpy
+import numpy.typing
+
 __version__: str
 
 class Tuning:
@@ -46,3 +51,39 @@ class Tuning:
 
 def min_damping(mass_kg: float, kcl_n_per_m: float) -> float:
     """Minimal damping ``2*sqrt(M*(Kcl - M))`` (N·s/m) of eq. (43) of [Abry16]."""
+
+class SimulationError(RuntimeError):
+    """A simulation failed; the message gives the simulated time of the failure."""
+
+class Trace:
+    """A recorded run: named signal columns (SI units in the names), one row per controller sample."""
+
+    def names(self) -> list[str]:
+        """Signal names in column order (``time_s`` excluded)."""
+    def groups(self) -> list[str]:
+        """Signal groups (log channels) in column order."""
+    def arrays(self) -> dict[str, "numpy.typing.NDArray[numpy.float64]"]:
+        """``{"time_s": ..., name: ...}`` as float64 arrays."""
+    def __len__(self) -> int: ...
+    def save_mcap(self, path: str | os.PathLike[str]) -> None:
+        """Write as MCAP (JSON messages, one channel per group, ns times), atomically."""
+    def save_csv(self, path: str | os.PathLike[str]) -> None:
+        """Write as CSV, atomically."""
+
+def scenario_names() -> list[str]:
+    """The papers' scenarios: ``abry16_test1`` ... ``abry16_test6``, ``zheng16_exp1``, ``zheng16_exp2``, ``zheng16_pid``."""
+
+def run_scenario(name: str) -> tuple[str, list[tuple[str, Trace]]]:
+    """Run a scenario on its default bench: ``(summary_json, [(label, trace), ...])``.
+
+    Raises
+    ------
+    ValueError
+        For an unknown scenario.
+    SimulationError
+        If the run fails.
+    """
+
+def bench_toml(name: str) -> str:
+    """A default bench as TOML (``abry16_realistic``, ``abry16_ideal``, ``zheng16_onoff``,
+    ``zheng16_onoff_paper``, ``zheng16_proportional``)."""

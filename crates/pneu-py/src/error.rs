@@ -1,9 +1,27 @@
 //! The one place where Rust errors become Python exceptions.
 
-use pyo3::PyErr;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
+use pyo3::{PyErr, create_exception};
+
+use pneu_sim::SimError;
+
+create_exception!(_pneu, SimulationError, PyRuntimeError, "A simulation failed (the message gives the time).");
 
 /// `ParamError` -> `ValueError`, with the message naming the parameter and its bound.
 pub fn param(e: pneu_core::ParamError) -> PyErr {
     PyValueError::new_err(e.to_string())
+}
+
+/// `SimError` -> `ValueError` for invalid input, `SimulationError` for a failed run.
+pub fn sim(e: SimError) -> PyErr {
+    match e {
+        SimError::Param(p) => param(p),
+        SimError::Mismatch(m) => PyValueError::new_err(m.to_string()),
+        other => SimulationError::new_err(other.to_string()),
+    }
+}
+
+/// I/O and log-writing failures -> `OSError`.
+pub fn io(e: impl std::fmt::Display) -> PyErr {
+    PyOSError::new_err(e.to_string())
 }

@@ -3,6 +3,7 @@
 #![allow(missing_docs)] // pyo3 macros generate undocumented items; the .pyi carries the docs
 
 mod error;
+mod sim;
 mod tuning;
 
 use pyo3::prelude::*;
@@ -12,5 +13,6 @@ use pyo3::prelude::*;
 fn _pneu(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     tuning::register(m)?;
+    sim::register(m)?;
     Ok(())
 }

@@ -19,6 +19,7 @@ pub mod metrics;
 pub mod model_plant;
 pub mod plant;
 pub mod record;
+pub mod reproduce;
 pub mod run;
 pub mod scenario;
 pub mod sweep;

@@ -1,0 +1,90 @@
+//! The simulator: scenario runs and their traces. Wrappers only; the runs are `pneu_sim`'s.
+
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use pneu_sim::bench::{Abry16Bench, Zheng16Bench, to_toml};
+use pneu_sim::record::Trace;
+use pneu_sim::record::csv::save_csv;
+use pneu_sim::record::mcap::save_mcap;
+use pneu_sim::reproduce::{SCENARIOS, run};
+
+use crate::error;
+
+/// A recorded run: named signal columns, one row per controller sample.
+#[pyclass(name = "Trace", frozen, module = "pneu._pneu")]
+pub struct PyTrace(Trace);
+
+#[pymethods]
+impl PyTrace {
+    /// Signal names in column order (without `time_s`).
+    fn names(&self) -> Vec<&'static str> {
+        self.0.signals().iter().map(|s| s.name).collect()
+    }
+    /// Signal groups in column order.
+    fn groups(&self) -> Vec<&'static str> {
+        self.0.signals().iter().map(|s| s.group).collect()
+    }
+    /// `{"time_s": array, name: array, ...}` as float64 numpy arrays.
+    fn arrays<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("time_s", PyArray1::from_slice(py, &self.0.time_s))?;
+        for s in self.0.signals() {
+            d.set_item(s.name, PyArray1::from_slice(py, self.0.col(s.name)))?;
+        }
+        Ok(d)
+    }
+    fn __len__(&self) -> usize {
+        self.0.len()
+    }
+    /// Writes the trace as MCAP (atomically).
+    fn save_mcap(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
+        py.detach(|| save_mcap(&self.0, &path)).map_err(error::io)
+    }
+    /// Writes the trace as CSV (atomically).
+    fn save_csv(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
+        py.detach(|| save_csv(&self.0, &path)).map_err(error::io)
+    }
+}
+
+/// Names of the papers' scenarios.
+#[pyfunction]
+fn scenario_names() -> Vec<&'static str> {
+    SCENARIOS.to_vec()
+}
+
+/// Runs one scenario on its default bench: `(summary_json, [(label, Trace), ...])`.
+#[pyfunction]
+fn run_scenario<'py>(py: Python<'py>, name: &str) -> PyResult<(String, Bound<'py, PyList>)> {
+    let name = name.to_string();
+    let report = py.detach(|| run(&name)).map_err(error::sim)?;
+    let traces = PyList::empty(py);
+    for (label, tr) in report.traces {
+        traces.append((label, Py::new(py, PyTrace(tr))?))?;
+    }
+    Ok((report.summary.to_string(), traces))
+}
+
+/// A default bench as TOML: `abry16_realistic`, `abry16_ideal`, `zheng16_onoff`,
+/// `zheng16_onoff_paper`, `zheng16_proportional`.
+#[pyfunction]
+fn bench_toml(name: &str) -> PyResult<String> {
+    Ok(match name {
+        "abry16_realistic" => to_toml(&Abry16Bench::realistic()),
+        "abry16_ideal" => to_toml(&Abry16Bench::ideal()),
+        "zheng16_onoff" => to_toml(&Zheng16Bench::predictive()),
+        "zheng16_onoff_paper" => to_toml(&Zheng16Bench::predictive_paper()),
+        "zheng16_proportional" => to_toml(&Zheng16Bench::pid()),
+        _ => return Err(pyo3::exceptions::PyValueError::new_err(format!("unknown bench {name:?}"))),
+    })
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyTrace>()?;
+    m.add_function(wrap_pyfunction!(scenario_names, m)?)?;
+    m.add_function(wrap_pyfunction!(run_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(bench_toml, m)?)?;
+    m.add("SimulationError", m.py().get_type::<error::SimulationError>())?;
+    Ok(())
+}

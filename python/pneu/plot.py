@@ -1,0 +1,81 @@
+"""Figures of ``pneu reproduce`` in the papers' layouts (needs matplotlib: ``pip install pneu[plot]``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+
+def _plt() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def abry16(label: str, a: Mapping[str, np.ndarray], out: Path) -> Path:
+    """[Abry16] Figs. 8-13 layout: position and reference, force, stiffness, z3, qmA."""
+    plt = _plt()
+    t = a["time_s"]
+    fig, ax = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
+    ax[0].plot(t, 1e3 * a["position_m"], label="y")
+    ax[0].plot(t, 1e3 * a["ref_position_m"], "--", label="yd")
+    ax[0].set_ylabel("position [mm]")
+    ax[0].legend(loc="upper right")
+    ax[1].plot(t, a["external_force_n"], label="Fext (motor)")
+    ax[1].set_ylabel("force [N]")
+    ax[1].legend(loc="upper right")
+    ax[2].plot(t, a["kpneu_n_per_m"], label="Kpneu")
+    ax[2].plot(t, a["ref_stiffness_n_per_m"], "--", label="Kd")
+    ax[2].plot(t, a["kcl_n_per_m"], ":", label="Kcl")
+    ax[2].set_ylabel("stiffness [N/m]")
+    ax[2].legend(loc="upper right")
+    ax[3].plot(t, a["z3_n"], label="z3")
+    ax[3].plot(t, 100 * a["qm_a_kg_s"] * 1e3, label="qmA x100 [g/s]")
+    ax[3].set_ylabel("z3 [N]")
+    ax[3].set_xlabel("t [s]")
+    ax[3].legend(loc="upper right")
+    fig.suptitle(label)
+    fig.tight_layout()
+    path = out / f"{label}.png"
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def zheng16(label: str, a: Mapping[str, np.ndarray], out: Path) -> Path:
+    """[Zheng16] Figs. 5-10 layout: motion, force vs desired, force-position, valves."""
+    plt = _plt()
+    t = a["time_s"]
+    fig, ax = plt.subplots(2, 2, figsize=(10, 7))
+    ax[0, 0].plot(t, 1e3 * a["position_m"])
+    ax[0, 0].set_ylabel("position [mm]")
+    ax[0, 0].set_xlabel("t [s]")
+    ax[0, 1].plot(t, -a["force_n"], label="measured (inverted)")
+    ax[0, 1].plot(t, -a["desired_force_n"], "--", label="desired -K(x - xe) (inverted)")
+    ax[0, 1].set_ylabel("force [N]")
+    ax[0, 1].set_xlabel("t [s]")
+    ax[0, 1].legend(loc="upper right")
+    ax[1, 0].plot(1e3 * a["position_m"], a["force_n"], lw=0.6, label="measured")
+    ax[1, 0].plot(1e3 * a["position_m"], a["desired_force_n"], "--", lw=0.6, label="desired spring")
+    ax[1, 0].set_xlabel("position [mm]")
+    ax[1, 0].set_ylabel("force [N]")
+    ax[1, 0].legend(loc="upper right")
+    if np.isfinite(a["valve_command"]).any():
+        ax[1, 1].plot(t, a["valve_command"], label="proportional command")
+    else:
+        ax[1, 1].step(t, a["valve_a"], label="valve a")
+        ax[1, 1].step(t, a["valve_b"] - 2.5, label="valve b (offset)")
+    ax[1, 1].set_xlabel("t [s]")
+    ax[1, 1].set_ylabel("valve")
+    ax[1, 1].legend(loc="upper right")
+    fig.suptitle(label)
+    fig.tight_layout()
+    path = out / f"{label}.png"
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path

@@ -1,0 +1,86 @@
+"""The simulator from Python: scenario runs, traces, MCAP logs read by the official reader, CLI."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+
+import pneu
+
+SCENARIOS = [
+    "abry16_test1", "abry16_test2", "abry16_test3", "abry16_test4", "abry16_test5", "abry16_test6",
+    "zheng16_exp1", "zheng16_exp2", "zheng16_pid",
+]
+
+
+def test_scenario_names():
+    assert pneu.scenario_names() == SCENARIOS
+
+
+def test_run_scenario_returns_summary_and_trace_arrays():
+    text, traces = pneu.run_scenario("abry16_test5")
+    s = json.loads(text)
+    # 1000 N / 5e5 N/m = 2 mm within 10 % ([Abry16] test 5, issue 4)
+    assert s["tracking_error_shift_mm"] == pytest.approx(2.0, rel=0.1)
+    (label, tr), = traces
+    assert label == "abry16_test5"
+    a = tr.arrays()
+    assert a["time_s"].dtype == np.float64 and len(a["time_s"]) == len(tr) == 4000  # 8 s at 500 Hz
+    assert set(tr.names()) <= set(a) and "position_m" in a
+    # the recorded reference is the 3 Hz, 5 mm sine
+    assert np.max(np.abs(a["ref_position_m"])) == pytest.approx(5e-3, rel=1e-3)
+
+
+def test_mcap_reads_back_with_the_official_reader(tmp_path):
+    _, traces = pneu.run_scenario("zheng16_pid")
+    label, tr = traces[0]
+    path = tmp_path / "pid.mcap"
+    tr.save_mcap(path)
+    a = tr.arrays()
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        topics = {c.topic for c in reader.get_summary().channels.values()}
+        assert {"/state", "/reference", "/command", "/air"} <= topics
+        n = 0
+        for schema, channel, message in reader.iter_messages(topics=["/state"]):
+            assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
+            if n == 1234:
+                m = json.loads(message.data)
+                assert m["force_n"] == a["force_n"][1234]
+                assert message.log_time == round(a["time_s"][1234] * 1e9)
+            n += 1
+    assert n == len(tr)
+
+
+def test_invalid_input_raises_clear_errors():
+    with pytest.raises(ValueError, match="unknown scenario"):
+        pneu.run_scenario("abry16_test7")
+    with pytest.raises(ValueError, match="unknown bench"):
+        pneu.bench_toml("abry17")
+    assert "plant_step_s" in pneu.bench_toml("abry16_realistic")
+
+
+def test_cli_reproduce_writes_summary_figures_and_logs(tmp_path):
+    out = tmp_path / "out"
+    r = subprocess.run(
+        [sys.executable, "-m", "pneu.cli", "reproduce", "--only", "abry16_test2,zheng16_exp2", "--out", str(out)],
+        capture_output=True, text=True, check=False,
+    )
+    assert r.returncode == 0, r.stderr
+    assert "Table IV" in r.stdout and "exp. 2" in r.stdout
+    s = json.loads((out / "summary.json").read_text())
+    assert set(s) == {"abry16_test2", "zheng16_exp2"}
+    for row in s["abry16_test2"]["rows"]:
+        assert {"fext_n", "dkcl_pct", "paper_dkcl_pct", "z3_peak_pct_of_fext", "kcl_n_per_m", "kclm_n_per_m"} <= set(row)
+        assert abs(row["dkcl_pct"]) <= 10.0  # the paper's claim
+    z = s["zheng16_exp2"]
+    assert z["valve_cycles"] == [2, 2]  # one cycle per chamber per command
+    assert max(max(e) for e in z["target_mass_error_pct"]) < 5.0  # delay-aware within 5 %
+    assert (out / "abry16_test2.png").stat().st_size > 10_000
+    assert (out / "mcap" / "zheng16_exp2_paper_horizon.mcap").exists()
+    bad = subprocess.run([sys.executable, "-m", "pneu.cli", "reproduce", "--only", "nope", "--out", str(out)],
+                         capture_output=True, text=True, check=False)
+    assert bad.returncode == 2
