@@ -1,0 +1,83 @@
+//! Plant invariants: end stops hold without tunnelling, leakage drains, closed chambers keep
+//! their air, the thermal model relaxes to the wall temperature.
+#![allow(clippy::unwrap_used)]
+
+use pneu_sim::bench::abry16::realistic_plant;
+use pneu_sim::integrate::{System, rk4_step};
+use pneu_sim::plant::chamber::Thermal;
+use pneu_sim::plant::{Actuation, Plant, PlantParams, STATE_LEN, ix};
+
+struct Held<'a>(&'a Plant, Actuation, f64);
+impl System<STATE_LEN> for Held<'_> {
+    fn derivatives(&self, t: f64, x: &[f64; STATE_LEN], dx: &mut [f64; STATE_LEN]) {
+        self.0.derivatives(t, x, &self.1, self.2, dx);
+    }
+}
+
+fn simulate(p: PlantParams, act: Actuation, motor_n: f64, x0: [f64; STATE_LEN], secs: f64) -> Vec<[f64; STATE_LEN]> {
+    let plant = Plant::new(p).unwrap();
+    let mut x = x0;
+    let h = 1e-5;
+    let mut out = Vec::new();
+    for k in 0..(secs / h) as usize {
+        rk4_step(&Held(&plant, act, motor_n), k as f64 * h, &mut x, h);
+        out.push(x);
+    }
+    out
+}
+
+#[test]
+fn end_stop_holds_a_full_force_impact_without_tunnelling() {
+    // the motor (4500 N) and the air (P vented, N at supply: 4343 N) drive the piston into
+    // the -y stop
+    let p = realistic_plant();
+    let plant = Plant::new(p).unwrap();
+    let x0 = plant.rest_state(0.0, 1e5, 1e5, 4500.0);
+    let act = Actuation::Servo { voltage_p_v: 0.0, voltage_n_v: 10.0 };
+    let traj = simulate(p, act, 4500.0, x0, 1.0);
+    let ymin = traj.iter().map(|x| x[ix::Y]).fold(f64::MAX, f64::min);
+    // impact at ~1.9 m/s: the damped contact stops it within 2 mm, short of the
+    // 2.8 mm dead-volume length, so the chamber volume never collapses (no tunnelling)
+    assert!(ymin > -0.025 - 2e-3, "penetration {} m", -0.025 - ymin);
+    let (vp, _) = plant.volumes(ymin);
+    assert!(vp > 0.3 * 2.0e-5, "chamber P keeps a third of its dead volume: {vp}");
+    assert!(traj.iter().all(|x| x.iter().all(|v| v.is_finite())));
+    let last = traj.last().unwrap();
+    assert!(last[ix::V].abs() < 1e-3, "comes to rest against the stop");
+    // at rest: about (4500 + 4343) N / 1e8 N/m = 88 µm static penetration
+    let pen = -0.025 - last[ix::Y];
+    assert!(pen > 5e-5 && pen < 1.2e-4, "static penetration {pen}");
+}
+
+#[test]
+fn leakage_drains_a_closed_chamber_and_the_closed_one_keeps_its_air() {
+    let mut p = realistic_plant();
+    p.valves = pneu_sim::plant::ValveSet::Ideal;
+    p.cylinder.leak_p_to_atmosphere_m2 = 1e-8;
+    let plant = Plant::new(p).unwrap();
+    // hold the piston still with a motor force balancing the pressure difference
+    let x0 = plant.rest_state(0.0, 5e5, 5e5, 0.0);
+    let act = Actuation::Flows { qm_p_kg_s: 0.0, qm_n_kg_s: 0.0 };
+    let traj = simulate(p, act, 0.0, x0, 0.2);
+    let last = traj.last().unwrap();
+    assert!(last[ix::M_P] < x0[ix::M_P], "chamber P leaks");
+    assert_eq!(last[ix::M_N], x0[ix::M_N], "chamber N has no leak path");
+}
+
+#[test]
+fn a_heated_closed_chamber_cools_to_the_wall() {
+    let mut p = realistic_plant();
+    p.valves = pneu_sim::plant::ValveSet::Ideal;
+    p.thermal = Thermal::Convective { heat_transfer_w_k: 0.75 };
+    let plant = Plant::new(p).unwrap();
+    let mut x0 = plant.rest_state(0.0, 4e5, 4e5, 0.0);
+    x0[ix::T_P] = 350.0;
+    x0[ix::T_N] = 350.0;
+    let traj = simulate(p, Actuation::Flows { qm_p_kg_s: 0.0, qm_n_kg_s: 0.0 }, 0.0, x0, 5.0);
+    let last = traj.last().unwrap();
+    // closed, still chamber: m*cv*dT/dt = hA*(Tw - T), an exponential with tau = m*cv/hA
+    let tau = x0[ix::M_P] * 287.0 / 0.4 / 0.75;
+    let want = 57.0 * (-5.0 / tau).exp();
+    assert!(((last[ix::T_P] - 293.0) - want).abs() < 0.01 * want, "dT {} vs {want}", last[ix::T_P] - 293.0);
+    assert_eq!(last[ix::M_P], x0[ix::M_P]);
+}
