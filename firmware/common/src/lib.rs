@@ -1,0 +1,147 @@
+//! The workloads the firmware runs, in `f32`, exactly as the host runs them to produce the
+//! expected digests: the same source, the same `libm`, IEEE `f32` on both sides, so the
+//! digests must match bit for bit.
+//!
+//! - [`abry16_closed_loop`]: the [Abry16] backstepping controller with the flow-table inverse
+//!   in closed loop with a small on-target plant (the controller's model (1)-(5), flows from
+//!   the same table's forward map, RK4 at 4 substeps per 2 ms sample).
+//! - [`zheng16_replay`]: the [Zheng16] predictive valve controller on a recorded measurement
+//!   sequence (generated on the host by pneu-sim).
+#![no_std]
+
+use pneu_core::Cylinder;
+use pneu_core::control::{
+    Backstepping, BacksteppingParams, Measurement, PredictiveController, PredictiveParams, Reference, ServoController,
+    SpringCommand, SpringMeasurement,
+};
+use pneu_core::flow::FlowTable;
+use pneu_core::predictor::ValvePosition;
+use pneu_core::transform::ChamberFlows;
+
+/// FNV-1a over the bits of every output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Digest(pub u64);
+
+impl Digest {
+    /// The FNV-1a offset basis.
+    pub const fn new() -> Self {
+        Digest(0xcbf2_9ce4_8422_2325)
+    }
+    /// Mixes 32 bits.
+    pub fn push(&mut self, v: u32) {
+        for b in v.to_le_bytes() {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    /// Mixes an `f32` by its bits.
+    pub fn push_f32(&mut self, x: f32) {
+        self.push(x.to_bits());
+    }
+}
+
+impl Default for Digest {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Samples of the [Abry16] closed loop.
+pub const ABRY16_SAMPLES: usize = 2500;
+
+/// The reference of the closed loop at sample `k`: 3 mm steps every second, a 2e5 -> 4e5 N/m
+/// stiffness ramp, Kcl changes handled by the caller.
+fn reference(k: usize) -> Reference<f32> {
+    let t = k as f32 * 0.002;
+    let yd = if (k / 500) % 2 == 1 { 0.003 } else { -0.002 };
+    let kd = 2e5 + 2e5 * (t / 5.0).min(1.0);
+    Reference {
+        position_m: yd,
+        stiffness_n_per_m: kd,
+        stiffness_rate_n_per_m_s: if t < 5.0 { 4e4 } else { 0.0 },
+        ..Reference::default()
+    }
+}
+
+/// Runs the [Abry16] closed loop; `on_step(k, &servo, &m, &r)` is called before each sample
+/// (used by the firmware to time and measure the controller). Returns the digest of every
+/// voltage and flow command.
+pub fn abry16_closed_loop<S: AsRef<[f32]>>(
+    table: FlowTable<f32, S>,
+    mut on_step: impl FnMut(
+        &mut ServoController<f32, S>,
+        &Measurement<f32>,
+        &Reference<f32>,
+    ) -> pneu_core::control::ServoOutput<f32>,
+) -> Digest {
+    let law = match Backstepping::new(BacksteppingParams::<f32>::default()) {
+        Ok(l) => l,
+        Err(_) => return Digest(0),
+    };
+    let cyl: Cylinder<f32> = *law.cylinder();
+    let mut servo = ServoController::new(law, table);
+    let mut x = [0.0_f32, 0.0, 4e5, 4e5]; // y, v, pP, pN
+    let mut d = Digest::new();
+    for k in 0..ABRY16_SAMPLES {
+        if k == 1250 {
+            let _ = servo.law_mut().set_tuning_min_damping(1e6);
+        }
+        let m = Measurement { position_m: x[0], velocity_m_s: x[1], pressure_p_pa: x[2], pressure_n_pa: x[3] };
+        let r = reference(k);
+        let out = on_step(&mut servo, &m, &r);
+        d.push_f32(out.voltage_p_v);
+        d.push_f32(out.voltage_n_v);
+        d.push_f32(out.law.flows.qm_p_kg_s);
+        d.push_f32(out.law.flows.qm_n_kg_s);
+        d.push(out.law.fault.bits() as u32);
+        // plant: valves pass the table's flow at the commanded voltage; RK4, 4 x 0.5 ms
+        let (up, un) = (out.voltage_p_v, out.voltage_n_v);
+        let fext = if k >= 300 { 300.0 } else { 0.0 };
+        let h = 0.0005_f32;
+        let f = |s: &[f32; 4]| {
+            let q = ChamberFlows { qm_p_kg_s: servo.table().flow(s[2], up), qm_n_kg_s: servo.table().flow(s[3], un) };
+            let (dp, dn) = cyl.pressure_rates(s[0], s[1], s[2], s[3], q);
+            [s[1], cyl.acceleration(s[1], cyl.force(s[2], s[3]), fext), dp, dn]
+        };
+        for _ in 0..4 {
+            let k1 = f(&x);
+            let k2 = f(&add(&x, &k1, 0.5 * h));
+            let k3 = f(&add(&x, &k2, 0.5 * h));
+            let k4 = f(&add(&x, &k3, h));
+            for i in 0..4 {
+                x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+        }
+    }
+    d.push_f32(x[0]);
+    d
+}
+
+fn add(x: &[f32; 4], k: &[f32; 4], s: f32) -> [f32; 4] {
+    [x[0] + s * k[0], x[1] + s * k[1], x[2] + s * k[2], x[3] + s * k[3]]
+}
+
+/// Runs the [Zheng16] predictive controller over `seq` (`[x, v, pa, pb]` per sample); the
+/// command 15 N/mm at 5 mm starts at sample `command_at`. Digest of valve positions and
+/// predicted pressures.
+pub fn zheng16_replay(seq: &[f32], command_at: usize) -> Digest {
+    let p = PredictiveParams::<f32> { control_period_s: 0.5e-3, opening_time_s: 1e-3, ..PredictiveParams::default() };
+    let Ok(mut c) = PredictiveController::new(p) else { return Digest(0) };
+    let mut d = Digest::new();
+    for (k, s) in seq.chunks_exact(4).enumerate() {
+        let m = SpringMeasurement { position_m: s[0], velocity_m_s: s[1], pressure_a_pa: s[2], pressure_b_pa: s[3] };
+        if k < command_at {
+            continue;
+        }
+        let out = c.update(&m, &SpringCommand { stiffness_n_per_m: 15e3, equilibrium_m: 5e-3 });
+        let code = |v: ValvePosition| match v {
+            ValvePosition::Closed => 0u32,
+            ValvePosition::Supply => 1,
+            ValvePosition::Exhaust => 2,
+        };
+        d.push(code(out.a.valve) | code(out.b.valve) << 2 | (out.fault.bits() as u32) << 4);
+        d.push_f32(out.a.predicted_pressure_pa);
+        d.push_f32(out.b.predicted_pressure_pa);
+    }
+    d
+}
