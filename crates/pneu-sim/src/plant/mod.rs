@@ -341,9 +341,10 @@ impl Plant {
         let (fp, fn_) = self.valve_flows(x, pp, pn, act);
         // leakage: P -> N, P -> atm, N -> atm
         let patm = c.atmospheric_pressure_pa;
-        let q_pn = self.leak.mass_flow(c.leak_between_m2, pp, pn);
-        let q_pa = self.leak.mass_flow(c.leak_p_to_atmosphere_m2, pp, patm);
-        let q_na = self.leak.mass_flow(c.leak_n_to_atmosphere_m2, pn, patm);
+        let leak = |a: f64, p1: f64, p2: f64| if a > 0.0 { self.leak.mass_flow(a, p1, p2) } else { 0.0 };
+        let q_pn = leak(c.leak_between_m2, pp, pn);
+        let q_pa = leak(c.leak_p_to_atmosphere_m2, pp, patm);
+        let q_na = leak(c.leak_n_to_atmosphere_m2, pn, patm);
         let ts = gas.supply_temperature_k;
         let tw = gas.wall_temperature_k;
         let flows_p = [

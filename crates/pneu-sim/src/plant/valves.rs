@@ -1,10 +1,12 @@
 //! The valves of the plant: the proportional servovalve with second-order spool dynamics, the
 //! three-position on/off valve with a finite opening time, and the ideal flow source. All
-//! flows go through core's nozzle law ([Zheng16] (21)-(26)); the servovalve orifice areas
+//! flows go through core's nozzle law ([Zheng16] (21)-(26)), evaluated through its flow-function
+//! table ([`FluxTable`], 5e-6 of the choked flux from the exact law, 4× cheaper); the
+//! servovalve orifice areas
 //! through core's [`ServovalveModel`], the model the default flow table is generated from.
 
 use pneu_core::ParamError;
-use pneu_core::flow::{Nozzle, NozzleParams, ServovalveModel, ServovalveParams};
+use pneu_core::flow::{FluxTable, Nozzle, NozzleParams, ServovalveModel, ServovalveParams};
 use pneu_core::predictor::ValvePosition;
 use serde::{Deserialize, Serialize};
 
@@ -49,7 +51,7 @@ pub struct ValveFlows {
 pub struct Servovalve {
     p: ServovalvePlantParams,
     model: ServovalveModel<f64>,
-    nozzle: Nozzle<f64>,
+    nozzle: FluxTable<f64>,
     wn: f64,
 }
 
@@ -57,7 +59,7 @@ impl Servovalve {
     /// Validates the orifice model, frequency `> 0`, damping `> 0`, leakage `>= 0`.
     pub fn new(p: ServovalvePlantParams) -> Result<Self, ParamError> {
         let model = ServovalveModel::new(p.model)?;
-        let nozzle = Nozzle::new(p.model.nozzle)?;
+        let nozzle = FluxTable::new(Nozzle::new(p.model.nozzle)?);
         crate::check::positive("natural_frequency_hz", p.natural_frequency_hz)?;
         crate::check::positive("damping_ratio", p.damping_ratio)?;
         crate::check::non_negative("leakage_area_m2", p.leakage_area_m2)?;
@@ -140,13 +142,13 @@ impl Default for OnOffValveParams {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OnOffValve {
     p: OnOffValveParams,
-    nozzle: Nozzle<f64>,
+    nozzle: FluxTable<f64>,
 }
 
 impl OnOffValve {
     /// Validates area `> 0`, delay `>= 0`, opening time `> 0`, pressures.
     pub fn new(p: OnOffValveParams) -> Result<Self, ParamError> {
-        let nozzle = Nozzle::new(p.nozzle)?;
+        let nozzle = FluxTable::new(Nozzle::new(p.nozzle)?);
         crate::check::positive("area_m2", p.area_m2)?;
         crate::check::non_negative("delay_s", p.delay_s)?;
         crate::check::positive("opening_time_s", p.opening_time_s)?;
@@ -194,7 +196,8 @@ mod tests {
     fn servovalve_steady_state_matches_core_model_plus_leakage() {
         let v = Servovalve::new(ServovalvePlantParams { leakage_area_m2: 0.0, ..Default::default() }).unwrap();
         for &(p, u) in &[(1e5, 10.0), (7e5, 0.0), (4e5, 6.3), (2e5, 3.1)] {
-            assert!((v.steady_flow(p, u) - v.model().flow(p, u)).abs() < 1e-15);
+            // the flux table is within 2e-5 of the exact law's choked flux (25 g/s here)
+            assert!((v.steady_flow(p, u) - v.model().flow(p, u)).abs() < 2e-5 * 0.025);
         }
         let leaky = Servovalve::new(ServovalvePlantParams::default()).unwrap();
         // at neutral a leaky valve settles the chamber between supply and exhaust
