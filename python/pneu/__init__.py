@@ -6,23 +6,43 @@ are SI; pressures are absolute Pa.
 """
 
 from pneu._pneu import (
+    BacksteppingOutput,
+    FlowTable,
     SimulationError,
     Trace,
     Tuning,
     __version__,
+    at_inverse,
+    at_transform,
     bench_toml,
     min_damping,
+    nozzle_mass_flow,
     run_scenario,
     scenario_names,
+    simulate,
 )
+from pneu.control import Backstepping, PidSpring, PredictiveController, Predictor, Spring
+from pneu import params
 
 __all__ = [
+    "Backstepping",
+    "BacksteppingOutput",
+    "FlowTable",
+    "PidSpring",
+    "PredictiveController",
+    "Predictor",
     "SimulationError",
+    "Spring",
     "Trace",
     "Tuning",
     "__version__",
+    "at_inverse",
+    "at_transform",
     "bench_toml",
     "min_damping",
+    "nozzle_mass_flow",
+    "params",
     "run_scenario",
     "scenario_names",
+    "simulate",
 ]

@@ -87,3 +87,104 @@ def run_scenario(name: str) -> tuple[str, list[tuple[str, Trace]]]:
 def bench_toml(name: str) -> str:
     """A default bench as TOML (``abry16_realistic``, ``abry16_ideal``, ``zheng16_onoff``,
     ``zheng16_onoff_paper``, ``zheng16_proportional``)."""
+
+def simulate(scenario: str, bench_toml: str) -> Trace:
+    """Run a scenario on a bench given as TOML text (see ``bench_toml``); returns the trace."""
+
+def default_params(kind: str) -> str:
+    """Default parameters as JSON: ``cylinder``, ``backstepping``, ``nozzle``, ``servovalve``,
+    ``spring``, ``predictor``, ``predictive``, ``pid_spring``."""
+
+class BacksteppingOutput:
+    """One [Abry16] sample: commanded flows (kg/s), the law's terms, faults, voltages (V)."""
+
+    qm_p_kg_s: float
+    qm_n_kg_s: float
+    qm_a_kg_s: float
+    qm_t_kg_s: float
+    z1_m: float
+    z2_m_s: float
+    z3_n: float
+    z3i_n_s: float
+    z4_n_per_m: float
+    fd_n: float
+    fpneu_n: float
+    kpneu_n_per_m: float
+    saturated: bool
+    fault_bits: int
+    voltage_p_v: float
+    voltage_n_v: float
+
+class FlowTable:
+    """Servovalve flow table (kg/s over absolute Pa × V), [Abry16] Sec. III-C, validated."""
+
+    def __init__(self, pressures_pa: list[float], voltages_v: list[float], flows_kg_s: list[float], neutral_voltage_v: float = 5.0) -> None: ...
+    @staticmethod
+    def default() -> FlowTable:
+        """The generated MPYE-like table (273 entries, 1-7 bar × 0-10 V)."""
+    @staticmethod
+    def from_csv(text: str, neutral_voltage_v: float = 5.0) -> FlowTable:
+        """Parse ``pressure_pa,voltage_v,mass_flow_kg_s`` CSV; ``ValueError`` names the line."""
+    def to_csv(self) -> str: ...
+    def flow(self, p_pa: float, u_v: float) -> float:
+        """Mass flow (kg/s), bilinear."""
+    def voltage(self, p_pa: float, q_kg_s: float) -> tuple[float, str]:
+        """Voltage (V) for a flow at a pressure, and ``exact``/``saturated_low``/``saturated_high``/``invalid_input``."""
+    def arrays(self) -> tuple["numpy.typing.NDArray[numpy.float64]", "numpy.typing.NDArray[numpy.float64]", "numpy.typing.NDArray[numpy.float64]"]: ...
+
+class Backstepping:
+    """[Abry16] controller (16)-(32) from ``pneu.params.BacksteppingParams`` JSON; see ``pneu.Backstepping``."""
+
+    def __init__(self, params_json: str, table: FlowTable | None = None) -> None: ...
+    def step(self, y_m: float, v_m_s: float, p_p_pa: float, p_n_pa: float, yd_m: float = 0.0, vd_m_s: float = 0.0, ad_m_s2: float = 0.0, jd_m_s3: float = 0.0, kd_n_per_m: float = 3e5, dkd_n_per_m_s: float = 0.0) -> BacksteppingOutput:
+        """One sample (SI, absolute Pa); bad measurements give the safe command and ``fault_bits``."""
+    def step_many(self, y_m: "numpy.typing.NDArray[numpy.float64]", v_m_s: "numpy.typing.NDArray[numpy.float64]", p_p_pa: "numpy.typing.NDArray[numpy.float64]", p_n_pa: "numpy.typing.NDArray[numpy.float64]", yd_m: "numpy.typing.NDArray[numpy.float64]", vd_m_s: "numpy.typing.NDArray[numpy.float64]", ad_m_s2: "numpy.typing.NDArray[numpy.float64]", jd_m_s3: "numpy.typing.NDArray[numpy.float64]", kd_n_per_m: "numpy.typing.NDArray[numpy.float64]", dkd_n_per_m_s: "numpy.typing.NDArray[numpy.float64]") -> dict[str, "numpy.typing.NDArray[numpy.float64]"]:
+        """A whole log in one call (GIL released)."""
+    def set_tuning(self, kcl_n_per_m: float, bcl_n_s_per_m: float | None = None) -> None:
+        """Change ``(Kcl, Bcl)`` between samples, validated by (43)."""
+    def reset(self) -> None: ...
+    @property
+    def kcl_n_per_m(self) -> float: ...
+    @property
+    def bcl_n_s_per_m(self) -> float: ...
+    @property
+    def z3i_n_s(self) -> float: ...
+
+class PredictiveController:
+    """[Zheng16] predictive on/off valve controller."""
+
+    def __init__(self, params_json: str) -> None: ...
+    def update(self, x_m: float, v_m_s: float, pa_pa: float, pb_pa: float, k_n_per_m: float, xe_m: float) -> tuple[int, int, int]:
+        """``(valve_a, valve_b, fault_bits)``, valves 1 supply, 0 closed, -1 exhaust."""
+    def target_masses_kg(self) -> tuple[float, float]: ...
+
+class PidSpring:
+    """[Zheng16] PID force-loop spring."""
+
+    def __init__(self, params_json: str) -> None: ...
+    def step(self, x_m: float, v_m_s: float, pa_pa: float, pb_pa: float, k_n_per_m: float, xe_m: float) -> tuple[float, float, float, float, int]:
+        """``(command, voltage_v, desired_force_n, force_n, fault_bits)``."""
+
+class Predictor:
+    """Chamber pressure predictor, [Zheng16] (20), (27)-(32)."""
+
+    def __init__(self, params_json: str) -> None: ...
+    def predict(self, p0_pa: float, volume_m3: float, volume_rate_m3_s: float, valve: str, horizon_s: float) -> float: ...
+
+class Spring:
+    """Single-rod cylinder as a spring, [Zheng16] (1)-(19)."""
+
+    def __init__(self, params_json: str) -> None: ...
+    def masses_for(self, k_n_per_m: float, xe_m: float, x_now_m: float = 0.0, at: str = "equilibrium") -> tuple[float, float]: ...
+    def stiffness(self, ma_kg: float, mb_kg: float, x_m: float) -> float: ...
+    def equilibrium(self, ma_kg: float, mb_kg: float) -> float: ...
+    def force(self, ma_kg: float, mb_kg: float, x_m: float) -> float: ...
+
+def nozzle_mass_flow(area_m2: float, p1_pa: float, p2_pa: float, params_json: str | None = None) -> float:
+    """Signed mass flow (kg/s) from ``p1_pa`` to ``p2_pa``, [Zheng16] (21)-(26)."""
+
+def at_transform(v0_m3: float, vp_m3: float, vn_m3: float, qm_p_kg_s: float, qm_n_kg_s: float) -> tuple[float, float]:
+    """``(qmA, qmT)``, [Abry16] (7)-(8)."""
+
+def at_inverse(v0_m3: float, vp_m3: float, vn_m3: float, qm_a_kg_s: float, qm_t_kg_s: float) -> tuple[float, float]:
+    """``(qmP, qmN)``, [Abry16] (32)."""

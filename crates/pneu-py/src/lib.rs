@@ -2,7 +2,10 @@
 //! only; every computation lives in `pneu-core` and `pneu-sim`.
 #![allow(missing_docs)] // pyo3 macros generate undocumented items; the .pyi carries the docs
 
+mod control;
 mod error;
+mod flow;
+mod params;
 mod sim;
 mod tuning;
 
@@ -14,5 +17,8 @@ fn _pneu(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     tuning::register(m)?;
     sim::register(m)?;
+    control::register(m)?;
+    flow::register(m)?;
+    m.add_function(wrap_pyfunction!(params::default_params, m)?)?;
     Ok(())
 }

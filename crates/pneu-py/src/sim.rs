@@ -66,6 +66,45 @@ fn run_scenario<'py>(py: Python<'py>, name: &str) -> PyResult<(String, Bound<'py
     Ok((report.summary.to_string(), traces))
 }
 
+/// Runs scenario `scenario` (`abry16_test1` ... `abry16_test5`, `zheng16_exp1`,
+/// `zheng16_exp2`, `zheng16_pid`) on a bench given as TOML text; the bench kind must fit the
+/// scenario. Returns the trace.
+#[pyfunction]
+fn simulate(py: Python<'_>, scenario: &str, bench_toml: &str) -> PyResult<PyTrace> {
+    use pneu_sim::scenario::{abry16, zheng16};
+    let path = std::path::Path::new("<bench>");
+    let sc = scenario.to_string();
+    let text = bench_toml.to_string();
+    let abry = match scenario {
+        "abry16_test1" => Some(abry16::test1()),
+        "abry16_test2" => Some(abry16::test2()),
+        "abry16_test3" => Some(abry16::test3()),
+        "abry16_test4" => Some(abry16::test4()),
+        "abry16_test5" => Some(abry16::test5()),
+        _ => None,
+    };
+    let zheng = match scenario {
+        "zheng16_exp1" => Some(zheng16::exp1()),
+        "zheng16_exp2" => Some(zheng16::exp2()),
+        "zheng16_pid" => Some(zheng16::pid()),
+        _ => None,
+    };
+    let tr = match (abry, zheng) {
+        (Some(s), _) => {
+            let b: Abry16Bench = pneu_sim::bench::from_toml(&text, path)
+                .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+            py.detach(|| pneu_sim::run_abry16(&b, &s)).map_err(error::sim)?
+        }
+        (None, Some(s)) => {
+            let b: Zheng16Bench = pneu_sim::bench::from_toml(&text, path)
+                .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+            py.detach(|| pneu_sim::run_zheng16(&b, &s)).map_err(error::sim)?
+        }
+        _ => return Err(pyo3::exceptions::PyValueError::new_err(format!("unknown scenario {sc:?}"))),
+    };
+    Ok(PyTrace(tr))
+}
+
 /// A default bench as TOML: `abry16_realistic`, `abry16_ideal`, `zheng16_onoff`,
 /// `zheng16_onoff_paper`, `zheng16_proportional`.
 #[pyfunction]
@@ -85,6 +124,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario_names, m)?)?;
     m.add_function(wrap_pyfunction!(run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(bench_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add("SimulationError", m.py().get_type::<error::SimulationError>())?;
     Ok(())
 }

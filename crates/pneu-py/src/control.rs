@@ -1,0 +1,330 @@
+//! Controllers with per-sample `step` and a vectorised `step_many`. Wrappers only.
+
+use numpy::{PyArray1, PyReadonlyArray1};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use pneu_core::control::{
+    Backstepping, BacksteppingOutput, BacksteppingParams, Measurement, PidSpring, PidSpringParams,
+    PredictiveController, PredictiveParams, Reference, ServoController, SpringCommand, SpringMeasurement,
+};
+use pneu_core::predictor::ValvePosition;
+
+use crate::error;
+use crate::flow::PyFlowTable;
+use crate::params::parse;
+
+fn valve_code(v: ValvePosition) -> i8 {
+    match v {
+        ValvePosition::Closed => 0,
+        ValvePosition::Supply => 1,
+        ValvePosition::Exhaust => -1,
+    }
+}
+
+/// One [Abry16] sample's output.
+#[pyclass(name = "BacksteppingOutput", frozen, get_all, module = "pneu._pneu")]
+pub struct PyBacksteppingOutput {
+    qm_p_kg_s: f64,
+    qm_n_kg_s: f64,
+    qm_a_kg_s: f64,
+    qm_t_kg_s: f64,
+    z1_m: f64,
+    z2_m_s: f64,
+    z3_n: f64,
+    z3i_n_s: f64,
+    z4_n_per_m: f64,
+    fd_n: f64,
+    fpneu_n: f64,
+    kpneu_n_per_m: f64,
+    saturated: bool,
+    fault_bits: u8,
+    voltage_p_v: f64,
+    voltage_n_v: f64,
+}
+
+impl PyBacksteppingOutput {
+    fn new(o: &BacksteppingOutput<f64>, voltages: (f64, f64)) -> Self {
+        PyBacksteppingOutput {
+            qm_p_kg_s: o.flows.qm_p_kg_s,
+            qm_n_kg_s: o.flows.qm_n_kg_s,
+            qm_a_kg_s: o.at.qm_a_kg_s,
+            qm_t_kg_s: o.at.qm_t_kg_s,
+            z1_m: o.errors.z1_m,
+            z2_m_s: o.errors.z2_m_s,
+            z3_n: o.errors.z3_n,
+            z3i_n_s: o.z3i_n_s,
+            z4_n_per_m: o.errors.z4_n_per_m,
+            fd_n: o.errors.fd_n,
+            fpneu_n: o.errors.fpneu_n,
+            kpneu_n_per_m: o.errors.kpneu_n_per_m,
+            saturated: o.saturated,
+            fault_bits: o.fault.bits(),
+            voltage_p_v: voltages.0,
+            voltage_n_v: voltages.1,
+        }
+    }
+}
+
+enum Law {
+    Flows(Backstepping<f64>),
+    Servo(ServoController<f64, Vec<f64>>),
+}
+
+/// The [Abry16] controller; with a flow table it also returns the valve voltages.
+#[pyclass(name = "Backstepping", subclass, module = "pneu._pneu")]
+pub struct PyBackstepping(Law);
+
+fn meas(y: f64, v: f64, pp: f64, pn: f64) -> Measurement<f64> {
+    Measurement { position_m: y, velocity_m_s: v, pressure_p_pa: pp, pressure_n_pa: pn }
+}
+
+impl PyBackstepping {
+    fn law(&self) -> &Backstepping<f64> {
+        match &self.0 {
+            Law::Flows(l) => l,
+            Law::Servo(s) => s.law(),
+        }
+    }
+    fn law_mut(&mut self) -> &mut Backstepping<f64> {
+        match &mut self.0 {
+            Law::Flows(l) => l,
+            Law::Servo(s) => s.law_mut(),
+        }
+    }
+    fn step_raw(&mut self, m: &Measurement<f64>, r: &Reference<f64>) -> (BacksteppingOutput<f64>, (f64, f64)) {
+        match &mut self.0 {
+            Law::Flows(l) => (l.step(m, r), (f64::NAN, f64::NAN)),
+            Law::Servo(s) => {
+                let o = s.step(m, r);
+                (o.law, (o.voltage_p_v, o.voltage_n_v))
+            }
+        }
+    }
+}
+
+#[pymethods]
+impl PyBackstepping {
+    #[new]
+    #[pyo3(signature = (params_json, table=None))]
+    fn new(params_json: &str, table: Option<&PyFlowTable>) -> PyResult<Self> {
+        let p: BacksteppingParams<f64> = parse(params_json, "BacksteppingParams")?;
+        let law = Backstepping::new(p).map_err(error::param)?;
+        Ok(PyBackstepping(match table {
+            None => Law::Flows(law),
+            Some(t) => Law::Servo(ServoController::new(law, t.0.clone())),
+        }))
+    }
+
+    /// One sample (SI, absolute Pa). Never raises on bad measurements: see `fault_bits`.
+    #[pyo3(signature = (y_m, v_m_s, p_p_pa, p_n_pa, yd_m=0.0, vd_m_s=0.0, ad_m_s2=0.0, jd_m_s3=0.0, kd_n_per_m=3e5, dkd_n_per_m_s=0.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &mut self,
+        y_m: f64,
+        v_m_s: f64,
+        p_p_pa: f64,
+        p_n_pa: f64,
+        yd_m: f64,
+        vd_m_s: f64,
+        ad_m_s2: f64,
+        jd_m_s3: f64,
+        kd_n_per_m: f64,
+        dkd_n_per_m_s: f64,
+    ) -> PyBacksteppingOutput {
+        let r = Reference {
+            position_m: yd_m,
+            velocity_m_s: vd_m_s,
+            acceleration_m_s2: ad_m_s2,
+            jerk_m_s3: jd_m_s3,
+            stiffness_n_per_m: kd_n_per_m,
+            stiffness_rate_n_per_m_s: dkd_n_per_m_s,
+        };
+        let (o, u) = self.step_raw(&meas(y_m, v_m_s, p_p_pa, p_n_pa), &r);
+        PyBacksteppingOutput::new(&o, u)
+    }
+
+    /// Runs a whole log through the controller: arrays of equal length in, a dict of arrays
+    /// out (`qm_p_kg_s`, `qm_n_kg_s`, `qm_a_kg_s`, `qm_t_kg_s`, `z1_m` ... `voltage_n_v`,
+    /// `fault_bits`). Releases the GIL.
+    #[pyo3(signature = (y_m, v_m_s, p_p_pa, p_n_pa, yd_m, vd_m_s, ad_m_s2, jd_m_s3, kd_n_per_m, dkd_n_per_m_s))]
+    #[allow(clippy::too_many_arguments)]
+    fn step_many<'py>(
+        &mut self,
+        py: Python<'py>,
+        y_m: PyReadonlyArray1<'py, f64>,
+        v_m_s: PyReadonlyArray1<'py, f64>,
+        p_p_pa: PyReadonlyArray1<'py, f64>,
+        p_n_pa: PyReadonlyArray1<'py, f64>,
+        yd_m: PyReadonlyArray1<'py, f64>,
+        vd_m_s: PyReadonlyArray1<'py, f64>,
+        ad_m_s2: PyReadonlyArray1<'py, f64>,
+        jd_m_s3: PyReadonlyArray1<'py, f64>,
+        kd_n_per_m: PyReadonlyArray1<'py, f64>,
+        dkd_n_per_m_s: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let cols = [&y_m, &v_m_s, &p_p_pa, &p_n_pa, &yd_m, &vd_m_s, &ad_m_s2, &jd_m_s3, &kd_n_per_m, &dkd_n_per_m_s];
+        let slices: Vec<&[f64]> = cols
+            .iter()
+            .map(|a| a.as_slice())
+            .collect::<Result<_, _>>()
+            .map_err(|e| PyValueError::new_err(format!("arrays must be contiguous float64: {e}")))?;
+        let n = slices[0].len();
+        if let Some(bad) = slices.iter().position(|s| s.len() != n) {
+            return Err(PyValueError::new_err(format!(
+                "all arrays must have length {n}; argument {bad} has {}",
+                slices[bad].len()
+            )));
+        }
+        let mut out = vec![vec![0.0; n]; 15];
+        py.detach(|| {
+            for i in 0..n {
+                let s = |k: usize| slices[k][i];
+                let r = Reference {
+                    position_m: s(4),
+                    velocity_m_s: s(5),
+                    acceleration_m_s2: s(6),
+                    jerk_m_s3: s(7),
+                    stiffness_n_per_m: s(8),
+                    stiffness_rate_n_per_m_s: s(9),
+                };
+                let (o, u) = self.step_raw(&meas(s(0), s(1), s(2), s(3)), &r);
+                let row = [
+                    o.flows.qm_p_kg_s,
+                    o.flows.qm_n_kg_s,
+                    o.at.qm_a_kg_s,
+                    o.at.qm_t_kg_s,
+                    o.errors.z1_m,
+                    o.errors.z2_m_s,
+                    o.errors.z3_n,
+                    o.z3i_n_s,
+                    o.errors.z4_n_per_m,
+                    o.errors.fd_n,
+                    o.errors.fpneu_n,
+                    o.errors.kpneu_n_per_m,
+                    u.0,
+                    u.1,
+                    f64::from(o.fault.bits()),
+                ];
+                for (c, v) in out.iter_mut().zip(row) {
+                    c[i] = v;
+                }
+            }
+        });
+        let names = [
+            "qm_p_kg_s",
+            "qm_n_kg_s",
+            "qm_a_kg_s",
+            "qm_t_kg_s",
+            "z1_m",
+            "z2_m_s",
+            "z3_n",
+            "z3i_n_s",
+            "z4_n_per_m",
+            "fd_n",
+            "fpneu_n",
+            "kpneu_n_per_m",
+            "voltage_p_v",
+            "voltage_n_v",
+            "fault_bits",
+        ];
+        let d = PyDict::new(py);
+        for (name, col) in names.iter().zip(out) {
+            d.set_item(name, PyArray1::from_vec(py, col))?;
+        }
+        Ok(d)
+    }
+
+    /// Changes `(Kcl, Bcl)` for the next sample; `bcl_n_s_per_m=None` selects the (43) minimum.
+    #[pyo3(signature = (kcl_n_per_m, bcl_n_s_per_m=None))]
+    fn set_tuning(&mut self, kcl_n_per_m: f64, bcl_n_s_per_m: Option<f64>) -> PyResult<()> {
+        let law = self.law_mut();
+        match bcl_n_s_per_m {
+            Some(b) => law.set_tuning(kcl_n_per_m, b),
+            None => law.set_tuning_min_damping(kcl_n_per_m),
+        }
+        .map_err(error::param)
+    }
+
+    /// Clears the integrator.
+    fn reset(&mut self) {
+        self.law_mut().reset();
+    }
+
+    #[getter]
+    fn kcl_n_per_m(&self) -> f64 {
+        self.law().tuning().kcl_n_per_m()
+    }
+    #[getter]
+    fn bcl_n_s_per_m(&self) -> f64 {
+        self.law().tuning().bcl_n_s_per_m()
+    }
+    #[getter]
+    fn z3i_n_s(&self) -> f64 {
+        self.law().z3i_n_s()
+    }
+}
+
+/// The [Zheng16] predictive on/off valve controller.
+#[pyclass(name = "PredictiveController", subclass, module = "pneu._pneu")]
+pub struct PyPredictive(PredictiveController<f64>);
+
+#[pymethods]
+impl PyPredictive {
+    #[new]
+    fn new(params_json: &str) -> PyResult<Self> {
+        let p: PredictiveParams<f64> = parse(params_json, "PredictiveParams")?;
+        PredictiveController::new(p).map(PyPredictive).map_err(error::param)
+    }
+
+    /// One control period: returns `(valve_a, valve_b, fault_bits)` with valves coded
+    /// 1 = supply, 0 = closed, -1 = exhaust.
+    fn update(&mut self, x_m: f64, v_m_s: f64, pa_pa: f64, pb_pa: f64, k_n_per_m: f64, xe_m: f64) -> (i8, i8, u8) {
+        let m = SpringMeasurement { position_m: x_m, velocity_m_s: v_m_s, pressure_a_pa: pa_pa, pressure_b_pa: pb_pa };
+        let o = self.0.update(&m, &SpringCommand { stiffness_n_per_m: k_n_per_m, equilibrium_m: xe_m });
+        (valve_code(o.a.valve), valve_code(o.b.valve), o.fault.bits())
+    }
+
+    /// Target air masses `(ma, mb)` (kg) of the current command.
+    fn target_masses_kg(&self) -> (f64, f64) {
+        let t = self.0.target();
+        (t.mass_a_kg, t.mass_b_kg)
+    }
+}
+
+/// The [Zheng16] PID force-loop spring.
+#[pyclass(name = "PidSpring", subclass, module = "pneu._pneu")]
+pub struct PyPidSpring(PidSpring<f64>);
+
+#[pymethods]
+impl PyPidSpring {
+    #[new]
+    fn new(params_json: &str) -> PyResult<Self> {
+        let p: PidSpringParams<f64> = parse(params_json, "PidSpringParams")?;
+        PidSpring::new(p).map(PyPidSpring).map_err(error::param)
+    }
+
+    /// One sample: `(command, voltage_v, desired_force_n, force_n, fault_bits)`.
+    fn step(
+        &mut self,
+        x_m: f64,
+        v_m_s: f64,
+        pa_pa: f64,
+        pb_pa: f64,
+        k_n_per_m: f64,
+        xe_m: f64,
+    ) -> (f64, f64, f64, f64, u8) {
+        let m = SpringMeasurement { position_m: x_m, velocity_m_s: v_m_s, pressure_a_pa: pa_pa, pressure_b_pa: pb_pa };
+        let o = self.0.step(&m, &SpringCommand { stiffness_n_per_m: k_n_per_m, equilibrium_m: xe_m });
+        (o.command, o.voltage_v, o.desired_force_n, o.force_n, o.fault.bits())
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyBacksteppingOutput>()?;
+    m.add_class::<PyBackstepping>()?;
+    m.add_class::<PyPredictive>()?;
+    m.add_class::<PyPidSpring>()?;
+    Ok(())
+}

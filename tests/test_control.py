@@ -1,0 +1,109 @@
+"""Controllers and models from Python: values, errors naming parameters, parity with the Rust
+runner, and the vectorised log call."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+import pneu
+from pneu.params import BacksteppingParams, PredictiveParams
+
+
+def test_backstepping_step_and_faults():
+    c = pneu.Backstepping()
+    o = c.step(0.0, 0.0, 4e5, 4e5, kd_n_per_m=3e5)
+    assert o.fault_bits == 0 and abs(o.z3_n) < 1e-9  # at rest on target with equal pressures
+    bad = c.step(float("nan"), 0.0, 4e5, 4e5)
+    assert bad.fault_bits & 1 and bad.qm_p_kg_s == 0.0 and bad.qm_n_kg_s == 0.0  # safe command
+    with_table = pneu.Backstepping(table=pneu.FlowTable.default())
+    o = with_table.step(0.001, 0.0, 4e5, 4e5)
+    assert o.voltage_p_v < 5.0 < o.voltage_n_v  # too far to +y: vent P, fill N
+
+
+@pytest.mark.parametrize(
+    "change, field",
+    [
+        (dict(kcl_n_per_m=100.0), "kcl_n_per_m"),
+        (dict(bcl_n_s_per_m=1e3), "bcl_n_s_per_m"),
+        (dict(c3_per_s=-1.0), "c3_per_s"),
+        (dict(sample_period_s=float("nan")), "sample_period_s"),
+    ],
+)
+def test_invalid_parameters_raise_value_error_naming_them(change, field):
+    with pytest.raises(ValueError, match=field):
+        pneu.Backstepping(dataclasses.replace(BacksteppingParams(), **change))
+
+
+def test_v0_bound_and_unknown_fields():
+    p = BacksteppingParams()
+    p.cylinder.half_volume_m3 = p.cylinder.area_m2 * p.cylinder.half_stroke_m
+    with pytest.raises(ValueError, match="half_volume_m3.*V0 > S\\*ymax"):
+        pneu.Backstepping(p)
+    with pytest.raises(TypeError):
+        pneu.Backstepping({"kcl_n_per_m": 1e5})  # a dict is not a parameter set
+    with pytest.raises(ValueError, match="not monotonic|non-decreasing"):
+        pneu.FlowTable([1e5, 7e5], [0.0, 10.0], [0.01, 0.0, 0.0, 0.01])
+
+
+def test_retuning_and_tables():
+    c = pneu.Backstepping()
+    c.set_tuning(1e6)
+    assert c.bcl_n_s_per_m == pytest.approx(pneu.min_damping(125.0, 1e6), rel=1e-12)
+    with pytest.raises(ValueError, match="bcl_n_s_per_m"):
+        c.set_tuning(1e5, 6.8e3)
+    t = pneu.FlowTable.default()
+    u, status = t.voltage(4e5, 0.005)
+    assert status == "exact" and t.flow(4e5, u) == pytest.approx(0.005, abs=1e-15)
+    back = pneu.FlowTable.from_csv(t.to_csv())
+    assert np.array_equal(back.arrays()[2], t.arrays()[2])
+    with pytest.raises(ValueError, match="line 3"):
+        pneu.FlowTable.from_csv("pressure_pa,voltage_v,mass_flow_kg_s\n1e5,0,0\n1e5,x,0\n")
+
+
+def test_parity_python_stepped_controller_reproduces_the_rust_runner():
+    # ideal bench, exact sensors: feed the runner's recorded measurements and references
+    # back through a Python-stepped controller; the commands must match bit for bit
+    tr = pneu.simulate("abry16_test2", pneu.bench_toml("abry16_ideal"))
+    a = tr.arrays()
+    c = pneu.Backstepping()
+    c.set_tuning(5e5)
+    n = 2000
+    for i in range(n):
+        o = c.step(a["meas_position_m"][i], a["meas_velocity_m_s"][i], a["meas_pressure_p_pa"][i],
+                   a["meas_pressure_n_pa"][i], a["ref_position_m"][i], 0.0, 0.0, 0.0, a["ref_stiffness_n_per_m"][i], 0.0)
+        assert o.qm_p_kg_s == a["qm_p_kg_s"][i] and o.qm_n_kg_s == a["qm_n_kg_s"][i], i
+    # the vectorised call gives the same result in one call
+    c2 = pneu.Backstepping()
+    c2.set_tuning(5e5)
+    z = np.zeros(n)
+    out = c2.step_many(a["meas_position_m"][:n].copy(), a["meas_velocity_m_s"][:n].copy(),
+                       a["meas_pressure_p_pa"][:n].copy(), a["meas_pressure_n_pa"][:n].copy(),
+                       a["ref_position_m"][:n].copy(), z, z, z, a["ref_stiffness_n_per_m"][:n].copy(), z)
+    assert np.array_equal(out["qm_p_kg_s"], a["qm_p_kg_s"][:n])
+    with pytest.raises(ValueError, match="length"):
+        c2.step_many(z, z, z, z, z, z, z, z, z, np.zeros(3))
+
+
+def test_zheng16_models_from_python():
+    s = pneu.Spring()
+    ma, mb = s.masses_for(15e3, 5e-3)
+    assert s.stiffness(ma, mb, 5e-3) == pytest.approx(15e3, rel=1e-12)
+    assert s.equilibrium(ma, mb) == pytest.approx(5e-3, abs=1e-12)
+    with pytest.raises(ValueError, match="pressure_[ab]_pa"):
+        s.masses_for(400e3, 0.0)
+    pred = pneu.Predictor()
+    p = pred.predict(101325.0, 2e-5, 0.0, "supply", 0.005)
+    assert 1.5e5 < p < 653e3
+    with pytest.raises(ValueError, match="valve"):
+        pred.predict(1e5, 2e-5, 0.0, "open", 0.005)
+    c = pneu.PredictiveController(dataclasses.replace(PredictiveParams(), mass_deadband=0.02))
+    assert c.update(0.0, 0.0, 101325.0, 101325.0, 15e3, 5e-3)[:2] == (1, 1)  # both fill
+    q = pneu.nozzle_mass_flow(15e-6, 7e5, 1e5)
+    assert q == pytest.approx(0.8 * 15e-6 * 7e5 * math.sqrt(1.4 / (287 * 293) * (2 / 2.4) ** 6), rel=1e-12)
+    qa, qt = pneu.at_transform(2e-4, 2.5e-4, 1.5e-4, 0.01, -0.004)
+    assert pneu.at_inverse(2e-4, 2.5e-4, 1.5e-4, qa, qt) == pytest.approx((0.01, -0.004), abs=1e-15)
+    pid = pneu.PidSpring()
+    cmd, volt, fd, f, fault = pid.step(0.01, 0.0, 3e5, 3e5, 5e3, 0.0)
+    assert fd == -50.0 and cmd < 0.0 and fault == 0
