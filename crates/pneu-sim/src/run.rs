@@ -19,7 +19,7 @@ use crate::integrate::{System, rk4_step};
 use crate::model_plant::{MODEL_STATE_LEN, ModelPlant};
 use crate::plant::load::MotorParams;
 use crate::plant::sensors::Sensors;
-use crate::plant::{Actuation, LoadKind, Plant, STATE_LEN, ValveSet, ix};
+use crate::plant::{Actuation, Driven, LoadKind, Plant, STATE_LEN, ValveSet, ix};
 use crate::record::trace::{Signal, Trace};
 use crate::scenario::{Abry16Scenario, Zheng16Scenario};
 
@@ -57,18 +57,6 @@ impl std::error::Error for SimError {}
 impl From<ParamError> for SimError {
     fn from(e: ParamError) -> Self {
         SimError::Param(e)
-    }
-}
-
-struct Held<'a> {
-    plant: &'a Plant,
-    act: Actuation,
-    motor_n: f64,
-}
-
-impl System<STATE_LEN> for Held<'_> {
-    fn derivatives(&self, t: f64, x: &[f64; STATE_LEN], dx: &mut [f64; STATE_LEN]) {
-        self.plant.derivatives(t, x, &self.act, self.motor_n, dx);
     }
 }
 
@@ -257,7 +245,7 @@ pub fn run_abry16(bench: &Abry16Bench, sc: &Abry16Scenario) -> Result<Trace, Sim
                     (o.valve_flow_p_kg_s, o.valve_flow_n_kg_s),
                 );
                 trace.push(t, &row);
-                let sys = Held { plant, act, motor_n: motor };
+                let sys = Driven { plant, actuation: act, motor_command_n: motor };
                 for j in 0..n_sub {
                     rk4_step(&sys, t + j as f64 * h, x, h);
                 }
@@ -536,7 +524,7 @@ pub fn run_zheng16(bench: &Zheng16Bench, sc: &Zheng16Scenario) -> Result<Trace, 
             x[ix::SUPPLY_MASS],
         ];
         trace.push(t, &row);
-        let sys = Held { plant: &plant, act, motor_n: 0.0 };
+        let sys = Driven { plant: &plant, actuation: act, motor_command_n: 0.0 };
         for j in 0..n_sub {
             rk4_step(&sys, t + j as f64 * h, &mut x, h);
         }

@@ -3,16 +3,9 @@
 #![allow(clippy::unwrap_used)]
 
 use pneu_sim::bench::abry16::realistic_plant;
-use pneu_sim::integrate::{System, rk4_step};
+use pneu_sim::integrate::rk4_step;
 use pneu_sim::plant::chamber::Thermal;
-use pneu_sim::plant::{Actuation, Plant, PlantParams, STATE_LEN, ix};
-
-struct Held<'a>(&'a Plant, Actuation, f64);
-impl System<STATE_LEN> for Held<'_> {
-    fn derivatives(&self, t: f64, x: &[f64; STATE_LEN], dx: &mut [f64; STATE_LEN]) {
-        self.0.derivatives(t, x, &self.1, self.2, dx);
-    }
-}
+use pneu_sim::plant::{Actuation, Driven, Plant, PlantParams, STATE_LEN, ix};
 
 fn simulate(p: PlantParams, act: Actuation, motor_n: f64, x0: [f64; STATE_LEN], secs: f64) -> Vec<[f64; STATE_LEN]> {
     let plant = Plant::new(p).unwrap();
@@ -20,7 +13,7 @@ fn simulate(p: PlantParams, act: Actuation, motor_n: f64, x0: [f64; STATE_LEN], 
     let h = 1e-5;
     let mut out = Vec::new();
     for k in 0..(secs / h) as usize {
-        rk4_step(&Held(&plant, act, motor_n), k as f64 * h, &mut x, h);
+        rk4_step(&Driven { plant: &plant, actuation: act, motor_command_n: motor_n }, k as f64 * h, &mut x, h);
         out.push(x);
     }
     out

@@ -190,7 +190,7 @@ impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
     /// The flow curve at `p` is non-decreasing in voltage. Where it equals `q` on an interval
     /// (a dead zone), the point of that interval closest to the neutral voltage is returned.
     /// Flows beyond the achievable range give the end voltage and a saturation status. Never
-    /// panics; O(nu).
+    /// panics; O(log nu).
     pub fn voltage(&self, p_pa: T, q_kg_s: T) -> VoltageCommand<T> {
         if !(p_pa.is_finite() && q_kg_s.is_finite()) {
             return VoltageCommand { voltage_v: self.neutral, status: InverseStatus::InvalidInput };
@@ -207,24 +207,23 @@ impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
         let interp = |j: usize, a: T, b: T| {
             if b > a { u[j] + (q_kg_s - a) / (b - a) * (u[j + 1] - u[j]) } else { u[j] }
         };
-        // lowest voltage reaching q
-        let mut lo = u[0];
-        for j in 0..nu - 1 {
-            let (a, b) = (self.row(i, w, j), self.row(i, w, j + 1));
-            if b >= q_kg_s {
-                lo = interp(j, a, b);
-                break;
-            }
+        // The row is non-decreasing in voltage, so both crossings are found by bisection.
+        // lowest voltage reaching q: the first column k >= 1 with row(k) >= q
+        let (mut a, mut b) = (1, nu - 1);
+        while a < b {
+            let m = (a + b) / 2;
+            if self.row(i, w, m) >= q_kg_s { b = m } else { a = m + 1 }
         }
-        // highest voltage not exceeding q
-        let mut hi = u[nu - 1];
-        for j in (0..nu - 1).rev() {
-            let (a, b) = (self.row(i, w, j), self.row(i, w, j + 1));
-            if a <= q_kg_s {
-                hi = if b > a { interp(j, a, b) } else { u[j + 1] };
-                break;
-            }
+        let j = a - 1;
+        let lo = interp(j, self.row(i, w, j), self.row(i, w, j + 1));
+        // highest voltage not exceeding q: the last column j <= nu-2 with row(j) <= q
+        let (mut a, mut b) = (0, nu - 2);
+        while a < b {
+            let m = (a + b).div_ceil(2);
+            if self.row(i, w, m) <= q_kg_s { a = m } else { b = m - 1 }
         }
+        let (ra, rb) = (self.row(i, w, a), self.row(i, w, a + 1));
+        let hi = if rb > ra { interp(a, ra, rb) } else { u[a + 1] };
         let hi = hi.max(lo);
         VoltageCommand { voltage_v: self.neutral.clamp_to(lo, hi), status: InverseStatus::Exact }
     }

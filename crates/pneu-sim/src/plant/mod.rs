@@ -166,6 +166,24 @@ enum Valves {
     Ideal,
 }
 
+/// The plant with its inputs held over an integration step: the [`System`] that
+/// [`rk4_step`](crate::integrate::rk4_step) integrates.
+#[derive(Debug, Clone, Copy)]
+pub struct Driven<'a> {
+    /// The plant.
+    pub plant: &'a Plant,
+    /// The held actuator command.
+    pub actuation: Actuation,
+    /// The held motor force command (N).
+    pub motor_command_n: f64,
+}
+
+impl crate::integrate::System<STATE_LEN> for Driven<'_> {
+    fn derivatives(&self, t_s: f64, x: &[f64; STATE_LEN], dx: &mut [f64; STATE_LEN]) {
+        self.plant.derivatives(t_s, x, &self.actuation, self.motor_command_n, dx);
+    }
+}
+
 /// Instantaneous outputs of the plant at a state (for sensors and records).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PlantOutputs {
