@@ -65,8 +65,7 @@ def test_retuning_and_tables():
 def test_parity_python_stepped_controller_reproduces_the_rust_runner():
     # ideal bench, exact sensors: feed the runner's recorded measurements and references
     # back through a Python-stepped controller; the commands must match bit for bit
-    tr = pneu.simulate("abry16_test2", pneu.bench_toml("abry16_ideal"))
-    a = tr.arrays()
+    a = pneu.simulate("abry16_test2", bench="abry16_ideal")
     c = pneu.Backstepping()
     c.set_tuning(5e5)
     n = 2000

@@ -14,7 +14,7 @@ import abry16_model as model  # noqa: E402
 
 
 def test_numpy_rk4_matches_pneu_ideal_bench():
-    a = pneu.simulate("abry16_test1", pneu.bench_toml("abry16_ideal")).arrays()
+    a = pneu.simulate("abry16_test1", bench="abry16_ideal")
     x = model.run_numpy(4.0)  # includes the 500 N step at 2.5 s and its transient
     n = len(x)
     assert np.max(np.abs(x[:, 0])) > 1e-3  # the piston did move: the comparison is not vacuous

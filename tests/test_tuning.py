@@ -52,3 +52,15 @@ def test_cli_tune_prints_gains_and_exits_2_on_invalid():
     )
     assert bad.returncode == 2
     assert "kcl_n_per_m" in bad.stderr
+
+
+def test_cli_table_show_convert_and_errors(tmp_path):
+    d = tmp_path / "default.csv"
+    run = lambda *a: subprocess.run([sys.executable, "-m", "pneu.cli", "table", *map(str, a)], capture_output=True, text=True, check=False)
+    assert run("default", d).returncode == 0
+    r = run("show", d)
+    assert r.returncode == 0 and "13 pressures x 21 voltages = 273 entries" in r.stdout
+    bad = tmp_path / "bad.csv"
+    bad.write_text("pressure_pa,voltage_v,mass_flow_kg_s\n1e5,0,0\n1e5,oops,0\n")
+    r = run("show", bad)
+    assert r.returncode == 2 and "line 3" in r.stderr and "voltage_v" in r.stderr

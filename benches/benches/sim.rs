@@ -8,9 +8,9 @@ use pneu_sim::bench::Abry16Bench;
 use pneu_sim::bench::abry16::realistic_plant;
 use pneu_sim::integrate::rk4_step;
 use pneu_sim::plant::{Actuation, Driven, Plant, STATE_LEN};
+use pneu_sim::run_abry16;
 use pneu_sim::scenario::abry16;
 use pneu_sim::sweep::sweep;
-use pneu_sim::run_abry16;
 use std::hint::black_box;
 
 fn benches(c: &mut Criterion) {
@@ -36,12 +36,16 @@ fn benches(c: &mut Criterion) {
     g.bench_function("abry16_test1_25s_realistic", |b| {
         b.iter(|| run_abry16(&Abry16Bench::realistic(), black_box(&sc)).expect("runs"))
     });
-    g.bench_function("abry16_test1_25s_ideal", |b| b.iter(|| run_abry16(&Abry16Bench::ideal(), black_box(&sc)).expect("runs")));
+    g.bench_function("abry16_test1_25s_ideal", |b| {
+        b.iter(|| run_abry16(&Abry16Bench::ideal(), black_box(&sc)).expect("runs"))
+    });
     let kcls = abry16::test6_kcls(41);
     let bench = Abry16Bench::realistic();
     for (name, threads) in [("fig16_sweep_41_serial", Some(1)), ("fig16_sweep_41_parallel", None)] {
         g.bench_function(name, |b| {
-            b.iter(|| sweep(&kcls, threads, |&k| run_abry16(&bench, &abry16::test6_point(k)).map(|t| t.len()).unwrap_or(0)))
+            b.iter(|| {
+                sweep(&kcls, threads, |&k| run_abry16(&bench, &abry16::test6_point(k)).map(|t| t.len()).unwrap_or(0))
+            })
         });
     }
     g.finish();

@@ -3,7 +3,7 @@ controller's model (1)-(5) as the plant, the backstepping law (16)-(32) at 500 H
 motor lag, in plain NumPy with fixed-step RK4, SciPy ``solve_ivp`` and python-control.
 
 The equations and defaults are those of pneu's ideal bench (``pneu bench show abry16_ideal``),
-so the trajectories must agree with ``pneu.simulate("abry16_test1", ...)`` to rounding.
+so the trajectories must agree with ``pneu.simulate("abry16_test1", bench="abry16_ideal")`` to rounding.
 """
 
 from __future__ import annotations

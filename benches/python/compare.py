@@ -16,9 +16,8 @@ import abry16_model as model
 
 def pneu_run(duration: float) -> tuple[np.ndarray, float]:
     t0 = time.perf_counter()
-    tr = pneu.simulate("abry16_test1", pneu.bench_toml("abry16_ideal"))
+    a = pneu.simulate("abry16_test1", bench="abry16_ideal")
     dt = time.perf_counter() - t0
-    a = tr.arrays()
     n = int(round(duration / model.TS))
     x = np.stack([a["position_m"], a["velocity_m_s"], a["pressure_p_pa"], a["pressure_n_pa"], a["external_force_n"]], axis=1)
     return x[:n], dt * duration / 25.0

@@ -19,10 +19,11 @@ from pneu._pneu import (
     nozzle_mass_flow,
     run_scenario,
     scenario_names,
-    simulate,
 )
 from pneu.control import Backstepping, PidSpring, PredictiveController, Predictor, Spring
 from pneu import params
+from pneu.results import SimResult, simulate, sweep_kcl
+from pneu.tuning import regulation_tf
 
 __all__ = [
     "Backstepping",
@@ -31,6 +32,7 @@ __all__ = [
     "PidSpring",
     "PredictiveController",
     "Predictor",
+    "SimResult",
     "SimulationError",
     "Spring",
     "Trace",
@@ -44,5 +46,7 @@ __all__ = [
     "params",
     "run_scenario",
     "scenario_names",
+    "regulation_tf",
     "simulate",
+    "sweep_kcl",
 ]

@@ -1,12 +1,14 @@
 """Type stubs of the compiled extension ``pneu._pneu``."""
 
 import os
+from typing import Self, final
 
 import numpy
 import numpy.typing
 
 __version__: str
 
+@final
 class Tuning:
     """Closed-loop stiffness and damping tuning of [Abry16], eq. (36)-(50).
 
@@ -26,7 +28,7 @@ class Tuning:
         If a parameter is invalid; the message names it and its bound.
     """
 
-    def __init__(self, mass_kg: float, kcl_n_per_m: float, bcl_n_s_per_m: float | None = None) -> None: ...
+    def __new__(cls, mass_kg: float, kcl_n_per_m: float, bcl_n_s_per_m: float | None = None) -> Self: ...
     @property
     def kcl_n_per_m(self) -> float:
         """Closed-loop stiffness ``Kcl`` (N/m), eq. (36)."""
@@ -55,6 +57,7 @@ def min_damping(mass_kg: float, kcl_n_per_m: float) -> float:
 class SimulationError(RuntimeError):
     """A simulation failed; the message gives the simulated time of the failure."""
 
+@final
 class Trace:
     """A recorded run: named signal columns (SI units in the names), one row per controller sample."""
 
@@ -95,6 +98,7 @@ def default_params(kind: str) -> str:
     """Default parameters as JSON: ``cylinder``, ``backstepping``, ``nozzle``, ``servovalve``,
     ``spring``, ``predictor``, ``predictive``, ``pid_spring``."""
 
+@final
 class BacksteppingOutput:
     """One [Abry16] sample: commanded flows (kg/s), the law's terms, faults, voltages (V)."""
 
@@ -115,10 +119,11 @@ class BacksteppingOutput:
     voltage_p_v: float
     voltage_n_v: float
 
+@final
 class FlowTable:
     """Servovalve flow table (kg/s over absolute Pa × V), [Abry16] Sec. III-C, validated."""
 
-    def __init__(self, pressures_pa: list[float], voltages_v: list[float], flows_kg_s: list[float], neutral_voltage_v: float = 5.0) -> None: ...
+    def __new__(cls, pressures_pa: list[float], voltages_v: list[float], flows_kg_s: list[float], neutral_voltage_v: float = 5.0) -> Self: ...
     @staticmethod
     def default() -> FlowTable:
         """The generated MPYE-like table (273 entries, 1-7 bar × 0-10 V)."""
@@ -135,7 +140,7 @@ class FlowTable:
 class Backstepping:
     """[Abry16] controller (16)-(32) from ``pneu.params.BacksteppingParams`` JSON; see ``pneu.Backstepping``."""
 
-    def __init__(self, params_json: str, table: FlowTable | None = None) -> None: ...
+    def __new__(cls, params_json: str, table: FlowTable | None = None) -> Self: ...
     def step(self, y_m: float, v_m_s: float, p_p_pa: float, p_n_pa: float, yd_m: float = 0.0, vd_m_s: float = 0.0, ad_m_s2: float = 0.0, jd_m_s3: float = 0.0, kd_n_per_m: float = 3e5, dkd_n_per_m_s: float = 0.0) -> BacksteppingOutput:
         """One sample (SI, absolute Pa); bad measurements give the safe command and ``fault_bits``."""
     def step_many(self, y_m: "numpy.typing.NDArray[numpy.float64]", v_m_s: "numpy.typing.NDArray[numpy.float64]", p_p_pa: "numpy.typing.NDArray[numpy.float64]", p_n_pa: "numpy.typing.NDArray[numpy.float64]", yd_m: "numpy.typing.NDArray[numpy.float64]", vd_m_s: "numpy.typing.NDArray[numpy.float64]", ad_m_s2: "numpy.typing.NDArray[numpy.float64]", jd_m_s3: "numpy.typing.NDArray[numpy.float64]", kd_n_per_m: "numpy.typing.NDArray[numpy.float64]", dkd_n_per_m_s: "numpy.typing.NDArray[numpy.float64]") -> dict[str, "numpy.typing.NDArray[numpy.float64]"]:
@@ -153,7 +158,7 @@ class Backstepping:
 class PredictiveController:
     """[Zheng16] predictive on/off valve controller."""
 
-    def __init__(self, params_json: str) -> None: ...
+    def __new__(cls, params_json: str) -> Self: ...
     def update(self, x_m: float, v_m_s: float, pa_pa: float, pb_pa: float, k_n_per_m: float, xe_m: float) -> tuple[int, int, int]:
         """``(valve_a, valve_b, fault_bits)``, valves 1 supply, 0 closed, -1 exhaust."""
     def target_masses_kg(self) -> tuple[float, float]: ...
@@ -161,20 +166,20 @@ class PredictiveController:
 class PidSpring:
     """[Zheng16] PID force-loop spring."""
 
-    def __init__(self, params_json: str) -> None: ...
+    def __new__(cls, params_json: str) -> Self: ...
     def step(self, x_m: float, v_m_s: float, pa_pa: float, pb_pa: float, k_n_per_m: float, xe_m: float) -> tuple[float, float, float, float, int]:
         """``(command, voltage_v, desired_force_n, force_n, fault_bits)``."""
 
 class Predictor:
     """Chamber pressure predictor, [Zheng16] (20), (27)-(32)."""
 
-    def __init__(self, params_json: str) -> None: ...
+    def __new__(cls, params_json: str) -> Self: ...
     def predict(self, p0_pa: float, volume_m3: float, volume_rate_m3_s: float, valve: str, horizon_s: float) -> float: ...
 
 class Spring:
     """Single-rod cylinder as a spring, [Zheng16] (1)-(19)."""
 
-    def __init__(self, params_json: str) -> None: ...
+    def __new__(cls, params_json: str) -> Self: ...
     def masses_for(self, k_n_per_m: float, xe_m: float, x_now_m: float = 0.0, at: str = "equilibrium") -> tuple[float, float]: ...
     def stiffness(self, ma_kg: float, mb_kg: float, x_m: float) -> float: ...
     def equilibrium(self, ma_kg: float, mb_kg: float) -> float: ...
@@ -188,3 +193,6 @@ def at_transform(v0_m3: float, vp_m3: float, vn_m3: float, qm_p_kg_s: float, qm_
 
 def at_inverse(v0_m3: float, vp_m3: float, vn_m3: float, qm_a_kg_s: float, qm_t_kg_s: float) -> tuple[float, float]:
     """``(qmP, qmN)``, [Abry16] (32)."""
+
+def test6_point(kcl_n_per_m: float) -> tuple[float, Trace]:
+    """One [Abry16] test 6 point on the realistic bench: ``(dKcl %, trace)``."""

@@ -102,6 +102,28 @@ def _bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _table(args: argparse.Namespace) -> int:
+    if args.action == "default":
+        Path(args.file).write_text(_pneu.FlowTable.default().to_csv())
+        return 0
+    try:
+        t = _pneu.FlowTable.from_csv(Path(args.file).read_text(), args.neutral)
+    except (OSError, ValueError) as e:
+        print(f"pneu table: {args.file}: {e}", file=sys.stderr)
+        return 2
+    if args.action == "convert":
+        if not args.out:
+            print("pneu table convert: give an output file", file=sys.stderr)
+            return 2
+        Path(args.out).write_text(t.to_csv())
+        return 0
+    p, u, q = t.arrays()
+    print(f"{args.file}: valid flow table, {len(p)} pressures x {len(u)} voltages = {len(q)} entries")
+    print(f"  pressure {p[0]:.6g} .. {p[-1]:.6g} Pa (absolute), voltage {u[0]:g} .. {u[-1]:g} V")
+    print(f"  mass flow {q.min() * 1e3:.3f} .. {q.max() * 1e3:.3f} g/s (positive into the chamber)")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``pneu`` console script; returns the exit code."""
     p = argparse.ArgumentParser(prog="pneu", description="pneu: electro-pneumatic actuator toolkit")
@@ -126,6 +148,12 @@ def main(argv: list[str] | None = None) -> int:
     b.add_argument("name", help="abry16_realistic | abry16_ideal | zheng16_onoff | zheng16_onoff_paper | zheng16_proportional")
     b.add_argument("file", nargs="?", help="output file for export (default NAME.toml)")
     b.set_defaults(func=_bench)
+    tb = sub.add_parser("table", help="inspect, validate or convert a flow-table CSV (pressure_pa,voltage_v,mass_flow_kg_s)")
+    tb.add_argument("action", choices=["show", "convert", "default"], help="show: validate and summarise; convert: rewrite normalised; default: write the default table")
+    tb.add_argument("file")
+    tb.add_argument("out", nargs="?")
+    tb.add_argument("--neutral", type=float, default=5.0, help="neutral voltage (V), default 5")
+    tb.set_defaults(func=_table)
     args = p.parse_args(argv)
     return int(args.func(args))
 

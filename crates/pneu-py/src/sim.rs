@@ -105,6 +105,16 @@ fn simulate(py: Python<'_>, scenario: &str, bench_toml: &str) -> PyResult<PyTrac
     Ok(PyTrace(tr))
 }
 
+/// One point of [Abry16] test 6 (Fig. 16) on the realistic bench: `Kcl` with minimal `Bcl`
+/// and a 500 N step. Returns `(dkcl_pct, trace)`.
+#[pyfunction]
+fn test6_point(py: Python<'_>, kcl_n_per_m: f64) -> PyResult<(f64, PyTrace)> {
+    let sc = pneu_sim::scenario::abry16::test6_point(kcl_n_per_m);
+    let tr = py.detach(|| pneu_sim::run_abry16(&Abry16Bench::realistic(), &sc)).map_err(error::sim)?;
+    let m = pneu_sim::metrics::abry16_stiffness(&tr, &sc);
+    Ok((m.first().map_or(f64::NAN, |m| m.dkcl_pct), PyTrace(tr)))
+}
+
 /// A default bench as TOML: `abry16_realistic`, `abry16_ideal`, `zheng16_onoff`,
 /// `zheng16_onoff_paper`, `zheng16_proportional`.
 #[pyfunction]
@@ -125,6 +135,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(bench_toml, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(test6_point, m)?)?;
     m.add("SimulationError", m.py().get_type::<error::SimulationError>())?;
     Ok(())
 }

@@ -30,14 +30,19 @@ fn main() {
         let t = best_of(3, || {
             run_abry16(&b, &sc).unwrap();
         });
-        println!("  {d:5.1} s simulated: {t:.4} s wall, {:.0}x real time, {:.2} ms per simulated s", d / t, 1e3 * t / d);
+        println!(
+            "  {d:5.1} s simulated: {t:.4} s wall, {:.0}x real time, {:.2} ms per simulated s",
+            d / t,
+            1e3 * t / d
+        );
     }
     println!("plant-step scaling (test 1, 25 s):");
     let sc = abry16::test1();
-    let reference: Vec<f64> = abry16_stiffness(&run_abry16(&Abry16Bench { plant_step_s: 2.5e-5, ..b }, &sc).unwrap(), &sc)
-        .iter()
-        .map(|m| m.kclm_n_per_m)
-        .collect();
+    let reference: Vec<f64> =
+        abry16_stiffness(&run_abry16(&Abry16Bench { plant_step_s: 2.5e-5, ..b }, &sc).unwrap(), &sc)
+            .iter()
+            .map(|m| m.kclm_n_per_m)
+            .collect();
     for h in [1e-4, 2.5e-4, 5e-4, 1e-3] {
         let bh = Abry16Bench { plant_step_s: h, ..b };
         let t = best_of(3, || {
