@@ -24,4 +24,4 @@ pub mod run;
 pub mod scenario;
 pub mod sweep;
 
-pub use run::{SimError, run_abry16, run_zheng16};
+pub use run::{SimError, run_abry16, run_abry16_every, run_zheng16};

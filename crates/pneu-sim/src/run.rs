@@ -21,7 +21,7 @@ use crate::plant::load::MotorParams;
 use crate::plant::sensors::Sensors;
 use crate::plant::{Actuation, Driven, LoadKind, Plant, STATE_LEN, ValveSet, ix};
 use crate::record::trace::{Signal, Trace};
-use crate::scenario::{Abry16Scenario, Zheng16Scenario};
+use crate::scenario::{Abry16Scenario, Chamber, FaultKind, SensorSignal, Zheng16Scenario};
 
 /// A failed run, with the simulated time of the failure.
 #[derive(Debug, Clone, PartialEq)]
@@ -153,12 +153,23 @@ enum Abry16Loop {
 
 /// Runs an [Abry16] test on a bench. The trace has one row per controller sample.
 pub fn run_abry16(bench: &Abry16Bench, sc: &Abry16Scenario) -> Result<Trace, SimError> {
+    run_abry16_every(bench, sc, 1)
+}
+
+/// As [`run_abry16`], recording only every `record_every`-th sample (long soak runs).
+pub fn run_abry16_every(bench: &Abry16Bench, sc: &Abry16Scenario, record_every: usize) -> Result<Trace, SimError> {
+    let record_every = record_every.max(1);
     let law = Backstepping::new(bench.controller)?;
     let ts = law.sample_period_s();
     let n_sub = steps_per_sample(ts, bench.plant_step_s)?;
     let h = ts / n_sub as f64;
     crate::check::positive("duration_s", sc.duration_s)?;
     let [p0, n0] = bench.initial_pressure_pa;
+    let base_params = match bench.plant {
+        Abry16Plant::Realistic(pp) => Some(pp),
+        Abry16Plant::ControllerModel => None,
+    };
+    let mut plant_key: (Option<u64>, Option<u64>) = (None, None);
     let mut lp = match bench.plant {
         Abry16Plant::Realistic(pp) => {
             let plant = Plant::new(pp)?;
@@ -187,7 +198,7 @@ pub fn run_abry16(bench: &Abry16Bench, sc: &Abry16Scenario) -> Result<Trace, Sim
     };
     let mut sensors = Sensors::new(bench.sensors);
     let n = (sc.duration_s / ts).round() as usize;
-    let mut trace = Trace::new(ABRY16_SIGNALS, n);
+    let mut trace = Trace::new(ABRY16_SIGNALS, n / record_every + 1);
     let mut next_tuning = 0;
     let mut row = [0.0; 37];
     for k in 0..n {
@@ -215,20 +226,68 @@ pub fn run_abry16(bench: &Abry16Bench, sc: &Abry16Scenario) -> Result<Trace, Sim
             stiffness_n_per_m: kd,
             stiffness_rate_n_per_m_s: dkd,
         };
-        let motor = sc.force_at(t);
+        let mut motor = sc.force_at(t);
+        // the active faults, without allocating in the loop
+        let active = || sc.faults.iter().filter(move |f| f.active(t)).map(|f| f.kind);
+        for f in active() {
+            if let FaultKind::MotorForce { force_n } = f {
+                motor = force_n;
+            }
+        }
         match &mut lp {
             Abry16Loop::Realistic { plant, ctl, x } => {
+                // faults that change the plant: rebuild it when the set changes
+                let supply = active().find_map(|f| match f {
+                    FaultKind::SupplyPressure { pressure_pa } => Some(pressure_pa),
+                    _ => None,
+                });
+                let leak = active().find_map(|f| match f {
+                    FaultKind::Leak { area_m2 } => Some(area_m2),
+                    _ => None,
+                });
+                let key = (supply.map(f64::to_bits), leak.map(f64::to_bits));
+                if key != plant_key {
+                    if let Some(mut pp) = base_params {
+                        if let (Some(s), ValveSet::Servovalves(v)) = (supply, &mut pp.valves) {
+                            v.model.supply_pressure_pa = s;
+                        }
+                        if let Some(a) = leak {
+                            pp.cylinder.leak_p_to_atmosphere_m2 = a;
+                        }
+                        *plant = Plant::new(pp)?;
+                    }
+                    plant_key = key;
+                }
                 let idle = Actuation::Servo { voltage_p_v: 5.0, voltage_n_v: 5.0 };
                 let o = plant.outputs(x, &idle);
                 let rd = sensors.sample(x[ix::Y], x[ix::V], o.pressure_p_pa, o.pressure_n_pa, ts);
-                let m = Measurement {
+                let mut m = Measurement {
                     position_m: rd.position_m,
                     velocity_m_s: rd.velocity_m_s,
                     pressure_p_pa: rd.pressure_p_pa,
                     pressure_n_pa: rd.pressure_n_pa,
                 };
+                for f in active() {
+                    if let FaultKind::SensorNan { signal } = f {
+                        match signal {
+                            SensorSignal::Position => m.position_m = f64::NAN,
+                            SensorSignal::Velocity => m.velocity_m_s = f64::NAN,
+                            SensorSignal::PressureP => m.pressure_p_pa = f64::NAN,
+                            SensorSignal::PressureN => m.pressure_n_pa = f64::NAN,
+                        }
+                    }
+                }
                 let out = ctl.step(&m, &r);
-                let act = Actuation::Servo { voltage_p_v: out.voltage_p_v, voltage_n_v: out.voltage_n_v };
+                let (mut up, mut un) = (out.voltage_p_v, out.voltage_n_v);
+                for f in active() {
+                    if let FaultKind::ValveStuck { chamber, voltage_v } = f {
+                        match chamber {
+                            Chamber::P => up = voltage_v,
+                            Chamber::N => un = voltage_v,
+                        }
+                    }
+                }
+                let act = Actuation::Servo { voltage_p_v: up, voltage_n_v: un };
                 let o = plant.outputs(x, &act);
                 let tun = *ctl.law().tuning();
                 fill_abry16_row(
@@ -244,7 +303,9 @@ pub fn run_abry16(bench: &Abry16Bench, sc: &Abry16Scenario) -> Result<Trace, Sim
                     &out.law,
                     (o.valve_flow_p_kg_s, o.valve_flow_n_kg_s),
                 );
-                trace.push(t, &row);
+                if k % record_every == 0 {
+                    trace.push(t, &row);
+                }
                 let sys = Driven { plant, actuation: act, motor_command_n: motor };
                 for j in 0..n_sub {
                     rk4_step(&sys, t + j as f64 * h, x, h);
@@ -286,7 +347,9 @@ pub fn run_abry16(bench: &Abry16Bench, sc: &Abry16Scenario) -> Result<Trace, Sim
                     &out,
                     (out.flows.qm_p_kg_s, out.flows.qm_n_kg_s),
                 );
-                trace.push(t, &row);
+                if k % record_every == 0 {
+                    trace.push(t, &row);
+                }
                 let sys = HeldModel { plant, q: out.flows, motor_n: motor };
                 for j in 0..n_sub {
                     rk4_step(&sys, t + j as f64 * h, x, h);

@@ -83,6 +83,9 @@ pub struct Abry16Scenario {
     pub force: Vec<ForceStep>,
     /// Metric windows.
     pub windows: Vec<MeasureWindow>,
+    /// Injected faults (none in the papers' tests).
+    #[serde(default)]
+    pub faults: Vec<super::fault::FaultEvent>,
 }
 
 const KD: f64 = 3e5; // default Kpneu reference (Sec. IX)
@@ -122,6 +125,7 @@ pub fn test1() -> Abry16Scenario {
     let (tuning, force, windows) = steps_of(&levels, 6.25, 500.0);
     Abry16Scenario {
         name: "abry16_test1".into(),
+        faults: Vec::new(),
         duration_s: 25.0,
         position: PositionProfile::Hold { position_m: 0.0 },
         tuning,
@@ -153,6 +157,7 @@ pub fn test2() -> Abry16Scenario {
     }
     Abry16Scenario {
         name: "abry16_test2".into(),
+        faults: Vec::new(),
         duration_s: 15.0,
         position: PositionProfile::Hold { position_m: 0.0 },
         tuning: vec![TuningStep { time_s: 0.0, kcl_n_per_m: 5e5, bcl_n_s_per_m: None }],
@@ -172,6 +177,7 @@ pub fn test3() -> Abry16Scenario {
     }
     Abry16Scenario {
         name: "abry16_test3".into(),
+        faults: Vec::new(),
         duration_s: 18.0,
         position: PositionProfile::Hold { position_m: 0.0 },
         tuning,
@@ -205,6 +211,7 @@ pub fn test4() -> Abry16Scenario {
     }
     Abry16Scenario {
         name: "abry16_test4".into(),
+        faults: Vec::new(),
         duration_s: 30.0,
         position: PositionProfile::Hold { position_m: 0.0 },
         tuning: vec![TuningStep { time_s: 0.0, kcl_n_per_m: 3.5e5, bcl_n_s_per_m: Some(1.5e4) }],
@@ -219,6 +226,7 @@ pub fn test4() -> Abry16Scenario {
 pub fn test5() -> Abry16Scenario {
     Abry16Scenario {
         name: "abry16_test5".into(),
+        faults: Vec::new(),
         duration_s: 8.0,
         position: PositionProfile::Sine { amplitude_m: 5e-3, frequency_hz: 3.0, start_s: 0.5 },
         tuning: vec![TuningStep { time_s: 0.0, kcl_n_per_m: 5e5, bcl_n_s_per_m: None }],
@@ -242,6 +250,7 @@ pub fn test6_point(kcl_n_per_m: f64) -> Abry16Scenario {
     // settle for 10 closed-loop time constants of the slowest case (3e4 N/m: wn = 15.5 rad/s)
     Abry16Scenario {
         name: "abry16_test6".into(),
+        faults: Vec::new(),
         duration_s: 4.0,
         position: PositionProfile::Hold { position_m: 0.0 },
         tuning: vec![TuningStep { time_s: 0.0, kcl_n_per_m, bcl_n_s_per_m: None }],
