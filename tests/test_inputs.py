@@ -1,0 +1,46 @@
+"""Hardened inputs from Python: wrong shapes, dtypes, NaN and malformed files raise clear
+exceptions (or give the controller's documented fault output), never a crash."""
+
+import numpy as np
+import pytest
+
+import pneu
+
+
+def _args(n=5, dtype=np.float64):
+    z = np.zeros(n, dtype=dtype)
+    return [z] * 10
+
+
+def test_step_many_rejects_wrong_dtype_shape_and_length():
+    c = pneu.Backstepping()
+    with pytest.raises(TypeError):
+        c.step_many(*_args(dtype=np.int64))
+    two_d = np.zeros((3, 2))
+    with pytest.raises(TypeError):
+        c.step_many(two_d, *_args(3)[1:])
+    with pytest.raises(ValueError, match="length"):
+        c.step_many(np.zeros(4), *_args(5)[1:])
+    with pytest.raises(TypeError):
+        c.step_many("not an array", *_args()[1:])
+
+
+def test_nan_measurements_give_fault_outputs_not_exceptions():
+    c = pneu.Backstepping(table=pneu.FlowTable.default())
+    a = _args(4)
+    nan = np.full(4, np.nan)
+    out = c.step_many(nan, a[1], np.full(4, 4e5), np.full(4, 4e5), a[4], a[5], a[6], a[7], np.full(4, 3e5), a[9])
+    assert np.all(out["fault_bits"] > 0) and np.all(out["qm_p_kg_s"] == 0.0) and np.all(out["voltage_p_v"] == 5.0)
+
+
+def test_non_finite_parameters_and_bad_files_are_reported():
+    import dataclasses
+    from pneu.params import SpringParams
+
+    with pytest.raises(ValueError, match="stroke_m"):
+        pneu.Spring(dataclasses.replace(SpringParams(), stroke_m=float("inf")))
+    with pytest.raises(ValueError, match=r"line 2.*expected 3 fields"):
+        pneu.FlowTable.from_csv("pressure_pa,voltage_v,mass_flow_kg_s\n1e5,0\n")
+    bad_toml = pneu.bench_toml("abry16_realistic").replace("plant_step_s", "plant_stepp_s", 1)
+    with pytest.raises(ValueError, match=r"<bench>:\d+:.*plant_stepp_s"):
+        pneu.simulate("abry16_test2", bench_toml=bad_toml)
