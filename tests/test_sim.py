@@ -84,3 +84,12 @@ def test_cli_reproduce_writes_summary_figures_and_logs(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "pneu.cli", "reproduce", "--only", "nope", "--out", str(out)],
                          capture_output=True, text=True, check=False)
     assert bad.returncode == 2
+
+
+def test_trace_arrays_are_not_copies():
+    _, traces = pneu.run_scenario("abry16_test5")
+    tr = traces[0][1]
+    a, b = tr.arrays(), tr.arrays()
+    # the same numpy objects each time: the columns moved out of Rust once, uncopied
+    assert a["position_m"] is b["position_m"]
+    assert not a["position_m"].flags.owndata  # the memory is Rust's Vec, held by numpy

@@ -1,50 +1,83 @@
 //! The simulator: scenario runs and their traces. Wrappers only; the runs are `pneu_sim`'s.
 
-use numpy::PyArray1;
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use pneu_sim::bench::{Abry16Bench, Zheng16Bench, to_toml};
-use pneu_sim::record::Trace;
-use pneu_sim::record::csv::save_csv;
-use pneu_sim::record::mcap::save_mcap;
+use pneu_sim::record::csv::save_columns_csv;
+use pneu_sim::record::mcap::save_columns_mcap;
+use pneu_sim::record::{Signal, Trace};
 use pneu_sim::reproduce::{SCENARIOS, run};
 
 use crate::error;
 
-/// A recorded run: named signal columns, one row per controller sample.
+/// A recorded run: named signal columns, one row per controller sample. The columns were
+/// moved out of Rust into numpy arrays without a copy; the logs are written from them.
 #[pyclass(name = "Trace", frozen, module = "pneu._pneu")]
-pub struct PyTrace(Trace);
+pub struct PyTrace {
+    signals: Vec<Signal>,
+    time: Py<PyArray1<f64>>,
+    columns: Vec<Py<PyArray1<f64>>>,
+}
+
+impl PyTrace {
+    /// Moves every column of `trace` into a numpy array (no copy).
+    pub fn new(py: Python<'_>, trace: Trace) -> Self {
+        let (time, signals, columns) = trace.into_columns();
+        PyTrace {
+            signals,
+            time: time.into_pyarray(py).unbind(),
+            columns: columns.into_iter().map(|c| c.into_pyarray(py).unbind()).collect(),
+        }
+    }
+
+    /// Runs `f` over read-only views of the columns.
+    fn with_columns<R>(&self, py: Python<'_>, f: impl FnOnce(&[f64], &[&[f64]]) -> R) -> PyResult<R> {
+        let time = self.time.bind(py).readonly();
+        let cols: Vec<_> = self.columns.iter().map(|c| c.bind(py).readonly()).collect();
+        let t = time.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let slices: Vec<&[f64]> = cols
+            .iter()
+            .map(|c| c.as_slice())
+            .collect::<Result<_, _>>()
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(f(t, &slices))
+    }
+}
 
 #[pymethods]
 impl PyTrace {
     /// Signal names in column order (without `time_s`).
     fn names(&self) -> Vec<&'static str> {
-        self.0.signals().iter().map(|s| s.name).collect()
+        self.signals.iter().map(|s| s.name).collect()
     }
     /// Signal groups in column order.
     fn groups(&self) -> Vec<&'static str> {
-        self.0.signals().iter().map(|s| s.group).collect()
+        self.signals.iter().map(|s| s.group).collect()
     }
-    /// `{"time_s": array, name: array, ...}` as float64 numpy arrays.
+    /// `{"time_s": array, name: array, ...}`: the float64 arrays themselves (not copies).
     fn arrays<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        d.set_item("time_s", PyArray1::from_slice(py, &self.0.time_s))?;
-        for s in self.0.signals() {
-            d.set_item(s.name, PyArray1::from_slice(py, self.0.col(s.name)))?;
+        d.set_item("time_s", self.time.bind(py))?;
+        for (s, c) in self.signals.iter().zip(&self.columns) {
+            d.set_item(s.name, c.bind(py))?;
         }
         Ok(d)
     }
-    fn __len__(&self) -> usize {
-        self.0.len()
+    fn __len__(&self, py: Python<'_>) -> usize {
+        self.time.bind(py).len()
     }
     /// Writes the trace as MCAP (atomically).
     fn save_mcap(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
-        py.detach(|| save_mcap(&self.0, &path)).map_err(error::io)
+        let signals = &self.signals;
+        self.with_columns(py, |t, c| save_columns_mcap(t, signals, c, &path))?.map_err(error::io)
     }
     /// Writes the trace as CSV (atomically).
     fn save_csv(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
-        py.detach(|| save_csv(&self.0, &path)).map_err(error::io)
+        let signals = &self.signals;
+        self.with_columns(py, |t, c| save_columns_csv(t, signals, c, &path))?.map_err(error::io)
     }
 }
 
@@ -61,7 +94,7 @@ fn run_scenario<'py>(py: Python<'py>, name: &str) -> PyResult<(String, Bound<'py
     let report = py.detach(|| run(&name)).map_err(error::sim)?;
     let traces = PyList::empty(py);
     for (label, tr) in report.traces {
-        traces.append((label, Py::new(py, PyTrace(tr))?))?;
+        traces.append((label, Py::new(py, PyTrace::new(py, tr))?))?;
     }
     Ok((report.summary.to_string(), traces))
 }
@@ -102,7 +135,7 @@ fn simulate(py: Python<'_>, scenario: &str, bench_toml: &str) -> PyResult<PyTrac
         }
         _ => return Err(pyo3::exceptions::PyValueError::new_err(format!("unknown scenario {sc:?}"))),
     };
-    Ok(PyTrace(tr))
+    Ok(PyTrace::new(py, tr))
 }
 
 /// One point of [Abry16] test 6 (Fig. 16) on the realistic bench: `Kcl` with minimal `Bcl`
@@ -112,7 +145,7 @@ fn test6_point(py: Python<'_>, kcl_n_per_m: f64) -> PyResult<(f64, PyTrace)> {
     let sc = pneu_sim::scenario::abry16::test6_point(kcl_n_per_m);
     let tr = py.detach(|| pneu_sim::run_abry16(&Abry16Bench::realistic(), &sc)).map_err(error::sim)?;
     let m = pneu_sim::metrics::abry16_stiffness(&tr, &sc);
-    Ok((m.first().map_or(f64::NAN, |m| m.dkcl_pct), PyTrace(tr)))
+    Ok((m.first().map_or(f64::NAN, |m| m.dkcl_pct), PyTrace::new(py, tr)))
 }
 
 /// A default bench as TOML: `abry16_realistic`, `abry16_ideal`, `zheng16_onoff`,
