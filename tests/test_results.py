@@ -44,3 +44,12 @@ def test_sweep_runs_in_parallel_in_input_order():
     for (dkcl, r), k in zip(rs, kcls):
         assert abs(dkcl) <= 10.0  # the paper's Fig. 16 claim
         assert r["kcl_n_per_m"][-1] == k
+
+
+def test_reproduce_returns_metric_dataclasses():
+    r = pneu.reproduce("abry16_test2")
+    assert [m.fext_n for m in r.stiffness] == [500.0, 1000.0, 1500.0]
+    assert all(abs(m.dkcl_pct) <= 10.0 for m in r.stiffness)
+    assert r.spring is None and r.runs[0].label == "abry16_test2"
+    z = pneu.reproduce("zheng16_pid")
+    assert isinstance(z.spring, pneu.SpringMetrics) and z.spring.valve_duty > 0.0

@@ -22,7 +22,7 @@ from pneu._pneu import (
 )
 from pneu.control import Backstepping, PidSpring, PredictiveController, Predictor, Spring
 from pneu import params
-from pneu.results import SimResult, simulate, sweep_kcl
+from pneu.results import ScenarioReport, SimResult, SpringMetrics, StiffnessMeasure, reproduce, simulate, sweep_kcl
 from pneu.tuning import regulation_tf
 
 __all__ = [
@@ -32,9 +32,12 @@ __all__ = [
     "PidSpring",
     "PredictiveController",
     "Predictor",
+    "ScenarioReport",
     "SimResult",
     "SimulationError",
     "Spring",
+    "SpringMetrics",
+    "StiffnessMeasure",
     "Trace",
     "Tuning",
     "__version__",
@@ -47,6 +50,7 @@ __all__ = [
     "run_scenario",
     "scenario_names",
     "regulation_tf",
+    "reproduce",
     "simulate",
     "sweep_kcl",
 ]

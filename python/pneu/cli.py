@@ -68,6 +68,10 @@ def _reproduce(args: argparse.Namespace) -> int:
             tr.save_mcap(out / "mcap" / f"{label}.mcap")
             if plots:
                 _plot(label, tr, out)
+        if plots and name == "abry16_test6":
+            from pneu import plot
+
+            plot.fig16(s["rows"], out)
     tmp = out / ".summary.json.tmp"
     tmp.write_text(json.dumps(summary, indent=2, allow_nan=False, default=str))
     tmp.replace(out / "summary.json")

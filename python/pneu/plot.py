@@ -79,3 +79,26 @@ def zheng16(label: str, a: Mapping[str, np.ndarray], out: Path) -> Path:
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path
+
+
+def fig16(rows: list[Mapping[str, Any]], out: Path) -> Path:
+    """[Abry16] Fig. 16 layout: closed-loop stiffness error over the tuning range (log axis)."""
+    plt = _plt()
+    kcl = np.array([r["kcl_n_per_m"] for r in rows])
+    d = np.array([r["dkcl_pct"] for r in rows])
+    fig, ax = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    ax[0].loglog(kcl, kcl, "--", label="Kcl requested")
+    ax[0].loglog(kcl, [r["kclm_n_per_m"] for r in rows], "o", ms=3, label="Kclm measured")
+    ax[0].set_ylabel("stiffness [N/m]")
+    ax[0].legend(loc="upper left")
+    ax[1].semilogx(kcl, d, "o-", ms=3)
+    ax[1].axhspan(-10, 10, alpha=0.15, label="paper: |dKcl| < 10 %")
+    ax[1].set_ylabel("dKcl [%]")
+    ax[1].set_xlabel("Kcl [N/m]")
+    ax[1].legend(loc="upper left")
+    fig.suptitle("abry16_test6 (Fig. 16)")
+    fig.tight_layout()
+    path = out / "abry16_test6.png"
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path

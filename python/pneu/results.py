@@ -121,3 +121,59 @@ def sweep_kcl(kcl_n_per_m: list[float], workers: int | None = None) -> list[tupl
         dkcl, trace = f.result()
         out.append((dkcl, SimResult(trace, f"abry16_test6@{k:g}")))
     return out
+
+
+@dataclasses.dataclass(frozen=True)
+class StiffnessMeasure:
+    """One closed-loop stiffness measurement of an [Abry16] test, eq. (52)-(53)."""
+
+    kcl_n_per_m: float
+    kclm_n_per_m: float
+    dkcl_pct: float
+    paper_dkcl_pct: float | None
+    fext_n: float
+    kpneu_n_per_m: float
+    deflection_mm: float
+    z3_peak_pct_of_fext: float
+    qma_peak_g_per_s: float
+    overshoot_pct: float
+    settling_time_s: float
+    paper_qma_peak_g_per_s: float | None = None
+
+
+@dataclasses.dataclass(frozen=True)
+class SpringMetrics:
+    """Metrics of a [Zheng16] run."""
+
+    valve_cycles: list[int]
+    valve_activity_per_s: float
+    valve_duty: float
+    force_rms_error_n: float
+    force_max_error_n: float
+    hysteresis_area_j: float
+    supply_air_g: float
+    target_mass_error_pct: list[list[float]]
+
+
+@dataclasses.dataclass(frozen=True)
+class ScenarioReport:
+    """A paper scenario on its default bench: metrics as dataclasses, runs as results."""
+
+    name: str
+    summary: dict[str, Any]
+    stiffness: list[StiffnessMeasure]
+    spring: SpringMetrics | None
+    runs: list[SimResult]
+
+
+def reproduce(name: str) -> ScenarioReport:
+    """Runs one of ``pneu.scenario_names()`` with the paper's values beside ours."""
+    import json
+
+    text, traces = _pneu.run_scenario(name)
+    s = json.loads(text)
+    rows = [StiffnessMeasure(**r) for r in s.get("rows", [])]
+    spring = None
+    if name.startswith("zheng16"):
+        spring = SpringMetrics(**{f.name: s[f.name] for f in dataclasses.fields(SpringMetrics)})
+    return ScenarioReport(name, s, rows, spring, [SimResult(t, label) for label, t in traces])

@@ -258,9 +258,8 @@ pub fn run_abry16_every(bench: &Abry16Bench, sc: &Abry16Scenario, record_every: 
                     }
                     plant_key = key;
                 }
-                let idle = Actuation::Servo { voltage_p_v: 5.0, voltage_n_v: 5.0 };
-                let o = plant.outputs(x, &idle);
-                let rd = sensors.sample(x[ix::Y], x[ix::V], o.pressure_p_pa, o.pressure_n_pa, ts);
+                let (pp, pn) = plant.pressures(x);
+                let rd = sensors.sample(x[ix::Y], x[ix::V], pp, pn, ts);
                 let mut m = Measurement {
                     position_m: rd.position_m,
                     velocity_m_s: rd.velocity_m_s,
@@ -504,9 +503,8 @@ pub fn run_zheng16(bench: &Zheng16Bench, sc: &Zheng16Scenario) -> Result<Trace, 
     let mut trace = Trace::new(ZHENG16_SIGNALS, n);
     for k in 0..n {
         let t = k as f64 * ts;
-        let probe = Actuation::Proportional { voltage_v: 5.0 };
-        let o = plant.outputs(&x, &probe);
-        let rd = sensors.sample(x[ix::Y], x[ix::V], o.pressure_p_pa, o.pressure_n_pa, ts);
+        let (pp, pn) = plant.pressures(&x);
+        let rd = sensors.sample(x[ix::Y], x[ix::V], pp, pn, ts);
         let m = SpringMeasurement {
             position_m: rd.position_m,
             velocity_m_s: rd.velocity_m_s,

@@ -89,7 +89,7 @@ fn plant_step_converged_for_table_iii() {
     // halving the plant step changes the Table III results by less than 0.1 %
     let sc = abry16::test1();
     let a = measure(&Abry16Bench::realistic(), &sc);
-    let b = measure(&Abry16Bench { plant_step_s: 2.5e-4, ..Abry16Bench::realistic() }, &sc);
+    let b = measure(&Abry16Bench { plant_step_s: 5e-4, ..Abry16Bench::realistic() }, &sc);
     for (x, y) in a.iter().zip(&b) {
         let rel = (x.kclm_n_per_m - y.kclm_n_per_m).abs() / y.kclm_n_per_m;
         assert!(rel < 1e-3, "Kcl {}: {rel}", x.kcl_n_per_m);

@@ -46,10 +46,11 @@ pub struct Abry16Bench {
     pub controller: BacksteppingParams<f64>,
     /// The controller's flow table (ignored with ideal flow sources).
     pub table: TableSource,
-    /// Plant integration step (s). Default 5e-4, 4 steps per 2 ms sample: halving it changes
+    /// Plant integration step (s). Default 1e-3, 2 steps per 2 ms sample: halving it changes
     /// the Table III results by under 0.03 % (test `plant_step_converged_for_table_iii`), and
-    /// it is well inside RK4's stability bound for the stiffest modes (the 1 ms Stribeck
-    /// regularisation, the 100 Hz spools, the end-stop contact at 900 rad/s).
+    /// it stays inside RK4's stability bound (|h*lambda| < 2.8) for the stiffest modes: the
+    /// Stribeck regularisation (960 1/s: 0.96), the end-stop contact (894 rad/s: 0.89), the
+    /// 100 Hz spools (0.63).
     pub plant_step_s: f64,
     /// Initial chamber pressures (Pa absolute).
     pub initial_pressure_pa: [f64; 2],
@@ -123,7 +124,7 @@ impl Abry16Bench {
             sensors: realistic_sensors(),
             controller: BacksteppingParams { force_gain_budget_per_s: Some(400.0), ..BacksteppingParams::default() },
             table: TableSource::Characterised,
-            plant_step_s: 5e-4,
+            plant_step_s: 1e-3,
             initial_pressure_pa: [4e5, 4e5],
         }
     }

@@ -322,6 +322,13 @@ impl Plant {
         }
     }
 
+    /// Chamber pressures `(pP, pN)` (Pa) at state `x`.
+    #[inline]
+    pub fn pressures(&self, x: &[f64; STATE_LEN]) -> (f64, f64) {
+        let (vp, vn) = self.volumes(x[ix::Y]);
+        (self.pressure(x[ix::M_P], x[ix::T_P], vp), self.pressure(x[ix::M_N], x[ix::T_N], vn))
+    }
+
     /// Pressures, force and valve flows at state `x` under `act`.
     pub fn outputs(&self, x: &[f64; STATE_LEN], act: &Actuation) -> PlantOutputs {
         let (vp, vn) = self.volumes(x[ix::Y]);
