@@ -94,43 +94,47 @@ def _samples(duration_s: float) -> int:
     return int(round(duration_s / TS))
 
 
-def run_numpy(duration_s: float = 25.0, substeps: int = 20) -> np.ndarray:
-    """Fixed-step RK4 (the ideal bench's 1e-4 s), controller held between samples."""
+def _sample_loop(duration_s: float, advance) -> np.ndarray:
+    """The 500 Hz loop shared by every variant: retune at the level changes, record the state,
+    step the law, then ``advance(x, t, qp, qn, f)`` integrates the plant over one sample with
+    the command held."""
     x = np.array([0.0, 0.0, 4e5, 4e5, 0.0])
     law = Law()
-    h = TS / substeps
     out = np.empty((_samples(duration_s), 5))
     for k in range(len(out)):
         t = k * TS
         law.c1, law.c2 = gains(LEVELS[min(int((t + 0.5 * TS) // PERIOD), 3)])
         out[k] = x
         qp, qn = law.step(*x[:4])
-        f = force_cmd(t)
+        x = advance(x, t, qp, qn, force_cmd(t))
+    return out
+
+
+def run_numpy(duration_s: float = 25.0, substeps: int = 20) -> np.ndarray:
+    """Fixed-step RK4 (the ideal bench's 1e-4 s), controller held between samples."""
+    h = TS / substeps
+
+    def advance(x, t, qp, qn, f):
         for _ in range(substeps):
             k1 = rhs(x, qp, qn, f)
             k2 = rhs(x + 0.5 * h * k1, qp, qn, f)
             k3 = rhs(x + 0.5 * h * k2, qp, qn, f)
             k4 = rhs(x + h * k3, qp, qn, f)
             x = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return out
+        return x
+
+    return _sample_loop(duration_s, advance)
 
 
 def run_scipy(duration_s: float = 25.0) -> np.ndarray:
     """SciPy ``solve_ivp`` (RK45, tight tolerances) between controller samples."""
     from scipy.integrate import solve_ivp
 
-    x = np.array([0.0, 0.0, 4e5, 4e5, 0.0])
-    law = Law()
-    out = np.empty((_samples(duration_s), 5))
-    for k in range(len(out)):
-        t = k * TS
-        law.c1, law.c2 = gains(LEVELS[min(int((t + 0.5 * TS) // PERIOD), 3)])
-        out[k] = x
-        qp, qn = law.step(*x[:4])
-        f = force_cmd(t)
+    def advance(x, t, qp, qn, f):
         sol = solve_ivp(lambda _t, s: rhs(s, qp, qn, f), (t, t + TS), x, rtol=1e-10, atol=[1e-12, 1e-10, 1e-3, 1e-3, 1e-6])
-        x = sol.y[:, -1]
-    return out
+        return sol.y[:, -1]
+
+    return _sample_loop(duration_s, advance)
 
 
 def run_python_control(duration_s: float = 25.0) -> np.ndarray:
@@ -139,15 +143,10 @@ def run_python_control(duration_s: float = 25.0) -> np.ndarray:
     import control as ct
 
     plant = ct.nlsys(lambda t, x, u, params: rhs(x, u[0], u[1], u[2]), None, inputs=3, states=5, outputs=5, name="cylinder")
-    x = np.array([0.0, 0.0, 4e5, 4e5, 0.0])
-    law = Law()
-    out = np.empty((_samples(duration_s), 5))
-    for k in range(len(out)):
-        t = k * TS
-        law.c1, law.c2 = gains(LEVELS[min(int((t + 0.5 * TS) // PERIOD), 3)])
-        out[k] = x
-        qp, qn = law.step(*x[:4])
-        u = np.array([[qp, qp], [qn, qn], [force_cmd(t)] * 2])
+
+    def advance(x, t, qp, qn, f):
+        u = np.array([[qp, qp], [qn, qn], [f, f]])
         r = ct.input_output_response(plant, [t, t + TS], u, x, solve_ivp_kwargs={"rtol": 1e-10, "atol": 1e-12})
-        x = r.states[:, -1]
-    return out
+        return r.states[:, -1]
+
+    return _sample_loop(duration_s, advance)

@@ -17,6 +17,15 @@ def _plt() -> Any:
     return plt
 
 
+def _save(fig: Any, title: str, path: Path) -> Path:
+    plt = _plt()
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
 def abry16(label: str, a: Mapping[str, np.ndarray], out: Path) -> Path:
     """[Abry16] Figs. 8-13 layout: position and reference, force, stiffness, z3, qmA."""
     plt = _plt()
@@ -39,12 +48,7 @@ def abry16(label: str, a: Mapping[str, np.ndarray], out: Path) -> Path:
     ax[3].set_ylabel("z3 [N]")
     ax[3].set_xlabel("t [s]")
     ax[3].legend(loc="upper right")
-    fig.suptitle(label)
-    fig.tight_layout()
-    path = out / f"{label}.png"
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return _save(fig, label, out / f"{label}.png")
 
 
 def zheng16(label: str, a: Mapping[str, np.ndarray], out: Path) -> Path:
@@ -73,12 +77,7 @@ def zheng16(label: str, a: Mapping[str, np.ndarray], out: Path) -> Path:
     ax[1, 1].set_xlabel("t [s]")
     ax[1, 1].set_ylabel("valve")
     ax[1, 1].legend(loc="upper right")
-    fig.suptitle(label)
-    fig.tight_layout()
-    path = out / f"{label}.png"
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return _save(fig, label, out / f"{label}.png")
 
 
 def fig16(rows: list[Mapping[str, Any]], out: Path) -> Path:
@@ -96,9 +95,4 @@ def fig16(rows: list[Mapping[str, Any]], out: Path) -> Path:
     ax[1].set_ylabel("dKcl [%]")
     ax[1].set_xlabel("Kcl [N/m]")
     ax[1].legend(loc="upper left")
-    fig.suptitle("abry16_test6 (Fig. 16)")
-    fig.tight_layout()
-    path = out / "abry16_test6.png"
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return _save(fig, "abry16_test6 (Fig. 16)", out / "abry16_test6.png")

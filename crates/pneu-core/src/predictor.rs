@@ -31,6 +31,17 @@ pub enum ValvePosition {
     Exhaust,
 }
 
+impl ValvePosition {
+    /// A signed code for logs: `1` supply, `0` closed, `-1` exhaust.
+    pub const fn code(self) -> i8 {
+        match self {
+            ValvePosition::Closed => 0,
+            ValvePosition::Supply => 1,
+            ValvePosition::Exhaust => -1,
+        }
+    }
+}
+
 /// Parameters of the pressure predictor (SI, pressures absolute).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]

@@ -9,19 +9,10 @@ use pneu_core::control::{
     Backstepping, BacksteppingOutput, BacksteppingParams, Measurement, PidSpring, PidSpringParams,
     PredictiveController, PredictiveParams, Reference, ServoController, SpringCommand, SpringMeasurement,
 };
-use pneu_core::predictor::ValvePosition;
 
 use crate::error;
 use crate::flow::PyFlowTable;
 use crate::params::parse;
-
-fn valve_code(v: ValvePosition) -> i8 {
-    match v {
-        ValvePosition::Closed => 0,
-        ValvePosition::Supply => 1,
-        ValvePosition::Exhaust => -1,
-    }
-}
 
 /// One [Abry16] sample's output.
 #[pyclass(name = "BacksteppingOutput", frozen, get_all, module = "pneu._pneu")]
@@ -177,7 +168,7 @@ impl PyBackstepping {
                 slices[bad].len()
             )));
         }
-        let mut out = vec![vec![0.0; n]; 15];
+        let mut out = vec![vec![0.0; n]; BacksteppingOutput::<f64>::TERM_NAMES.len() + 2];
         py.detach(|| {
             for i in 0..n {
                 let s = |k: usize| slices[k][i];
@@ -190,47 +181,16 @@ impl PyBackstepping {
                     stiffness_rate_n_per_m_s: s(9),
                 };
                 let (o, u) = self.step_raw(&meas(s(0), s(1), s(2), s(3)), &r);
-                let row = [
-                    o.flows.qm_p_kg_s,
-                    o.flows.qm_n_kg_s,
-                    o.at.qm_a_kg_s,
-                    o.at.qm_t_kg_s,
-                    o.errors.z1_m,
-                    o.errors.z2_m_s,
-                    o.errors.z3_n,
-                    o.z3i_n_s,
-                    o.errors.z4_n_per_m,
-                    o.errors.fd_n,
-                    o.errors.fpneu_n,
-                    o.errors.kpneu_n_per_m,
-                    u.0,
-                    u.1,
-                    f64::from(o.fault.bits()),
-                ];
+                let terms = o.terms();
+                let row = terms.iter().copied().chain([u.0, u.1]);
                 for (c, v) in out.iter_mut().zip(row) {
                     c[i] = v;
                 }
             }
         });
-        let names = [
-            "qm_p_kg_s",
-            "qm_n_kg_s",
-            "qm_a_kg_s",
-            "qm_t_kg_s",
-            "z1_m",
-            "z2_m_s",
-            "z3_n",
-            "z3i_n_s",
-            "z4_n_per_m",
-            "fd_n",
-            "fpneu_n",
-            "kpneu_n_per_m",
-            "voltage_p_v",
-            "voltage_n_v",
-            "fault_bits",
-        ];
+        let names = BacksteppingOutput::<f64>::TERM_NAMES.iter().copied().chain(["voltage_p_v", "voltage_n_v"]);
         let d = PyDict::new(py);
-        for (name, col) in names.iter().zip(out) {
+        for (name, col) in names.zip(out) {
             d.set_item(name, PyArray1::from_vec(py, col))?;
         }
         Ok(d)
@@ -283,7 +243,7 @@ impl PyPredictive {
     fn update(&mut self, x_m: f64, v_m_s: f64, pa_pa: f64, pb_pa: f64, k_n_per_m: f64, xe_m: f64) -> (i8, i8, u8) {
         let m = SpringMeasurement { position_m: x_m, velocity_m_s: v_m_s, pressure_a_pa: pa_pa, pressure_b_pa: pb_pa };
         let o = self.0.update(&m, &SpringCommand { stiffness_n_per_m: k_n_per_m, equilibrium_m: xe_m });
-        (valve_code(o.a.valve), valve_code(o.b.valve), o.fault.bits())
+        (o.a.valve.code(), o.b.valve.code(), o.fault.bits())
     }
 
     /// Target air masses `(ma, mb)` (kg) of the current command.

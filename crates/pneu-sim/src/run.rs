@@ -2,6 +2,7 @@
 //! its period with its commands held in between, sensors in front of it, a trace recorded at
 //! every controller sample.
 
+use std::collections::VecDeque;
 use std::fmt;
 
 use pneu_core::ParamError;
@@ -135,6 +136,7 @@ pub const ABRY16_SIGNALS: &[Signal] = &[
     Signal { name: "z3i_n_s", group: "controller" },
     Signal { name: "z4_n_per_m", group: "controller" },
     Signal { name: "fd_n", group: "controller" },
+    Signal { name: "fpneu_n", group: "controller" },
     Signal { name: "kpneu_n_per_m", group: "controller" },
     Signal { name: "fault_bits", group: "controller" },
     Signal { name: "valve_flow_p_kg_s", group: "valves" },
@@ -200,7 +202,7 @@ pub fn run_abry16_every(bench: &Abry16Bench, sc: &Abry16Scenario, record_every: 
     let n = (sc.duration_s / ts).round() as usize;
     let mut trace = Trace::new(ABRY16_SIGNALS, n / record_every + 1);
     let mut next_tuning = 0;
-    let mut row = [0.0; 37];
+    let mut row = [0.0; ABRY16_ROW];
     for k in 0..n {
         let t = k as f64 * ts;
         // real-time retuning
@@ -372,9 +374,12 @@ pub fn run_abry16_every(bench: &Abry16Bench, sc: &Abry16Scenario, record_every: 
     Ok(trace)
 }
 
+/// Columns of an [Abry16] row: 18 before the controller terms, 13 terms, 7 after.
+const ABRY16_ROW: usize = 18 + 13 + 7;
+
 #[allow(clippy::too_many_arguments)]
 fn fill_abry16_row(
-    row: &mut [f64; 37],
+    row: &mut [f64; ABRY16_ROW],
     x: &[f64; STATE_LEN],
     pp: f64,
     pn: f64,
@@ -386,7 +391,7 @@ fn fill_abry16_row(
     o: &BacksteppingOutput<f64>,
     (qp, qn): (f64, f64),
 ) {
-    *row = [
+    let head = [
         x[ix::Y],
         x[ix::V],
         pp,
@@ -405,26 +410,11 @@ fn fill_abry16_row(
         bcl,
         up,
         un,
-        o.flows.qm_p_kg_s,
-        o.flows.qm_n_kg_s,
-        o.at.qm_a_kg_s,
-        o.at.qm_t_kg_s,
-        o.errors.z1_m,
-        o.errors.z2_m_s,
-        o.errors.z3_n,
-        o.z3i_n_s,
-        o.errors.z4_n_per_m,
-        o.errors.fd_n,
-        o.errors.kpneu_n_per_m,
-        f64::from(o.fault.bits()),
-        qp,
-        qn,
-        x[ix::M_P],
-        x[ix::M_N],
-        x[ix::VALVE_MASS_P],
-        x[ix::VALVE_MASS_N],
-        x[ix::SUPPLY_MASS],
     ];
+    let tail = [qp, qn, x[ix::M_P], x[ix::M_N], x[ix::VALVE_MASS_P], x[ix::VALVE_MASS_N], x[ix::SUPPLY_MASS]];
+    row[..18].copy_from_slice(&head);
+    row[18..31].copy_from_slice(&o.terms());
+    row[31..].copy_from_slice(&tail);
 }
 
 /// Signals recorded by [`run_zheng16`].
@@ -454,14 +444,6 @@ pub const ZHENG16_SIGNALS: &[Signal] = &[
     Signal { name: "supply_air_kg", group: "air" },
 ];
 
-fn valve_code(v: ValvePosition) -> f64 {
-    match v {
-        ValvePosition::Closed => 0.0,
-        ValvePosition::Supply => 1.0,
-        ValvePosition::Exhaust => -1.0,
-    }
-}
-
 fn event_code(e: SwitchEvent) -> f64 {
     match e {
         SwitchEvent::None => 0.0,
@@ -472,7 +454,7 @@ fn event_code(e: SwitchEvent) -> f64 {
 }
 
 enum Zheng16Ctl {
-    Predictive(PredictiveController<f64>, Vec<(ValvePosition, ValvePosition)>),
+    Predictive(PredictiveController<f64>, VecDeque<(ValvePosition, ValvePosition)>),
     Pid(PidSpring<f64>),
 }
 
@@ -487,7 +469,12 @@ pub fn run_zheng16(bench: &Zheng16Bench, sc: &Zheng16Scenario) -> Result<Trace, 
         (Zheng16Controller::Predictive(p), ValveSet::OnOff(v)) => {
             let c = PredictiveController::new(p)?;
             let delay = (v.delay_s / p.control_period_s).round() as usize;
-            (Zheng16Ctl::Predictive(c, vec![(ValvePosition::Closed, ValvePosition::Closed); delay]), p.control_period_s)
+            {
+                // the valves' dead time as a delay line, sized once (no allocation per sample)
+                let mut line = VecDeque::with_capacity(delay + 1);
+                line.extend(std::iter::repeat_n((ValvePosition::Closed, ValvePosition::Closed), delay));
+                (Zheng16Ctl::Predictive(c, line), p.control_period_s)
+            }
         }
         (Zheng16Controller::Pid(p), ValveSet::Proportional(_)) => {
             (Zheng16Ctl::Pid(PidSpring::new(p)?), p.pid.sample_period_s)
@@ -524,8 +511,8 @@ pub fn run_zheng16(bench: &Zheng16Bench, sc: &Zheng16Scenario) -> Result<Trace, 
                     }
                     None => (Default::default(), Default::default()),
                 };
-                fifo.push((out.a.valve, out.b.valve));
-                let (a, b) = fifo.remove(0);
+                fifo.push_back((out.a.valve, out.b.valve));
+                let (a, b) = fifo.pop_front().unwrap_or((out.a.valve, out.b.valve));
                 (
                     Actuation::OnOff { a, b },
                     out.a.valve,
@@ -570,8 +557,8 @@ pub fn run_zheng16(bench: &Zheng16Bench, sc: &Zheng16Scenario) -> Result<Trace, 
             -kk * (x[ix::Y] - xe),
             kk,
             xe,
-            valve_code(va),
-            valve_code(vb),
+            f64::from(va.code()),
+            f64::from(vb.code()),
             u,
             event_code(ea),
             event_code(eb),
@@ -592,4 +579,18 @@ pub fn run_zheng16(bench: &Zheng16Bench, sc: &Zheng16Scenario) -> Result<Trace, 
         check_finite(&x, &STATE_NAMES, t + ts)?;
     }
     Ok(trace)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn abry16_row_layout_matches_the_signals() {
+        assert_eq!(ABRY16_SIGNALS.len(), ABRY16_ROW);
+        let names: Vec<&str> = ABRY16_SIGNALS[18..31].iter().map(|s| s.name).collect();
+        assert_eq!(names, BacksteppingOutput::<f64>::TERM_NAMES);
+        assert_eq!(ABRY16_SIGNALS[16].name, "voltage_p_v");
+        assert_eq!(ABRY16_SIGNALS[31].name, "valve_flow_p_kg_s");
+    }
 }

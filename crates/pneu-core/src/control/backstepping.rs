@@ -150,6 +150,46 @@ pub struct BacksteppingOutput<T> {
     pub fault: Fault,
 }
 
+impl<T: Real> BacksteppingOutput<T> {
+    /// Names, with units, of [`BacksteppingOutput::terms`] in order: for logs and bindings.
+    pub const TERM_NAMES: [&'static str; 13] = [
+        "qm_p_kg_s",
+        "qm_n_kg_s",
+        "qm_a_kg_s",
+        "qm_t_kg_s",
+        "z1_m",
+        "z2_m_s",
+        "z3_n",
+        "z3i_n_s",
+        "z4_n_per_m",
+        "fd_n",
+        "fpneu_n",
+        "kpneu_n_per_m",
+        "fault_bits",
+    ];
+
+    /// The sample's command and intermediate terms as one flat array, in the order of
+    /// [`BacksteppingOutput::TERM_NAMES`] (the fault bits as a number).
+    pub fn terms(&self) -> [T; 13] {
+        let e = &self.errors;
+        [
+            self.flows.qm_p_kg_s,
+            self.flows.qm_n_kg_s,
+            self.at.qm_a_kg_s,
+            self.at.qm_t_kg_s,
+            e.z1_m,
+            e.z2_m_s,
+            e.z3_n,
+            self.z3i_n_s,
+            e.z4_n_per_m,
+            e.fd_n,
+            e.fpneu_n,
+            e.kpneu_n_per_m,
+            T::from_f64(f64::from(self.fault.bits())),
+        ]
+    }
+}
+
 /// The [Abry16] backstepping controller with real-time `(Kcl, Bcl)` tuning.
 ///
 /// ```
