@@ -29,11 +29,23 @@ def test_backstepping_step_and_faults():
         (dict(bcl_n_s_per_m=1e3), "bcl_n_s_per_m"),
         (dict(c3_per_s=-1.0), "c3_per_s"),
         (dict(sample_period_s=float("nan")), "sample_period_s"),
+        (dict(force_observer_rad_s=0.0), "force_observer_rad_s"),
     ],
 )
 def test_invalid_parameters_raise_value_error_naming_them(change, field):
     with pytest.raises(ValueError, match=field):
         pneu.Backstepping(dataclasses.replace(BacksteppingParams(), **change))
+
+
+def test_force_observer_estimate_from_python():
+    # piston held with 400 N of pneumatic force: the estimate converges to the 400 N holding it
+    c = pneu.Backstepping(dataclasses.replace(BacksteppingParams(), force_observer_rad_s=300.0))
+    dp = 200.0 / BacksteppingParams().cylinder.area_m2
+    for _ in range(400):
+        o = c.step(0.0, 0.0, 4e5 + dp, 4e5 - dp)
+    assert abs(o.fext_hat_n - 400.0) < 1e-6
+    assert pneu.Backstepping().step(0.0, 0.0, 4e5 + dp, 4e5 - dp).fext_hat_n == 0.0  # none configured
+    assert "force_observer_rad_s = 300.0" in pneu.bench_toml("abry16_realistic_with_observer")
 
 
 def test_v0_bound_and_unknown_fields():

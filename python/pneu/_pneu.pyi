@@ -88,7 +88,7 @@ def run_scenario(name: str) -> tuple[str, list[tuple[str, Trace]]]:
     """
 
 def bench_toml(name: str) -> str:
-    """A default bench as TOML (``abry16_realistic``, ``abry16_ideal``, ``zheng16_onoff``,
+    """A default bench as TOML (``abry16_realistic``, ``abry16_realistic_with_observer``, ``abry16_ideal``, ``zheng16_onoff``,
     ``zheng16_onoff_paper``, ``zheng16_proportional``)."""
 
 def simulate(scenario: str, bench_toml: str) -> Trace:
@@ -114,6 +114,7 @@ class BacksteppingOutput:
     fd_n: float
     fpneu_n: float
     kpneu_n_per_m: float
+    fext_hat_n: float
     saturated: bool
     fault_bits: int
     voltage_p_v: float

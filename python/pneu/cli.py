@@ -149,7 +149,7 @@ def main(argv: list[str] | None = None) -> int:
     u.set_defaults(func=_run)
     b = sub.add_parser("bench", help="print or write a default bench as TOML")
     b.add_argument("action", choices=["show", "export"])
-    b.add_argument("name", help="abry16_realistic | abry16_ideal | zheng16_onoff | zheng16_onoff_paper | zheng16_proportional")
+    b.add_argument("name", help="abry16_realistic | abry16_realistic_with_observer | abry16_ideal | zheng16_onoff | zheng16_onoff_paper | zheng16_proportional")
     b.add_argument("file", nargs="?", help="output file for export (default NAME.toml)")
     b.set_defaults(func=_bench)
     tb = sub.add_parser("table", help="inspect, validate or convert a flow-table CSV (pressure_pa,voltage_v,mass_flow_kg_s)")

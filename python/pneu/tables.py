@@ -31,11 +31,14 @@ def render(name: str, s: dict[str, Any]) -> str:
               _f(r["dkcl_pct"]), _f(r["dkcl_pct"] - r["paper_dkcl_pct"])] for r in rows],
         )
     if name == "abry16_test2":
+        obs = s.get("observer_rows") or [{} for _ in rows]
         return _table(
-            "[Abry16] Table IV - test 2: Kcl = 5e5 N/m, force steps",
-            ["Fext [N]", "paper dKcl [%]", "ours dKcl [%]", "diff [pt]", "paper |z3| [% Fext]", "ours |z3| [% Fext]"],
+            "[Abry16] Table IV - test 2: Kcl = 5e5 N/m, force steps (last column: with the Fext observer)",
+            ["Fext [N]", "paper dKcl [%]", "ours dKcl [%]", "diff [pt]", "paper |z3| [% Fext]", "ours |z3| [% Fext]",
+             "observer |z3| [% Fext]"],
             [[_f(r["fext_n"], "{:.0f}"), _f(r["paper_dkcl_pct"]), _f(r["dkcl_pct"]),
-              _f(r["dkcl_pct"] - r["paper_dkcl_pct"]), "< 20", _f(r["z3_peak_pct_of_fext"], "{:.1f}")] for r in rows],
+              _f(r["dkcl_pct"] - r["paper_dkcl_pct"]), "< 20", _f(r["z3_peak_pct_of_fext"], "{:.1f}"),
+              _f(o.get("z3_peak_pct_of_fext"), "{:.1f}")] for r, o in zip(rows, obs)],
         )
     if name == "abry16_test3":
         bcls = ["7.07e3 (min; paper 6.8e3, A6)", "12e3", "24e3"]

@@ -279,3 +279,40 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn force_observer_adds_the_fext_flow_and_leaves_fd_alone() {
+    // piston held at 1 mm with 400 N of pneumatic force: at rest the observer's estimate
+    // converges to Fpneu - friction(0) = 400 N (the external force holding the piston)
+    let p = BacksteppingParams { force_observer_rad_s: Some(300.0), ..BacksteppingParams::default() };
+    let mut with = Backstepping::new(p).unwrap();
+    let plain = law();
+    let s = with.cylinder().params().area_m2;
+    let (pp, pn) = (4e5 + 200.0 / s, 4e5 - 200.0 / s);
+    let m = meas(1e-3, 0.0, pp, pn);
+    let r = Reference { stiffness_n_per_m: 3e5, ..Reference::default() };
+    let mut out = with.step(&m, &r);
+    for _ in 0..400 {
+        out = with.step(&m, &r);
+    }
+    let fhat = out.external_force_n;
+    assert!((fhat - 400.0).abs() < 1e-6, "F̂ = {fhat}");
+    // same errors (Fd unchanged), and qmA differs by exactly (C1 + C2 - b/M)*F̂/B1
+    let e = plain.errors(&m, &r);
+    assert_eq!(out.errors, e);
+    let base = plain.law(&m, &r, &e, out.z3i_n_s);
+    let t = plain.tuning();
+    let cp = plain.cylinder().params();
+    let want = (t.c1() + t.c2() - cp.viscous_n_s_per_m / cp.mass_kg) * fhat / plain.cylinder().constants().b1;
+    let got = out.at.qm_a_kg_s - base.qm_a_kg_s;
+    assert!((got - want).abs() <= 1e-12 * want.abs().max(1e-9), "dqmA {got} vs {want}");
+    // bad bandwidths are rejected by name
+    for bad in [0.0, -1.0, f64::NAN] {
+        let p = BacksteppingParams { force_observer_rad_s: Some(bad), ..BacksteppingParams::default() };
+        assert_eq!(Backstepping::new(p).unwrap_err().field(), "force_observer_rad_s");
+    }
+    // a fault leaves the estimate alone
+    let before = with.observer().unwrap().estimate();
+    assert!(with.step(&meas(f64::NAN, 0.0, pp, pn), &r).fault.is_fault());
+    assert_eq!(with.observer().unwrap().estimate(), before);
+}

@@ -148,12 +148,13 @@ fn test6_point(py: Python<'_>, kcl_n_per_m: f64) -> PyResult<(f64, PyTrace)> {
     Ok((m.first().map_or(f64::NAN, |m| m.dkcl_pct), PyTrace::new(py, tr)))
 }
 
-/// A default bench as TOML: `abry16_realistic`, `abry16_ideal`, `zheng16_onoff`,
+/// A default bench as TOML: `abry16_realistic`, `abry16_realistic_with_observer`, `abry16_ideal`, `zheng16_onoff`,
 /// `zheng16_onoff_paper`, `zheng16_proportional`.
 #[pyfunction]
 fn bench_toml(name: &str) -> PyResult<String> {
     Ok(match name {
         "abry16_realistic" => to_toml(&Abry16Bench::realistic()),
+        "abry16_realistic_with_observer" => to_toml(&Abry16Bench::realistic_with_observer()),
         "abry16_ideal" => to_toml(&Abry16Bench::ideal()),
         "zheng16_onoff" => to_toml(&Zheng16Bench::predictive()),
         "zheng16_onoff_paper" => to_toml(&Zheng16Bench::predictive_paper()),

@@ -16,6 +16,7 @@
 
 use crate::Real;
 use crate::control::fault::Fault;
+use crate::control::observer::ForceObserver;
 use crate::control::tuning::{Tuning, min_damping};
 use crate::cylinder::{Cylinder, CylinderParams};
 use crate::error::{ParamError, non_negative, positive};
@@ -52,6 +53,18 @@ pub struct BacksteppingParams<T> {
     /// sampling do not turn high-`Kcl` settings into limit cycles (erratum A10). Default `None`
     /// (the paper's fixed `C3`, `Ki`).
     pub force_gain_budget_per_s: Option<T>,
+    /// Optional bandwidth `L` (rad/s) of a [`ForceObserver`] of the external force (not in
+    /// [Abry16]). The law (28) assumes `Fext = 0`; a force on the piston then drives the force
+    /// error as `dz3/dt = ... - (C1 + C2 - b/M)*Fext`, which only the slow integral `z3i` can
+    /// absorb, so a force step opens a large `z3` transient (Fig. 10). With the observer, the
+    /// law adds the flow that cancels this term, `qmA += (C1 + C2 - b/M)*F̂/B1`. `Fd` (22) is
+    /// unchanged, so the designed `Kcl`, `Bcl` are too. Default `None`.
+    ///
+    /// The estimate also holds the friction the model (5) misses; near stiction, with an
+    /// unfiltered velocity and a high `Kcl`, that feedback can end in a stick-slip limit cycle
+    /// (measured on the realistic bench with exact sensors above `Kcl` ≈ 1e6 N/m); with the
+    /// bench's 100 Hz filtered velocity the whole test-6 range settles.
+    pub force_observer_rad_s: Option<T>,
 }
 
 impl<T: Real> Default for BacksteppingParams<T> {
@@ -69,6 +82,7 @@ impl<T: Real> Default for BacksteppingParams<T> {
             sample_period_s: T::from_f64(0.002),
             max_velocity_m_s: T::from_f64(5.0),
             force_gain_budget_per_s: None,
+            force_observer_rad_s: None,
         }
     }
 }
@@ -142,6 +156,8 @@ pub struct BacksteppingOutput<T> {
     pub errors: Errors<T>,
     /// Integral `z3i` of the force error (N·s), eq. (26), used in this sample.
     pub z3i_n_s: T,
+    /// The [`ForceObserver`]'s estimate of `Fext` (N) used in this sample; 0 without one.
+    pub external_force_n: T,
     /// `true` when a limit changed the commanded flows.
     pub saturated: bool,
     /// `true` when the limits prevented the active flow `qmA`; the integrator was frozen.
@@ -152,7 +168,7 @@ pub struct BacksteppingOutput<T> {
 
 impl<T: Real> BacksteppingOutput<T> {
     /// Names, with units, of [`BacksteppingOutput::terms`] in order: for logs and bindings.
-    pub const TERM_NAMES: [&'static str; 13] = [
+    pub const TERM_NAMES: [&'static str; 14] = [
         "qm_p_kg_s",
         "qm_n_kg_s",
         "qm_a_kg_s",
@@ -165,12 +181,13 @@ impl<T: Real> BacksteppingOutput<T> {
         "fd_n",
         "fpneu_n",
         "kpneu_n_per_m",
+        "fext_hat_n",
         "fault_bits",
     ];
 
     /// The sample's command and intermediate terms as one flat array, in the order of
     /// [`BacksteppingOutput::TERM_NAMES`] (the fault bits as a number).
-    pub fn terms(&self) -> [T; 13] {
+    pub fn terms(&self) -> [T; 14] {
         let e = &self.errors;
         [
             self.flows.qm_p_kg_s,
@@ -185,6 +202,7 @@ impl<T: Real> BacksteppingOutput<T> {
             e.fd_n,
             e.fpneu_n,
             e.kpneu_n_per_m,
+            self.external_force_n,
             T::from_f64(f64::from(self.fault.bits())),
         ]
     }
@@ -218,14 +236,21 @@ pub struct Backstepping<T> {
     c3_eff: T,
     ki_eff: T,
     z3i: T,
+    observer: Option<ForceObserver<T>>,
 }
 
 impl<T: Real> Backstepping<T> {
     /// Validates the parameters: the cylinder, `(Kcl, Bcl)` against (43), `C3 > 0`, `Ki >= 0`,
-    /// `C4 > 0`, `max_flow_kg_s > 0`, `sample_period_s > 0`, `max_velocity_m_s > 0`.
+    /// `C4 > 0`, `max_flow_kg_s > 0`, `sample_period_s > 0`, `max_velocity_m_s > 0`, and the
+    /// optional `force_gain_budget_per_s > 0` and `force_observer_rad_s > 0`.
     pub fn new(p: BacksteppingParams<T>) -> Result<Self, ParamError> {
         let cyl = Cylinder::new(p.cylinder)?;
         let tuning = Tuning::new(p.cylinder.mass_kg, p.kcl_n_per_m, p.bcl_n_s_per_m)?;
+        let ts = positive("sample_period_s", p.sample_period_s)?;
+        let observer = match p.force_observer_rad_s {
+            Some(l) => Some(ForceObserver::new(l, ts, p.cylinder.mass_kg)?),
+            None => None,
+        };
         Ok(Backstepping {
             cyl,
             tuning,
@@ -233,7 +258,7 @@ impl<T: Real> Backstepping<T> {
             ki: non_negative("ki_per_s2", p.ki_per_s2)?,
             c4: positive("c4_per_s", p.c4_per_s)?,
             qmax: positive("max_flow_kg_s", p.max_flow_kg_s)?,
-            ts: positive("sample_period_s", p.sample_period_s)?,
+            ts,
             vmax: positive("max_velocity_m_s", p.max_velocity_m_s)?,
             budget: match p.force_gain_budget_per_s {
                 Some(b) => Some(positive("force_gain_budget_per_s", b)?),
@@ -242,6 +267,7 @@ impl<T: Real> Backstepping<T> {
             c3_eff: p.c3_per_s,
             ki_eff: p.ki_per_s2,
             z3i: T::ZERO,
+            observer,
         }
         .scheduled())
     }
@@ -305,9 +331,18 @@ impl<T: Real> Backstepping<T> {
         Ok(())
     }
 
-    /// Clears the integrator `z3i`.
+    /// Clears the integrator `z3i` and the force observer.
     pub fn reset(&mut self) {
         self.z3i = T::ZERO;
+        if let Some(o) = self.observer.as_mut() {
+            o.reset();
+        }
+    }
+
+    /// The force observer, if configured.
+    #[inline]
+    pub fn observer(&self) -> Option<&ForceObserver<T>> {
+        self.observer.as_ref()
     }
 
     /// Checks a measurement and a reference; returns the faults found.
@@ -371,11 +406,17 @@ impl<T: Real> Backstepping<T> {
     /// The law's transformed flows `(qmA, qmT)`, eq. (28)-(29) and (31), for given errors and
     /// integrator state. Pure: used by [`Backstepping::step`] and by the analytic tests.
     pub fn law(&self, m: &Measurement<T>, r: &Reference<T>, e: &Errors<T>, z3i_n_s: T) -> AtFlows<T> {
+        let qma = self.active_flow(m, r, e, z3i_n_s);
+        self.with_total_flow(m, r, e, qma)
+    }
+
+    /// The active flow `qmA` (kg/s) of (28)-(29).
+    fn active_flow(&self, m: &Measurement<T>, r: &Reference<T>, e: &Errors<T>, z3i_n_s: T) -> T {
         let p = self.cyl.params();
         let k = self.cyl.constants();
         let (c1, c2) = (self.tuning.c1(), self.tuning.c2());
         let (mm, b) = (p.mass_kg, p.viscous_n_s_per_m);
-        let (y, v) = (m.position_m, m.velocity_m_s);
+        let v = m.velocity_m_s;
         let fdry = self.cyl.friction(v) - b * v;
         // (29) with erratum A4 for f2
         let f0 =
@@ -384,7 +425,13 @@ impl<T: Real> Backstepping<T> {
         let f2 = (mm * mm * (c1 * c1 + c1 * c2 + c2 * c2 - T::ONE) - T::ONE) / (mm * k.b1);
         let f3 = -(c1 + c2 + self.c3_eff) / k.b1;
         let f4 = -self.ki_eff / k.b1;
-        let qma = f0 + f1 * e.z1_m + f2 * e.z2_m_s + f3 * e.z3_n + f4 * z3i_n_s;
+        f0 + f1 * e.z1_m + f2 * e.z2_m_s + f3 * e.z3_n + f4 * z3i_n_s
+    }
+
+    /// `(qmA, qmT)` with the total flow `qmT` (kg/s) of (31) for a given `qmA`.
+    fn with_total_flow(&self, m: &Measurement<T>, r: &Reference<T>, e: &Errors<T>, qma: T) -> AtFlows<T> {
+        let k = self.cyl.constants();
+        let (y, v) = (m.position_m, m.velocity_m_s);
         // (31)
         let (vp, vn) = self.cyl.volumes(y);
         let qmt = (k.a2 * e.fpneu_n * v + vn * vp * (r.stiffness_rate_n_per_m_s - self.c4 * e.z4_n_per_m)
@@ -422,7 +469,16 @@ impl<T: Real> Backstepping<T> {
             return BacksteppingOutput { fault, z3i_n_s: self.z3i, ..BacksteppingOutput::default() };
         }
         let e = self.errors(m, r);
-        let at = self.law(m, r, &e, self.z3i);
+        let mut qma = self.active_flow(m, r, &e, self.z3i);
+        let mut fext = T::ZERO;
+        if let Some(o) = self.observer.as_mut() {
+            let p = self.cyl.params();
+            let v = m.velocity_m_s;
+            fext = o.step(v, e.fpneu_n - self.cyl.friction(v));
+            let c12 = self.tuning.c1() + self.tuning.c2();
+            qma += (c12 - p.viscous_n_s_per_m / p.mass_kg) * fext / self.cyl.constants().b1;
+        }
+        let at = self.with_total_flow(m, r, &e, qma);
         let v0 = self.cyl.params().half_volume_m3;
         let (vp, vn) = self.cyl.volumes(m.position_m);
         let (plo, phi) = sanitize(lim.p_kg_s, self.qmax);
@@ -466,7 +522,16 @@ impl<T: Real> Backstepping<T> {
                 self.z3i = next;
             }
         }
-        BacksteppingOutput { flows, at, errors: e, z3i_n_s: z3i_used, saturated, force_saturated, fault }
+        BacksteppingOutput {
+            flows,
+            at,
+            errors: e,
+            z3i_n_s: z3i_used,
+            external_force_n: fext,
+            saturated,
+            force_saturated,
+            fault,
+        }
     }
 }
 

@@ -4,6 +4,7 @@
 
 mod backstepping;
 mod fault;
+mod observer;
 mod pid;
 mod pid_spring;
 mod predictive;
@@ -14,6 +15,7 @@ pub use backstepping::{
     Backstepping, BacksteppingOutput, BacksteppingParams, Errors, FlowLimits, Measurement, Reference,
 };
 pub use fault::Fault;
+pub use observer::ForceObserver;
 pub use pid::{Pid, PidOutput, PidParams};
 pub use pid_spring::{PidSpring, PidSpringOutput, PidSpringParams};
 pub use predictive::{
