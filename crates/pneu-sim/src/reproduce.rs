@@ -93,7 +93,16 @@ pub fn run(name: &str) -> Result<Report, SimError> {
         };
     match name {
         "abry16_test1" => abry(abry16::test1(), "abry16_test1", None),
-        "abry16_test2" => abry(abry16::test2(), "abry16_test2", None),
+        "abry16_test2" => {
+            // the paper's law, and beside it the same bench with the external-force observer
+            let sc = abry16::test2();
+            let mut r = abry(sc.clone(), "abry16_test2", None)?;
+            let tr = run_abry16(&Abry16Bench::realistic_with_observer(), &sc)?;
+            r.summary["observer_bench"] = json!("abry16_realistic_with_observer");
+            r.summary["observer_rows"] = stiffness_rows(&abry16_stiffness(&tr, &sc), None);
+            r.traces.push(("abry16_test2_observer".to_string(), tr));
+            Ok(r)
+        }
         "abry16_test3" => abry(abry16::test3(), "abry16_test3", None),
         "abry16_test4" => abry(abry16::test4(), "abry16_test4", Some(&PAPER_QMA_G_S)),
         "abry16_test5" => {

@@ -138,6 +138,7 @@ pub const ABRY16_SIGNALS: &[Signal] = &[
     Signal { name: "fd_n", group: "controller" },
     Signal { name: "fpneu_n", group: "controller" },
     Signal { name: "kpneu_n_per_m", group: "controller" },
+    Signal { name: "fext_hat_n", group: "controller" },
     Signal { name: "fault_bits", group: "controller" },
     Signal { name: "valve_flow_p_kg_s", group: "valves" },
     Signal { name: "valve_flow_n_kg_s", group: "valves" },
@@ -375,7 +376,7 @@ pub fn run_abry16_every(bench: &Abry16Bench, sc: &Abry16Scenario, record_every: 
 }
 
 /// Columns of an [Abry16] row: 18 before the controller terms, 13 terms, 7 after.
-const ABRY16_ROW: usize = 18 + 13 + 7;
+const ABRY16_ROW: usize = 18 + 14 + 7;
 
 #[allow(clippy::too_many_arguments)]
 fn fill_abry16_row(
@@ -413,8 +414,8 @@ fn fill_abry16_row(
     ];
     let tail = [qp, qn, x[ix::M_P], x[ix::M_N], x[ix::VALVE_MASS_P], x[ix::VALVE_MASS_N], x[ix::SUPPLY_MASS]];
     row[..18].copy_from_slice(&head);
-    row[18..31].copy_from_slice(&o.terms());
-    row[31..].copy_from_slice(&tail);
+    row[18..32].copy_from_slice(&o.terms());
+    row[32..].copy_from_slice(&tail);
 }
 
 /// Signals recorded by [`run_zheng16`].
@@ -588,9 +589,9 @@ mod tests {
     #[test]
     fn abry16_row_layout_matches_the_signals() {
         assert_eq!(ABRY16_SIGNALS.len(), ABRY16_ROW);
-        let names: Vec<&str> = ABRY16_SIGNALS[18..31].iter().map(|s| s.name).collect();
+        let names: Vec<&str> = ABRY16_SIGNALS[18..32].iter().map(|s| s.name).collect();
         assert_eq!(names, BacksteppingOutput::<f64>::TERM_NAMES);
         assert_eq!(ABRY16_SIGNALS[16].name, "voltage_p_v");
-        assert_eq!(ABRY16_SIGNALS[31].name, "valve_flow_p_kg_s");
+        assert_eq!(ABRY16_SIGNALS[32].name, "valve_flow_p_kg_s");
     }
 }

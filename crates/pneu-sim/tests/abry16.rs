@@ -36,12 +36,59 @@ fn test1_and_test2_keep_the_paper_precision_on_the_realistic_bench() {
 
 #[test]
 fn test2_force_error_transient_is_bounded() {
-    // [Abry16] reports |z3| < 20 % of Fext. On this bench the transient peak is ~45-50 %:
-    // the 8 ms motor step outruns a force loop that 100 Hz valves at 500 Hz cannot make
-    // faster than C3 ~ 200 1/s (C3 >= 300 limit-cycles; the ideal bench reaches 11 % at
-    // C3 = 600). This bound pins today's behaviour so a regression shows.
+    // [Abry16] reports |z3| < 20 % of Fext. With the paper's law this bench peaks at 43-48 %,
+    // and no gains do better: C3 >= 300 limit-cycles on the 100 Hz valves at 500 Hz. Even a
+    // controller that knew Fext exactly could not reach 20 % robustly here: with the ~3.2 ms
+    // actuator lag (spool 2*zeta/wn = 2.2 ms + half a sample) the ideal closed-loop force
+    // lags by 16 % of Fext (benches/python/z3_bound.py), and sensor noise adds about 5 %.
+    // This bound pins today's behaviour so a regression shows.
     for m in measure(&Abry16Bench::realistic(), &abry16::test2()) {
         assert!(m.z3_peak_pct_of_fext < 60.0, "F {}: z3 peak {} %", m.fext_n, m.z3_peak_pct_of_fext);
+    }
+}
+
+#[test]
+fn force_observer_halves_the_test2_transient_without_changing_kcl() {
+    // The observer removes the integrator's slow wind-up from the force loop: measured 22-29 %
+    // over noise seeds 1-4 against 43-48 %. Assert at least a 35 % cut on each step, a 32 %
+    // ceiling (the worst seed plus 3 points of noise) and the unchanged closed-loop stiffness.
+    for seed in 1..=3 {
+        let mut plain = Abry16Bench::realistic();
+        plain.sensors.seed = seed;
+        let mut obs = Abry16Bench::realistic_with_observer();
+        obs.sensors.seed = seed;
+        let a = measure(&plain, &abry16::test2());
+        let b = measure(&obs, &abry16::test2());
+        for (x, y) in a.iter().zip(&b) {
+            assert!(
+                y.z3_peak_pct_of_fext < 0.65 * x.z3_peak_pct_of_fext && y.z3_peak_pct_of_fext < 32.0,
+                "seed {seed} F {}: {} % with the observer, {} % without",
+                x.fext_n,
+                y.z3_peak_pct_of_fext,
+                x.z3_peak_pct_of_fext
+            );
+            assert!(y.dkcl_pct.abs() < 1.0, "seed {seed} F {}: dKcl {} %", y.fext_n, y.dkcl_pct);
+        }
+    }
+    // on the controller's own model the observer keeps Kclm = Kcl (erratum A10)
+    let mut ideal = Abry16Bench::ideal();
+    ideal.controller.force_observer_rad_s = Some(300.0);
+    for m in measure(&ideal, &abry16::test1()) {
+        assert!(m.dkcl_pct.abs() < 0.1, "ideal Kcl {}: {} %", m.kcl_n_per_m, m.dkcl_pct);
+    }
+}
+
+#[test]
+fn force_observer_bench_settles_over_test6_with_bench_and_exact_sensors() {
+    let kcls = abry16::test6_kcls(41);
+    let mut exact = Abry16Bench::realistic_with_observer();
+    exact.sensors = pneu_sim::plant::sensors::SensorParams::exact();
+    for b in [Abry16Bench::realistic_with_observer(), exact] {
+        let ms = sweep(&kcls, None, |&k| measure(&b, &abry16::test6_point(k))[0]);
+        for m in &ms {
+            assert!(m.dkcl_pct.abs() <= 10.0, "Kcl {}: {} %", m.kcl_n_per_m, m.dkcl_pct);
+            assert!(m.settling_time_s < 1.0, "Kcl {} settles in {} s", m.kcl_n_per_m, m.settling_time_s);
+        }
     }
 }
 

@@ -129,6 +129,18 @@ impl Abry16Bench {
         }
     }
 
+    /// The realistic bench with the controller's optional external-force observer at
+    /// 300 rad/s (not in [Abry16]; see `BacksteppingParams::force_observer_rad_s`). It halves
+    /// the test-2 `|z3|` transient (48 % to about 25 % of `Fext`). 300 rad/s is the lowest
+    /// bandwidth tried (150-400) at which test 6 settles over 3e4-3e6 N/m with exact as well
+    /// as with the bench's sensors (at 200-250 rad/s exact velocity ends in stick-slip limit
+    /// cycles above 1e6 N/m).
+    pub fn realistic_with_observer() -> Self {
+        let mut b = Self::realistic();
+        b.controller.force_observer_rad_s = Some(300.0);
+        b
+    }
+
     /// The sanity bench: the controller's model as the plant, ideal flows, exact sensors.
     pub fn ideal() -> Self {
         Abry16Bench {
