@@ -53,7 +53,6 @@ fn main() {
         b.sensors.seed = x as u64;
     }
     let only2 = std::env::var("ONLY2").is_ok();
-    println!("z3 noise std at rest {:.1} N", z3_noise(&b));
     for sc in [abry16::test2(), abry16::test1(), abry16::test4(), abry16::test5(), abry16::test3()] {
         let tr = run_abry16(&b, &sc).unwrap();
         let m = abry16_stiffness(&tr, &sc);
@@ -71,6 +70,14 @@ fn main() {
             st,
             osc(&tr, &sc)
         );
+        if sc.name == "abry16_test2" {
+            // z3 noise at rest, before the first step
+            let v: Vec<f64> =
+                tr.time_s.iter().zip(tr.col("z3_n")).filter(|(t, _)| **t > 0.5 && **t < 1.0).map(|(_, z)| *z).collect();
+            let mu = v.iter().sum::<f64>() / v.len() as f64;
+            let sd = (v.iter().map(|z| (z - mu) * (z - mu)).sum::<f64>() / v.len() as f64).sqrt();
+            println!("{:14} z3 noise std at rest {sd:.1} N", "");
+        }
         if only2 {
             return;
         }
@@ -94,12 +101,4 @@ fn main() {
         "test6 max|dK| {dmax:.2} % settle {smax:.3} s osc {omax:.2} g/s z3max {z3max:.1} % bad {}",
         worst.join(" ")
     );
-}
-fn z3_noise(b: &Abry16Bench) -> f64 {
-    let sc = abry16::test2();
-    let tr = run_abry16(b, &sc).unwrap();
-    let z3 = tr.col("z3_n");
-    let v: Vec<f64> = tr.time_s.iter().zip(z3).filter(|(t, _)| **t > 0.5 && **t < 1.0).map(|(_, z)| *z).collect();
-    let mu = v.iter().sum::<f64>() / v.len() as f64;
-    (v.iter().map(|q| (q - mu) * (q - mu)).sum::<f64>() / v.len() as f64).sqrt()
 }

@@ -62,8 +62,8 @@ pub struct BacksteppingParams<T> {
     ///
     /// The estimate also holds the friction the model (5) misses; near stiction, with an
     /// unfiltered velocity and a high `Kcl`, that feedback can end in a stick-slip limit cycle
-    /// (measured on the realistic bench with exact sensors above `Kcl` ≈ 1e6 N/m); with the
-    /// bench's 100 Hz filtered velocity the whole test-6 range settles.
+    /// (measured on the realistic bench with exact sensors at 200-250 rad/s above `Kcl` ≈ 1e6
+    /// N/m). At 300 rad/s the whole test-6 range settles with exact and with bench sensors.
     pub force_observer_rad_s: Option<T>,
 }
 
