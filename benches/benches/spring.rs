@@ -3,7 +3,7 @@
 #![allow(missing_docs, clippy::expect_used)] // a bench may stop on invalid defaults
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use pneu_core::control::{PredictiveController, PredictiveParams, SpringCommand, SpringMeasurement};
+use pneu_core::control::{Measurement, PredictiveController, PredictiveParams, SpringCommand};
 use pneu_core::flow::{Nozzle, NozzleParams};
 use pneu_core::predictor::{Predictor, PredictorParams, ValvePosition};
 use pneu_core::spring::{Spring, SpringParams, StiffnessAt};
@@ -36,7 +36,7 @@ fn benches(c: &mut Criterion) {
         b.iter(|| black_box(s.masses_for(black_box(15e3), black_box(5e-3), 0.0, StiffnessAt::Equilibrium)))
     });
     let mut ctl = PredictiveController::new(PredictiveParams::<f64>::default()).expect("valid");
-    let m = SpringMeasurement { position_m: 0.0, velocity_m_s: 0.01, pressure_a_pa: 2e5, pressure_b_pa: 2e5 };
+    let m = Measurement { position_m: 0.0, velocity_m_s: 0.01, pressure_p_pa: 2e5, pressure_n_pa: 2e5 };
     let mut k = 0u32;
     c.bench_function("predictive_update_open_valves_f64", |b| {
         b.iter(|| {

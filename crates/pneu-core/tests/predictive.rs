@@ -4,8 +4,7 @@
 
 use pneu_core::Real;
 use pneu_core::control::{
-    Fault, PidSpring, PidSpringParams, PredictiveController, PredictiveParams, SpringCommand, SpringMeasurement,
-    SwitchEvent,
+    Fault, Measurement, PidSpring, PidSpringParams, PredictiveController, PredictiveParams, SpringCommand, SwitchEvent,
 };
 use pneu_core::predictor::ValvePosition;
 use pneu_core::spring::AirMasses;
@@ -49,11 +48,11 @@ fn run<T: Real>(
         let cmd = cmd_of_t(t);
         let bad = fault_at.is_some_and(|tf| (t - tf).abs() < 0.5e-3);
         let f = T::from_f64;
-        let m = SpringMeasurement {
+        let m = Measurement {
             position_m: f(x),
             velocity_m_s: f(v),
-            pressure_a_pa: if bad { f(f64::NAN) } else { f(pa) },
-            pressure_b_pa: f(pb),
+            pressure_p_pa: if bad { f(f64::NAN) } else { f(pa) },
+            pressure_n_pa: f(pb),
         };
         let out = c.update(
             &m,
@@ -195,7 +194,7 @@ fn fault_closes_valves_then_replans() {
     assert!(rel_err(&r) < 0.05, "recovered to {:.2} %", 100.0 * rel_err(&r));
     assert_eq!(r.decisions[3], (ValvePosition::Closed, ValvePosition::Closed));
     let mut c = PredictiveController::new(PredictiveParams::<f64>::default()).unwrap();
-    let m = SpringMeasurement { position_m: 0.0, velocity_m_s: 0.0, pressure_a_pa: PATM, pressure_b_pa: PATM };
+    let m = Measurement { position_m: 0.0, velocity_m_s: 0.0, pressure_p_pa: PATM, pressure_n_pa: PATM };
     let out = c.update(&m, &k_xe(400e3, 0.0)); // needs more than supply pressure
     assert!(out.fault.contains(Fault::INVALID_REFERENCE));
     assert_eq!((out.a.valve, out.b.valve), (ValvePosition::Closed, ValvePosition::Closed));
@@ -217,19 +216,19 @@ fn f32_and_f64_make_the_same_decisions() {
 #[test]
 fn pid_spring_saturates_without_winding_up() {
     let mut c = PidSpring::new(PidSpringParams::<f64>::default()).unwrap();
-    let m = SpringMeasurement { position_m: 0.03, velocity_m_s: 0.0, pressure_a_pa: 3e5, pressure_b_pa: 3e5 };
+    let m = Measurement { position_m: 0.03, velocity_m_s: 0.0, pressure_p_pa: 3e5, pressure_n_pa: 3e5 };
     for _ in 0..5000 {
         let o = c.step(&m, &k_xe(15e3, 0.0));
         assert!((-1.0..=1.0).contains(&o.command) && (0.0..=10.0).contains(&o.voltage_v));
     }
     // the force error flips: the command must leave -1 at once, not after unwinding 5 s
-    let m2 = SpringMeasurement { position_m: -0.03, ..m };
+    let m2 = Measurement { position_m: -0.03, ..m };
     let mut n = 0;
     while c.step(&m2, &k_xe(15e3, 0.0)).command <= -0.999 {
         n += 1;
         assert!(n < 5, "wound up");
     }
-    let bad = c.step(&SpringMeasurement { pressure_a_pa: f64::NAN, ..m }, &k_xe(15e3, 0.0));
+    let bad = c.step(&Measurement { pressure_p_pa: f64::NAN, ..m }, &k_xe(15e3, 0.0));
     assert!(bad.fault.is_fault() && bad.command == 0.0 && bad.voltage_v == 5.0);
 }
 
@@ -244,7 +243,7 @@ proptest! {
         let mut c = PredictiveController::new(PredictiveParams::<f64>::default()).unwrap();
         let mut s = PidSpring::new(PidSpringParams::<f64>::default()).unwrap();
         let pa = if nan == 0 { f64::NAN } else { pa };
-        let m = SpringMeasurement { position_m: x * 0.04, velocity_m_s: v, pressure_a_pa: pa, pressure_b_pa: pb };
+        let m = Measurement { position_m: x * 0.04, velocity_m_s: v, pressure_p_pa: pa, pressure_n_pa: pb };
         for _ in 0..3 {
             let o = c.update(&m, &k_xe(k, xe));
             prop_assert!(o.a.target_pressure_pa.is_finite() || o.fault.is_fault() || o.a.valve == ValvePosition::Closed);

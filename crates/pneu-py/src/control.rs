@@ -7,7 +7,7 @@ use pyo3::types::PyDict;
 
 use pneu_core::control::{
     Backstepping, BacksteppingOutput, BacksteppingParams, Measurement, PidSpring, PidSpringParams,
-    PredictiveController, PredictiveParams, Reference, ServoController, SpringCommand, SpringMeasurement,
+    PredictiveController, PredictiveParams, Reference, ServoController, SpringCommand,
 };
 
 use crate::error;
@@ -243,7 +243,7 @@ impl PyPredictive {
     /// One control period: returns `(valve_a, valve_b, fault_bits)` with valves coded
     /// 1 = supply, 0 = closed, -1 = exhaust.
     fn update(&mut self, x_m: f64, v_m_s: f64, pa_pa: f64, pb_pa: f64, k_n_per_m: f64, xe_m: f64) -> (i8, i8, u8) {
-        let m = SpringMeasurement { position_m: x_m, velocity_m_s: v_m_s, pressure_a_pa: pa_pa, pressure_b_pa: pb_pa };
+        let m = Measurement { position_m: x_m, velocity_m_s: v_m_s, pressure_p_pa: pa_pa, pressure_n_pa: pb_pa };
         let o = self.0.update(&m, &SpringCommand { stiffness_n_per_m: k_n_per_m, equilibrium_m: xe_m });
         (o.a.valve.code(), o.b.valve.code(), o.fault.bits())
     }
@@ -277,7 +277,7 @@ impl PyPidSpring {
         k_n_per_m: f64,
         xe_m: f64,
     ) -> (f64, f64, f64, f64, u8) {
-        let m = SpringMeasurement { position_m: x_m, velocity_m_s: v_m_s, pressure_a_pa: pa_pa, pressure_b_pa: pb_pa };
+        let m = Measurement { position_m: x_m, velocity_m_s: v_m_s, pressure_p_pa: pa_pa, pressure_n_pa: pb_pa };
         let o = self.0.step(&m, &SpringCommand { stiffness_n_per_m: k_n_per_m, equilibrium_m: xe_m });
         (o.command, o.voltage_v, o.desired_force_n, o.force_n, o.fault.bits())
     }

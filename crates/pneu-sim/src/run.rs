@@ -8,7 +8,7 @@ use std::fmt;
 use pneu_core::ParamError;
 use pneu_core::control::{
     Backstepping, BacksteppingOutput, Measurement, PidSpring, PredictiveController, Reference, ServoController,
-    SpringCommand, SpringMeasurement, SwitchEvent,
+    SpringCommand, SwitchEvent,
 };
 use pneu_core::predictor::ValvePosition;
 use pneu_core::transform::ChamberFlows;
@@ -493,11 +493,11 @@ pub fn run_zheng16(bench: &Zheng16Bench, sc: &Zheng16Scenario) -> Result<Trace, 
         let t = k as f64 * ts;
         let (pp, pn) = plant.pressures(&x);
         let rd = sensors.sample(x[ix::Y], x[ix::V], pp, pn, ts);
-        let m = SpringMeasurement {
+        let m = Measurement {
             position_m: rd.position_m,
             velocity_m_s: rd.velocity_m_s,
-            pressure_a_pa: rd.pressure_p_pa,
-            pressure_b_pa: rd.pressure_n_pa,
+            pressure_p_pa: rd.pressure_p_pa,
+            pressure_n_pa: rd.pressure_n_pa,
         };
         let cmd = sc.command_at(t);
         let (act, va, vb, u, ea, eb, tgt, fault) = match &mut ctl {

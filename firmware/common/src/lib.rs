@@ -12,7 +12,7 @@
 use pneu_core::Cylinder;
 use pneu_core::control::{
     Backstepping, BacksteppingParams, Measurement, PredictiveController, PredictiveParams, Reference, ServoController,
-    SpringCommand, SpringMeasurement,
+    SpringCommand,
 };
 use pneu_core::flow::FlowTable;
 use pneu_core::predictor::ValvePosition;
@@ -129,7 +129,7 @@ pub fn zheng16_replay(seq: &[f32], command_at: usize) -> Digest {
     let Ok(mut c) = PredictiveController::new(p) else { return Digest(0) };
     let mut d = Digest::new();
     for (k, s) in seq.chunks_exact(4).enumerate() {
-        let m = SpringMeasurement { position_m: s[0], velocity_m_s: s[1], pressure_a_pa: s[2], pressure_b_pa: s[3] };
+        let m = Measurement { position_m: s[0], velocity_m_s: s[1], pressure_p_pa: s[2], pressure_n_pa: s[3] };
         if k < command_at {
             continue;
         }

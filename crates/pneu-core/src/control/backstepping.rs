@@ -15,8 +15,10 @@
 //! less critical (Sec. VIII-F), so `C4` can be smaller (default 30 1/s).
 
 use crate::Real;
+use crate::control::controller::{Controller, write_terms};
 use crate::control::fault::Fault;
 use crate::control::observer::ForceObserver;
+use crate::control::signals::{Command, CommandKind, Control, Measurement, MeasurementBounds, Reference, References};
 use crate::control::tuning::{Tuning, min_damping};
 use crate::cylinder::{Cylinder, CylinderParams};
 use crate::error::{ParamError, non_negative, positive};
@@ -87,36 +89,6 @@ impl<T: Real> Default for BacksteppingParams<T> {
     }
 }
 
-/// One sample of the measured state (SI, pressures absolute).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Measurement<T> {
-    /// Piston position `y` (m, 0 at mid-stroke).
-    pub position_m: T,
-    /// Piston velocity `v` (m/s).
-    pub velocity_m_s: T,
-    /// Chamber P pressure `pP` (Pa absolute).
-    pub pressure_p_pa: T,
-    /// Chamber N pressure `pN` (Pa absolute).
-    pub pressure_n_pa: T,
-}
-
-/// One sample of the references.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Reference<T> {
-    /// Desired position `yd` (m).
-    pub position_m: T,
-    /// `vd = dyd/dt` (m/s).
-    pub velocity_m_s: T,
-    /// `ad = d²yd/dt²` (m/s²).
-    pub acceleration_m_s2: T,
-    /// `jd = d³yd/dt³` (m/s³).
-    pub jerk_m_s3: T,
-    /// Desired pneumatic stiffness `Kd` (N/m), > 0.
-    pub stiffness_n_per_m: T,
-    /// `dKd/dt` (N/(m·s)).
-    pub stiffness_rate_n_per_m_s: T,
-}
-
 /// The error variables of the backstepping design, eq. (16)-(31), at one sample.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Errors<T> {
@@ -166,24 +138,27 @@ pub struct BacksteppingOutput<T> {
     pub fault: Fault,
 }
 
+/// Names, with units, of [`BacksteppingOutput::terms`] in order: for logs and bindings.
+pub const BACKSTEPPING_TERM_NAMES: [&str; 14] = [
+    "qm_p_kg_s",
+    "qm_n_kg_s",
+    "qm_a_kg_s",
+    "qm_t_kg_s",
+    "z1_m",
+    "z2_m_s",
+    "z3_n",
+    "z3i_n_s",
+    "z4_n_per_m",
+    "fd_n",
+    "fpneu_n",
+    "kpneu_n_per_m",
+    "fext_hat_n",
+    "fault_bits",
+];
+
 impl<T: Real> BacksteppingOutput<T> {
     /// Names, with units, of [`BacksteppingOutput::terms`] in order: for logs and bindings.
-    pub const TERM_NAMES: [&'static str; 14] = [
-        "qm_p_kg_s",
-        "qm_n_kg_s",
-        "qm_a_kg_s",
-        "qm_t_kg_s",
-        "z1_m",
-        "z2_m_s",
-        "z3_n",
-        "z3i_n_s",
-        "z4_n_per_m",
-        "fd_n",
-        "fpneu_n",
-        "kpneu_n_per_m",
-        "fext_hat_n",
-        "fault_bits",
-    ];
+    pub const TERM_NAMES: [&'static str; 14] = BACKSTEPPING_TERM_NAMES;
 
     /// The sample's command and intermediate terms as one flat array, in the order of
     /// [`BacksteppingOutput::TERM_NAMES`] (the fault bits as a number).
@@ -345,25 +320,23 @@ impl<T: Real> Backstepping<T> {
         self.observer.as_ref()
     }
 
-    /// Checks a measurement and a reference; returns the faults found.
+    /// The plausibility bounds of a measurement: the model's stroke, twice its supply
+    /// pressure, `max_velocity_m_s`.
+    #[inline]
+    pub fn bounds(&self) -> MeasurementBounds<T> {
+        let p = self.cyl.params();
+        MeasurementBounds {
+            half_stroke_m: p.half_stroke_m,
+            max_pressure_pa: T::TWO * p.supply_pressure_pa,
+            max_velocity_m_s: self.vmax,
+        }
+    }
+
+    /// Checks a measurement (see [`MeasurementBounds::check`]) and a reference (finite, `yd`
+    /// inside the stroke, `Kd > 0`); returns the faults found.
     pub fn check(&self, m: &Measurement<T>, r: &Reference<T>) -> Fault {
         let p = self.cyl.params();
-        let mut f = Fault::NONE;
-        let vals = [m.position_m, m.velocity_m_s, m.pressure_p_pa, m.pressure_n_pa];
-        if !vals.iter().all(|x| x.is_finite()) {
-            f |= Fault::NON_FINITE_MEASUREMENT;
-        }
-        let pmax = T::TWO * p.supply_pressure_pa;
-        let bad_p = |x: T| x.is_finite() && !(x > T::ZERO && x <= pmax);
-        if bad_p(m.pressure_p_pa) || bad_p(m.pressure_n_pa) {
-            f |= Fault::PRESSURE_OUT_OF_RANGE;
-        }
-        if m.position_m.is_finite() && m.position_m.abs() >= p.half_stroke_m {
-            f |= Fault::POSITION_OUT_OF_RANGE;
-        }
-        if m.velocity_m_s.is_finite() && m.velocity_m_s.abs() > self.vmax {
-            f |= Fault::VELOCITY_OUT_OF_RANGE;
-        }
+        let mut f = self.bounds().check(m);
         let rv = [
             r.position_m,
             r.velocity_m_s,
@@ -531,6 +504,41 @@ impl<T: Real> Backstepping<T> {
             saturated,
             force_saturated,
             fault,
+        }
+    }
+}
+
+/// The law alone, commanding ideal flow sources (the controller-model bench, erratum A10).
+impl<T: Real> Controller<T> for Backstepping<T> {
+    const COMMAND: CommandKind = CommandKind::Flows;
+    const TERM_NAMES: &'static [&'static str] = &BACKSTEPPING_TERM_NAMES;
+
+    #[inline]
+    fn sample_period_s(&self) -> T {
+        self.ts
+    }
+
+    fn step(&mut self, m: &Measurement<T>, r: &References<T>, terms: &mut [T]) -> Control<T> {
+        let out = Backstepping::step(self, m, &r.motion);
+        write_terms(terms, &out.terms());
+        Control {
+            command: Command::Flows { qm_p_kg_s: out.flows.qm_p_kg_s, qm_n_kg_s: out.flows.qm_n_kg_s },
+            fault: out.fault,
+        }
+    }
+
+    fn reset(&mut self) {
+        Backstepping::reset(self);
+    }
+
+    fn tuning(&self) -> Option<(T, T)> {
+        Some((self.tuning.kcl_n_per_m(), self.tuning.bcl_n_s_per_m()))
+    }
+
+    fn set_tuning(&mut self, kcl_n_per_m: T, bcl_n_s_per_m: Option<T>) -> Result<(), ParamError> {
+        match bcl_n_s_per_m {
+            Some(b) => Backstepping::set_tuning(self, kcl_n_per_m, b),
+            None => self.set_tuning_min_damping(kcl_n_per_m),
         }
     }
 }

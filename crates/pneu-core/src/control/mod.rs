@@ -1,26 +1,33 @@
-//! Controllers, one law per file: the [Abry16] backstepping law, its tuning, and the servo
-//! wrapper that turns flows into valve voltages; the [Zheng16] predictive on/off valve
-//! controller and its PID force-loop baseline.
+//! Controllers, one law per file, behind one interface ([`Controller`]): the [Abry16]
+//! backstepping law, its tuning, and the servo wrapper that turns flows into valve voltages;
+//! the [Zheng16] predictive on/off valve controller and its PID force-loop baseline; the
+//! industrial PVA baseline. [`signals`] holds the shared measurement, reference and command
+//! types.
 
 mod backstepping;
+mod controller;
 mod fault;
 mod observer;
 mod pid;
 mod pid_spring;
 mod predictive;
+mod pva;
 mod servo;
+pub mod signals;
 mod tuning;
 
 pub use backstepping::{
-    Backstepping, BacksteppingOutput, BacksteppingParams, Errors, FlowLimits, Measurement, Reference,
+    BACKSTEPPING_TERM_NAMES, Backstepping, BacksteppingOutput, BacksteppingParams, Errors, FlowLimits,
 };
+pub use controller::Controller;
 pub use fault::Fault;
 pub use observer::ForceObserver;
 pub use pid::{Pid, PidOutput, PidParams};
 pub use pid_spring::{PidSpring, PidSpringOutput, PidSpringParams};
-pub use predictive::{
-    ChamberOutput, Horizon, PredictiveController, PredictiveOutput, PredictiveParams, SpringCommand, SpringMeasurement,
-    SwitchEvent,
-};
+pub use predictive::{ChamberOutput, Horizon, PredictiveController, PredictiveOutput, PredictiveParams, SwitchEvent};
+pub use pva::{Pva, PvaParams};
 pub use servo::{ServoController, ServoOutput};
+pub use signals::{
+    Command, CommandKind, Control, Measurement, MeasurementBounds, Reference, References, SpringCommand,
+};
 pub use tuning::{ClosedLoopResponse, Tuning, min_damping};

@@ -2,9 +2,10 @@
 //! 5/3 valve that makes the cylinder follow `Fd = -K*(x - xe) - B*v`.
 
 use crate::Real;
+use crate::control::controller::{Controller, write_terms};
 use crate::control::fault::Fault;
 use crate::control::pid::{Pid, PidOutput, PidParams};
-use crate::control::predictive::{SpringCommand, SpringMeasurement};
+use crate::control::signals::{Command, CommandKind, Control, Measurement, References, SpringCommand};
 use crate::error::{ParamError, non_negative, positive};
 use crate::spring::{Spring, SpringParams};
 
@@ -67,9 +68,9 @@ pub struct PidSpringOutput<T> {
 /// The closed-loop artificial spring of [Zheng16] Sec. 4.
 ///
 /// ```
-/// use pneu_core::control::{PidSpring, PidSpringParams, SpringCommand, SpringMeasurement};
+/// use pneu_core::control::{PidSpring, PidSpringParams, SpringCommand, Measurement};
 /// let mut c = PidSpring::new(PidSpringParams::<f64>::default()).unwrap();
-/// let m = SpringMeasurement { position_m: 0.01, velocity_m_s: 0.0, pressure_a_pa: 3e5, pressure_b_pa: 3e5 };
+/// let m = Measurement { position_m: 0.01, velocity_m_s: 0.0, pressure_p_pa: 3e5, pressure_n_pa: 3e5 };
 /// let out = c.step(&m, &SpringCommand { stiffness_n_per_m: 5e3, equilibrium_m: 0.0 });
 /// assert_eq!(out.desired_force_n, -50.0);
 /// assert!(out.command < 0.0); // push back toward xe: vent a, fill b
@@ -108,12 +109,12 @@ impl<T: Real> PidSpring<T> {
 
     /// One sample. Never panics, never allocates; a non-finite or non-positive measurement or
     /// a non-finite command gives command 0 (valve centred) with the fault flag.
-    pub fn step(&mut self, m: &SpringMeasurement<T>, cmd: &SpringCommand<T>) -> PidSpringOutput<T> {
-        let vals = [m.position_m, m.velocity_m_s, m.pressure_a_pa, m.pressure_b_pa];
+    pub fn step(&mut self, m: &Measurement<T>, cmd: &SpringCommand<T>) -> PidSpringOutput<T> {
+        let vals = [m.position_m, m.velocity_m_s, m.pressure_p_pa, m.pressure_n_pa];
         let mut fault = Fault::NONE;
         if !vals.iter().all(|x| x.is_finite()) {
             fault |= Fault::NON_FINITE_MEASUREMENT;
-        } else if !(m.pressure_a_pa > T::ZERO && m.pressure_b_pa > T::ZERO) {
+        } else if !(m.pressure_p_pa > T::ZERO && m.pressure_n_pa > T::ZERO) {
             fault |= Fault::PRESSURE_OUT_OF_RANGE;
         }
         if !(cmd.stiffness_n_per_m.is_finite() && cmd.equilibrium_m.is_finite() && cmd.stiffness_n_per_m >= T::ZERO) {
@@ -123,7 +124,7 @@ impl<T: Real> PidSpring<T> {
             return PidSpringOutput { voltage_v: self.u0, fault, ..PidSpringOutput::default() };
         }
         let fd = -cmd.stiffness_n_per_m * (m.position_m - cmd.equilibrium_m) - self.b * m.velocity_m_s;
-        let f = self.spring.force(m.pressure_a_pa, m.pressure_b_pa);
+        let f = self.spring.force(m.pressure_p_pa, m.pressure_n_pa);
         let pid = self.pid.step(fd, f);
         PidSpringOutput {
             command: pid.output,
@@ -133,5 +134,32 @@ impl<T: Real> PidSpring<T> {
             pid,
             fault,
         }
+    }
+}
+
+/// The PID spring on a proportional valve. Before the first spring command the valve stays
+/// centred (its neutral voltage) and the PID is not run.
+impl<T: Real> Controller<T> for PidSpring<T> {
+    const COMMAND: CommandKind = CommandKind::Proportional;
+    const TERM_NAMES: &'static [&'static str] =
+        &["valve_command", "desired_force_n", "force_n", "pid_p", "pid_i", "pid_d", "fault_bits"];
+
+    #[inline]
+    fn sample_period_s(&self) -> T {
+        self.pid.params().sample_period_s
+    }
+
+    fn step(&mut self, m: &Measurement<T>, r: &References<T>, terms: &mut [T]) -> Control<T> {
+        let out = match r.spring {
+            Some(cmd) => PidSpring::step(self, m, &cmd),
+            None => PidSpringOutput { voltage_v: self.u0, ..PidSpringOutput::default() },
+        };
+        let fault = T::from_f64(f64::from(out.fault.bits()));
+        write_terms(terms, &[out.command, out.desired_force_n, out.force_n, out.pid.p, out.pid.i, out.pid.d, fault]);
+        Control { command: Command::Proportional { voltage_v: out.voltage_v }, fault: out.fault }
+    }
+
+    fn reset(&mut self) {
+        PidSpring::reset(self);
     }
 }

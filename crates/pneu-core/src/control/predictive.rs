@@ -18,7 +18,9 @@
 //!   counts flow the valve will never pass: pulses shorter than the valve delay then miss.
 
 use crate::Real;
+use crate::control::controller::{Controller, write_terms};
 use crate::control::fault::Fault;
+use crate::control::signals::{Command, CommandKind, Control, Measurement, References, SpringCommand};
 use crate::error::{ParamError, non_negative, positive};
 use crate::flow::NozzleParams;
 use crate::predictor::{Predictor, PredictorParams, ValvePosition};
@@ -104,28 +106,6 @@ impl<T: Real> PredictiveParams<T> {
     }
 }
 
-/// One sample of the measured state of the spring cylinder.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct SpringMeasurement<T> {
-    /// Position `x` from mid-stroke (m).
-    pub position_m: T,
-    /// Velocity `dx/dt` (m/s).
-    pub velocity_m_s: T,
-    /// Chamber a pressure (Pa absolute).
-    pub pressure_a_pa: T,
-    /// Chamber b pressure (Pa absolute).
-    pub pressure_b_pa: T,
-}
-
-/// A spring command: the desired stiffness and equilibrium.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct SpringCommand<T> {
-    /// Desired stiffness `K` (N/m).
-    pub stiffness_n_per_m: T,
-    /// Desired equilibrium `xe` (m from mid-stroke).
-    pub equilibrium_m: T,
-}
-
 /// A valve switching event in one sample.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SwitchEvent {
@@ -138,6 +118,18 @@ pub enum SwitchEvent {
     Closed,
     /// The valve was closed by a fault or an infeasible command.
     Aborted,
+}
+
+impl SwitchEvent {
+    /// A code for logs: 0 none, 1 opened, 2 closed, 3 aborted.
+    pub const fn code(self) -> u8 {
+        match self {
+            SwitchEvent::None => 0,
+            SwitchEvent::Opened => 1,
+            SwitchEvent::Closed => 2,
+            SwitchEvent::Aborted => 3,
+        }
+    }
 }
 
 /// The per-chamber part of the output.
@@ -176,10 +168,10 @@ struct Chamber<T> {
 /// The [Zheng16] predictive switching controller.
 ///
 /// ```
-/// use pneu_core::control::{PredictiveController, PredictiveParams, SpringCommand, SpringMeasurement};
+/// use pneu_core::control::{PredictiveController, PredictiveParams, SpringCommand, Measurement};
 /// use pneu_core::predictor::ValvePosition;
 /// let mut c = PredictiveController::new(PredictiveParams::<f64>::default()).unwrap();
-/// let m = SpringMeasurement { position_m: 0.0, velocity_m_s: 0.0, pressure_a_pa: 101_325.0, pressure_b_pa: 101_325.0 };
+/// let m = Measurement { position_m: 0.0, velocity_m_s: 0.0, pressure_p_pa: 101_325.0, pressure_n_pa: 101_325.0 };
 /// let out = c.update(&m, &SpringCommand { stiffness_n_per_m: 15e3, equilibrium_m: 5e-3 });
 /// // from atmospheric chambers both must fill
 /// assert_eq!((out.a.valve, out.b.valve), (ValvePosition::Supply, ValvePosition::Supply));
@@ -258,15 +250,15 @@ impl<T: Real> PredictiveController<T> {
         }
     }
 
-    fn check(&self, m: &SpringMeasurement<T>) -> Fault {
+    fn check(&self, m: &Measurement<T>) -> Fault {
         let mut f = Fault::NONE;
-        let v = [m.position_m, m.velocity_m_s, m.pressure_a_pa, m.pressure_b_pa];
+        let v = [m.position_m, m.velocity_m_s, m.pressure_p_pa, m.pressure_n_pa];
         if !v.iter().all(|x| x.is_finite()) {
             f |= Fault::NON_FINITE_MEASUREMENT;
         }
         let pmax = T::TWO * self.p.spring.supply_pressure_pa;
         let bad = |x: T| x.is_finite() && !(x > T::ZERO && x <= pmax);
-        if bad(m.pressure_a_pa) || bad(m.pressure_b_pa) {
+        if bad(m.pressure_p_pa) || bad(m.pressure_n_pa) {
             f |= Fault::PRESSURE_OUT_OF_RANGE;
         }
         if m.position_m.is_finite() && m.position_m.abs() > self.p.spring.stroke_m * T::HALF {
@@ -289,7 +281,7 @@ impl<T: Real> PredictiveController<T> {
     /// sample after a fault) starts new valve cycles. Never panics, never allocates. On a bad
     /// measurement or an infeasible command both valves close and the flags say why; the next
     /// valid sample re-plans from the measured state.
-    pub fn update(&mut self, m: &SpringMeasurement<T>, cmd: &SpringCommand<T>) -> PredictiveOutput<T> {
+    pub fn update(&mut self, m: &Measurement<T>, cmd: &SpringCommand<T>) -> PredictiveOutput<T> {
         let mut out = PredictiveOutput::default();
         let now = self.now_s;
         self.now_s += self.p.control_period_s;
@@ -300,13 +292,13 @@ impl<T: Real> PredictiveController<T> {
             return out;
         }
         let x = m.position_m;
-        let pressures = [m.pressure_a_pa, m.pressure_b_pa];
+        let pressures = [m.pressure_p_pa, m.pressure_n_pa];
         if self.command != Some(*cmd) || self.replan {
             match self.spring.masses_for(cmd.stiffness_n_per_m, cmd.equilibrium_m, x, self.p.stiffness_at) {
                 Ok(t) => {
                     self.command = Some(*cmd);
                     self.replan = false;
-                    let now_m = self.spring.masses(m.pressure_a_pa, m.pressure_b_pa, x);
+                    let now_m = self.spring.masses(m.pressure_p_pa, m.pressure_n_pa, x);
                     let pairs = [(now_m.mass_a_kg, t.mass_a_kg), (now_m.mass_b_kg, t.mass_b_kg)];
                     for ((c, o), (mn, mt)) in self.chambers.iter_mut().zip([&mut out.a, &mut out.b]).zip(pairs) {
                         c.target_kg = mt;
@@ -376,5 +368,53 @@ impl<T: Real> PredictiveController<T> {
             o.valve = c.valve;
         }
         out
+    }
+}
+
+/// The predictive controller on two on/off valves. Before the first spring command both
+/// valves stay closed and the controller's clock does not run.
+impl<T: Real> Controller<T> for PredictiveController<T> {
+    const COMMAND: CommandKind = CommandKind::OnOff;
+    const TERM_NAMES: &'static [&'static str] = &[
+        "event_p",
+        "event_n",
+        "target_mass_p_kg",
+        "target_mass_n_kg",
+        "predicted_pressure_p_pa",
+        "predicted_pressure_n_pa",
+        "fault_bits",
+    ];
+
+    #[inline]
+    fn sample_period_s(&self) -> T {
+        self.p.control_period_s
+    }
+
+    fn step(&mut self, m: &Measurement<T>, r: &References<T>, terms: &mut [T]) -> Control<T> {
+        let (out, target) = match r.spring {
+            Some(cmd) => {
+                let out = self.update(m, &cmd);
+                (out, self.target())
+            }
+            None => (PredictiveOutput::default(), AirMasses::default()),
+        };
+        let code = |e: SwitchEvent| T::from_f64(f64::from(e.code()));
+        write_terms(
+            terms,
+            &[
+                code(out.a.event),
+                code(out.b.event),
+                target.mass_a_kg,
+                target.mass_b_kg,
+                out.a.predicted_pressure_pa,
+                out.b.predicted_pressure_pa,
+                T::from_f64(f64::from(out.fault.bits())),
+            ],
+        );
+        Control { command: Command::OnOff { p: out.a.valve, n: out.b.valve }, fault: out.fault }
+    }
+
+    fn reset(&mut self) {
+        PredictiveController::reset(self);
     }
 }

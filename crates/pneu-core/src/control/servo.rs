@@ -3,7 +3,10 @@
 //! that runs on the bench: measurements and references in, two valve voltages out.
 
 use crate::Real;
-use crate::control::backstepping::{Backstepping, BacksteppingOutput, FlowLimits, Measurement, Reference};
+use crate::control::backstepping::{BACKSTEPPING_TERM_NAMES, Backstepping, BacksteppingOutput, FlowLimits};
+use crate::control::controller::{Controller, write_terms};
+use crate::control::signals::{Command, CommandKind, Control, Measurement, Reference, References};
+use crate::error::ParamError;
 use crate::flow::{FlowTable, InverseStatus};
 
 /// What one [`ServoController`] sample returns.
@@ -88,5 +91,37 @@ impl<T: Real, S: AsRef<[T]>> ServoController<T, S> {
             status_p: cp.status,
             status_n: cn.status,
         }
+    }
+}
+
+/// The [Abry16] law on two servovalves: the bench's complete controller.
+impl<T: Real, S: AsRef<[T]>> Controller<T> for ServoController<T, S> {
+    const COMMAND: CommandKind = CommandKind::Servo;
+    const TERM_NAMES: &'static [&'static str] = &BACKSTEPPING_TERM_NAMES;
+
+    #[inline]
+    fn sample_period_s(&self) -> T {
+        self.law.sample_period_s()
+    }
+
+    fn step(&mut self, m: &Measurement<T>, r: &References<T>, terms: &mut [T]) -> Control<T> {
+        let out = ServoController::step(self, m, &r.motion);
+        write_terms(terms, &out.law.terms());
+        Control {
+            command: Command::Servo { voltage_p_v: out.voltage_p_v, voltage_n_v: out.voltage_n_v },
+            fault: out.law.fault,
+        }
+    }
+
+    fn reset(&mut self) {
+        self.law.reset();
+    }
+
+    fn tuning(&self) -> Option<(T, T)> {
+        Controller::tuning(&self.law)
+    }
+
+    fn set_tuning(&mut self, kcl_n_per_m: T, bcl_n_s_per_m: Option<T>) -> Result<(), ParamError> {
+        Controller::set_tuning(&mut self.law, kcl_n_per_m, bcl_n_s_per_m)
     }
 }
