@@ -1,0 +1,138 @@
+//! `pneu bench new`: a complete bench for a user's cylinder from its data-sheet numbers. What
+//! the data sheet does not give is scaled from the [Abry16] bench and marked in the
+//! description: friction with the bore, heat exchange with the wall area, dead volumes as
+//! 5 mm of piston travel per chamber.
+
+use serde::{Deserialize, Serialize};
+
+use crate::SimError;
+use crate::bench::controller::{BacksteppingSpec, PidSpringSpec, PredictiveSpec};
+use crate::bench::{Bench, ControllerSpec, CylinderSpec, GasSpec, PlantModel, SupplySpec};
+use crate::plant::chamber::Thermal;
+use crate::plant::friction::Friction;
+use crate::plant::load::LoadKind;
+use crate::plant::sensors::{SensorParams, VelocityEstimator};
+use crate::plant::valves::{OnOffSpec, ServovalveSpec, ValveSpec};
+
+/// The valve family of a new bench; it also picks the controller.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ValveChoice {
+    /// Two MPYE-class servovalves, [Abry16] backstepping control (through-rod cylinders).
+    Servovalves,
+    /// Two on/off valves, [Zheng16] predictive spring control.
+    OnOff,
+    /// One 5/3 proportional valve, the [Zheng16] PID spring.
+    Proportional,
+}
+
+/// The numbers `pneu bench new` asks for (SI).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewBench {
+    /// Bore (m).
+    pub bore_m: f64,
+    /// Rod diameter (m).
+    pub rod_m: f64,
+    /// Stroke (m).
+    pub stroke_m: f64,
+    /// Moving mass (kg).
+    pub mass_kg: f64,
+    /// Supply pressure (Pa absolute).
+    pub supply_pa: f64,
+    /// The valves (and so the controller).
+    pub valve: ValveChoice,
+    /// A single-rod cylinder (the rod in chamber N) rather than a through-rod one. The
+    /// [Abry16] law models a symmetric cylinder, so servovalve benches need `false`.
+    pub single_rod: bool,
+}
+
+impl NewBench {
+    /// The bench, validated.
+    pub fn bench(&self) -> Result<Bench, SimError> {
+        let scale = self.bore_m / 0.1;
+        let area_p = std::f64::consts::FRAC_PI_4 * self.bore_m * self.bore_m;
+        let dead = 5e-3 * area_p;
+        let (controller, valves, sensors) = match self.valve {
+            ValveChoice::Servovalves => (
+                ControllerSpec::Backstepping(BacksteppingSpec {
+                    force_gain_budget_per_s: Some(400.0),
+                    ..BacksteppingSpec::default()
+                }),
+                ValveSpec::Servovalves(ServovalveSpec::default()),
+                crate::catalogue::realistic_sensors(),
+            ),
+            ValveChoice::OnOff => (
+                ControllerSpec::Predictive(PredictiveSpec { control_period_s: 0.5e-3, ..PredictiveSpec::default() }),
+                ValveSpec::OnOff(OnOffSpec::default()),
+                SensorParams {
+                    position_resolution_m: 0.0,
+                    position_noise_m: 5e-6,
+                    pressure_noise_pa: 300.0,
+                    pressure_offset_pa: [0.0, 0.0],
+                    velocity: VelocityEstimator::FilteredDifference { cutoff_hz: 50.0 },
+                    one_sample_delay: false,
+                    seed: 1,
+                },
+            ),
+            ValveChoice::Proportional => (
+                ControllerSpec::PidSpring(PidSpringSpec::default()),
+                ValveSpec::Proportional(ServovalveSpec {
+                    supply_area_m2: 2.7e-6,
+                    exhaust_area_m2: 2.7e-6,
+                    overlap: 0.03,
+                    natural_frequency_hz: 150.0,
+                    leakage_area_m2: 5e-9,
+                    ..ServovalveSpec::default()
+                }),
+                crate::catalogue::realistic_sensors(),
+            ),
+        };
+        let imposed = !matches!(self.valve, ValveChoice::Servovalves);
+        let b = Bench {
+            name: String::new(),
+            description: format!(
+                "Written by `pneu bench new`: bore {} m, rod {} m, stroke {} m, {} kg, supply {} Pa absolute. \
+                 Assumptions scaled from the [Abry16] bench by the bore ratio {scale:.3}: friction, heat exchange \
+                 (by its square), dead volumes of 5 mm of travel. Edit them to your hardware.",
+                self.bore_m, self.rod_m, self.stroke_m, self.mass_kg, self.supply_pa
+            ),
+            cylinder: CylinderSpec {
+                bore_m: Some(self.bore_m),
+                rod_m: Some(self.rod_m),
+                through_rod: !self.single_rod,
+                area_p_m2: None,
+                area_n_m2: None,
+                stroke_m: self.stroke_m,
+                dead_volume_p_m3: Some(dead),
+                dead_volume_n_m3: Some(dead),
+                dead_length_p_m: None,
+                dead_length_n_m: None,
+                moving_mass_kg: self.mass_kg,
+                end_stop_stiffness_n_per_m: 1e8,
+                end_stop_damping_n_s_per_m: 2e4,
+                leak_between_m2: 0.0,
+                leak_p_to_atmosphere_m2: 0.0,
+                leak_n_to_atmosphere_m2: 0.0,
+            },
+            supply: SupplySpec { pressure_pa: self.supply_pa, atmosphere_pa: 101_325.0, temperature_k: 293.0 },
+            gas: GasSpec::default(),
+            thermal: Thermal::Convective { heat_transfer_w_k: 0.75 * scale * scale },
+            friction: Friction::Stribeck {
+                viscous_n_s_per_m: 150.0 * scale,
+                coulomb_n: 40.0 * scale,
+                static_n: 60.0 * scale,
+                stribeck_velocity_m_s: 5e-3,
+                smoothing_velocity_m_s: 5e-4,
+            },
+            valves,
+            load: if imposed { LoadKind::Imposed } else { LoadKind::Motor { time_constant_s: 8e-3, max_force_n: 4500.0 } },
+            sensors,
+            controller,
+            plant_step_s: if imposed { 5e-5 } else { 1e-3 },
+            initial_pressure_pa: if imposed { Some([101_325.0, 101_325.0]) } else { None },
+            plant_model: PlantModel::Realistic,
+        };
+        b.instantiate()?;
+        Ok(b)
+    }
+}

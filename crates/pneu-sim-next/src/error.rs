@@ -1,0 +1,120 @@
+//! [`SimError`]: the one error type of pneu-sim. Every variant says what failed and where: the
+//! parameter and its bound, the file and line, the simulated time, the quantity and its limit.
+
+use std::fmt;
+use std::path::PathBuf;
+
+use pneu_core::ParamError;
+
+/// A failed bench, scenario or run.
+#[derive(Debug)]
+#[non_exhaustive]
+pub enum SimError {
+    /// A parameter is invalid (named, with its bound).
+    Param(ParamError),
+    /// A parameter is invalid, in a named part of a bench or scenario (`valves`, `controller`).
+    In {
+        /// The part (`valves`, `controller`, `scenario`, ...).
+        part: &'static str,
+        /// The parameter error.
+        source: ParamError,
+    },
+    /// The parts of a bench, or a bench and a scenario, do not fit together.
+    Mismatch(String),
+    /// A scenario asks for more than the bench can do (refused unless allowed).
+    Infeasible {
+        /// The quantity (`external force`, `Kpneu reference`, `position reference`).
+        quantity: &'static str,
+        /// The requested value (SI).
+        value: f64,
+        /// The limit it breaks (SI).
+        limit: f64,
+        /// When it is asked for (s).
+        time_s: f64,
+        /// Why the limit is what it is.
+        reason: String,
+    },
+    /// The servovalve model gives no usable flow table at this supply.
+    Table {
+        /// Which valve.
+        valve: &'static str,
+        /// The bench's supply (Pa absolute).
+        supply_pa: f64,
+        /// The table row's chamber pressure (Pa absolute).
+        pressure_pa: f64,
+        /// The voltage where the flow decreases (V).
+        voltage_v: f64,
+    },
+    /// The plant state became non-finite at `time_s`.
+    NonFinite {
+        /// Simulated time (s).
+        time_s: f64,
+        /// Which state.
+        state: &'static str,
+    },
+    /// A file could not be read or written.
+    Io {
+        /// File.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// A file is malformed or does not match its schema (an unknown field, a wrong type).
+    Parse {
+        /// File.
+        path: PathBuf,
+        /// Line (1-based), when known.
+        line: Option<usize>,
+        /// What is wrong, naming the field.
+        message: String,
+    },
+    /// No shipped bench, scenario or signal has this name.
+    Unknown {
+        /// What was looked up (`bench`, `scenario`, `signal`).
+        kind: &'static str,
+        /// The name asked for.
+        name: String,
+        /// The names that exist.
+        known: Vec<String>,
+    },
+}
+
+impl fmt::Display for SimError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SimError::Param(e) => write!(f, "invalid parameter: {e}"),
+            SimError::In { part, source } => write!(f, "invalid parameter in [{part}]: {source}"),
+            SimError::Mismatch(m) => write!(f, "mismatch: {m}"),
+            SimError::Infeasible { quantity, value, limit, time_s, reason } => write!(
+                f,
+                "infeasible scenario: {quantity} = {value} at t = {time_s} s is beyond the limit {limit} ({reason}); \
+                 pass allow_infeasible (--allow-infeasible) to run it anyway"
+            ),
+            SimError::Table { valve, supply_pa, pressure_pa, voltage_v } => write!(
+                f,
+                "the {valve} model gives no flow table monotone in voltage at supply {supply_pa} Pa: \
+                 the flow decreases at chamber pressure {pressure_pa} Pa, voltage {voltage_v} V"
+            ),
+            SimError::NonFinite { time_s, state } => write!(f, "plant state {state} became non-finite at t = {time_s} s"),
+            SimError::Io { path, source } => write!(f, "{}: {source}", path.display()),
+            SimError::Parse { path, line: Some(l), message } => write!(f, "{}:{l}: {message}", path.display()),
+            SimError::Parse { path, line: None, message } => write!(f, "{}: {message}", path.display()),
+            SimError::Unknown { kind, name, known } => {
+                write!(f, "unknown {kind} {name:?}; known: {}", known.join(", "))
+            }
+        }
+    }
+}
+
+impl std::error::Error for SimError {}
+
+impl From<ParamError> for SimError {
+    fn from(e: ParamError) -> Self {
+        SimError::Param(e)
+    }
+}
+
+/// Tags a parameter error with the part of the bench it comes from.
+pub(crate) fn within(part: &'static str) -> impl Fn(ParamError) -> SimError {
+    move |source| SimError::In { part, source }
+}

@@ -1,0 +1,142 @@
+//! The three-position closed-centre on/off valve of the plant ([Zheng16], SMC VQ1300K-like):
+//! a dead time before the valve moves, then a first-order opening or closing. The dead time is
+//! applied to the command stream as a whole number of controller periods
+//! ([`super::CommandDelay`]).
+
+use pneu_core::ParamError;
+use pneu_core::flow::{FluxTable, Nozzle, NozzleParams};
+use pneu_core::predictor::ValvePosition;
+use serde::{Deserialize, Serialize};
+
+use super::{Supply, ValveFlows};
+
+/// An on/off valve as a bench describes it; supply, exhaust and gas come from the bench.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OnOffSpec {
+    /// Opening area when fully open (m²). Default 2.5e-6.
+    pub area_m2: f64,
+    /// Dead time from a command to the start of the opening or closing (s). Default 5e-3.
+    pub delay_s: f64,
+    /// Time constant of the opening and closing once it starts (s). Default 1e-3.
+    pub opening_time_s: f64,
+    /// Discharge coefficient `Cf`, (0, 1]. Default 0.8 ([Zheng16] Table 1).
+    pub discharge_coefficient: f64,
+    /// Critical pressure ratio `Cr`, (0, 1). Default 0.5 ([Zheng16] Table 1).
+    pub critical_ratio: f64,
+}
+
+impl Default for OnOffSpec {
+    fn default() -> Self {
+        let p = OnOffValveParams::default();
+        OnOffSpec {
+            area_m2: p.area_m2,
+            delay_s: p.delay_s,
+            opening_time_s: p.opening_time_s,
+            discharge_coefficient: p.nozzle.discharge_coefficient,
+            critical_ratio: p.nozzle.critical_ratio,
+        }
+    }
+}
+
+impl OnOffSpec {
+    /// The plant valve at the bench's supply and gas.
+    pub fn plant_params(&self, supply: &Supply) -> OnOffValveParams {
+        OnOffValveParams {
+            nozzle: supply.nozzle(self.discharge_coefficient, self.critical_ratio),
+            area_m2: self.area_m2,
+            delay_s: self.delay_s,
+            opening_time_s: self.opening_time_s,
+            supply_pressure_pa: supply.pressure_pa,
+            exhaust_pressure_pa: supply.atmosphere_pa,
+        }
+    }
+}
+
+/// A three-position closed-centre on/off valve of the plant (SMC VQ1300K-like).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OnOffValveParams {
+    /// Nozzle law.
+    pub nozzle: NozzleParams<f64>,
+    /// Opening area when fully open (m²). Default 2.5e-6.
+    pub area_m2: f64,
+    /// Dead time from a command to the start of the opening or closing (s). Default 5e-3.
+    /// Applied to the command stream as a whole number of controller periods.
+    pub delay_s: f64,
+    /// Time constant of the opening and closing once it starts (s). Default 1e-3.
+    pub opening_time_s: f64,
+    /// Supply pressure (Pa absolute).
+    pub supply_pressure_pa: f64,
+    /// Exhaust pressure (Pa absolute).
+    pub exhaust_pressure_pa: f64,
+}
+
+impl Default for OnOffValveParams {
+    fn default() -> Self {
+        OnOffValveParams {
+            nozzle: NozzleParams::default(),
+            area_m2: 2.5e-6,
+            delay_s: 5e-3,
+            opening_time_s: 1e-3,
+            supply_pressure_pa: 653e3,
+            exhaust_pressure_pa: 101_325.0,
+        }
+    }
+}
+
+/// A validated on/off valve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OnOffValve {
+    p: OnOffValveParams,
+    nozzle: FluxTable<f64>,
+}
+
+impl OnOffValve {
+    /// Validates area `> 0`, delay `>= 0`, opening time `> 0`, pressures.
+    pub fn new(p: OnOffValveParams) -> Result<Self, ParamError> {
+        let nozzle = FluxTable::new(Nozzle::new(p.nozzle)?);
+        crate::check::positive("area_m2", p.area_m2)?;
+        crate::check::non_negative("delay_s", p.delay_s)?;
+        crate::check::positive("opening_time_s", p.opening_time_s)?;
+        crate::check::positive("exhaust_pressure_pa", p.exhaust_pressure_pa)?;
+        crate::check::greater("supply_pressure_pa", p.supply_pressure_pa, p.exhaust_pressure_pa)?;
+        Ok(OnOffValve { p, nozzle })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &OnOffValveParams {
+        &self.p
+    }
+
+    /// The same valve on another supply pressure (Pa absolute), for a supply fault.
+    pub fn with_supply(&self, pressure_pa: f64) -> Result<Self, ParamError> {
+        OnOffValve::new(OnOffValveParams { supply_pressure_pa: pressure_pa, ..self.p })
+    }
+
+    /// Rates `(d a_supply/dt, d a_exhaust/dt)` of the openings (1/s) toward the position
+    /// `pos` that reached the valve.
+    #[inline]
+    pub fn opening_rates(&self, a_supply: f64, a_exhaust: f64, pos: ValvePosition) -> (f64, f64) {
+        let (ts, te) = match pos {
+            ValvePosition::Closed => (0.0, 0.0),
+            ValvePosition::Supply => (1.0, 0.0),
+            ValvePosition::Exhaust => (0.0, 1.0),
+        };
+        let tau = self.p.opening_time_s;
+        ((ts - a_supply) / tau, (te - a_exhaust) / tau)
+    }
+
+    /// Flows into a chamber at `p_pa`, `t_k` with openings `a_supply`, `a_exhaust` ∈ [0, 1].
+    #[inline]
+    pub fn flows(&self, p_pa: f64, t_k: f64, a_supply: f64, a_exhaust: f64) -> ValveFlows {
+        let av = self.p.area_m2;
+        let temp_scale = (self.p.nozzle.temperature_k / t_k).sqrt();
+        let q_s = self.nozzle.mass_flow(av * a_supply.clamp(0.0, 1.0), self.p.supply_pressure_pa, p_pa);
+        let q_s = if q_s < 0.0 { q_s * temp_scale } else { q_s };
+        let q_e = self.nozzle.mass_flow(av * a_exhaust.clamp(0.0, 1.0), p_pa, self.p.exhaust_pressure_pa);
+        let q_e = if q_e > 0.0 { q_e * temp_scale } else { q_e };
+        ValveFlows { net_kg_s: q_s - q_e, from_supply_kg_s: q_s }
+    }
+}
+

@@ -1,0 +1,202 @@
+//! The proportional servovalve of the plant ([Abry16] Sec. II, Festo MPYE-class): core's
+//! steady-state orifice model [`ServovalveModel`] (the model the default flow table is
+//! generated from) behind second-order spool dynamics, with leakage. Flows go through core's
+//! nozzle law ([Zheng16] (21)-(26)) evaluated through its flow-function table ([`FluxTable`],
+//! 5e-6 of the choked flux from the exact law, 4× cheaper).
+
+use pneu_core::ParamError;
+use pneu_core::flow::{FluxTable, Nozzle, ServovalveModel, ServovalveParams};
+use serde::{Deserialize, Serialize};
+
+use super::{Supply, ValveFlows};
+
+/// A servovalve as a bench describes it: the valve's own properties. The supply, the exhaust
+/// (atmosphere) and the gas come from the bench.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ServovalveSpec {
+    /// Supply orifice area at full opening (m²). Default 1.891e-5 (25 g/s choked from 7 bar).
+    pub supply_area_m2: f64,
+    /// Exhaust orifice area at full opening (m²). Default 1.134e-5 (15 g/s from 7 bar).
+    pub exhaust_area_m2: f64,
+    /// Spool overlap as a fraction of the half travel, [0, 1). Default 0.06.
+    pub overlap: f64,
+    /// Voltage at which the spool is centred (V). Default 5.
+    pub neutral_voltage_v: f64,
+    /// Voltage from neutral to full opening (V). Default 5.
+    pub half_span_v: f64,
+    /// Discharge coefficient `Cf` of the orifices, (0, 1]. Default 0.8.
+    pub discharge_coefficient: f64,
+    /// Critical pressure ratio `Cr` of the orifices, (0, 1). Default 0.5.
+    pub critical_ratio: f64,
+    /// Spool natural frequency (Hz). Default 100.
+    pub natural_frequency_hz: f64,
+    /// Spool damping ratio. Default 0.7.
+    pub damping_ratio: f64,
+    /// Leakage area always open on both orifices (m²). Default 2e-8.
+    pub leakage_area_m2: f64,
+}
+
+impl Default for ServovalveSpec {
+    fn default() -> Self {
+        let p = ServovalvePlantParams::default();
+        let m = p.model;
+        ServovalveSpec {
+            supply_area_m2: m.supply_area_m2,
+            exhaust_area_m2: m.exhaust_area_m2,
+            overlap: m.overlap,
+            neutral_voltage_v: m.neutral_voltage_v,
+            half_span_v: m.half_span_v,
+            discharge_coefficient: m.nozzle.discharge_coefficient,
+            critical_ratio: m.nozzle.critical_ratio,
+            natural_frequency_hz: p.natural_frequency_hz,
+            damping_ratio: p.damping_ratio,
+            leakage_area_m2: p.leakage_area_m2,
+        }
+    }
+}
+
+impl ServovalveSpec {
+    /// The plant valve at the bench's supply and gas.
+    pub fn plant_params(&self, supply: &Supply) -> ServovalvePlantParams {
+        ServovalvePlantParams {
+            model: ServovalveParams {
+                supply_pressure_pa: supply.pressure_pa,
+                exhaust_pressure_pa: supply.atmosphere_pa,
+                supply_area_m2: self.supply_area_m2,
+                exhaust_area_m2: self.exhaust_area_m2,
+                overlap: self.overlap,
+                neutral_voltage_v: self.neutral_voltage_v,
+                half_span_v: self.half_span_v,
+                nozzle: supply.nozzle(self.discharge_coefficient, self.critical_ratio),
+            },
+            natural_frequency_hz: self.natural_frequency_hz,
+            damping_ratio: self.damping_ratio,
+            leakage_area_m2: self.leakage_area_m2,
+        }
+    }
+}
+
+/// A proportional servovalve of the plant, with the supply it is connected to.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ServovalvePlantParams {
+    /// Steady-state orifice model (areas, overlap, voltage map, nozzle law).
+    pub model: ServovalveParams<f64>,
+    /// Spool natural frequency (Hz). Default 100: the MPYE is about ten times faster than
+    /// the roughly 100 ms pressure response ([Abry16] Sec. II).
+    pub natural_frequency_hz: f64,
+    /// Spool damping ratio. Default 0.7.
+    pub damping_ratio: f64,
+    /// Leakage area always open on both orifices (m²). Default 2e-8 (*assumption:* about
+    /// 1 % of full flow at neutral, typical of a zero-lap spool valve).
+    pub leakage_area_m2: f64,
+}
+
+impl Default for ServovalvePlantParams {
+    fn default() -> Self {
+        ServovalvePlantParams {
+            model: ServovalveParams::default(),
+            natural_frequency_hz: 100.0,
+            damping_ratio: 0.7,
+            leakage_area_m2: 2e-8,
+        }
+    }
+}
+
+/// A validated servovalve of the plant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Servovalve {
+    p: ServovalvePlantParams,
+    model: ServovalveModel<f64>,
+    nozzle: FluxTable<f64>,
+    wn: f64,
+}
+
+impl Servovalve {
+    /// Validates the orifice model, frequency `> 0`, damping `> 0`, leakage `>= 0`.
+    pub fn new(p: ServovalvePlantParams) -> Result<Self, ParamError> {
+        let model = ServovalveModel::new(p.model)?;
+        let nozzle = FluxTable::new(Nozzle::new(p.model.nozzle)?);
+        crate::check::positive("natural_frequency_hz", p.natural_frequency_hz)?;
+        crate::check::positive("damping_ratio", p.damping_ratio)?;
+        crate::check::non_negative("leakage_area_m2", p.leakage_area_m2)?;
+        Ok(Servovalve { p, model, nozzle, wn: 2.0 * std::f64::consts::PI * p.natural_frequency_hz })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &ServovalvePlantParams {
+        &self.p
+    }
+
+    /// The steady-state orifice model.
+    pub fn model(&self) -> &ServovalveModel<f64> {
+        &self.model
+    }
+
+    /// Spool acceleration (1/s²) of the normalised spool `x` toward the position commanded by
+    /// `u_v`: `x'' = wn²*(x_cmd - x) - 2*zeta*wn*x'`.
+    #[inline]
+    pub fn spool_acceleration(&self, x: f64, xdot: f64, u_v: f64) -> f64 {
+        let target = self.model.spool_position(u_v);
+        self.wn * self.wn * (target - x) - 2.0 * self.p.damping_ratio * self.wn * xdot
+    }
+
+    /// Flows into a chamber at pressure `p_pa`, temperature `t_k`, with the spool at `x`.
+    /// Outflow flux is scaled by `sqrt(T_nozzle/T)` for the chamber's own temperature.
+    #[inline]
+    pub fn flows(&self, p_pa: f64, t_k: f64, x: f64) -> ValveFlows {
+        let (a_s, a_e) = self.model.orifice_areas(x.clamp(-1.0, 1.0));
+        let leak = self.p.leakage_area_m2;
+        let m = self.model.params();
+        let temp_scale = (m.nozzle.temperature_k / t_k).sqrt();
+        let q_s = self.nozzle.mass_flow(a_s + leak, m.supply_pressure_pa, p_pa);
+        let q_s = if q_s < 0.0 { q_s * temp_scale } else { q_s };
+        let q_e = self.nozzle.mass_flow(a_e + leak, p_pa, m.exhaust_pressure_pa);
+        let q_e = if q_e > 0.0 { q_e * temp_scale } else { q_e };
+        ValveFlows { net_kg_s: q_s - q_e, from_supply_kg_s: q_s }
+    }
+
+    /// The same valve on another supply pressure (Pa absolute), for a supply fault.
+    pub fn with_supply(&self, pressure_pa: f64) -> Result<Self, ParamError> {
+        let mut p = self.p;
+        p.model.supply_pressure_pa = pressure_pa;
+        Servovalve::new(p)
+    }
+
+    /// Steady-state flow (kg/s) into a chamber at `p_pa` (at the nozzle temperature) for
+    /// voltage `u_v`: what a bench characterisation measures.
+    pub fn steady_flow(&self, p_pa: f64, u_v: f64) -> f64 {
+        self.flows(p_pa, self.model.params().nozzle.temperature_k, self.model.spool_position(u_v)).net_kg_s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn servovalve_steady_state_matches_core_model_plus_leakage() {
+        let v = Servovalve::new(ServovalvePlantParams { leakage_area_m2: 0.0, ..Default::default() }).unwrap();
+        for &(p, u) in &[(1e5, 10.0), (7e5, 0.0), (4e5, 6.3), (2e5, 3.1)] {
+            // the flux table is within 2e-5 of the exact law's choked flux (25 g/s here)
+            assert!((v.steady_flow(p, u) - v.model().flow(p, u)).abs() < 2e-5 * 0.025);
+        }
+        let leaky = Servovalve::new(ServovalvePlantParams::default()).unwrap();
+        // at neutral a leaky valve settles the chamber between supply and exhaust
+        assert!(leaky.steady_flow(1.5e5, 5.0) > 0.0 && leaky.steady_flow(6.5e5, 5.0) < 0.0);
+    }
+
+    #[test]
+    fn spool_settles_on_its_command() {
+        let v = Servovalve::new(ServovalvePlantParams::default()).unwrap();
+        let (mut x, mut xd) = (0.0, 0.0);
+        // 0.1 s = 43 time constants 1/(zeta*wn) of semi-implicit Euler at 1 us
+        for _ in 0..100_000 {
+            let a = v.spool_acceleration(x, xd, 7.5);
+            xd += 1e-6 * a;
+            x += 1e-6 * xd;
+        }
+        assert!((x - 0.5).abs() < 1e-6);
+    }
+}

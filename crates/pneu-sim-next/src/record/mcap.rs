@@ -1,0 +1,97 @@
+//! MCAP export of a [`Trace`] for Foxglove: one channel per signal group (`/state`,
+//! `/measurement`, `/reference`, `/command`, `/controller`, ...), JSON messages with a JSON
+//! schema, nanosecond log times. Foxglove's Plot panel shows e.g. `/state.position_m`.
+
+use std::collections::BTreeMap;
+use std::io::Cursor;
+use std::path::Path;
+
+use super::{Signal, Trace, write_atomic};
+
+/// An MCAP write failure.
+#[derive(Debug)]
+pub struct McapError(pub String);
+
+impl std::fmt::Display for McapError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "MCAP: {}", self.0)
+    }
+}
+
+impl std::error::Error for McapError {}
+
+fn err(e: impl std::fmt::Display) -> McapError {
+    McapError(e.to_string())
+}
+
+/// Serialises `trace` to MCAP bytes.
+pub fn to_mcap(trace: &Trace) -> Result<Vec<u8>, McapError> {
+    let cols: Vec<&[f64]> = trace.columns();
+    columns_to_mcap(&trace.time_s, trace.signals(), &cols)
+}
+
+/// Serialises columns (one per signal, each as long as `time_s`) to MCAP bytes.
+pub fn columns_to_mcap(time_s: &[f64], signals: &[Signal], columns: &[&[f64]]) -> Result<Vec<u8>, McapError> {
+    if columns.len() != signals.len() || columns.iter().any(|c| c.len() != time_s.len()) {
+        return Err(McapError("every signal column must be as long as time_s".into()));
+    }
+    let mut groups: Vec<&'static str> = Vec::new();
+    for s in signals {
+        if !groups.contains(&s.group) {
+            groups.push(s.group);
+        }
+    }
+    let mut w = mcap::Writer::new(Cursor::new(Vec::new())).map_err(err)?;
+    let mut channels = Vec::new();
+    for g in &groups {
+        let idx: Vec<usize> = (0..signals.len()).filter(|&i| signals[i].group == *g).collect();
+        let names: Vec<&str> = idx.iter().map(|&i| signals[i].name).collect();
+        let mut props = serde_json::Map::new();
+        for n in &names {
+            props.insert((*n).to_string(), serde_json::json!({ "type": "number" }));
+        }
+        let schema = serde_json::json!({ "type": "object", "title": format!("pneu.{g}"), "properties": props });
+        let sid = w.add_schema(&format!("pneu.{g}"), "jsonschema", schema.to_string().as_bytes()).map_err(err)?;
+        let cid = w.add_channel(sid, &format!("/{g}"), "json", &BTreeMap::new()).map_err(err)?;
+        let cols: Vec<&[f64]> = idx.iter().map(|&i| columns[i]).collect();
+        channels.push((cid, names, cols));
+    }
+    let mut buf = String::new();
+    for (i, t) in time_s.iter().enumerate() {
+        let ns = (t * 1e9).round().max(0.0) as u64;
+        for (cid, names, cols) in &channels {
+            buf.clear();
+            buf.push('{');
+            for (k, (n, c)) in names.iter().zip(cols).enumerate() {
+                if k > 0 {
+                    buf.push(',');
+                }
+                let v = c[i];
+                // JSON has no NaN: non-finite values become null
+                if v.is_finite() {
+                    buf.push_str(&format!("\"{n}\":{v}"));
+                } else {
+                    buf.push_str(&format!("\"{n}\":null"));
+                }
+            }
+            buf.push('}');
+            let header =
+                mcap::records::MessageHeader { channel_id: *cid, sequence: i as u32, log_time: ns, publish_time: ns };
+            w.write_to_known_channel(&header, buf.as_bytes()).map_err(err)?;
+        }
+    }
+    w.finish().map_err(err)?;
+    Ok(w.into_inner().into_inner())
+}
+
+/// Writes `trace` as MCAP to `path`, atomically.
+pub fn save_mcap(trace: &Trace, path: &Path) -> Result<(), McapError> {
+    let bytes = to_mcap(trace)?;
+    write_atomic(path, |out| out.write_all(&bytes)).map_err(err)
+}
+
+/// Writes columns as MCAP to `path`, atomically (see [`columns_to_mcap`]).
+pub fn save_columns_mcap(time_s: &[f64], signals: &[Signal], columns: &[&[f64]], path: &Path) -> Result<(), McapError> {
+    let bytes = columns_to_mcap(time_s, signals, columns)?;
+    write_atomic(path, |out| out.write_all(&bytes)).map_err(err)
+}

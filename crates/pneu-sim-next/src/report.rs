@@ -1,0 +1,123 @@
+//! Typed reports: what a run, or a paper table of `pneu reproduce`, measured. One schema for
+//! `summary.json`, the CLI and Python. Each report carries the pneu version and the names and
+//! content hashes of its bench and scenario, so a number can be traced to its inputs.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::SimError;
+use crate::bench::Bench;
+use crate::metrics::{SpringMetrics, StiffnessMeasure, spring, stiffness};
+use crate::record::Trace;
+use crate::scenario::Scenario;
+
+/// A bench or scenario a report was computed from.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Source {
+    /// Its name.
+    pub name: String,
+    /// FNV-1a 64-bit hash (hex) of its complete TOML as pneu writes it: equal hashes, equal
+    /// inputs.
+    pub hash: String,
+}
+
+/// FNV-1a, 64 bit: a stable content hash (not a cryptographic one).
+pub fn content_hash(text: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+impl Source {
+    /// The source of a bench.
+    pub fn bench(b: &Bench) -> Self {
+        Source { name: b.name.clone(), hash: content_hash(&b.to_toml()) }
+    }
+    /// The source of a scenario.
+    pub fn scenario(s: &Scenario) -> Self {
+        Source { name: s.name.clone(), hash: content_hash(&s.to_toml()) }
+    }
+}
+
+/// What one run measured.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunReport {
+    /// The run's label (its log file's name).
+    pub label: String,
+    /// Its role in a paper table (`""` for the main run, `observer`, `pva`, ...).
+    pub key: String,
+    /// The bench.
+    pub bench: Source,
+    /// One stiffness measurement per window (or per sweep point).
+    pub stiffness: Vec<StiffnessMeasure>,
+    /// Spring metrics, for runs with spring commands.
+    pub spring: Option<SpringMetrics>,
+    /// Largest `|ΔKcl|` over the stiffness rows (%), when there are any.
+    pub max_abs_dkcl_pct: Option<f64>,
+    /// Notes on scenario parts the controller does not use.
+    pub notes: Vec<String>,
+}
+
+/// One scenario's report: one or more runs of it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    /// Name (the paper table's, or the scenario's).
+    pub name: String,
+    /// pneu version that computed it.
+    pub pneu_version: String,
+    /// The scenario.
+    pub scenario: Source,
+    /// The paper's claims about the whole table (values in the units their keys name).
+    pub paper: BTreeMap<String, f64>,
+    /// The runs, main run first.
+    pub runs: Vec<RunReport>,
+}
+
+impl RunReport {
+    /// Measures a finished run.
+    pub fn of(label: &str, key: &str, bench: &Bench, sc: &Scenario, trace: &Trace, notes: Vec<String>) -> Result<Self, SimError> {
+        let st = stiffness(trace, sc)?;
+        let sp = if sc.spring.is_empty() { None } else { Some(spring(trace, sc)?) };
+        Ok(RunReport {
+            label: label.into(),
+            key: key.into(),
+            bench: Source::bench(bench),
+            max_abs_dkcl_pct: max_abs(&st),
+            stiffness: st,
+            spring: sp,
+            notes,
+        })
+    }
+}
+
+/// The largest `|ΔKcl|` (%) of `rows`, `None` without rows.
+pub fn max_abs(rows: &[StiffnessMeasure]) -> Option<f64> {
+    if rows.is_empty() { None } else { Some(rows.iter().map(|m| m.dkcl_pct.abs()).fold(0.0, f64::max)) }
+}
+
+impl Report {
+    /// An empty report of scenario `sc` under `name`.
+    pub fn new(name: &str, sc: &Scenario, paper: BTreeMap<String, f64>) -> Self {
+        Report {
+            name: name.into(),
+            pneu_version: env!("CARGO_PKG_VERSION").into(),
+            scenario: Source::scenario(sc),
+            paper,
+            runs: Vec::new(),
+        }
+    }
+
+    /// The run with role `key` (`""`: the main run).
+    pub fn run(&self, key: &str) -> Option<&RunReport> {
+        self.runs.iter().find(|r| r.key == key)
+    }
+
+    /// The report as JSON (non-finite numbers as `null`).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+    }
+}

@@ -1,0 +1,266 @@
+//! The one sampled-data loop. It owns the plant's RK4 sub-steps, the sensors, the valves' dead
+//! time, fault injection and recording, and runs any [`Controller`] on any plant whose valves
+//! take its commands (checked when the bench is built). Per controller sample:
+//! retune, build the references, sense, inject sensor faults, step the controller, inject
+//! valve faults, delay the command by the valves' dead time, record, integrate.
+
+pub mod signals;
+
+use pneu_core::control::{Command, Controller, Reference, References, SpringCommand};
+
+use crate::SimError;
+use crate::bench::{Bench, Built, BuiltPlant};
+use crate::integrate::rk4_step;
+use crate::plant::load::{LoadDrive, MotionSource};
+use crate::plant::sensors::Sensors;
+use crate::plant::valves::CommandDelay;
+use crate::plant::{Driven, SimPlant};
+use crate::record::Trace;
+use crate::scenario::check::{check, natural_stiffness};
+use crate::scenario::{Chamber, FaultKind, Scenario, SensorSignal, TuningStep};
+
+/// Most controller samples one run may have (a 10⁸-row trace is 30 GB): a longer run is
+/// refused before it allocates.
+pub const MAX_SAMPLES: usize = 20_000_000;
+/// Most plant steps per controller sample.
+pub const MAX_SUBSTEPS: usize = 100_000;
+
+/// How to run a scenario.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunOptions {
+    /// Run a scenario that asks for more than the bench can do (saturation studies).
+    pub allow_infeasible: bool,
+    /// Record every n-th sample (1: all).
+    pub record_every: usize,
+    /// A constant `(Kcl, Bcl or None for the minimum)` that replaces the scenario's tuning
+    /// schedule (`pneu run --kcl --bcl`).
+    pub tuning: Option<(f64, Option<f64>)>,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions { allow_infeasible: false, record_every: 1, tuning: None }
+    }
+}
+
+/// A finished run.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// The recorded signals, one row per (recorded) controller sample.
+    pub trace: Trace,
+    /// Notes on scenario parts this bench's controller does not use.
+    pub notes: Vec<String>,
+}
+
+/// Runs `scenario` on `bench`: builds and checks both, then the loop.
+pub fn run(bench: &Bench, scenario: &Scenario, opt: &RunOptions) -> Result<Run, SimError> {
+    let inst = bench.instantiate()?;
+    let mut sc = scenario.clone();
+    if let Some((kcl, bcl)) = opt.tuning {
+        sc.tuning = vec![TuningStep { time_s: 0.0, kcl_n_per_m: kcl, bcl_n_s_per_m: bcl, ramp_s: 0.0 }];
+    }
+    let notes = check(&sc, bench, &inst.geometry, opt.allow_infeasible)?;
+    let env = Env {
+        bench,
+        sc: &sc,
+        record_every: opt.record_every.max(1),
+        kd0: natural_stiffness(bench, &inst.geometry),
+        p0: inst.initial_pressure_pa,
+    };
+    macro_rules! with_controller {
+        ($plant:expr) => {
+            match inst.controller {
+                Built::Servo(c) => simulate($plant, c, &env),
+                Built::Law(c) => simulate($plant, c, &env),
+                Built::Pva(c) => simulate($plant, c, &env),
+                Built::Predictive(c) => simulate($plant, c, &env),
+                Built::PidSpring(c) => simulate($plant, c, &env),
+            }
+        };
+    }
+    let trace = match inst.plant {
+        BuiltPlant::Realistic(p) => with_controller!(p),
+        BuiltPlant::Model(p) => with_controller!(p),
+    }?;
+    Ok(Run { trace, notes })
+}
+
+struct Env<'a> {
+    bench: &'a Bench,
+    sc: &'a Scenario,
+    record_every: usize,
+    kd0: f64,
+    p0: [f64; 2],
+}
+
+fn check_finite<const N: usize>(x: &[f64; N], names: &[&'static str], t: f64) -> Result<(), SimError> {
+    match x.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(SimError::NonFinite { time_s: t, state: names.get(i).copied().unwrap_or("state") }),
+        None => Ok(()),
+    }
+}
+
+fn steps_per_sample(ts: f64, h: f64) -> Result<usize, SimError> {
+    crate::check::positive("plant_step_s", h).map_err(crate::error::within("bench"))?;
+    let n = (ts / h).round().max(1.0);
+    if ((n * h - ts) / ts).abs() > 1e-9 {
+        return Err(SimError::Mismatch(format!(
+            "the controller period {ts} s must be a whole number of plant steps ({h} s)"
+        )));
+    }
+    if n > MAX_SUBSTEPS as f64 {
+        return Err(SimError::Mismatch(format!(
+            "plant_step_s = {h} gives {n} plant steps per controller sample (at most {MAX_SUBSTEPS})"
+        )));
+    }
+    Ok(n as usize)
+}
+
+fn simulate<P, C, const N: usize>(mut plant: P, mut ctl: C, env: &Env<'_>) -> Result<Trace, SimError>
+where
+    P: SimPlant<N>,
+    C: Controller<f64>,
+{
+    let sc = env.sc;
+    let ts = ctl.sample_period_s();
+    let n_sub = steps_per_sample(ts, env.bench.plant_step_s)?;
+    let h = ts / n_sub as f64;
+    let n_f = (sc.duration_s / ts).round();
+    if !(n_f <= MAX_SAMPLES as f64) {
+        return Err(SimError::Mismatch(format!(
+            "duration_s / sample period = {n_f} samples; at most {MAX_SAMPLES} per run"
+        )));
+    }
+    let n = n_f as usize;
+    let motion: Option<&dyn MotionSource> = sc.motion.as_ref().map(|m| m as &dyn MotionSource);
+    let mut x = plant.rest_state(0.0, env.p0, motion);
+    let base = plant.clone();
+    let mut plant_key: (Option<u64>, Option<u64>) = (None, None);
+    let mut sensors = Sensors::new(env.bench.sensors);
+    let mut delay = CommandDelay::new(plant.dead_time_s(), ts, plant.idle_command());
+    let signals = signals::columns(C::COMMAND, C::TERM_NAMES);
+    let width = signals.len();
+    let n_cmd = C::COMMAND.column_names().len();
+    let mut trace = Trace::new(signals, n / env.record_every + 1);
+    let mut row = vec![0.0; width];
+    let mut terms = vec![0.0; C::TERM_NAMES.len()];
+    let mut tuned: Option<(u64, u64)> = None;
+    for k in 0..n {
+        let t = k as f64 * ts;
+        // real-time retuning, at the sample nearest each step
+        if let Some((kcl, bcl)) = sc.tuning_at(t + 0.5 * ts) {
+            let key = (kcl.to_bits(), bcl.map_or(u64::MAX, f64::to_bits));
+            if tuned != Some(key) {
+                ctl.set_tuning(kcl, bcl).map_err(crate::error::within("tuning"))?;
+                tuned = Some(key);
+            }
+        }
+        let (yd, vd, ad, jd) = sc.position_at(t);
+        let (kd, dkd) = sc.stiffness_at(t, env.kd0);
+        let spring = sc.spring_at(t);
+        let refs = References {
+            motion: Reference {
+                position_m: yd,
+                velocity_m_s: vd,
+                acceleration_m_s2: ad,
+                jerk_m_s3: jd,
+                stiffness_n_per_m: kd,
+                stiffness_rate_n_per_m_s: dkd,
+            },
+            spring: spring.map(|c| SpringCommand { stiffness_n_per_m: c.stiffness_n_per_m, equilibrium_m: c.equilibrium_m }),
+        };
+        // the active faults, without allocating in the loop
+        let active = || sc.faults.iter().filter(move |f| f.active(t)).map(|f| f.kind);
+        let mut motor = sc.force_at(t);
+        let (mut supply, mut leak) = (None, None);
+        for f in active() {
+            match f {
+                FaultKind::MotorForce { force_n } => motor = force_n,
+                FaultKind::SupplyPressure { pressure_pa } => supply = Some(pressure_pa),
+                FaultKind::Leak { area_m2 } => leak = Some(area_m2),
+                _ => {}
+            }
+        }
+        let key = (supply.map(f64::to_bits), leak.map(f64::to_bits));
+        if key != plant_key {
+            plant = base.faulted(supply, leak).map_err(crate::error::within("faults"))?;
+            plant_key = key;
+        }
+        let [y, v, pp, pn] = plant.sense(&x);
+        let mut m = sensors.sample(y, v, pp, pn, ts);
+        for f in active() {
+            if let FaultKind::SensorNan { signal } = f {
+                match signal {
+                    SensorSignal::Position => m.position_m = f64::NAN,
+                    SensorSignal::Velocity => m.velocity_m_s = f64::NAN,
+                    SensorSignal::PressureP => m.pressure_p_pa = f64::NAN,
+                    SensorSignal::PressureN => m.pressure_n_pa = f64::NAN,
+                }
+            }
+        }
+        let out = ctl.step(&m, &refs, &mut terms);
+        let mut cmd = out.command;
+        for f in active() {
+            if let (FaultKind::ValveStuck { chamber, voltage_v }, Command::Servo { voltage_p_v, voltage_n_v }) = (f, &mut cmd) {
+                match chamber {
+                    Chamber::P => *voltage_p_v = voltage_v,
+                    Chamber::N => *voltage_n_v = voltage_v,
+                }
+            }
+        }
+        let held = delay.push(cmd);
+        if k % env.record_every == 0 {
+            let o = plant.observe(&x, &held);
+            let (kcl, bcl) = ctl.tuning().unwrap_or((f64::NAN, f64::NAN));
+            let (ks, xe) = spring.map_or((0.0, 0.0), |c| (c.stiffness_n_per_m, c.equilibrium_m));
+            let head = [
+                o.position_m,
+                o.velocity_m_s,
+                o.pressure_p_pa,
+                o.pressure_n_pa,
+                o.temperature_p_k,
+                o.temperature_n_k,
+                o.pneumatic_force_n,
+                o.external_force_n,
+                m.position_m,
+                m.velocity_m_s,
+                m.pressure_p_pa,
+                m.pressure_n_pa,
+                yd,
+                kd,
+                kcl,
+                bcl,
+                ks,
+                xe,
+                -ks * (o.position_m - xe),
+            ];
+            let tail = [
+                o.valve_flow_p_kg_s,
+                o.valve_flow_n_kg_s,
+                o.chamber_mass_p_kg,
+                o.chamber_mass_n_kg,
+                o.valve_mass_p_kg,
+                o.valve_mass_n_kg,
+                o.supply_air_kg,
+            ];
+            let (h0, rest) = row.split_at_mut(head.len());
+            h0.copy_from_slice(&head);
+            let (c0, rest) = rest.split_at_mut(n_cmd);
+            c0.copy_from_slice(&out.command.values()[..n_cmd]);
+            let (t0, t1) = rest.split_at_mut(terms.len());
+            t0.copy_from_slice(&terms);
+            t1.copy_from_slice(&tail);
+            trace.push(t, &row);
+        }
+        let load = match motion {
+            Some(mo) => LoadDrive::Motion(mo),
+            None => LoadDrive::Force(motor),
+        };
+        let sys = Driven { plant: &plant, command: held, load };
+        for j in 0..n_sub {
+            rk4_step(&sys, t + j as f64 * h, &mut x, h);
+        }
+        check_finite(&x, plant.state_names(), t + ts)?;
+    }
+    Ok(trace)
+}
