@@ -95,7 +95,9 @@ impl fmt::Display for SimError {
                 "the {valve} model gives no flow table monotone in voltage at supply {supply_pa} Pa: \
                  the flow decreases at chamber pressure {pressure_pa} Pa, voltage {voltage_v} V"
             ),
-            SimError::NonFinite { time_s, state } => write!(f, "plant state {state} became non-finite at t = {time_s} s"),
+            SimError::NonFinite { time_s, state } => {
+                write!(f, "plant state {state} became non-finite at t = {time_s} s")
+            }
             SimError::Io { path, source } => write!(f, "{}: {source}", path.display()),
             SimError::Parse { path, line: Some(l), message } => write!(f, "{}:{l}: {message}", path.display()),
             SimError::Parse { path, line: None, message } => write!(f, "{}: {message}", path.display()),

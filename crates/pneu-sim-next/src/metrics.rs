@@ -66,7 +66,8 @@ pub fn stiffness(trace: &Trace, sc: &Scenario) -> Result<Vec<StiffnessMeasure>, 
     let peak = |c: Option<&[f64]>, r: std::ops::Range<usize>, c0: f64| {
         c.map_or(f64::NAN, |c| c[r].iter().map(|z| (z - c0).abs()).fold(0.0, f64::max))
     };
-    Ok(sc.windows
+    Ok(sc
+        .windows
         .iter()
         .map(|w| {
             let fext = sc.force_at(mid(w.loaded_s)) - sc.force_at(mid(w.base_s));

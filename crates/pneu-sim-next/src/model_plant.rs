@@ -13,8 +13,15 @@ use crate::plant::{Observation, SimPlant};
 /// State length: `[y, v, pP, pN, F_motor, ∫qP, ∫qN]`.
 pub const MODEL_STATE_LEN: usize = 7;
 
-const NAMES: [&str; MODEL_STATE_LEN] =
-    ["position_m", "velocity_m_s", "pressure_p_pa", "pressure_n_pa", "motor_force_n", "valve_mass_p_kg", "valve_mass_n_kg"];
+const NAMES: [&str; MODEL_STATE_LEN] = [
+    "position_m",
+    "velocity_m_s",
+    "pressure_p_pa",
+    "pressure_n_pa",
+    "motor_force_n",
+    "valve_mass_p_kg",
+    "valve_mass_n_kg",
+];
 
 /// The controller-model plant.
 #[derive(Debug, Clone, Copy)]
@@ -27,7 +34,13 @@ pub struct ModelPlant {
 
 impl ModelPlant {
     /// `dx/dt` with chamber flows `q` and motor command `motor_command_n`.
-    pub fn rates(&self, x: &[f64; MODEL_STATE_LEN], q: ChamberFlows<f64>, motor_command_n: f64, dx: &mut [f64; MODEL_STATE_LEN]) {
+    pub fn rates(
+        &self,
+        x: &[f64; MODEL_STATE_LEN],
+        q: ChamberFlows<f64>,
+        motor_command_n: f64,
+        dx: &mut [f64; MODEL_STATE_LEN],
+    ) {
         let c = &self.cylinder;
         let (dpp, dpn) = c.pressure_rates(x[0], x[1], x[2], x[3], q);
         dx[0] = x[1];
@@ -60,7 +73,14 @@ impl SimPlant<MODEL_STATE_LEN> for ModelPlant {
         [y_m, 0.0, pp, pn, 0.0, 0.0, 0.0]
     }
 
-    fn derivatives(&self, _t: f64, x: &[f64; MODEL_STATE_LEN], cmd: &Command<f64>, load: LoadDrive<'_>, dx: &mut [f64; MODEL_STATE_LEN]) {
+    fn derivatives(
+        &self,
+        _t: f64,
+        x: &[f64; MODEL_STATE_LEN],
+        cmd: &Command<f64>,
+        load: LoadDrive<'_>,
+        dx: &mut [f64; MODEL_STATE_LEN],
+    ) {
         let f = match load {
             LoadDrive::Force(f) => f,
             LoadDrive::Motion(_) => 0.0,

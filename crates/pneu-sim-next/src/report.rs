@@ -79,7 +79,14 @@ pub struct Report {
 
 impl RunReport {
     /// Measures a finished run.
-    pub fn of(label: &str, key: &str, bench: &Bench, sc: &Scenario, trace: &Trace, notes: Vec<String>) -> Result<Self, SimError> {
+    pub fn of(
+        label: &str,
+        key: &str,
+        bench: &Bench,
+        sc: &Scenario,
+        trace: &Trace,
+        notes: Vec<String>,
+    ) -> Result<Self, SimError> {
         let st = stiffness(trace, sc)?;
         let sp = if sc.spring.is_empty() { None } else { Some(spring(trace, sc)?) };
         Ok(RunReport {

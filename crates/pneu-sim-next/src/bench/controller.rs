@@ -3,13 +3,13 @@
 //! controller believes differently. This file is where a controller is registered: a spec
 //! variant, a [`Built`] variant and its construction.
 
+use pneu_core::CylinderParams;
 use pneu_core::control::{
     Backstepping, BacksteppingParams, CommandKind, Horizon, PidParams, PidSpring, PidSpringParams,
     PredictiveController, PredictiveParams, Pva, PvaParams, ServoController,
 };
 use pneu_core::flow::{FlowTable, default_table};
 use pneu_core::spring::{SpringParams, StiffnessAt};
-use pneu_core::CylinderParams;
 use serde::{Deserialize, Serialize};
 
 use crate::SimError;

@@ -277,7 +277,8 @@ impl Bench {
         crate::check::positive("atmosphere_pa", s.atmosphere_pa).map_err(within("supply"))?;
         crate::check::positive("plant_step_s", self.plant_step_s).map_err(within("bench"))?;
         let valves: Valves = self.valves.build(&s).map_err(within("valves"))?;
-        let ctx = controller::Context { model: self.cylinder_model(&g), spring: self.spring_model(&g), valves: &valves };
+        let ctx =
+            controller::Context { model: self.cylinder_model(&g), spring: self.spring_model(&g), valves: &valves };
         let controller = self.controller.build(&ctx)?;
         if controller.kind() != valves.kind() {
             return Err(SimError::Mismatch(format!(
@@ -292,7 +293,9 @@ impl Bench {
         crate::check::positive("initial_pressure_pa", p0).map_err(within("bench"))?;
         crate::check::positive("initial_pressure_pa", n0).map_err(within("bench"))?;
         let plant = match self.plant_model {
-            PlantModel::Realistic => BuiltPlant::Realistic(Plant::new(self.plant_params(&g), valves).map_err(within("plant"))?),
+            PlantModel::Realistic => {
+                BuiltPlant::Realistic(Plant::new(self.plant_params(&g), valves).map_err(within("plant"))?)
+            }
             PlantModel::ControllerModel => {
                 let c = &self.cylinder;
                 if !matches!(self.valves, ValveSpec::Ideal) || !matches!(controller, Built::Law(_)) {
@@ -301,7 +304,9 @@ impl Bench {
                     ));
                 }
                 if c.leak_between_m2 != 0.0 || c.leak_p_to_atmosphere_m2 != 0.0 || c.leak_n_to_atmosphere_m2 != 0.0 {
-                    return Err(SimError::Mismatch("the controller-model plant has no leakage: set the leak areas to 0".into()));
+                    return Err(SimError::Mismatch(
+                        "the controller-model plant has no leakage: set the leak areas to 0".into(),
+                    ));
                 }
                 let Some(motor) = self.load.motor() else {
                     return Err(SimError::Mismatch("the controller-model plant needs the motor load".into()));
@@ -319,9 +324,11 @@ impl Bench {
         match table.get("extends") {
             None => parse(text, path),
             Some(base) => {
-                let base = base
-                    .as_str()
-                    .ok_or_else(|| SimError::Parse { path: path.into(), line: None, message: "extends must be a string".into() })?;
+                let base = base.as_str().ok_or_else(|| SimError::Parse {
+                    path: path.into(),
+                    line: None,
+                    message: "extends must be a string".into(),
+                })?;
                 let mut merged = crate::catalogue::bench_table(base, path)?;
                 let mut child = table;
                 child.remove("extends");

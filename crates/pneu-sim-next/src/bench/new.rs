@@ -125,7 +125,11 @@ impl NewBench {
                 smoothing_velocity_m_s: 5e-4,
             },
             valves,
-            load: if imposed { LoadKind::Imposed } else { LoadKind::Motor { time_constant_s: 8e-3, max_force_n: 4500.0 } },
+            load: if imposed {
+                LoadKind::Imposed
+            } else {
+                LoadKind::Motor { time_constant_s: 8e-3, max_force_n: 4500.0 }
+            },
             sensors,
             controller,
             plant_step_s: if imposed { 5e-5 } else { 1e-3 },

@@ -82,14 +82,10 @@ impl Friction {
                 static_n,
                 stribeck_velocity_m_s,
                 smoothing_velocity_m_s,
-            } => FrictionParams {
-                viscous_n_s_per_m,
-                coulomb_n,
-                static_n,
-                stribeck_velocity_m_s,
-                smoothing_velocity_m_s,
+            } => {
+                FrictionParams { viscous_n_s_per_m, coulomb_n, static_n, stribeck_velocity_m_s, smoothing_velocity_m_s }
+                    .force(v_m_s)
             }
-            .force(v_m_s),
             Friction::Model { viscous_n_s_per_m, dry_friction_n, friction_velocity_m_s } => {
                 pneu_core::friction::friction_force(v_m_s, viscous_n_s_per_m, dry_friction_n, friction_velocity_m_s)
             }

@@ -2,9 +2,9 @@
 //! offset), velocity (exact or a filtered difference), an optional one-sample delay. Noise is
 //! seeded and reproducible (PCG64 with Box-Muller).
 
+use pneu_core::control::Measurement;
 use rand_core::Rng;
 use rand_pcg::Pcg64Mcg;
-use pneu_core::control::Measurement;
 use serde::{Deserialize, Serialize};
 
 /// One set of readings: core's [`Measurement`].

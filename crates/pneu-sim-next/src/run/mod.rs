@@ -167,7 +167,8 @@ where
                 stiffness_n_per_m: kd,
                 stiffness_rate_n_per_m_s: dkd,
             },
-            spring: spring.map(|c| SpringCommand { stiffness_n_per_m: c.stiffness_n_per_m, equilibrium_m: c.equilibrium_m }),
+            spring: spring
+                .map(|c| SpringCommand { stiffness_n_per_m: c.stiffness_n_per_m, equilibrium_m: c.equilibrium_m }),
         };
         // the active faults, without allocating in the loop
         let active = || sc.faults.iter().filter(move |f| f.active(t)).map(|f| f.kind);
@@ -201,7 +202,9 @@ where
         let out = ctl.step(&m, &refs, &mut terms);
         let mut cmd = out.command;
         for f in active() {
-            if let (FaultKind::ValveStuck { chamber, voltage_v }, Command::Servo { voltage_p_v, voltage_n_v }) = (f, &mut cmd) {
+            if let (FaultKind::ValveStuck { chamber, voltage_v }, Command::Servo { voltage_p_v, voltage_n_v }) =
+                (f, &mut cmd)
+            {
                 match chamber {
                     Chamber::P => *voltage_p_v = voltage_v,
                     Chamber::N => *voltage_n_v = voltage_v,

@@ -42,31 +42,54 @@ pub fn check(sc: &Scenario, bench: &Bench, g: &Geometry, allow_infeasible: bool)
     let all_finite = sc.tuning.iter().all(|s| s.time_s.is_finite() && s.kcl_n_per_m.is_finite())
         && sc.force.iter().all(|s| s.time_s.is_finite() && s.force_n.is_finite() && s.ramp_s >= 0.0)
         && sc.stiffness.iter().all(|s| s.0.is_finite() && s.1.is_finite())
-        && sc.spring.iter().all(|s| s.time_s.is_finite() && s.stiffness_n_per_m.is_finite() && s.equilibrium_m.is_finite());
+        && sc
+            .spring
+            .iter()
+            .all(|s| s.time_s.is_finite() && s.stiffness_n_per_m.is_finite() && s.equilibrium_m.is_finite());
     if !all_finite {
-        return Err(mismatch("scenario: every time, force, stiffness and tuning value must be finite (ramps >= 0)".into()));
+        return Err(mismatch(
+            "scenario: every time, force, stiffness and tuning value must be finite (ramps >= 0)".into(),
+        ));
     }
     let motor = matches!(bench.load, LoadKind::Motor { .. });
     match (motor, &sc.motion) {
-        (true, Some(_)) => return Err(mismatch("the scenario imposes a motion, but the bench's load is a motor (load.kind = \"imposed\" takes it)".into())),
-        (false, None) => return Err(mismatch("the bench's load is an imposed motion: the scenario needs a [motion]".into())),
+        (true, Some(_)) => {
+            return Err(mismatch(
+                "the scenario imposes a motion, but the bench's load is a motor (load.kind = \"imposed\" takes it)"
+                    .into(),
+            ));
+        }
+        (false, None) => {
+            return Err(mismatch("the bench's load is an imposed motion: the scenario needs a [motion]".into()));
+        }
         (false, Some(_)) if !sc.force.is_empty() => {
-            return Err(mismatch("the scenario has a force schedule, but the bench's piston follows an imposed motion".into()));
+            return Err(mismatch(
+                "the scenario has a force schedule, but the bench's piston follows an imposed motion".into(),
+            ));
         }
         _ => {}
     }
     let spring_ctl = matches!(bench.controller, ControllerSpec::Predictive(_) | ControllerSpec::PidSpring(_));
     if !sc.tuning.is_empty() && !matches!(bench.controller, ControllerSpec::Backstepping(_)) {
-        return Err(mismatch(format!("the scenario has a (Kcl, Bcl) schedule; controller {} has no such tuning", bench.controller.name())));
+        return Err(mismatch(format!(
+            "the scenario has a (Kcl, Bcl) schedule; controller {} has no such tuning",
+            bench.controller.name()
+        )));
     }
     if !sc.spring.is_empty() && !spring_ctl {
-        return Err(mismatch(format!("the scenario has spring commands; controller {} is a position controller", bench.controller.name())));
+        return Err(mismatch(format!(
+            "the scenario has spring commands; controller {} is a position controller",
+            bench.controller.name()
+        )));
     }
     if spring_ctl && sc.spring.is_empty() {
         notes.push("no spring commands: the valves stay shut".into());
     }
     if !sc.stiffness.is_empty() && !bench.controller.tracks_stiffness() {
-        notes.push(format!("controller {} does not track the Kpneu reference; it is recorded only", bench.controller.name()));
+        notes.push(format!(
+            "controller {} does not track the Kpneu reference; it is recorded only",
+            bench.controller.name()
+        ));
     }
     if allow_infeasible {
         return Ok(notes);
@@ -74,7 +97,8 @@ pub fn check(sc: &Scenario, bench: &Bench, g: &Geometry, allow_infeasible: bool)
     let (ps, patm) = (bench.supply.pressure_pa, bench.supply.atmosphere_pa);
     let (up, down) = g.force_capacity_n(ps, patm);
     for s in &sc.force {
-        let (cap, dir) = if s.force_n > 0.0 { (up, "P side, (Ps - Patm)*AP") } else { (down, "N side, (Ps - Patm)*AN") };
+        let (cap, dir) =
+            if s.force_n > 0.0 { (up, "P side, (Ps - Patm)*AP") } else { (down, "N side, (Ps - Patm)*AN") };
         if s.force_n.abs() > cap {
             return Err(SimError::Infeasible {
                 quantity: "external force",

@@ -226,7 +226,9 @@ fn read_waveform(path: &Path) -> Result<Vec<[f64; 2]>, SimError> {
     let (hl, header) = lines.next().ok_or_else(|| perr(1, "empty waveform file".into()))?;
     let sep = if header.contains(';') { ';' } else { ',' };
     let names: Vec<&str> = header.trim_start_matches('\u{feff}').split(sep).map(str::trim).collect();
-    let col = |n: &str| names.iter().position(|h| *h == n).ok_or_else(|| perr(hl + 1, format!("no column {n:?} in {names:?}")));
+    let col = |n: &str| {
+        names.iter().position(|h| *h == n).ok_or_else(|| perr(hl + 1, format!("no column {n:?} in {names:?}")))
+    };
     let (it, iy) = (col("time_s")?, col("position_m")?);
     let mut out = Vec::new();
     for (i, l) in lines {

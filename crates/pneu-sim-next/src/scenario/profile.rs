@@ -198,7 +198,10 @@ mod tests {
     fn min_jerk_moves_are_smooth_and_reach_their_targets() {
         let p = PositionProfile::MinJerk {
             start_m: 0.0,
-            moves: vec![Move { start_s: 1.0, duration_s: 0.5, to_m: 0.02 }, Move { start_s: 3.0, duration_s: 0.5, to_m: -0.01 }],
+            moves: vec![
+                Move { start_s: 1.0, duration_s: 0.5, to_m: 0.02 },
+                Move { start_s: 3.0, duration_s: 0.5, to_m: -0.01 },
+            ],
         };
         assert_eq!(p.at(0.5), (0.0, 0.0, 0.0, 0.0));
         let (y, v, _, _) = p.at(1.25);

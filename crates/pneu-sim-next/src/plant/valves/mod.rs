@@ -147,7 +147,9 @@ impl Valves {
                 Command::Servo { voltage_p_v: u0, voltage_n_v: u0 }
             }
             Valves::OnOff(_) => Command::OnOff { p: ValvePosition::Closed, n: ValvePosition::Closed },
-            Valves::Proportional(v) => Command::Proportional { voltage_v: v.valve().model().params().neutral_voltage_v },
+            Valves::Proportional(v) => {
+                Command::Proportional { voltage_v: v.valve().model().params().neutral_voltage_v }
+            }
             Valves::Ideal(_) => Command::Flows { qm_p_kg_s: 0.0, qm_n_kg_s: 0.0 },
         }
     }
@@ -157,7 +159,9 @@ impl Valves {
         Ok(match self {
             Valves::Servo(v) => Valves::Servo(v.with_supply(pressure_pa)?),
             Valves::OnOff(v) => Valves::OnOff(v.with_supply(pressure_pa)?),
-            Valves::Proportional(v) => Valves::Proportional(ProportionalValve::new(v.valve().with_supply(pressure_pa)?)),
+            Valves::Proportional(v) => {
+                Valves::Proportional(ProportionalValve::new(v.valve().with_supply(pressure_pa)?))
+            }
             Valves::Ideal(v) => Valves::Ideal(*v),
         })
     }
@@ -165,7 +169,15 @@ impl Valves {
     /// Flows into P and N at pressures `pp`, `pn` and temperatures `tp`, `tn` with the valve
     /// states `s` under the command `cmd`.
     #[inline]
-    pub fn flows(&self, s: &[f64; 4], pp: f64, tp: f64, pn: f64, tn: f64, cmd: &Command<f64>) -> (ValveFlows, ValveFlows) {
+    pub fn flows(
+        &self,
+        s: &[f64; 4],
+        pp: f64,
+        tp: f64,
+        pn: f64,
+        tn: f64,
+        cmd: &Command<f64>,
+    ) -> (ValveFlows, ValveFlows) {
         match self {
             Valves::Servo(v) => (v.flows(pp, tp, s[0]), v.flows(pn, tn, s[2])),
             Valves::OnOff(v) => (v.flows(pp, tp, s[0], s[1]), v.flows(pn, tn, s[2], s[3])),

@@ -139,4 +139,3 @@ impl OnOffValve {
         ValveFlows { net_kg_s: q_s - q_e, from_supply_kg_s: q_s }
     }
 }
-
