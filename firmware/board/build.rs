@@ -6,9 +6,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use pneu_fw_common::{abry16_closed_loop, zheng16_replay};
-use pneu_sim::bench::Zheng16Bench;
-use pneu_sim::run_zheng16;
-use pneu_sim::scenario::zheng16;
+use pneu_sim::{RunOptions, catalogue, run};
 
 fn main() {
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
@@ -31,8 +29,9 @@ fn main() {
     table.extend_from_slice(t.flows_kg_s());
 
     // [Zheng16] experiment 1 on the realistic bench: 1.5 s from 1.9 s (the charge at 2 s)
-    let sc = zheng16::exp1();
-    let tr = run_zheng16(&Zheng16Bench::predictive(), &sc).expect("pneu-sim run");
+    let sc = catalogue::scenario("zheng16_exp1").expect("shipped scenario");
+    let bench = catalogue::bench("zheng16_onoff").expect("shipped bench");
+    let tr = run(&bench, &sc, &RunOptions::default()).expect("pneu-sim run").trace;
     let (t0, t1) = (1.9, 3.4);
     let mut seq: Vec<f32> = Vec::new();
     let mut command_at = 0;
@@ -41,8 +40,8 @@ fn main() {
             if tt < 2.0 {
                 command_at += 1;
             }
-            for c in ["position_m", "velocity_m_s", "pressure_a_pa", "pressure_b_pa"] {
-                seq.push(tr.col(c)[i] as f32);
+            for c in ["position_m", "velocity_m_s", "pressure_p_pa", "pressure_n_pa"] {
+                seq.push(tr.col(c).expect("recorded")[i] as f32);
             }
         }
     }

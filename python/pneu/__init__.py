@@ -14,19 +14,28 @@ from pneu._pneu import (
     __version__,
     at_inverse,
     at_transform,
+    bench_names,
     bench_toml,
     min_damping,
     nozzle_mass_flow,
     run_scenario,
     scenario_names,
+    scenario_toml,
+    shipped_scenario_names,
 )
 from pneu.control import Backstepping, PidSpring, PredictiveController, Predictor, Spring
 from pneu import params
+from pneu.files import Bench, Scenario
 from pneu.results import ScenarioReport, SimResult, SpringMetrics, StiffnessMeasure, reproduce, simulate, sweep_kcl
 from pneu.tuning import regulation_tf
 
 __all__ = [
     "Backstepping",
+    "Bench",
+    "Scenario",
+    "bench_names",
+    "scenario_toml",
+    "shipped_scenario_names",
     "BacksteppingOutput",
     "FlowTable",
     "PidSpring",

@@ -74,25 +74,84 @@ class Trace:
         """Write as CSV, atomically."""
 
 def scenario_names() -> list[str]:
-    """The papers' scenarios: ``abry16_test1`` ... ``abry16_test6``, ``zheng16_exp1``, ``zheng16_exp2``, ``zheng16_pid``."""
+    """The ``pneu reproduce`` entries (the papers' tables): ``abry16_test1`` ... ``abry16_test6``,
+    ``zheng16_exp1``, ``zheng16_exp2``, ``zheng16_pid``."""
+
+def bench_names() -> list[str]:
+    """The shipped benches (TOML files in pneu-sim's catalogue)."""
+
+def shipped_scenario_names() -> list[str]:
+    """The shipped scenarios (TOML files in pneu-sim's catalogue)."""
 
 def run_scenario(name: str) -> tuple[str, list[tuple[str, Trace]]]:
-    """Run a scenario on its default bench: ``(summary_json, [(label, trace), ...])``.
+    """Run a ``pneu reproduce`` entry: ``(report_json, [(label, trace), ...])``.
 
     Raises
     ------
     ValueError
-        For an unknown scenario.
+        For an unknown entry.
     SimulationError
-        If the run fails.
+        If a run fails.
     """
 
 def bench_toml(name: str) -> str:
-    """A default bench as TOML (``abry16_realistic``, ``abry16_realistic_with_observer``, ``abry16_ideal``, ``zheng16_onoff``,
-    ``zheng16_onoff_paper``, ``zheng16_proportional``)."""
+    """A shipped bench's TOML text (``bench_names()``)."""
 
-def simulate(scenario: str, bench_toml: str) -> Trace:
-    """Run a scenario on a bench given as TOML text (see ``bench_toml``); returns the trace."""
+def default_bench(scenario: str) -> str | None:
+    """The bench ``pneu reproduce`` runs a shipped scenario on, if any."""
+
+def scenario_toml(name: str) -> str:
+    """A shipped scenario's TOML text (``shipped_scenario_names()``)."""
+
+def load_bench(name_or_path: str) -> str:
+    """A shipped bench or a bench file (``.toml``) as JSON; ``ValueError`` names the file, line and field."""
+
+def load_scenario(name_or_path: str) -> str:
+    """A shipped scenario or a scenario file (``.toml``) as JSON."""
+
+def bench_from_toml(text: str, path: str) -> str:
+    """Bench TOML text as JSON (``path`` labels errors and anchors ``extends``)."""
+
+def scenario_from_toml(text: str, path: str) -> str:
+    """Scenario TOML text as JSON (``path`` anchors waveform CSV files)."""
+
+def bench_to_toml(json: str) -> str:
+    """A bench (JSON) as complete TOML."""
+
+def scenario_to_toml(json: str) -> str:
+    """A scenario (JSON) as TOML."""
+
+def bench_check(json: str) -> tuple[str, str]:
+    """Validate a bench (JSON): ``(summary_json, summary_text)`` with areas, volumes, force capacity, Kpneu range."""
+
+def bench_new(
+    bore_m: float,
+    rod_m: float,
+    stroke_m: float,
+    mass_kg: float,
+    supply_pa: float,
+    valve: str = "servovalves",
+    single_rod: bool = False,
+) -> str:
+    """A complete bench TOML for a cylinder (SI units, supply in Pa absolute)."""
+
+def simulate(
+    scenario_json: str,
+    bench_json: str,
+    allow_infeasible: bool = False,
+    kcl: float | None = None,
+    bcl: float | None = None,
+) -> tuple[str, Trace]:
+    """Run a scenario (JSON) on a bench (JSON): ``(report_json, trace)``; ``kcl``/``bcl`` (N/m, N·s/m;
+    ``bcl=None`` the (43) minimum) replace the scenario's tuning schedule.
+
+    Raises
+    ------
+    ValueError
+        An invalid bench or scenario, one that does not fit the bench, or an infeasible one.
+    SimulationError
+        If the plant goes non-finite.
+    """
 
 def default_params(kind: str) -> str:
     """Default parameters as JSON: ``cylinder``, ``backstepping``, ``nozzle``, ``servovalve``,
@@ -194,6 +253,3 @@ def at_transform(v0_m3: float, vp_m3: float, vn_m3: float, qm_p_kg_s: float, qm_
 
 def at_inverse(v0_m3: float, vp_m3: float, vn_m3: float, qm_a_kg_s: float, qm_t_kg_s: float) -> tuple[float, float]:
     """``(qmP, qmN)``, [Abry16] (32)."""
-
-def test6_point(kcl_n_per_m: float) -> tuple[float, Trace]:
-    """One [Abry16] test 6 point on the realistic bench: ``(dKcl %, trace)``."""

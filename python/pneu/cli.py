@@ -9,7 +9,7 @@ from pathlib import Path
 
 from pneu import _pneu
 from pneu._pneu import Tuning
-from pneu.tables import render
+from pneu.tables import render, render_run
 
 
 def _tune(args: argparse.Namespace) -> int:
@@ -38,7 +38,23 @@ def _plot(label: str, trace: _pneu.Trace, out: Path) -> Path:
     from pneu import plot
 
     arrays = trace.arrays()
-    return (plot.abry16 if label.startswith("abry16") else plot.zheng16)(label, arrays, out)
+    spring = "spring_force_n" in arrays and "kcl_n_per_m" in arrays and label.startswith("zheng16")
+    return (plot.zheng16 if spring or "valve_p" in arrays or "voltage_v" in arrays else plot.abry16)(label, arrays, out)
+
+
+def _have_matplotlib(cmd: str) -> bool:
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        print(f"pneu {cmd}: matplotlib not installed (pip install 'pneu[plot]'); skipping plots", file=sys.stderr)
+        return False
+    return True
+
+
+def _write_json(path: Path, data: object) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(data, indent=2, allow_nan=False, default=str))
+    tmp.replace(path)
 
 
 def _reproduce(args: argparse.Namespace) -> int:
@@ -50,13 +66,7 @@ def _reproduce(args: argparse.Namespace) -> int:
         return 2
     out = Path(args.out)
     (out / "mcap").mkdir(parents=True, exist_ok=True)
-    plots = not args.no_plots
-    if plots:
-        try:
-            import matplotlib  # noqa: F401
-        except ImportError:
-            print("pneu reproduce: matplotlib not installed (pip install 'pneu[plot]'); skipping plots", file=sys.stderr)
-            plots = False
+    plots = not args.no_plots and _have_matplotlib("reproduce")
     summary: dict[str, object] = {}
     for name in only:
         text, traces = _pneu.run_scenario(name)
@@ -71,33 +81,82 @@ def _reproduce(args: argparse.Namespace) -> int:
         if plots and name == "abry16_test6":
             from pneu import plot
 
-            plot.fig16(s["rows"], out)
-    tmp = out / ".summary.json.tmp"
-    tmp.write_text(json.dumps(summary, indent=2, allow_nan=False, default=str))
-    tmp.replace(out / "summary.json")
+            plot.fig16(s["runs"][0]["stiffness"], out)
+    _write_json(out / "summary.json", summary)
     print(f"wrote {out / 'summary.json'}, MCAP logs in {out / 'mcap'}" + (", PNG figures" if plots else ""))
     return 0
 
 
 def _run(args: argparse.Namespace) -> int:
-    if args.scenario not in _pneu.scenario_names():
-        print(f"pneu run: unknown scenario {args.scenario!r}", file=sys.stderr)
+    from pneu.files import Bench, Scenario
+    from pneu.results import simulate
+
+    try:
+        sc = Scenario.load(args.scenario)
+        bench = Bench.load(args.bench) if args.bench else None
+        if bench is None and _pneu.default_bench(args.scenario) is None:
+            print(f"pneu run: give --bench for scenario {args.scenario!r}", file=sys.stderr)
+            return 2
+        bcl = None if args.bcl in (None, "min") else float(args.bcl)
+        if args.bcl not in (None, "min") and args.kcl is None:
+            print("pneu run: --bcl needs --kcl", file=sys.stderr)
+            return 2
+        r = simulate(sc, bench if bench is not None else _pneu.default_bench(args.scenario),
+                     allow_infeasible=args.allow_infeasible, kcl_n_per_m=args.kcl, bcl_n_s_per_m=bcl)
+    except (ValueError, OSError) as e:
+        print(f"pneu run: {e}", file=sys.stderr)
         return 2
-    text, traces = _pneu.run_scenario(args.scenario)
-    print(render(args.scenario, json.loads(text)))
-    for label, tr in traces[:1]:
+    print(render_run(r.report))
+    try:
+        if args.out:
+            out = Path(args.out)
+            out.mkdir(parents=True, exist_ok=True)
+            _write_json(out / "report.json", r.report)
+            r.save_mcap(str(out / f"{r.label}.mcap"))
+            r.save_csv(str(out / f"{r.label}.csv"))
+            if _have_matplotlib("run"):
+                _plot(r.label, r.trace, out)
+            print(f"wrote {out / 'report.json'} and the run's MCAP, CSV and figure in {out}")
         if args.mcap:
-            tr.save_mcap(Path(args.mcap))
+            r.save_mcap(args.mcap)
         if args.csv:
-            tr.save_csv(Path(args.csv))
+            r.save_csv(args.csv)
+    except OSError as e:
+        print(f"pneu run: {e}", file=sys.stderr)
+        return 2
     return 0
 
 
 def _bench(args: argparse.Namespace) -> int:
+    from pneu.files import Bench
+
     try:
-        text = _pneu.bench_toml(args.name)
-    except ValueError as e:
+        if args.action == "new":
+            b = Bench.new(bore_m=args.bore, rod_m=args.rod, stroke_m=args.stroke, mass_kg=args.mass,
+                          supply_pa=args.supply, valve=args.valve, single_rod=args.single_rod)
+            b.save(args.file)
+            print(f"wrote {args.file}")
+            print(b.check_text(), end="")
+            return 0
+        if args.action == "check":
+            print(Bench.load(args.name).check_text(), end="")
+            return 0
+        text = Bench.load(args.name).to_toml() if args.name.endswith(".toml") else _pneu.bench_toml(args.name)
+    except (ValueError, OSError) as e:
         print(f"pneu bench: {e}", file=sys.stderr)
+        return 2
+    if args.action == "show":
+        print(text)
+    else:
+        Path(args.file or f"{args.name}.toml").write_text(text)
+    return 0
+
+
+def _scenario(args: argparse.Namespace) -> int:
+    try:
+        text = _pneu.scenario_toml(args.name)
+    except ValueError as e:
+        print(f"pneu scenario: {e}", file=sys.stderr)
         return 2
     if args.action == "show":
         print(text)
@@ -142,16 +201,40 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--only", default="", help="comma-separated scenario names")
     r.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     r.set_defaults(func=_reproduce)
-    u = sub.add_parser("run", help="run one scenario on its default bench")
-    u.add_argument("scenario")
+    u = sub.add_parser("run", help="run a scenario (shipped name or .toml) on a bench (shipped name or .toml)")
+    u.add_argument("scenario", help="a shipped scenario (pneu scenario show NAME) or a scenario .toml")
+    u.add_argument("--bench", help="a shipped bench or a bench .toml (default: the paper's bench of a shipped scenario)")
+    u.add_argument("--kcl", type=float, help="closed-loop stiffness Kcl (N/m) for the whole run, replacing the scenario's schedule")
+    u.add_argument("--bcl", type=_number_or_min, help="closed-loop damping Bcl (N*s/m) or 'min' (default), with --kcl")
+    u.add_argument("--allow-infeasible", action="store_true", help="run a scenario beyond the bench's force, stiffness or stroke")
+    u.add_argument("--out", help="folder for report.json, the MCAP and CSV logs and the figure")
     u.add_argument("--mcap", help="write the trace as MCAP")
     u.add_argument("--csv", help="write the trace as CSV")
     u.set_defaults(func=_run)
-    b = sub.add_parser("bench", help="print or write a default bench as TOML")
-    b.add_argument("action", choices=["show", "export"])
-    b.add_argument("name", help="abry16_realistic | abry16_realistic_with_observer | abry16_ideal | zheng16_onoff | zheng16_onoff_paper | zheng16_proportional")
-    b.add_argument("file", nargs="?", help="output file for export (default NAME.toml)")
+    b = sub.add_parser("bench", help="show, export, create or check a bench")
+    bsub = b.add_subparsers(dest="action", required=True)
+    for act, hlp in [("show", "print a bench as TOML"), ("export", "write a bench as TOML")]:
+        x = bsub.add_parser(act, help=hlp)
+        x.add_argument("name", help="a shipped bench (" + ", ".join(_pneu.bench_names()) + ") or a .toml")
+        x.add_argument("file", nargs="?", help="output file for export (default NAME.toml)")
+    x = bsub.add_parser("check", help="validate a bench and print what it derives")
+    x.add_argument("name", help="a shipped bench or a bench .toml")
+    x = bsub.add_parser("new", help="write a complete bench TOML for your cylinder (SI units, absolute Pa)")
+    x.add_argument("--bore", type=float, required=True, help="bore diameter (m)")
+    x.add_argument("--rod", type=float, required=True, help="rod diameter (m)")
+    x.add_argument("--stroke", type=float, required=True, help="stroke (m)")
+    x.add_argument("--mass", type=float, required=True, help="moving mass (kg)")
+    x.add_argument("--supply", type=float, required=True, help="supply pressure (Pa absolute)")
+    x.add_argument("--valve", choices=["servovalves", "on_off", "proportional"], default="servovalves",
+                   help="servovalves: [Abry16] backstepping (default); on_off: [Zheng16] predictive; proportional: PID spring")
+    x.add_argument("--single-rod", action="store_true", help="a single-rod cylinder (spring controllers only)")
+    x.add_argument("file", help="the bench file to write")
     b.set_defaults(func=_bench)
+    sc = sub.add_parser("scenario", help="show or export a shipped scenario")
+    sc.add_argument("action", choices=["show", "export"])
+    sc.add_argument("name", help=", ".join(_pneu.shipped_scenario_names()))
+    sc.add_argument("file", nargs="?", help="output file for export (default NAME.toml)")
+    sc.set_defaults(func=_scenario)
     tb = sub.add_parser("table", help="inspect, validate or convert a flow-table CSV (pressure_pa,voltage_v,mass_flow_kg_s)")
     tb.add_argument("action", choices=["show", "convert", "default"], help="show: validate and summarise; convert: rewrite normalised; default: write the default table")
     tb.add_argument("file")

@@ -4,11 +4,18 @@ with units, ``.to_pandas()`` (pandas optional) and ``.plot()`` (matplotlib optio
 from __future__ import annotations
 
 import dataclasses
-from typing import Any
+import json
+import os
+from typing import TYPE_CHECKING, Any, Union
 
 import numpy as np
 
 from pneu import _pneu
+
+if TYPE_CHECKING:
+    from pneu.files import Bench, Scenario
+
+PathLike = Union[str, "os.PathLike[str]"]
 
 _UNITS = {
     "_m_s2": "m/s²", "_m_s3": "m/s³", "_m_s": "m/s", "_n_per_m_s": "N/(m·s)", "_n_per_m": "N/m",
@@ -43,6 +50,8 @@ class SimResult:
         self._arrays = trace.arrays()
         self.time_s: np.ndarray = self._arrays["time_s"]
         self.signals = [Signal(n, unit_of(n), g) for n, g in zip(trace.names(), trace.groups())]
+        #: the run's report (metrics of its windows, notes, bench and scenario hashes)
+        self.report: dict[str, Any] = {}
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self._arrays[name]
@@ -86,15 +95,32 @@ class SimResult:
         self.trace.save_csv(path)
 
 
-def simulate(scenario: str, bench: str = "", bench_toml: str | None = None) -> SimResult:
-    """Run ``scenario`` on a default bench by name (``pneu bench show`` lists them) or on a
-    bench given as TOML text."""
-    if bench_toml is None:
-        if not bench:
-            bench = "abry16_realistic" if scenario.startswith("abry16") else (
-                "zheng16_proportional" if scenario == "zheng16_pid" else "zheng16_onoff")
-        bench_toml = _pneu.bench_toml(bench)
-    return SimResult(_pneu.simulate(scenario, bench_toml), scenario)
+def simulate(
+    scenario: Union["Scenario", PathLike],
+    bench: Union["Bench", PathLike, None] = None,
+    *,
+    allow_infeasible: bool = False,
+    kcl_n_per_m: float | None = None,
+    bcl_n_s_per_m: float | None = None,
+) -> SimResult:
+    """Run ``scenario`` on ``bench``. Each is a shipped name, a ``.toml`` path or an object
+    (:class:`pneu.Bench`, :class:`pneu.Scenario`); without a bench, a shipped scenario runs on
+    the bench ``pneu reproduce`` uses for it. ``kcl_n_per_m`` (and ``bcl_n_s_per_m``, default
+    the (43) minimum) replace the scenario's tuning schedule. A scenario beyond the bench's
+    force, stiffness or stroke is refused with ``ValueError`` unless ``allow_infeasible``."""
+    from pneu.files import as_bench, as_scenario
+
+    sc = as_scenario(scenario)
+    if bench is None:
+        name = _pneu.default_bench(str(scenario)) if isinstance(scenario, str) else None
+        if name is None:
+            raise ValueError(f"give a bench for scenario {sc['name']!r} (pneu.bench_names() lists the shipped ones)")
+        bench = name
+    b = as_bench(bench)
+    report, trace = _pneu.simulate(sc._json(), b._json(), allow_infeasible, kcl_n_per_m, bcl_n_s_per_m)
+    r = SimResult(trace, sc["name"])
+    r.report = json.loads(report)
+    return r
 
 
 def sweep_kcl(kcl_n_per_m: list[float], workers: int | None = None) -> list[tuple[float, SimResult]]:
@@ -104,8 +130,11 @@ def sweep_kcl(kcl_n_per_m: list[float], workers: int | None = None) -> list[tupl
     import concurrent.futures
     import sys
 
+    from pneu.files import Bench, Scenario
+
+    sc, b = Scenario.load("abry16_test6"), Bench.load("abry16_realistic")
     with concurrent.futures.ThreadPoolExecutor(max_workers=workers) as pool:
-        futures = [pool.submit(_pneu.test6_point, float(k)) for k in kcl_n_per_m]
+        futures = [pool.submit(simulate, sc, b, kcl_n_per_m=float(k)) for k in kcl_n_per_m]
         it: Any = concurrent.futures.as_completed(futures)
         if sys.stderr.isatty():
             try:
@@ -118,8 +147,9 @@ def sweep_kcl(kcl_n_per_m: list[float], workers: int | None = None) -> list[tupl
             pass
     out = []
     for f, k in zip(futures, kcl_n_per_m):
-        dkcl, trace = f.result()
-        out.append((dkcl, SimResult(trace, f"abry16_test6@{k:g}")))
+        r = f.result()
+        r.label = f"abry16_test6@{k:g}"
+        out.append((r.report["runs"][0]["stiffness"][0]["dkcl_pct"], r))
     return out
 
 
@@ -127,18 +157,19 @@ def sweep_kcl(kcl_n_per_m: list[float], workers: int | None = None) -> list[tupl
 class StiffnessMeasure:
     """One closed-loop stiffness measurement of an [Abry16] test, eq. (52)-(53)."""
 
-    kcl_n_per_m: float
-    kclm_n_per_m: float
-    dkcl_pct: float
-    paper_dkcl_pct: float | None
+    label: str | None
+    kcl_n_per_m: float | None
     fext_n: float
     kpneu_n_per_m: float
-    deflection_mm: float
-    z3_peak_pct_of_fext: float
-    qma_peak_g_per_s: float
+    deflection_m: float
+    kclm_n_per_m: float
+    dkcl_pct: float | None
+    paper_dkcl_pct: float | None
+    paper_qma_peak_g_per_s: float | None
+    z3_peak_pct_of_fext: float | None
+    qma_peak_g_per_s: float | None
     overshoot_pct: float
     settling_time_s: float
-    paper_qma_peak_g_per_s: float | None = None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -157,7 +188,8 @@ class SpringMetrics:
 
 @dataclasses.dataclass(frozen=True)
 class ScenarioReport:
-    """A paper scenario on its default bench: metrics as dataclasses, runs as results."""
+    """A paper table on its shipped benches: the main run's metrics as dataclasses, the whole
+    report (every run, the paper's claims, versions and content hashes) as ``summary``."""
 
     name: str
     summary: dict[str, Any]
@@ -168,12 +200,9 @@ class ScenarioReport:
 
 def reproduce(name: str) -> ScenarioReport:
     """Runs one of ``pneu.scenario_names()`` with the paper's values beside ours."""
-    import json
-
     text, traces = _pneu.run_scenario(name)
     s = json.loads(text)
-    rows = [StiffnessMeasure(**r) for r in s.get("rows", [])]
-    spring = None
-    if name.startswith("zheng16"):
-        spring = SpringMetrics(**{f.name: s[f.name] for f in dataclasses.fields(SpringMetrics)})
+    main = s["runs"][0]
+    rows = [StiffnessMeasure(**r) for r in main["stiffness"]]
+    spring = SpringMetrics(**main["spring"]) if main["spring"] else None
     return ScenarioReport(name, s, rows, spring, [SimResult(t, label) for label, t in traces])

@@ -20,81 +20,126 @@ def _table(title: str, header: list[str], rows: list[list[str]]) -> str:
     return "\n".join(out)
 
 
+def _run(s: dict[str, Any], key: str = "") -> dict[str, Any]:
+    for r in s["runs"]:
+        if r["key"] == key:
+            return r
+    return {"stiffness": [], "spring": None}
+
+
+def _pct(x: Any) -> str:
+    return _f(x, "{:.1f}")
+
+
 def render(name: str, s: dict[str, Any]) -> str:
-    """The paper's table for scenario ``name`` with our values beside it."""
-    rows = s.get("rows", [])
+    """The paper's table for report ``s`` of entry ``name`` with our values beside it. The
+    paper's numbers come from the report (the scenario's windows and the entry's claims)."""
+    main = _run(s)
+    rows = main["stiffness"]
+    paper = s.get("paper", {})
     if name == "abry16_test1":
+        pva = _run(s, "pva")["stiffness"] or [{} for _ in rows]
         return _table(
-            "[Abry16] Table III - test 1: Fext = 500 N, Kcl stepped in real time, Bcl minimal",
-            ["Kcl [N/m]", "Kclm [N/m]", "paper dKcl [%]", "ours dKcl [%]", "diff [pt]"],
+            "[Abry16] Table III - test 1: Fext = 500 N, Kcl stepped in real time, Bcl minimal (last column: the PVA baseline's Kclm)",
+            ["Kcl [N/m]", "Kclm [N/m]", "paper dKcl [%]", "ours dKcl [%]", "diff [pt]", "PVA Kclm [N/m]"],
             [[_f(r["kcl_n_per_m"], "{:.3g}"), _f(r["kclm_n_per_m"], "{:.4g}"), _f(r["paper_dkcl_pct"]),
-              _f(r["dkcl_pct"]), _f(r["dkcl_pct"] - r["paper_dkcl_pct"])] for r in rows],
+              _f(r["dkcl_pct"]), _f(r["dkcl_pct"] - r["paper_dkcl_pct"]), _f(p.get("kclm_n_per_m"), "{:.3g}")]
+             for r, p in zip(rows, pva)],
         )
     if name == "abry16_test2":
-        obs = s.get("observer_rows") or [{} for _ in rows]
+        obs = _run(s, "observer")["stiffness"] or [{} for _ in rows]
+        below = _f(paper.get("z3_peak_pct_of_fext_below"), "< {:.0f}")
         return _table(
             "[Abry16] Table IV - test 2: Kcl = 5e5 N/m, force steps (last column: with the Fext observer)",
             ["Fext [N]", "paper dKcl [%]", "ours dKcl [%]", "diff [pt]", "paper |z3| [% Fext]", "ours |z3| [% Fext]",
              "observer |z3| [% Fext]"],
             [[_f(r["fext_n"], "{:.0f}"), _f(r["paper_dkcl_pct"]), _f(r["dkcl_pct"]),
-              _f(r["dkcl_pct"] - r["paper_dkcl_pct"]), "< 20", _f(r["z3_peak_pct_of_fext"], "{:.1f}"),
-              _f(o.get("z3_peak_pct_of_fext"), "{:.1f}")] for r, o in zip(rows, obs)],
+              _f(r["dkcl_pct"] - r["paper_dkcl_pct"]), below, _pct(r["z3_peak_pct_of_fext"]),
+              _pct(o.get("z3_peak_pct_of_fext"))] for r, o in zip(rows, obs)],
         )
     if name == "abry16_test3":
-        bcls = ["7.07e3 (min; paper 6.8e3, A6)", "12e3", "24e3"]
         return _table(
             "[Abry16] Fig. 11 - test 3: Kcl = 1e5 N/m, Bcl varied (paper: same static error, slower as Bcl grows)",
             ["Bcl [N*s/m]", "deflection [mm]", "dKcl [%]", "overshoot [%]", "settling [s]"],
-            [[b, _f(r["deflection_mm"], "{:.3f}"), _f(r["dkcl_pct"]), _f(r["overshoot_pct"], "{:.1f}"),
-              _f(r["settling_time_s"], "{:.3f}")] for b, r in zip(bcls, rows)],
+            [[r["label"] or "-", _f(1e3 * r["deflection_m"], "{:.3f}"), _f(r["dkcl_pct"]), _pct(r["overshoot_pct"]),
+              _f(r["settling_time_s"], "{:.3f}")] for r in rows],
         )
     if name == "abry16_test4":
-        kp_paper = ["1.5e5", "3e5", "4.5e5"]
         return _table(
             "[Abry16] Table V - test 4: Kcl = 3.5e5 N/m, Bcl = 1.5e4 N*s/m, Fext = 500 N",
             ["Kpneu paper", "Kpneu ours", "paper dKcl [%]", "ours dKcl [%]", "paper |qmA| [g/s]", "ours |qmA| [g/s]"],
-            [[p, _f(r["kpneu_n_per_m"], "{:.3g}"), _f(r["paper_dkcl_pct"]), _f(r["dkcl_pct"]),
-              _f(r.get("paper_qma_peak_g_per_s")), _f(r["qma_peak_g_per_s"])] for p, r in zip(kp_paper, rows)],
+            [[r["label"] or "-", _f(r["kpneu_n_per_m"], "{:.3g}"), _f(r["paper_dkcl_pct"]), _f(r["dkcl_pct"]),
+              _f(r["paper_qma_peak_g_per_s"]), _f(r["qma_peak_g_per_s"])] for r in rows],
         )
     if name == "abry16_test5":
+        pva = _run(s, "pva")["stiffness"]
+        shift = paper.get("tracking_error_shift_mm")
         return _table(
-            "[Abry16] Figs. 14-15 - test 5: 3 Hz sine, Kcl = 5e5 N/m, 1000 N applied",
-            ["quantity", "paper", "ours"],
-            [["tracking-error shift [mm]", "2 (= Fext/Kcl)", _f(s["tracking_error_shift_mm"], "{:.3f}")]],
+            "[Abry16] Figs. 14-15 - test 5: 3 Hz sine, Kcl = 5e5 N/m, 1000 N applied (last column: the PVA baseline)",
+            ["quantity", "paper", "ours", "PVA"],
+            [["tracking-error shift [mm]", _f(shift, "{:g} (= Fext/Kcl)"), _f(1e3 * rows[0]["deflection_m"], "{:.3f}"),
+              _f(1e3 * pva[0]["deflection_m"], "{:.3f}") if pva else "-"],
+             ["measured stiffness [N/m]", "-", _f(rows[0]["kclm_n_per_m"], "{:.3g}"),
+              _f(pva[0]["kclm_n_per_m"], "{:.3g}") if pva else "-"]],
         )
     if name == "abry16_test6":
         return _table(
             f"[Abry16] Fig. 16 - test 6: {len(rows)} Kcl from 3e4 to 3e6 N/m, Bcl minimal",
             ["quantity", "paper", "ours"],
-            [["max |dKcl| [%]", "< 10", _f(s["max_abs_dkcl_pct"])],
+            [["max |dKcl| [%]", _f(paper.get("max_abs_dkcl_pct_below"), "< {:g}"), _f(main["max_abs_dkcl_pct"])],
              ["dKcl at 3e4 / 3e5 / 3e6 [%]", "-", " / ".join(_f(rows[i]["dkcl_pct"]) for i in (0, len(rows) // 2, -1))]],
         )
     if name in ("zheng16_exp1", "zheng16_exp2"):
-        p = s["paper_horizon"]
-        iso = s["isothermal_plant"]
+        a, p, iso = main["spring"], _run(s, "paper_horizon")["spring"], _run(s, "isothermal_plant")["spring"]
         title = ("[Zheng16] exp. 1 (Figs. 5-8): 15 N/mm at 5 mm from atmosphere" if name.endswith("1")
                  else "[Zheng16] exp. 2 (Figs. 9-10): 5 N/mm at 5 mm, then 7 N/mm at 18 mm")
 
         def mass(m: dict[str, Any]) -> str:
-            return "; ".join(f"{a:.1f}/{b:.1f}" for a, b in m["target_mass_error_pct"])
+            return "; ".join(f"{x:.1f}/{y:.1f}" for x, y in m["target_mass_error_pct"])
 
         return _table(
             title,
             ["quantity", "paper", "delay-aware", "paper horizon", "delay-aware, isothermal plant"],
-            [["valve cycles a/b", "1/1 per command", "{}/{}".format(*s["valve_cycles"]),
+            [["valve cycles a/b", "1/1 per command", "{}/{}".format(*a["valve_cycles"]),
               "{}/{}".format(*p["valve_cycles"]), "{}/{}".format(*iso["valve_cycles"])],
-             ["mass error a/b [%]", "-", mass(s), mass(p), mass(iso)],
-             ["force RMS error [N]", "small (Fig. 6)", _f(s["force_rms_error_n"], "{:.1f}"),
-              _f(p["force_rms_error_n"], "{:.1f}"), _f(iso["force_rms_error_n"], "{:.1f}")],
-             ["supply air [g]", "-", _f(s["supply_air_g"], "{:.3f}"), _f(p["supply_air_g"], "{:.3f}"),
+             ["mass error a/b [%]", "-", mass(a), mass(p), mass(iso)],
+             ["force RMS error [N]", "small (Fig. 6)", _pct(a["force_rms_error_n"]),
+              _pct(p["force_rms_error_n"]), _pct(iso["force_rms_error_n"])],
+             ["supply air [g]", "-", _f(a["supply_air_g"], "{:.3f}"), _f(p["supply_air_g"], "{:.3f}"),
               _f(iso["supply_air_g"], "{:.3f}")]],
         )
     if name == "zheng16_pid":
+        a = main["spring"]
         return _table(
             "[Zheng16] Sec. 4 (Figs. 11-14): PID force loop on a proportional valve, exp. 1 motion",
             ["quantity", "paper", "ours"],
-            [["force RMS error [N]", "comparable, slightly worse", _f(s["force_rms_error_n"], "{:.1f}")],
-             ["valve duty (mean |u|)", "continuous action", _f(s["valve_duty"], "{:.4f}")],
-             ["supply air [g]", "-", _f(s["supply_air_g"], "{:.3f}")]],
+            [["force RMS error [N]", "comparable, slightly worse", _pct(a["force_rms_error_n"])],
+             ["valve duty (mean |u|)", "continuous action", _f(a["valve_duty"], "{:.4f}")],
+             ["supply air [g]", "-", _f(a["supply_air_g"], "{:.3f}")]],
         )
-    return f"{name}: {s}"
+    return render_run(s)
+
+
+def render_run(s: dict[str, Any]) -> str:
+    """Any run's report as tables: its stiffness windows and its spring metrics."""
+    out = []
+    for r in s["runs"]:
+        head = f"{s['name']} on {r['bench']['name']}" + (f" ({r['key']})" if r["key"] else "")
+        if r["stiffness"]:
+            out.append(_table(
+                f"{head}: closed-loop stiffness under the force steps",
+                ["Fext [N]", "Kcl [N/m]", "Kclm [N/m]", "dKcl [%]", "deflection [mm]", "settling [s]"],
+                [[_f(m["fext_n"], "{:.0f}"), _f(m["kcl_n_per_m"], "{:.4g}"), _f(m["kclm_n_per_m"], "{:.4g}"),
+                  _f(m["dkcl_pct"]), _f(1e3 * m["deflection_m"], "{:.3f}"), _f(m["settling_time_s"], "{:.3f}")]
+                 for m in r["stiffness"]],
+            ))
+        if r["spring"]:
+            a = r["spring"]
+            out.append(_table(f"{head}: spring", ["quantity", "value"],
+                              [["valve cycles P/N", "{}/{}".format(*a["valve_cycles"])],
+                               ["force RMS error [N]", _pct(a["force_rms_error_n"])],
+                               ["supply air [g]", _f(a["supply_air_g"], "{:.3f}")]]))
+        if not r["stiffness"] and not r["spring"]:
+            out.append(f"{head}: no measurement windows in the scenario")
+        out += [f"note: {n}" for n in r["notes"]]
+    return "\n\n".join(out)

@@ -15,9 +15,11 @@ pub fn param(e: pneu_core::ParamError) -> PyErr {
 /// `SimError` -> `ValueError` for invalid input, `SimulationError` for a failed run.
 pub fn sim(e: SimError) -> PyErr {
     match e {
-        SimError::Param(p) => param(p),
-        SimError::Mismatch(m) => PyValueError::new_err(m.to_string()),
-        other => SimulationError::new_err(other.to_string()),
+        SimError::NonFinite { .. } => SimulationError::new_err(e.to_string()),
+        SimError::Io { .. } => PyOSError::new_err(e.to_string()),
+        // every other variant is invalid input: a parameter, a mismatch, an infeasible
+        // scenario, a malformed file, an unknown name
+        other => PyValueError::new_err(other.to_string()),
     }
 }
 

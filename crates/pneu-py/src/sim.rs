@@ -5,11 +5,14 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use pneu_sim::bench::{Abry16Bench, Zheng16Bench, to_toml};
+use pneu_sim::bench::Bench;
+use pneu_sim::bench::new::{NewBench, ValveChoice};
 use pneu_sim::record::csv::save_columns_csv;
 use pneu_sim::record::mcap::save_columns_mcap;
 use pneu_sim::record::{Signal, Trace};
-use pneu_sim::reproduce::{SCENARIOS, run};
+use pneu_sim::report::{Report, RunReport};
+use pneu_sim::scenario::Scenario;
+use pneu_sim::{RunOptions, catalogue, reproduce};
 
 use crate::error;
 
@@ -81,95 +84,170 @@ impl PyTrace {
     }
 }
 
-/// Names of the papers' scenarios.
-#[pyfunction]
-fn scenario_names() -> Vec<&'static str> {
-    SCENARIOS.to_vec()
+fn json_err(e: serde_json::Error) -> PyErr {
+    PyValueError::new_err(e.to_string())
 }
 
-/// Runs one scenario on its default bench: `(summary_json, [(label, Trace), ...])`.
+fn to_json<T: serde::Serialize>(v: &T) -> PyResult<String> {
+    serde_json::to_string(v).map_err(json_err)
+}
+
+fn bench_of(json: &str) -> PyResult<Bench> {
+    serde_json::from_str(json).map_err(|e| PyValueError::new_err(format!("bench: {e}")))
+}
+
+fn scenario_of(json: &str) -> PyResult<Scenario> {
+    serde_json::from_str(json).map_err(|e| PyValueError::new_err(format!("scenario: {e}")))
+}
+
+/// Names of the `pneu reproduce` entries (the papers' tables), in report order.
+#[pyfunction]
+fn scenario_names() -> Vec<String> {
+    reproduce::names()
+}
+
+/// Names of the shipped benches.
+#[pyfunction]
+fn bench_names() -> Vec<&'static str> {
+    catalogue::BENCHES.iter().map(|(n, _)| *n).collect()
+}
+
+/// Names of the shipped scenarios.
+#[pyfunction]
+fn shipped_scenario_names() -> Vec<&'static str> {
+    catalogue::SCENARIOS.iter().map(|(n, _)| *n).collect()
+}
+
+/// Runs one `pneu reproduce` entry: `(report_json, [(label, Trace), ...])`.
 #[pyfunction]
 fn run_scenario<'py>(py: Python<'py>, name: &str) -> PyResult<(String, Bound<'py, PyList>)> {
     let name = name.to_string();
-    let report = py.detach(|| run(&name)).map_err(error::sim)?;
-    let traces = PyList::empty(py);
-    for (label, tr) in report.traces {
-        traces.append((label, Py::new(py, PyTrace::new(py, tr))?))?;
+    let (report, traces) = py.detach(|| reproduce::reproduce(&name)).map_err(error::sim)?;
+    let list = PyList::empty(py);
+    for (label, tr) in traces {
+        list.append((label, Py::new(py, PyTrace::new(py, tr))?))?;
     }
-    Ok((report.summary.to_string(), traces))
+    Ok((report.to_json(), list))
 }
 
-/// Runs scenario `scenario` (`abry16_test1` ... `abry16_test5`, `zheng16_exp1`,
-/// `zheng16_exp2`, `zheng16_pid`) on a bench given as TOML text; the bench kind must fit the
-/// scenario. Returns the trace.
+/// The bench `pneu reproduce` runs a shipped scenario on first, if any.
 #[pyfunction]
-fn simulate(py: Python<'_>, scenario: &str, bench_toml: &str) -> PyResult<PyTrace> {
-    use pneu_sim::scenario::{abry16, zheng16};
-    let path = std::path::Path::new("<bench>");
-    let sc = scenario.to_string();
-    let text = bench_toml.to_string();
-    let abry = match scenario {
-        "abry16_test1" => Some(abry16::test1()),
-        "abry16_test2" => Some(abry16::test2()),
-        "abry16_test3" => Some(abry16::test3()),
-        "abry16_test4" => Some(abry16::test4()),
-        "abry16_test5" => Some(abry16::test5()),
-        _ => None,
-    };
-    let zheng = match scenario {
-        "zheng16_exp1" => Some(zheng16::exp1()),
-        "zheng16_exp2" => Some(zheng16::exp2()),
-        "zheng16_pid" => Some(zheng16::pid()),
-        _ => None,
-    };
-    let tr = match (abry, zheng) {
-        (Some(s), _) => {
-            let b: Abry16Bench = pneu_sim::bench::from_toml(&text, path)
-                .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
-            py.detach(|| pneu_sim::run_abry16(&b, &s)).map_err(error::sim)?
-        }
-        (None, Some(s)) => {
-            let b: Zheng16Bench = pneu_sim::bench::from_toml(&text, path)
-                .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
-            py.detach(|| pneu_sim::run_zheng16(&b, &s)).map_err(error::sim)?
-        }
-        _ => return Err(pyo3::exceptions::PyValueError::new_err(format!("unknown scenario {sc:?}"))),
-    };
-    Ok(PyTrace::new(py, tr))
+fn default_bench(scenario: &str) -> Option<String> {
+    reproduce::default_bench(scenario)
 }
 
-/// One point of [Abry16] test 6 (Fig. 16) on the realistic bench: `Kcl` with minimal `Bcl`
-/// and a 500 N step. Returns `(dkcl_pct, trace)`.
-#[pyfunction]
-fn test6_point(py: Python<'_>, kcl_n_per_m: f64) -> PyResult<(f64, PyTrace)> {
-    let sc = pneu_sim::scenario::abry16::test6_point(kcl_n_per_m);
-    let tr = py.detach(|| pneu_sim::run_abry16(&Abry16Bench::realistic(), &sc)).map_err(error::sim)?;
-    let m = pneu_sim::metrics::abry16_stiffness(&tr, &sc);
-    Ok((m.first().map_or(f64::NAN, |m| m.dkcl_pct), PyTrace::new(py, tr)))
-}
-
-/// A default bench as TOML: `abry16_realistic`, `abry16_realistic_with_observer`, `abry16_ideal`, `zheng16_onoff`,
-/// `zheng16_onoff_paper`, `zheng16_proportional`.
+/// A shipped bench's TOML text.
 #[pyfunction]
 fn bench_toml(name: &str) -> PyResult<String> {
-    Ok(match name {
-        "abry16_realistic" => to_toml(&Abry16Bench::realistic()),
-        "abry16_realistic_with_observer" => to_toml(&Abry16Bench::realistic_with_observer()),
-        "abry16_ideal" => to_toml(&Abry16Bench::ideal()),
-        "zheng16_onoff" => to_toml(&Zheng16Bench::predictive()),
-        "zheng16_onoff_paper" => to_toml(&Zheng16Bench::predictive_paper()),
-        "zheng16_proportional" => to_toml(&Zheng16Bench::pid()),
-        _ => return Err(pyo3::exceptions::PyValueError::new_err(format!("unknown bench {name:?}"))),
-    })
+    catalogue::bench_text(name).map(str::to_string).map_err(error::sim)
+}
+
+/// A shipped scenario's TOML text.
+#[pyfunction]
+fn scenario_toml(name: &str) -> PyResult<String> {
+    catalogue::scenario_text(name).map(str::to_string).map_err(error::sim)
+}
+
+/// A bench given by a shipped name or a `.toml` path, as JSON.
+#[pyfunction]
+fn load_bench(name_or_path: &str) -> PyResult<String> {
+    to_json(&catalogue::bench_or_file(name_or_path).map_err(error::sim)?)
+}
+
+/// A scenario given by a shipped name or a `.toml` path, as JSON.
+#[pyfunction]
+fn load_scenario(name_or_path: &str) -> PyResult<String> {
+    to_json(&catalogue::scenario_or_file(name_or_path).map_err(error::sim)?)
+}
+
+/// Parses bench TOML text (`path` labels errors and anchors `extends`) into JSON.
+#[pyfunction]
+fn bench_from_toml(text: &str, path: &str) -> PyResult<String> {
+    to_json(&Bench::from_toml(text, std::path::Path::new(path)).map_err(error::sim)?)
+}
+
+/// Parses scenario TOML text into JSON.
+#[pyfunction]
+fn scenario_from_toml(text: &str, path: &str) -> PyResult<String> {
+    to_json(&Scenario::from_toml(text, std::path::Path::new(path)).map_err(error::sim)?)
+}
+
+/// A bench (JSON) as complete TOML.
+#[pyfunction]
+fn bench_to_toml(json: &str) -> PyResult<String> {
+    Ok(bench_of(json)?.to_toml())
+}
+
+/// A scenario (JSON) as TOML.
+#[pyfunction]
+fn scenario_to_toml(json: &str) -> PyResult<String> {
+    Ok(scenario_of(json)?.to_toml())
+}
+
+/// Validates a bench (JSON) and returns `(summary_json, summary_text)`.
+#[pyfunction]
+fn bench_check(json: &str) -> PyResult<(String, String)> {
+    let s = bench_of(json)?.summary().map_err(error::sim)?;
+    Ok((to_json(&s)?, s.render()))
+}
+
+/// A complete bench TOML for a user's cylinder (`pneu bench new`).
+#[pyfunction]
+#[pyo3(signature = (bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve = "servovalves", single_rod = false))]
+fn bench_new(
+    bore_m: f64,
+    rod_m: f64,
+    stroke_m: f64,
+    mass_kg: f64,
+    supply_pa: f64,
+    valve: &str,
+    single_rod: bool,
+) -> PyResult<String> {
+    let valve: ValveChoice = serde_json::from_value(serde_json::Value::String(valve.to_string()))
+        .map_err(|_| PyValueError::new_err(format!("valve {valve:?}: choose servovalves, on_off or proportional")))?;
+    let b = NewBench { bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve, single_rod }.bench().map_err(error::sim)?;
+    Ok(b.to_toml())
+}
+
+/// Runs a scenario (JSON) on a bench (JSON): `(report_json, Trace)`. `kcl`/`bcl` replace the
+/// scenario's tuning schedule (`bcl = None`: the (43) minimum).
+#[pyfunction]
+#[pyo3(signature = (scenario_json, bench_json, allow_infeasible = false, kcl = None, bcl = None))]
+fn simulate(
+    py: Python<'_>,
+    scenario_json: &str,
+    bench_json: &str,
+    allow_infeasible: bool,
+    kcl: Option<f64>,
+    bcl: Option<f64>,
+) -> PyResult<(String, PyTrace)> {
+    let (sc, b) = (scenario_of(scenario_json)?, bench_of(bench_json)?);
+    let opt = RunOptions { allow_infeasible, tuning: kcl.map(|k| (k, bcl)), ..RunOptions::default() };
+    let out = py.detach(|| pneu_sim::run(&b, &sc, &opt)).map_err(error::sim)?;
+    let rr = RunReport::of(&sc.name, "", &b, &sc, &out.trace, out.notes).map_err(error::sim)?;
+    let mut report = Report::new(&sc.name, &sc, Default::default());
+    report.runs.push(rr);
+    Ok((report.to_json(), PyTrace::new(py, out.trace)))
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyTrace>()?;
     m.add_function(wrap_pyfunction!(scenario_names, m)?)?;
+    m.add_function(wrap_pyfunction!(bench_names, m)?)?;
+    m.add_function(wrap_pyfunction!(shipped_scenario_names, m)?)?;
     m.add_function(wrap_pyfunction!(run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(bench_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(default_bench, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(load_bench, m)?)?;
+    m.add_function(wrap_pyfunction!(load_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(bench_from_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_from_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(bench_to_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_to_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(bench_check, m)?)?;
+    m.add_function(wrap_pyfunction!(bench_new, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
-    m.add_function(wrap_pyfunction!(test6_point, m)?)?;
     m.add("SimulationError", m.py().get_type::<error::SimulationError>())?;
     Ok(())
 }

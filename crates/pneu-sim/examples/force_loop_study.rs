@@ -8,15 +8,16 @@
 //! (exact sensors), `SEED` (noise seed), `ONLY2` (test 2 only).
 //! Usage: `OBS=300 cargo run --release -p pneu-sim --example force_loop_study`.
 #![allow(missing_docs, clippy::unwrap_used)]
-use pneu_sim::bench::Abry16Bench;
-use pneu_sim::metrics::abry16_stiffness;
+use pneu_sim::bench::{Bench, ControllerSpec};
+use pneu_sim::metrics::stiffness;
 use pneu_sim::plant::sensors::SensorParams;
-use pneu_sim::run_abry16;
-use pneu_sim::scenario::{Abry16Scenario, abry16};
+use pneu_sim::reproduce::KclSweep;
+use pneu_sim::scenario::Scenario;
 use pneu_sim::sweep::sweep;
+use pneu_sim::{RunOptions, catalogue};
 
-fn osc(tr: &pneu_sim::record::Trace, sc: &Abry16Scenario) -> f64 {
-    let qma = tr.col("qm_a_kg_s");
+fn osc(tr: &pneu_sim::record::Trace, sc: &Scenario) -> f64 {
+    let qma = tr.col("qm_a_kg_s").unwrap();
     let t = &tr.time_s;
     let mut o = 0.0f64;
     for w in &sc.windows {
@@ -33,18 +34,19 @@ fn env(k: &str) -> Option<f64> {
 }
 
 fn main() {
-    let mut b = Abry16Bench::realistic();
+    let mut b: Bench = catalogue::bench("abry16_realistic").unwrap();
+    let ControllerSpec::Backstepping(c) = &mut b.controller else { unreachable!("a backstepping bench") };
     if let Some(x) = env("C3") {
-        b.controller.c3_per_s = x;
+        c.c3_per_s = x;
     }
     if let Some(x) = env("KI") {
-        b.controller.ki_per_s2 = x;
+        c.ki_per_s2 = x;
     }
     if let Some(x) = env("BUDGET") {
-        b.controller.force_gain_budget_per_s = if x > 0.0 { Some(x) } else { None };
+        c.force_gain_budget_per_s = if x > 0.0 { Some(x) } else { None };
     }
     if let Some(x) = env("OBS") {
-        b.controller.force_observer_rad_s = if x > 0.0 { Some(x) } else { None };
+        c.force_observer_rad_s = if x > 0.0 { Some(x) } else { None };
     }
     if std::env::var("EXACT").is_ok() {
         b.sensors = SensorParams::exact();
@@ -53,9 +55,10 @@ fn main() {
         b.sensors.seed = x as u64;
     }
     let only2 = std::env::var("ONLY2").is_ok();
-    for sc in [abry16::test2(), abry16::test1(), abry16::test4(), abry16::test5(), abry16::test3()] {
-        let tr = run_abry16(&b, &sc).unwrap();
-        let m = abry16_stiffness(&tr, &sc);
+    for n in ["abry16_test2", "abry16_test1", "abry16_test4", "abry16_test5", "abry16_test3"] {
+        let sc = catalogue::scenario(n).unwrap();
+        let tr = pneu_sim::run(&b, &sc, &RunOptions::default()).unwrap().trace;
+        let m = stiffness(&tr, &sc).unwrap();
         let z: Vec<String> = m.iter().map(|m| format!("{:5.1}", m.z3_peak_pct_of_fext)).collect();
         let d: Vec<String> = m.iter().map(|m| format!("{:6.2}", m.dkcl_pct)).collect();
         let q: Vec<String> = m.iter().map(|m| format!("{:5.2}", m.qma_peak_g_per_s)).collect();
@@ -72,8 +75,13 @@ fn main() {
         );
         if sc.name == "abry16_test2" {
             // z3 noise at rest, before the first step
-            let v: Vec<f64> =
-                tr.time_s.iter().zip(tr.col("z3_n")).filter(|(t, _)| **t > 0.5 && **t < 1.0).map(|(_, z)| *z).collect();
+            let v: Vec<f64> = tr
+                .time_s
+                .iter()
+                .zip(tr.col("z3_n").unwrap())
+                .filter(|(t, _)| **t > 0.5 && **t < 1.0)
+                .map(|(_, z)| *z)
+                .collect();
             let mu = v.iter().sum::<f64>() / v.len() as f64;
             let sd = (v.iter().map(|z| (z - mu) * (z - mu)).sum::<f64>() / v.len() as f64).sqrt();
             println!("{:14} z3 noise std at rest {sd:.1} N", "");
@@ -82,11 +90,12 @@ fn main() {
             return;
         }
     }
-    let kcls = abry16::test6_kcls(41);
+    let kcls = KclSweep { from: 3e4, to: 3e6, n: 41 }.values();
+    let sc = catalogue::scenario("abry16_test6").unwrap();
     let res = sweep(&kcls, None, |&k| {
-        let sc = abry16::test6_point(k);
-        let tr = run_abry16(&b, &sc).unwrap();
-        (abry16_stiffness(&tr, &sc)[0], osc(&tr, &sc))
+        let opt = RunOptions { tuning: Some((k, None)), ..RunOptions::default() };
+        let tr = pneu_sim::run(&b, &sc, &opt).unwrap().trace;
+        (stiffness(&tr, &sc).unwrap().remove(0), osc(&tr, &sc))
     });
     let dmax = res.iter().map(|r| r.0.dkcl_pct.abs()).fold(0.0, f64::max);
     let smax = res.iter().map(|r| r.0.settling_time_s).fold(0.0, f64::max);

@@ -1,27 +1,38 @@
 //! # pneu-sim
 //!
-//! The simulated test bench of pneu: a plant richer than any controller's model (energy
-//! balance with heat exchange, valve dynamics, Stribeck friction, end stops, leakage,
-//! sensors with noise and delay), the [Abry16] and [Zheng16] benches as parameter sets, their
-//! experiments as data, the multirate runner, metrics, sweeps and MCAP/CSV logs.
+//! The simulated test bench of pneu, open to any two-chamber pneumatic actuator:
+//! - [`bench`]: an actuator described once (cylinder from bore, rod, stroke and dead volumes;
+//!   supply; gas; valves; load; sensors; controller), loaded from TOML;
+//! - [`scenario`]: an experiment as data (position profiles, tuning schedules, forces,
+//!   stiffness references, spring commands, imposed motion, faults, measurement windows),
+//!   checked against the bench before it runs;
+//! - [`run`]: the one sampled-data loop that runs any core [`Controller`](pneu_core::control::Controller)
+//!   on the realistic plant ([`plant`]: energy balance with heat exchange, valve dynamics,
+//!   friction, end stops, leakage, noisy sensors) or on the controller's own model;
+//! - [`catalogue`]: the papers' benches and scenarios as shipped TOML files, and
+//!   [`reproduce`] their tables; [`metrics`] and typed [`report`]s; MCAP/CSV [`record`]s.
 //!
 //! Erratum A10 (`EQUATIONS.md`): when the plant equals the controller's model, the integral
 //! term makes the measured closed-loop stiffness exactly the requested one; the paper's few
-//! percent come from what the model leaves out. The realistic bench here has those effects;
-//! the ideal bench ([`bench::Abry16Bench::ideal`]) is the sanity check.
+//! percent come from what the model leaves out. The realistic benches have those effects; the
+//! `abry16_ideal` bench is the sanity check.
 #![deny(missing_docs)]
 
 pub mod bench;
+pub mod catalogue;
 pub mod characterise;
 pub mod check;
+mod error;
 pub mod integrate;
 pub mod metrics;
 pub mod model_plant;
 pub mod plant;
 pub mod record;
+pub mod report;
 pub mod reproduce;
 pub mod run;
 pub mod scenario;
 pub mod sweep;
 
-pub use run::{SimError, run_abry16, run_abry16_every, run_zheng16};
+pub use error::SimError;
+pub use run::{Run, RunOptions, run};

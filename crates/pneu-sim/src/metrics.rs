@@ -2,10 +2,12 @@
 //! overshoot and settling, valve cycles and activity, supply air, force error against the
 //! desired spring, hysteresis area, air bookkeeping.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
+use crate::SimError;
 use crate::record::Trace;
-use crate::scenario::{Abry16Scenario, Zheng16Scenario};
+use crate::run::signals as sig;
+use crate::scenario::Scenario;
 
 fn window(trace: &Trace, (t0, t1): (f64, f64)) -> std::ops::Range<usize> {
     let a = trace.time_s.partition_point(|&t| t < t0);
@@ -18,9 +20,11 @@ fn mean(x: &[f64]) -> f64 {
 }
 
 /// One stiffness measurement of an [Abry16] test (one force step).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StiffnessMeasure {
-    /// Requested `Kcl` (N/m).
+    /// The window's label (the paper's row name), if any.
+    pub label: Option<String>,
+    /// `Kcl` in force at the end of the loaded window (N/m); NaN without one (PVA).
     pub kcl_n_per_m: f64,
     /// Force step (N).
     pub fext_n: f64,
@@ -34,6 +38,8 @@ pub struct StiffnessMeasure {
     pub dkcl_pct: f64,
     /// The paper's value (%), if any.
     pub paper_dkcl_pct: Option<f64>,
+    /// The paper's peak `|qmA|` (g/s), if any.
+    pub paper_qma_peak_g_per_s: Option<f64>,
     /// Peak `|z3|` over the transient, in % of `Fext` (Fig. 10).
     pub z3_peak_pct_of_fext: f64,
     /// Peak `|qmA|` over the transient (g/s) (Table V).
@@ -45,49 +51,64 @@ pub struct StiffnessMeasure {
 }
 
 /// Evaluates every [`MeasureWindow`](crate::scenario::MeasureWindow) of `sc` on `trace`.
-pub fn abry16_stiffness(trace: &Trace, sc: &Abry16Scenario) -> Vec<StiffnessMeasure> {
-    let y = trace.col("position_m");
-    let yd = trace.col("ref_position_m");
-    let z3 = trace.col("z3_n");
-    let qma = trace.col("qm_a_kg_s");
+/// `Kcl` and `Kpneu` are read from the run at the end of the loaded window, `Fext` is the
+/// scenario's force difference between the middles of the two windows; `|z3|` and `|qmA|`
+/// peaks are NaN for controllers that do not have them.
+pub fn stiffness(trace: &Trace, sc: &Scenario) -> Result<Vec<StiffnessMeasure>, SimError> {
+    let y = trace.col(sig::POSITION)?;
+    let yd = trace.col(sig::REF_POSITION)?;
+    let kcl = trace.col(sig::KCL)?;
+    let kpneu = trace.col(sig::REF_STIFFNESS)?;
+    let z3 = trace.column(sig::terms::Z3);
+    let qma = trace.column(sig::terms::QM_A);
     let err: Vec<f64> = y.iter().zip(yd).map(|(a, b)| a - b).collect();
-    sc.windows
+    let mid = |(a, b): (f64, f64)| 0.5 * (a + b);
+    let peak = |c: Option<&[f64]>, r: std::ops::Range<usize>, c0: f64| {
+        c.map_or(f64::NAN, |c| c[r].iter().map(|z| (z - c0).abs()).fold(0.0, f64::max))
+    };
+    Ok(sc
+        .windows
         .iter()
         .map(|w| {
+            let fext = sc.force_at(mid(w.loaded_s)) - sc.force_at(mid(w.base_s));
+            let lw = window(trace, w.loaded_s);
+            let at_end = |c: &[f64]| if lw.end > 0 { c[lw.end - 1] } else { f64::NAN };
+            let (kcl_w, kpneu_w) = (at_end(kcl), at_end(kpneu));
             let base = mean(&err[window(trace, w.base_s)]);
-            let loaded = mean(&err[window(trace, w.loaded_s)]);
+            let loaded = mean(&err[lw.clone()]);
             let dy = (loaded - base).abs();
-            let kclm = w.fext_n.abs() / dy;
+            let kclm = fext.abs() / dy;
             let tr = window(trace, w.transient_s);
-            let z3_0 = mean(&z3[window(trace, w.base_s)]);
-            let z3_peak = z3[tr.clone()].iter().map(|z| (z - z3_0).abs()).fold(0.0, f64::max);
-            let qma_peak = qma[tr.clone()].iter().map(|q| q.abs()).fold(0.0, f64::max);
+            let z3_0 = z3.map_or(0.0, |z| mean(&z[window(trace, w.base_s)]));
+            let z3_peak = peak(z3, tr.clone(), z3_0);
+            let qma_peak = peak(qma, tr.clone(), 0.0);
             // deflection response after the step, signed so the final value is positive
             let sign = (loaded - base).signum();
-            let resp: Vec<f64> =
-                err[tr.start..window(trace, w.loaded_s).end].iter().map(|e| sign * (e - base)).collect();
-            let peak = resp.iter().copied().fold(f64::MIN, f64::max);
+            let resp: Vec<f64> = err[tr.start..lw.end.max(tr.start)].iter().map(|e| sign * (e - base)).collect();
+            let pk = resp.iter().copied().fold(f64::MIN, f64::max);
             let settle = resp.iter().rposition(|r| (r - dy).abs() > 0.05 * dy).map_or(0.0, |i| (i + 1) as f64);
             let ts = if trace.len() > 1 { trace.time_s[1] - trace.time_s[0] } else { 0.0 };
             StiffnessMeasure {
-                kcl_n_per_m: w.kcl_n_per_m,
-                fext_n: w.fext_n,
-                kpneu_n_per_m: w.kpneu_n_per_m,
+                label: w.label.clone(),
+                kcl_n_per_m: kcl_w,
+                fext_n: fext,
+                kpneu_n_per_m: kpneu_w,
                 deflection_m: dy,
                 kclm_n_per_m: kclm,
-                dkcl_pct: 100.0 * (w.kcl_n_per_m - kclm) / w.kcl_n_per_m,
+                dkcl_pct: 100.0 * (kcl_w - kclm) / kcl_w,
                 paper_dkcl_pct: w.paper_dkcl_pct.filter(|p| p.is_finite()),
-                z3_peak_pct_of_fext: 100.0 * z3_peak / w.fext_n.abs(),
+                paper_qma_peak_g_per_s: w.paper_qma_peak_g_per_s,
+                z3_peak_pct_of_fext: 100.0 * z3_peak / fext.abs(),
                 qma_peak_g_per_s: 1e3 * qma_peak,
-                overshoot_pct: 100.0 * (peak / dy - 1.0).max(0.0),
+                overshoot_pct: 100.0 * (pk / dy - 1.0).max(0.0),
                 settling_time_s: settle * ts,
             }
         })
-        .collect()
+        .collect())
 }
 
 /// Metrics of a [Zheng16] run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SpringMetrics {
     /// Valve openings per chamber `[a, b]` (on/off valves), or command sign reversals of the
     /// proportional valve for both.
@@ -106,17 +127,18 @@ pub struct SpringMetrics {
     pub hysteresis_area_j: f64,
     /// Air drawn from the supply over the run (g).
     pub supply_air_g: f64,
-    /// Relative mass error `|m - m_target|/m_target` per chamber at the end of each command
-    /// (just before the next one, or at the end of the run): `[[a, b], ...]`.
-    pub target_mass_error: Vec<[f64; 2]>,
+    /// Relative mass error `|m - m_target|/m_target` (%) per chamber at the end of each
+    /// command (just before the next one, or at the end of the run): `[[a, b], ...]`.
+    pub target_mass_error_pct: Vec<[f64; 2]>,
 }
 
-/// Evaluates a [Zheng16] run.
-pub fn zheng16_metrics(trace: &Trace, sc: &Zheng16Scenario) -> SpringMetrics {
-    let f = trace.col("force_n");
-    let fd = trace.col("desired_force_n");
-    let x = trace.col("position_m");
-    let w = window(trace, sc.force_window_s);
+/// Evaluates a [Zheng16] run: on/off valves when the trace has `valve_p`/`valve_n`,
+/// the proportional valve when it has `valve_command`.
+pub fn spring(trace: &Trace, sc: &Scenario) -> Result<SpringMetrics, SimError> {
+    let f = trace.col(sig::PNEUMATIC_FORCE)?;
+    let fd = trace.col(sig::SPRING_FORCE)?;
+    let x = trace.col(sig::POSITION)?;
+    let w = window(trace, sc.force_window_s.unwrap_or((0.0, sc.duration_s)));
     let errs: Vec<f64> = w.clone().map(|i| f[i] - fd[i]).collect();
     let rms = (errs.iter().map(|e| e * e).sum::<f64>() / errs.len().max(1) as f64).sqrt();
     let max = errs.iter().fold(0.0_f64, |m, e| m.max(e.abs()));
@@ -124,12 +146,10 @@ pub fn zheng16_metrics(trace: &Trace, sc: &Zheng16Scenario) -> SpringMetrics {
     for i in w.clone().skip(1) {
         area += 0.5 * (f[i] + f[i - 1]) * (x[i] - x[i - 1]);
     }
-    let (ea, eb) = (trace.col("event_a"), trace.col("event_b"));
-    let va = trace.col("valve_a");
-    let vb = trace.col("valve_b");
-    let u = trace.col("valve_command");
-    let proportional = u.iter().any(|v| v.is_finite());
-    let (cycles, tv) = if proportional {
+    let dur = trace.time_s.last().copied().unwrap_or(0.0) - trace.time_s.first().copied().unwrap_or(0.0);
+    let air = trace.col(sig::SUPPLY_AIR)?;
+    let mut target_mass_error_pct = Vec::new();
+    let (cycles, tv, duty) = if let Some(u) = trace.column(sig::terms::VALVE_COMMAND) {
         let mut rev = 0;
         let mut tv = 0.0;
         let mut last_sign = 0.0;
@@ -143,32 +163,26 @@ pub fn zheng16_metrics(trace: &Trace, sc: &Zheng16Scenario) -> SpringMetrics {
                 last_sign = s;
             }
         }
-        ([rev, rev], tv)
+        ([rev, rev], tv, mean(&u.iter().map(|v| v.abs()).collect::<Vec<_>>()))
     } else {
+        let (ea, eb) = (trace.col(sig::terms::EVENT_P)?, trace.col(sig::terms::EVENT_N)?);
+        let (va, vb) = (trace.col("valve_p")?, trace.col("valve_n")?);
         let count = |e: &[f64]| e.iter().filter(|&&v| v == 1.0).count() as u32;
         let tv: f64 = (1..va.len()).map(|i| (va[i] - va[i - 1]).abs() + (vb[i] - vb[i - 1]).abs()).sum();
-        ([count(ea), count(eb)], tv)
-    };
-    let duty = if proportional {
-        mean(&u.iter().map(|v| v.abs()).collect::<Vec<_>>())
-    } else {
-        0.5 * mean(&va.iter().zip(vb).map(|(a, b)| a.abs() + b.abs()).collect::<Vec<_>>())
-    };
-    let dur = trace.time_s.last().copied().unwrap_or(0.0) - trace.time_s.first().copied().unwrap_or(0.0);
-    let air = trace.col("supply_air_kg");
-    let (ma, mb) = (trace.col("chamber_mass_a_kg"), trace.col("chamber_mass_b_kg"));
-    let (ta, tb) = (trace.col("target_mass_a_kg"), trace.col("target_mass_b_kg"));
-    let mut target_mass_error = Vec::new();
-    if !proportional {
-        for (k, c) in sc.commands.iter().enumerate() {
-            let end = sc.commands.get(k + 1).map_or(sc.duration_s, |n| n.time_s);
+        let duty = 0.5 * mean(&va.iter().zip(vb).map(|(a, b)| a.abs() + b.abs()).collect::<Vec<_>>());
+        let (ma, mb) = (trace.col(sig::CHAMBER_MASS_P)?, trace.col(sig::CHAMBER_MASS_N)?);
+        let (ta, tb) = (trace.col(sig::terms::TARGET_MASS_P)?, trace.col(sig::terms::TARGET_MASS_N)?);
+        for (k, c) in sc.spring.iter().enumerate() {
+            let end = sc.spring.get(k + 1).map_or(sc.duration_s, |n| n.time_s);
             let i = trace.time_s.partition_point(|&t| t < end).saturating_sub(1);
             if i < trace.len() && trace.time_s[i] > c.time_s {
-                target_mass_error.push([(ma[i] - ta[i]).abs() / ta[i], (mb[i] - tb[i]).abs() / tb[i]]);
+                target_mass_error_pct
+                    .push([100.0 * (ma[i] - ta[i]).abs() / ta[i], 100.0 * (mb[i] - tb[i]).abs() / tb[i]]);
             }
         }
-    }
-    SpringMetrics {
+        ([count(ea), count(eb)], tv, duty)
+    };
+    Ok(SpringMetrics {
         valve_cycles: cycles,
         valve_activity_per_s: if dur > 0.0 { tv / dur } else { 0.0 },
         valve_duty: duty,
@@ -176,22 +190,20 @@ pub fn zheng16_metrics(trace: &Trace, sc: &Zheng16Scenario) -> SpringMetrics {
         force_max_error_n: max,
         hysteresis_area_j: area.abs(),
         supply_air_g: 1e3 * (air.last().copied().unwrap_or(0.0) - air.first().copied().unwrap_or(0.0)),
-        target_mass_error,
-    }
+        target_mass_error_pct,
+    })
 }
 
 /// Largest relative mismatch between the chamber air and its start plus the integral of the
-/// valve flows, over a run without leakage (the bookkeeping invariant). Column names for
-/// chambers `p`/`n` or `a`/`b` are both accepted.
-pub fn mass_bookkeeping_error(trace: &Trace) -> f64 {
-    let pick = |a: &str, b: &str| trace.column(a).or_else(|| trace.column(b)).unwrap_or(&[]);
-    let (mp, mn) = (pick("chamber_mass_p_kg", "chamber_mass_a_kg"), pick("chamber_mass_n_kg", "chamber_mass_b_kg"));
-    let (qp, qn) = (pick("valve_mass_p_kg", "valve_mass_a_kg"), pick("valve_mass_n_kg", "valve_mass_b_kg"));
+/// valve flows, over a run without leakage (the bookkeeping invariant).
+pub fn mass_bookkeeping_error(trace: &Trace) -> Result<f64, SimError> {
+    let (mp, mn) = (trace.col(sig::CHAMBER_MASS_P)?, trace.col(sig::CHAMBER_MASS_N)?);
+    let (qp, qn) = (trace.col(sig::VALVE_MASS_P)?, trace.col(sig::VALVE_MASS_N)?);
     let mut worst: f64 = 0.0;
     for i in 0..mp.len().min(qp.len()) {
         let ep = (mp[i] - mp[0] - (qp[i] - qp[0])).abs() / mp[i].abs().max(1e-12);
         let en = (mn[i] - mn[0] - (qn[i] - qn[0])).abs() / mn[i].abs().max(1e-12);
         worst = worst.max(ep).max(en);
     }
-    worst
+    Ok(worst)
 }

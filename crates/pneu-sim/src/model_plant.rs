@@ -1,14 +1,27 @@
 //! The controller's own model as a plant: [Abry16] (1)-(5) with ideal flow sources, plus the
 //! motor. With exact sensors, erratum A10 says the integral term then makes `Kclm = Kcl`
 //! exactly: the sanity check of the bench, and the model the NumPy comparison reimplements.
+//! A bench selects it with `plant_model = "controller_model"`.
 
-use pneu_core::Cylinder;
+use pneu_core::control::{Command, CommandKind};
 use pneu_core::transform::ChamberFlows;
+use pneu_core::{Cylinder, ParamError};
 
-use crate::plant::load::MotorParams;
+use crate::plant::load::{LoadDrive, MotionSource, MotorParams};
+use crate::plant::{Observation, SimPlant};
 
 /// State length: `[y, v, pP, pN, F_motor, ∫qP, ∫qN]`.
 pub const MODEL_STATE_LEN: usize = 7;
+
+const NAMES: [&str; MODEL_STATE_LEN] = [
+    "position_m",
+    "velocity_m_s",
+    "pressure_p_pa",
+    "pressure_n_pa",
+    "motor_force_n",
+    "valve_mass_p_kg",
+    "valve_mass_n_kg",
+];
 
 /// The controller-model plant.
 #[derive(Debug, Clone, Copy)]
@@ -21,7 +34,7 @@ pub struct ModelPlant {
 
 impl ModelPlant {
     /// `dx/dt` with chamber flows `q` and motor command `motor_command_n`.
-    pub fn derivatives(
+    pub fn rates(
         &self,
         x: &[f64; MODEL_STATE_LEN],
         q: ChamberFlows<f64>,
@@ -37,5 +50,88 @@ impl ModelPlant {
         dx[4] = self.motor.force_rate(x[4], motor_command_n);
         dx[5] = q.qm_p_kg_s;
         dx[6] = q.qm_n_kg_s;
+    }
+}
+
+fn flows(cmd: &Command<f64>) -> ChamberFlows<f64> {
+    match *cmd {
+        Command::Flows { qm_p_kg_s, qm_n_kg_s } => ChamberFlows { qm_p_kg_s, qm_n_kg_s },
+        _ => ChamberFlows::default(),
+    }
+}
+
+impl SimPlant<MODEL_STATE_LEN> for ModelPlant {
+    fn state_names(&self) -> &'static [&'static str] {
+        &NAMES
+    }
+
+    fn command_kind(&self) -> CommandKind {
+        CommandKind::Flows
+    }
+
+    fn rest_state(&self, y_m: f64, [pp, pn]: [f64; 2], _motion: Option<&dyn MotionSource>) -> [f64; MODEL_STATE_LEN] {
+        [y_m, 0.0, pp, pn, 0.0, 0.0, 0.0]
+    }
+
+    fn derivatives(
+        &self,
+        _t: f64,
+        x: &[f64; MODEL_STATE_LEN],
+        cmd: &Command<f64>,
+        load: LoadDrive<'_>,
+        dx: &mut [f64; MODEL_STATE_LEN],
+    ) {
+        let f = match load {
+            LoadDrive::Force(f) => f,
+            LoadDrive::Motion(_) => 0.0,
+        };
+        self.rates(x, flows(cmd), f, dx);
+    }
+
+    fn sense(&self, x: &[f64; MODEL_STATE_LEN]) -> [f64; 4] {
+        [x[0], x[1], x[2], x[3]]
+    }
+
+    fn dead_time_s(&self) -> f64 {
+        0.0
+    }
+
+    fn idle_command(&self) -> Command<f64> {
+        Command::Flows { qm_p_kg_s: 0.0, qm_n_kg_s: 0.0 }
+    }
+
+    fn observe(&self, x: &[f64; MODEL_STATE_LEN], cmd: &Command<f64>) -> Observation {
+        let c = &self.cylinder;
+        let p = c.params();
+        let rt = p.gas_constant_j_kg_k * p.temperature_k;
+        let (vp, vn) = c.volumes(x[0]);
+        let q = flows(cmd);
+        Observation {
+            position_m: x[0],
+            velocity_m_s: x[1],
+            pressure_p_pa: x[2],
+            pressure_n_pa: x[3],
+            temperature_p_k: p.temperature_k,
+            temperature_n_k: p.temperature_k,
+            pneumatic_force_n: c.force(x[2], x[3]),
+            external_force_n: x[4],
+            valve_flow_p_kg_s: q.qm_p_kg_s,
+            valve_flow_n_kg_s: q.qm_n_kg_s,
+            chamber_mass_p_kg: x[2] * vp / rt,
+            chamber_mass_n_kg: x[3] * vn / rt,
+            valve_mass_p_kg: x[5],
+            valve_mass_n_kg: x[6],
+            supply_air_kg: 0.0,
+        }
+    }
+
+    fn faulted(&self, supply_pa: Option<f64>, leak_m2: Option<f64>) -> Result<Self, ParamError> {
+        if supply_pa.is_some() || leak_m2.is_some() {
+            return Err(ParamError::Infeasible {
+                field: "faults",
+                reason: "the controller-model plant has no supply or leak to fault",
+            });
+        }
+        Ok(*self)
     }
 }

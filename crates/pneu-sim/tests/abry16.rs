@@ -1,29 +1,24 @@
 //! [Abry16] acceptance on the simulated benches (issue 4).
 #![allow(clippy::unwrap_used)]
 
-use pneu_sim::bench::Abry16Bench;
-use pneu_sim::metrics::{StiffnessMeasure, abry16_stiffness, mass_bookkeeping_error};
-use pneu_sim::run_abry16;
-use pneu_sim::scenario::abry16;
-use pneu_sim::sweep::sweep;
+mod common;
 
-fn measure(bench: &Abry16Bench, sc: &pneu_sim::scenario::Abry16Scenario) -> Vec<StiffnessMeasure> {
-    let tr = run_abry16(bench, sc).unwrap();
-    abry16_stiffness(&tr, sc)
-}
+use common::{backstepping, bench, measure, run, scenario, test6_kcls, test6_point};
+use pneu_sim::metrics::mass_bookkeeping_error;
+use pneu_sim::sweep::sweep;
 
 #[test]
 fn sanity_ideal_bench_gives_exact_stiffness() {
     // erratum A10: plant = controller model, ideal flows, exact sensors -> Kclm = Kcl
-    for m in measure(&Abry16Bench::ideal(), &abry16::test1()) {
+    for m in measure(&bench("abry16_ideal"), &scenario("abry16_test1")) {
         assert!(m.dkcl_pct.abs() < 0.1, "Kcl {} dKcl {} %", m.kcl_n_per_m, m.dkcl_pct);
     }
 }
 
 #[test]
 fn test1_and_test2_keep_the_paper_precision_on_the_realistic_bench() {
-    let b = Abry16Bench::realistic();
-    for sc in [abry16::test1(), abry16::test2()] {
+    let b = bench("abry16_realistic");
+    for sc in [scenario("abry16_test1"), scenario("abry16_test2")] {
         let ms = measure(&b, &sc);
         assert_eq!(ms.len(), if sc.name.ends_with('1') { 4 } else { 3 });
         for m in ms {
@@ -42,7 +37,7 @@ fn test2_force_error_transient_is_bounded() {
     // actuator lag (spool 2*zeta/wn = 2.2 ms + half a sample) the ideal closed-loop force
     // lags by 16 % of Fext (benches/python/z3_bound.py), and sensor noise adds about 5 %.
     // This bound pins today's behaviour so a regression shows.
-    for m in measure(&Abry16Bench::realistic(), &abry16::test2()) {
+    for m in measure(&bench("abry16_realistic"), &scenario("abry16_test2")) {
         assert!(m.z3_peak_pct_of_fext < 60.0, "F {}: z3 peak {} %", m.fext_n, m.z3_peak_pct_of_fext);
     }
 }
@@ -53,12 +48,12 @@ fn force_observer_halves_the_test2_transient_without_changing_kcl() {
     // over noise seeds 1-4 against 43-48 %. Assert at least a 35 % cut on each step, a 32 %
     // ceiling (the worst seed plus 3 points of noise) and the unchanged closed-loop stiffness.
     for seed in 1..=3 {
-        let mut plain = Abry16Bench::realistic();
+        let mut plain = bench("abry16_realistic");
         plain.sensors.seed = seed;
-        let mut obs = Abry16Bench::realistic_with_observer();
+        let mut obs = bench("abry16_realistic_with_observer");
         obs.sensors.seed = seed;
-        let a = measure(&plain, &abry16::test2());
-        let b = measure(&obs, &abry16::test2());
+        let a = measure(&plain, &scenario("abry16_test2"));
+        let b = measure(&obs, &scenario("abry16_test2"));
         for (x, y) in a.iter().zip(&b) {
             assert!(
                 y.z3_peak_pct_of_fext < 0.65 * x.z3_peak_pct_of_fext && y.z3_peak_pct_of_fext < 32.0,
@@ -71,20 +66,20 @@ fn force_observer_halves_the_test2_transient_without_changing_kcl() {
         }
     }
     // on the controller's own model the observer keeps Kclm = Kcl (erratum A10)
-    let mut ideal = Abry16Bench::ideal();
-    ideal.controller.force_observer_rad_s = Some(300.0);
-    for m in measure(&ideal, &abry16::test1()) {
+    let mut ideal = bench("abry16_ideal");
+    backstepping(&mut ideal).force_observer_rad_s = Some(300.0);
+    for m in measure(&ideal, &scenario("abry16_test1")) {
         assert!(m.dkcl_pct.abs() < 0.1, "ideal Kcl {}: {} %", m.kcl_n_per_m, m.dkcl_pct);
     }
 }
 
 #[test]
 fn force_observer_bench_settles_over_test6_with_bench_and_exact_sensors() {
-    let kcls = abry16::test6_kcls(41);
-    let mut exact = Abry16Bench::realistic_with_observer();
+    let kcls = test6_kcls(41);
+    let mut exact = bench("abry16_realistic_with_observer");
     exact.sensors = pneu_sim::plant::sensors::SensorParams::exact();
-    for b in [Abry16Bench::realistic_with_observer(), exact] {
-        let ms = sweep(&kcls, None, |&k| measure(&b, &abry16::test6_point(k))[0]);
+    for b in [bench("abry16_realistic_with_observer"), exact] {
+        let ms = sweep(&kcls, None, |&k| test6_point(&b, k));
         for m in &ms {
             assert!(m.dkcl_pct.abs() <= 10.0, "Kcl {}: {} %", m.kcl_n_per_m, m.dkcl_pct);
             assert!(m.settling_time_s < 1.0, "Kcl {} settles in {} s", m.kcl_n_per_m, m.settling_time_s);
@@ -94,7 +89,7 @@ fn force_observer_bench_settles_over_test6_with_bench_and_exact_sensors() {
 
 #[test]
 fn test4_valve_work_falls_as_kpneu_nears_kcl() {
-    let ms = measure(&Abry16Bench::realistic(), &abry16::test4());
+    let ms = measure(&bench("abry16_realistic"), &scenario("abry16_test4"));
     let q: Vec<f64> = ms.iter().map(|m| m.qma_peak_g_per_s).collect();
     assert!(q[0] > q[1] && q[1] > q[2], "peak |qmA| {q:?} (Table V: 2.94, 1.97, 1.51 g/s)");
     for m in &ms {
@@ -104,39 +99,39 @@ fn test4_valve_work_falls_as_kpneu_nears_kcl() {
 
 #[test]
 fn test5_tracking_error_is_fext_over_kcl() {
-    let m = measure(&Abry16Bench::realistic(), &abry16::test5())[0];
+    let m = measure(&bench("abry16_realistic"), &scenario("abry16_test5")).remove(0);
     // 1000 N / 5e5 N/m = 2 mm, +-10 % (issue 4)
     assert!((m.deflection_m - 2e-3).abs() <= 0.2e-3, "deflection {} mm", 1e3 * m.deflection_m);
 }
 
 #[test]
 fn test6_whole_range_within_ten_percent_and_settled() {
-    let b = Abry16Bench::realistic();
-    let kcls = abry16::test6_kcls(41);
-    let ms = sweep(&kcls, None, |&k| measure(&b, &abry16::test6_point(k))[0]);
+    let b = bench("abry16_realistic");
+    let kcls = test6_kcls(41);
+    let ms = sweep(&kcls, None, |&k| test6_point(&b, k));
     for m in &ms {
         assert!(m.dkcl_pct.abs() <= 10.0, "Kcl {}: {} %", m.kcl_n_per_m, m.dkcl_pct);
         // no limit cycle: the response settles well inside the 2 s loaded window
         assert!(m.settling_time_s < 1.0, "Kcl {} settles in {} s", m.kcl_n_per_m, m.settling_time_s);
     }
     // identical results on one thread
-    let serial = sweep(&kcls[..6], Some(1), |&k| measure(&b, &abry16::test6_point(k))[0]);
+    let serial = sweep(&kcls[..6], Some(1), |&k| test6_point(&b, k));
     assert_eq!(&ms[..6], &serial[..]);
 }
 
 #[test]
 fn air_bookkeeping_closes_to_1e9() {
-    let tr = run_abry16(&Abry16Bench::realistic(), &abry16::test2()).unwrap();
-    let e = mass_bookkeeping_error(&tr);
+    let tr = run(&bench("abry16_realistic"), &scenario("abry16_test2"));
+    let e = mass_bookkeeping_error(&tr).unwrap();
     assert!(e < 1e-9, "bookkeeping {e}");
 }
 
 #[test]
 fn plant_step_converged_for_table_iii() {
     // halving the plant step changes the Table III results by less than 0.1 %
-    let sc = abry16::test1();
-    let a = measure(&Abry16Bench::realistic(), &sc);
-    let b = measure(&Abry16Bench { plant_step_s: 5e-4, ..Abry16Bench::realistic() }, &sc);
+    let sc = scenario("abry16_test1");
+    let a = measure(&bench("abry16_realistic"), &sc);
+    let b = measure(&pneu_sim::bench::Bench { plant_step_s: 5e-4, ..bench("abry16_realistic") }, &sc);
     for (x, y) in a.iter().zip(&b) {
         let rel = (x.kclm_n_per_m - y.kclm_n_per_m).abs() / y.kclm_n_per_m;
         assert!(rel < 1e-3, "Kcl {}: {rel}", x.kcl_n_per_m);

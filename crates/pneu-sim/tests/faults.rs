@@ -3,34 +3,36 @@
 //! fault clears; each test states how fast.
 #![allow(clippy::unwrap_used)]
 
-use pneu_sim::bench::Abry16Bench;
+mod common;
+
+use common::{bench, col, scenario as shipped};
 use pneu_sim::record::Trace;
-use pneu_sim::run_abry16;
-use pneu_sim::scenario::abry16::{self, ForceStep};
-use pneu_sim::scenario::{Abry16Scenario, Chamber, FaultEvent, FaultKind, SensorSignal};
+use pneu_sim::scenario::{Chamber, FaultEvent, FaultKind, ForceStep, Scenario, SensorSignal};
 
 const NON_FINITE: f64 = 1.0;
 const POSITION: f64 = 4.0;
 
 /// Hold y = 0 at Kcl = 5e5 N/m for 6 s under a load of 300 N that grows to 800 N at 2.1 s,
 /// with one fault from 2 s: the load changes while the fault is on.
-fn scenario(kind: FaultKind, end_s: f64) -> Abry16Scenario {
-    let mut sc = abry16::test2();
+fn scenario(kind: FaultKind, end_s: f64) -> Scenario {
+    let mut sc = shipped("abry16_test2");
     sc.duration_s = 6.0;
     sc.force = vec![
-        ForceStep { time_s: 0.0, force_n: 0.0 },
-        ForceStep { time_s: 0.5, force_n: 300.0 },
-        ForceStep { time_s: 2.1, force_n: 800.0 },
+        ForceStep { time_s: 0.0, force_n: 0.0, ramp_s: 0.0 },
+        ForceStep { time_s: 0.5, force_n: 300.0, ramp_s: 0.0 },
+        ForceStep { time_s: 2.1, force_n: 800.0, ramp_s: 0.0 },
     ];
     sc.windows.clear();
     sc.faults = vec![FaultEvent { start_s: 2.0, end_s, kind }];
     sc
 }
 
-fn run(sc: &Abry16Scenario) -> Trace {
-    let tr = run_abry16(&Abry16Bench::realistic(), sc).unwrap();
+fn run(sc: &Scenario) -> Trace {
+    // a force beyond the cylinder's capacity is part of these tests
+    let opt = pneu_sim::RunOptions { allow_infeasible: true, ..Default::default() };
+    let tr = common::run_with(&bench("abry16_realistic"), sc, &opt);
     for name in ["position_m", "pressure_p_pa", "pressure_n_pa", "temperature_p_k", "chamber_mass_p_kg"] {
-        assert!(tr.col(name).iter().all(|v| v.is_finite()), "{name} went non-finite");
+        assert!(col(&tr, name).iter().all(|v| v.is_finite()), "{name} went non-finite");
     }
     tr
 }
@@ -42,7 +44,7 @@ fn idx(tr: &Trace, t: f64) -> usize {
 /// Seconds after `t_clear` until |y - y_final| stays below `tol_m` for the rest of the run,
 /// `y_final` the mean of the last 0.5 s (the new static deflection).
 fn recovery_s(tr: &Trace, t_clear: f64, tol_m: f64) -> f64 {
-    let y = tr.col("position_m");
+    let y = col(&tr, "position_m");
     let tail = &y[idx(tr, 5.5)..];
     let before = tail.iter().sum::<f64>() / tail.len() as f64;
     let i0 = idx(tr, t_clear);
@@ -51,20 +53,20 @@ fn recovery_s(tr: &Trace, t_clear: f64, tol_m: f64) -> f64 {
 }
 
 fn faulted(tr: &Trace, t0: f64, t1: f64, bit: f64) -> bool {
-    tr.col("fault_bits")[idx(tr, t0)..idx(tr, t1)].iter().all(|&b| (b as u32) & (bit as u32) != 0)
+    col(&tr, "fault_bits")[idx(tr, t0)..idx(tr, t1)].iter().all(|&b| (b as u32) & (bit as u32) != 0)
 }
 
 fn safe_command(tr: &Trace, t0: f64, t1: f64) -> bool {
     let (a, b) = (idx(tr, t0), idx(tr, t1));
-    tr.col("voltage_p_v")[a..b].iter().chain(&tr.col("voltage_n_v")[a..b]).all(|&u| u == 5.0)
-        && tr.col("qm_p_kg_s")[a..b].iter().all(|&q| q == 0.0)
+    col(&tr, "voltage_p_v")[a..b].iter().chain(&col(&tr, "voltage_n_v")[a..b]).all(|&u| u == 5.0)
+        && col(&tr, "qm_p_kg_s")[a..b].iter().all(|&q| q == 0.0)
 }
 
 #[test]
 fn position_sensor_dropout() {
     let tr = run(&scenario(FaultKind::SensorNan { signal: SensorSignal::Position }, 2.5));
     assert!(faulted(&tr, 2.0, 2.5, NON_FINITE) && safe_command(&tr, 2.0, 2.5));
-    assert_eq!(tr.col("fault_bits")[idx(&tr, 2.6)], 0.0, "the flag clears with the fault");
+    assert_eq!(col(&tr, "fault_bits")[idx(&tr, 2.6)], 0.0, "the flag clears with the fault");
     // valves centred for 0.5 s while the load grows by 500 N: the closed chambers give way
     // by about 500 N / Kpneu, and the loop settles on its new deflection after the fault
     let r = recovery_s(&tr, 2.5, 0.1e-3);
@@ -87,10 +89,10 @@ fn valve_stuck_open_is_fought_by_the_other_valve_then_recovers() {
     // law keeps balancing the force with chamber N's valve, the piston moves by well under
     // a millimetre, and the tracking returns once the valve is freed
     let tr = run(&scenario(FaultKind::ValveStuck { chamber: Chamber::P, voltage_v: 10.0 }, 2.5));
-    let y = tr.col("position_m");
+    let y = col(&tr, "position_m");
     let worst = y[idx(&tr, 2.0)..idx(&tr, 2.5)].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     assert!(worst > 1e-6 && worst < 3e-3, "deviation while stuck {worst} m");
-    let pn = tr.col("pressure_n_pa");
+    let pn = col(&tr, "pressure_n_pa");
     assert!(pn[idx(&tr, 2.4)] > pn[idx(&tr, 1.9)] + 1e5, "chamber N pressurised to counter");
     let r = recovery_s(&tr, 2.5, 0.1e-3);
     eprintln!("recovery {r:.3} s");
@@ -101,7 +103,7 @@ fn valve_stuck_open_is_fought_by_the_other_valve_then_recovers() {
 fn supply_drop_from_7_to_4_bar_degrades_gracefully() {
     // the controller cannot measure the supply: it keeps control with less force margin
     let tr = run(&scenario(FaultKind::SupplyPressure { pressure_pa: 4e5 }, 4.0));
-    let y = tr.col("position_m");
+    let y = col(&tr, "position_m");
     // static deflection under 800 N at Kcl = 5e5 N/m is 1.6 mm; at 4 bar it stays within 0.5 mm of it
     let worst = y[idx(&tr, 2.5)..idx(&tr, 4.0)].iter().fold(0.0_f64, |m, v| m.max((v + 800.0 / 5e5).abs()));
     assert!(worst < 0.5e-3, "held within {worst} m at 4 bar");
@@ -113,9 +115,9 @@ fn external_force_above_the_pneumatic_maximum() {
     // 5000 N command (the motor saturates at 4500 N > 4343 N): the piston is pushed to the
     // -y stop; at the stop the controller flags the position and goes safe
     let tr = run(&scenario(FaultKind::MotorForce { force_n: 5000.0 }, 2.5));
-    let y = tr.col("position_m");
+    let y = col(&tr, "position_m");
     assert!(y[idx(&tr, 2.0)..idx(&tr, 2.6)].iter().any(|&v| v <= -0.025), "pushed to the stop");
-    let bits = tr.col("fault_bits");
+    let bits = col(&tr, "fault_bits");
     assert!(bits[idx(&tr, 2.0)..idx(&tr, 2.6)].iter().any(|&b| (b as u32) & (POSITION as u32) != 0));
     let r = recovery_s(&tr, 2.5, 0.1e-3);
     eprintln!("recovery {r:.3} s");
@@ -126,9 +128,9 @@ fn external_force_above_the_pneumatic_maximum() {
 fn leaking_chamber_is_compensated() {
     // a 1 mm² leak from P to atmosphere (about 2 g/s at 4 bar): the integral term holds
     let tr = run(&scenario(FaultKind::Leak { area_m2: 1e-6 }, 5.0));
-    let y = tr.col("position_m");
+    let y = col(&tr, "position_m");
     let (a, b) = (idx(&tr, 3.0), idx(&tr, 5.0));
     let worst = y[a..b].iter().fold(0.0_f64, |m, v| m.max((v + 800.0 / 5e5).abs()));
     assert!(worst < 0.05e-3, "steady error with the leak {worst} m");
-    assert_eq!(tr.col("fault_bits")[a..b].iter().sum::<f64>(), 0.0);
+    assert_eq!(col(&tr, "fault_bits")[a..b].iter().sum::<f64>(), 0.0);
 }

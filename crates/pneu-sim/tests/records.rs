@@ -3,28 +3,28 @@
 
 use std::path::Path;
 
-use pneu_sim::bench::{Abry16Bench, BenchFileError, Zheng16Bench, from_toml, to_toml};
+mod common;
+
+use common::{bench, scenario};
+use pneu_sim::SimError;
+use pneu_sim::bench::Bench;
 use pneu_sim::record::csv::save_csv;
 use pneu_sim::record::mcap::{save_mcap, to_mcap};
-use pneu_sim::run_abry16;
-use pneu_sim::scenario::abry16;
 
 #[test]
 fn benches_round_trip_through_toml() {
-    let a = Abry16Bench::realistic();
-    let back: Abry16Bench = from_toml(&to_toml(&a), Path::new("a.toml")).unwrap();
-    assert_eq!(back, a);
-    let z = Zheng16Bench::pid();
-    let back: Zheng16Bench = from_toml(&to_toml(&z), Path::new("z.toml")).unwrap();
-    assert_eq!(back, z);
+    for name in ["abry16_realistic", "zheng16_proportional", "abry16_ideal"] {
+        let a = bench(name);
+        assert_eq!(Bench::from_toml(&a.to_toml(), Path::new("a.toml")).unwrap(), a);
+    }
 }
 
 #[test]
 fn malformed_bench_reports_file_line_and_field() {
-    let text = to_toml(&Abry16Bench::realistic()).replacen("plant_step_s", "plant_stepp_s", 1);
+    let text = bench("abry16_realistic").to_toml().replacen("plant_step_s", "plant_stepp_s", 1);
     let line = text.lines().position(|l| l.starts_with("plant_stepp_s")).unwrap() + 1;
-    match from_toml::<Abry16Bench>(&text, Path::new("bench.toml")) {
-        Err(BenchFileError::Parse { line: Some(l), message, .. }) => {
+    match Bench::from_toml(&text, Path::new("bench.toml")) {
+        Err(SimError::Parse { line: Some(l), message, .. }) => {
             assert_eq!(l, line);
             assert!(message.contains("plant_stepp_s"), "{message}");
         }
@@ -33,10 +33,19 @@ fn malformed_bench_reports_file_line_and_field() {
 }
 
 #[test]
+fn unknown_signal_is_an_error_that_lists_the_known_ones() {
+    let mut sc = scenario("abry16_test2");
+    sc.duration_s = 0.1;
+    let tr = common::run(&bench("abry16_ideal"), &sc);
+    let e = tr.col("positon_m").unwrap_err().to_string();
+    assert!(e.contains("positon_m") && e.contains("position_m") && e.contains("z3_n"), "{e}");
+}
+
+#[test]
 fn mcap_and_csv_logs_read_back() {
-    let mut sc = abry16::test2();
+    let mut sc = scenario("abry16_test2");
     sc.duration_s = 0.5;
-    let tr = run_abry16(&Abry16Bench::ideal(), &sc).unwrap();
+    let tr = common::run(&bench("abry16_ideal"), &sc);
     let bytes = to_mcap(&tr).unwrap();
     let mut n = 0;
     let mut topics = std::collections::BTreeSet::new();
@@ -47,7 +56,7 @@ fn mcap_and_csv_logs_read_back() {
         let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
         if m.channel.topic == "/state" && m.sequence == 10 {
             let y = v["position_m"].as_f64().unwrap();
-            assert_eq!(y, tr.col("position_m")[10]);
+            assert_eq!(y, tr.col("position_m").unwrap()[10]);
             assert_eq!(m.log_time, (tr.time_s[10] * 1e9).round() as u64);
         }
         n += 1;

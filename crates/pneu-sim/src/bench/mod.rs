@@ -1,73 +1,385 @@
-//! The papers' benches as parameter sets, with their sources, loadable from and savable to
-//! TOML (unknown fields rejected), so users can describe their own hardware.
+//! A bench: one actuator on its supply, with its valves, load, sensors and controller, each
+//! described once (SI units, pressures absolute). Files are TOML with unknown fields refused;
+//! `extends = "NAME"` (a shipped bench) or `extends = "base.toml"` (relative to the file)
+//! starts from another bench and changes only what it lists.
+//!
+//! Everything the controller needs derives from the plant: its cylinder model (areas, half
+//! volume, stroke, mass, friction, polytropic index), the supply, the spring model, the flow
+//! table characterised at the bench's own supply. `[controller.model]` lists only what the
+//! controller believes differently.
 
-pub mod abry16;
-pub mod zheng16;
+pub mod controller;
+pub mod cylinder;
+pub mod new;
+pub mod summary;
 
-pub use abry16::{Abry16Bench, Abry16Plant, TableSource};
-pub use zheng16::{Zheng16Bench, Zheng16Controller};
+use std::path::Path;
 
-use std::fmt;
-use std::path::{Path, PathBuf};
+use pneu_core::CylinderParams;
+use pneu_core::spring::SpringParams;
+use serde::{Deserialize, Serialize};
 
-/// An error reading or writing a bench file.
-#[derive(Debug)]
-#[non_exhaustive]
-pub enum BenchFileError {
-    /// The file could not be read or written.
-    Io {
-        /// File.
-        path: PathBuf,
-        /// The OS error.
-        source: std::io::Error,
-    },
-    /// The TOML is malformed or does not match the bench (an unknown field, a wrong type).
-    Parse {
-        /// File.
-        path: PathBuf,
-        /// Line (1-based), when known.
-        line: Option<usize>,
-        /// What is wrong, naming the field.
-        message: String,
-    },
-    /// The bench parses but a parameter is invalid.
-    Invalid {
-        /// File.
-        path: PathBuf,
-        /// The parameter error.
-        source: pneu_core::ParamError,
-    },
+use crate::SimError;
+use crate::error::within;
+use crate::model_plant::ModelPlant;
+use crate::plant::chamber::{GasParams, Thermal};
+use crate::plant::friction::Friction;
+use crate::plant::load::LoadKind;
+use crate::plant::sensors::SensorParams;
+use crate::plant::valves::{Supply, ValveSpec, Valves};
+use crate::plant::{CylinderGeometry, Plant, PlantParams};
+
+pub use controller::{Built, ControllerSpec, TableSource};
+pub use cylinder::{CylinderSpec, Geometry};
+
+fn default_atmosphere() -> f64 {
+    101_325.0
+}
+fn default_temperature() -> f64 {
+    293.0
 }
 
-impl fmt::Display for BenchFileError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            BenchFileError::Io { path, source } => write!(f, "{}: {source}", path.display()),
-            BenchFileError::Parse { path, line: Some(l), message } => write!(f, "{}:{l}: {message}", path.display()),
-            BenchFileError::Parse { path, line: None, message } => write!(f, "{}: {message}", path.display()),
-            BenchFileError::Invalid { path, source } => write!(f, "{}: invalid parameter: {source}", path.display()),
+/// The air supply and the atmosphere.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SupplySpec {
+    /// Supply pressure (Pa absolute), 3e5 to 10e5 typical.
+    pub pressure_pa: f64,
+    /// Atmospheric (exhaust) pressure (Pa absolute). Default 101 325.
+    #[serde(default = "default_atmosphere")]
+    pub atmosphere_pa: f64,
+    /// Supply air temperature (K). Default 293.
+    #[serde(default = "default_temperature")]
+    pub temperature_k: f64,
+}
+
+/// The gas.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GasSpec {
+    /// Specific gas constant `r` (J/(kg·K)). Default 287.
+    pub gas_constant_j_kg_k: f64,
+    /// Ratio of specific heats `γ`. Default 1.4.
+    pub heat_capacity_ratio: f64,
+    /// Wall and ambient temperature (K). Default 293.
+    pub wall_temperature_k: f64,
+}
+
+impl Default for GasSpec {
+    fn default() -> Self {
+        let g = GasParams::default();
+        GasSpec {
+            gas_constant_j_kg_k: g.gas_constant_j_kg_k,
+            heat_capacity_ratio: g.heat_capacity_ratio,
+            wall_temperature_k: g.wall_temperature_k,
         }
     }
 }
 
-impl std::error::Error for BenchFileError {}
+/// Which plant a bench integrates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlantModel {
+    /// The realistic plant: mass and energy balance per chamber, valve dynamics, end stops.
+    #[default]
+    Realistic,
+    /// The controller's own model (1)-(5) of [Abry16] as the plant, with ideal flow sources:
+    /// the sanity bench of erratum A10. Needs `valves = ideal`, a backstepping controller and
+    /// no leakage; the model has no end stops.
+    ControllerModel,
+}
 
-/// Parses a bench from TOML text; `path` only labels errors.
-pub fn from_toml<B: serde::de::DeserializeOwned>(text: &str, path: &Path) -> Result<B, BenchFileError> {
-    toml::from_str::<B>(text).map_err(|e| {
+/// A bench, as a file describes it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bench {
+    /// Name (for reports).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub name: String,
+    /// What the bench is, with its sources.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub description: String,
+    /// The cylinder.
+    pub cylinder: CylinderSpec,
+    /// Supply and atmosphere.
+    pub supply: SupplySpec,
+    /// The gas.
+    #[serde(default)]
+    pub gas: GasSpec,
+    /// Heat exchange of the chambers.
+    pub thermal: Thermal,
+    /// The plant's friction.
+    pub friction: Friction,
+    /// The valves.
+    pub valves: ValveSpec,
+    /// The load.
+    pub load: LoadKind,
+    /// The sensors.
+    pub sensors: SensorParams,
+    /// The controller.
+    pub controller: ControllerSpec,
+    /// Plant integration step (s); the controller period must be a whole number of steps.
+    pub plant_step_s: f64,
+    /// Initial chamber pressures `[P, N]` (Pa absolute). Default: both at the mean of supply
+    /// and atmosphere.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_pressure_pa: Option<[f64; 2]>,
+    /// Which plant is integrated. Default `realistic`.
+    #[serde(default)]
+    pub plant_model: PlantModel,
+}
+
+/// The plant a bench builds.
+#[derive(Debug, Clone)]
+pub enum BuiltPlant {
+    /// The realistic plant.
+    Realistic(Plant),
+    /// The controller-model plant.
+    Model(ModelPlant),
+}
+
+/// A bench built and validated: what a run needs.
+#[derive(Debug, Clone)]
+pub struct Instance {
+    /// The plant.
+    pub plant: BuiltPlant,
+    /// The controller.
+    pub controller: Built,
+    /// Initial chamber pressures (Pa).
+    pub initial_pressure_pa: [f64; 2],
+    /// The cylinder geometry.
+    pub geometry: Geometry,
+}
+
+impl Bench {
+    /// The supply as the valves see it.
+    pub fn supply(&self) -> Supply {
+        Supply {
+            pressure_pa: self.supply.pressure_pa,
+            atmosphere_pa: self.supply.atmosphere_pa,
+            temperature_k: self.supply.temperature_k,
+            gas_constant_j_kg_k: self.gas.gas_constant_j_kg_k,
+            heat_capacity_ratio: self.gas.heat_capacity_ratio,
+        }
+    }
+
+    /// The polytropic index a controller model takes from the thermal law: 1 isothermal, `γ`
+    /// adiabatic, the index of a polytropic law, and 1.2 for convective exchange (between the
+    /// two; the value usually identified on real cylinders).
+    pub fn polytropic_index(&self) -> f64 {
+        match self.thermal {
+            Thermal::Isothermal => 1.0,
+            Thermal::Adiabatic => self.gas.heat_capacity_ratio,
+            Thermal::Polytropic { index } => index,
+            Thermal::Convective { .. } => 1.2,
+        }
+    }
+
+    /// The plant's parameters (without its valves).
+    pub fn plant_params(&self, g: &Geometry) -> PlantParams {
+        let c = &self.cylinder;
+        let s = self.supply();
+        PlantParams {
+            cylinder: CylinderGeometry {
+                area_p_m2: g.area_p_m2,
+                area_n_m2: g.area_n_m2,
+                half_stroke_m: g.half_stroke_m,
+                dead_volume_p_m3: g.dead_volume_p_m3,
+                dead_volume_n_m3: g.dead_volume_n_m3,
+                moving_mass_kg: c.moving_mass_kg,
+                atmospheric_pressure_pa: s.atmosphere_pa,
+                end_stop_stiffness_n_per_m: c.end_stop_stiffness_n_per_m,
+                end_stop_damping_n_s_per_m: c.end_stop_damping_n_s_per_m,
+                leak_between_m2: c.leak_between_m2,
+                leak_p_to_atmosphere_m2: c.leak_p_to_atmosphere_m2,
+                leak_n_to_atmosphere_m2: c.leak_n_to_atmosphere_m2,
+            },
+            gas: GasParams {
+                gas_constant_j_kg_k: s.gas_constant_j_kg_k,
+                heat_capacity_ratio: s.heat_capacity_ratio,
+                supply_temperature_k: s.temperature_k,
+                wall_temperature_k: self.gas.wall_temperature_k,
+            },
+            thermal: self.thermal,
+            friction: self.friction,
+            load: self.load,
+            leak_nozzle: s.nozzle(0.8, 0.5),
+        }
+    }
+
+    /// The symmetric-cylinder model a position controller derives from the plant, before its
+    /// overrides; an error for an asymmetric cylinder.
+    pub fn cylinder_model(&self, g: &Geometry) -> Result<CylinderParams<f64>, String> {
+        if g.area_p_m2 != g.area_n_m2 || g.dead_volume_p_m3 != g.dead_volume_n_m3 {
+            return Err(format!(
+                "the [Abry16] model needs a symmetric cylinder (through_rod = true, equal dead volumes); \
+                 this one has areas {:.6e}/{:.6e} m² and dead volumes {:.6e}/{:.6e} m³",
+                g.area_p_m2, g.area_n_m2, g.dead_volume_p_m3, g.dead_volume_n_m3
+            ));
+        }
+        let (dry, vl) = self.friction.model_dry();
+        Ok(CylinderParams {
+            area_m2: g.area_p_m2,
+            half_volume_m3: g.dead_volume_p_m3 + g.area_p_m2 * g.half_stroke_m,
+            half_stroke_m: g.half_stroke_m,
+            mass_kg: self.cylinder.moving_mass_kg,
+            viscous_n_s_per_m: self.friction.viscous_n_s_per_m(),
+            dry_friction_n: dry,
+            friction_velocity_m_s: vl,
+            polytropic_index: self.polytropic_index(),
+            gas_constant_j_kg_k: self.gas.gas_constant_j_kg_k,
+            temperature_k: self.supply.temperature_k,
+            supply_pressure_pa: self.supply.pressure_pa,
+            exhaust_pressure_pa: self.supply.atmosphere_pa,
+        })
+    }
+
+    /// The [Zheng16] spring model of the cylinder.
+    pub fn spring_model(&self, g: &Geometry) -> SpringParams<f64> {
+        SpringParams {
+            area_a_m2: g.area_p_m2,
+            area_b_m2: g.area_n_m2,
+            stroke_m: self.cylinder.stroke_m,
+            dead_length_a_m: g.dead_length_p_m,
+            dead_length_b_m: g.dead_length_n_m,
+            atmospheric_pressure_pa: self.supply.atmosphere_pa,
+            gas_constant_j_kg_k: self.gas.gas_constant_j_kg_k,
+            temperature_k: self.supply.temperature_k,
+            supply_pressure_pa: self.supply.pressure_pa,
+        }
+    }
+
+    /// The initial chamber pressures (Pa absolute).
+    pub fn initial_pressures(&self) -> [f64; 2] {
+        self.initial_pressure_pa.unwrap_or({
+            let m = 0.5 * (self.supply.pressure_pa + self.supply.atmosphere_pa);
+            [m, m]
+        })
+    }
+
+    /// The controller model (after overrides), for position controllers.
+    pub fn controller_model(&self) -> Result<Option<CylinderParams<f64>>, SimError> {
+        let g = self.cylinder.geometry()?;
+        let valves = self.valves.build(&self.supply()).map_err(within("valves"))?;
+        self.controller.model(&controller::Context {
+            model: self.cylinder_model(&g),
+            spring: self.spring_model(&g),
+            valves: &valves,
+        })
+    }
+
+    /// Validates every part and builds the plant and the controller. A controller that does
+    /// not fit the valves, a supply the valve model cannot characterise, or a plant model
+    /// that does not fit the rest is an error naming both sides.
+    pub fn instantiate(&self) -> Result<Instance, SimError> {
+        let g = self.cylinder.geometry()?;
+        let s = self.supply();
+        crate::check::greater("pressure_pa", s.pressure_pa, s.atmosphere_pa).map_err(within("supply"))?;
+        crate::check::positive("atmosphere_pa", s.atmosphere_pa).map_err(within("supply"))?;
+        crate::check::positive("plant_step_s", self.plant_step_s).map_err(within("bench"))?;
+        let valves: Valves = self.valves.build(&s).map_err(within("valves"))?;
+        let ctx =
+            controller::Context { model: self.cylinder_model(&g), spring: self.spring_model(&g), valves: &valves };
+        let controller = self.controller.build(&ctx)?;
+        if controller.kind() != valves.kind() {
+            return Err(SimError::Mismatch(format!(
+                "controller {} commands {}, valves {} take {}",
+                self.controller.name(),
+                controller.kind().name(),
+                self.valves.name(),
+                valves.kind().name()
+            )));
+        }
+        let [p0, n0] = self.initial_pressures();
+        crate::check::positive("initial_pressure_pa", p0).map_err(within("bench"))?;
+        crate::check::positive("initial_pressure_pa", n0).map_err(within("bench"))?;
+        let plant = match self.plant_model {
+            PlantModel::Realistic => {
+                BuiltPlant::Realistic(Plant::new(self.plant_params(&g), valves).map_err(within("plant"))?)
+            }
+            PlantModel::ControllerModel => {
+                let c = &self.cylinder;
+                if !matches!(self.valves, ValveSpec::Ideal) || !matches!(controller, Built::Law(_)) {
+                    return Err(SimError::Mismatch(
+                        "plant_model = \"controller_model\" needs valves of kind \"ideal\" and a backstepping controller".into(),
+                    ));
+                }
+                if c.leak_between_m2 != 0.0 || c.leak_p_to_atmosphere_m2 != 0.0 || c.leak_n_to_atmosphere_m2 != 0.0 {
+                    return Err(SimError::Mismatch(
+                        "the controller-model plant has no leakage: set the leak areas to 0".into(),
+                    ));
+                }
+                let Some(motor) = self.load.motor() else {
+                    return Err(SimError::Mismatch("the controller-model plant needs the motor load".into()));
+                };
+                let model = self.controller_model()?.ok_or_else(|| SimError::Mismatch("no model".into()))?;
+                BuiltPlant::Model(ModelPlant { cylinder: pneu_core::Cylinder::new(model)?, motor })
+            }
+        };
+        Ok(Instance { plant, controller, initial_pressure_pa: [p0, n0], geometry: g })
+    }
+
+    /// Parses a bench from TOML text; `path` labels errors and anchors a relative `extends`.
+    pub fn from_toml(text: &str, path: &Path) -> Result<Self, SimError> {
+        let table: toml::Table = parse(text, path)?;
+        match table.get("extends") {
+            None => parse(text, path),
+            Some(base) => {
+                let base = base.as_str().ok_or_else(|| SimError::Parse {
+                    path: path.into(),
+                    line: None,
+                    message: "extends must be a string".into(),
+                })?;
+                let mut merged = crate::catalogue::bench_table(base, path)?;
+                let mut child = table;
+                child.remove("extends");
+                merge(&mut merged, child);
+                Bench::deserialize(toml::Value::Table(merged)).map_err(|e| SimError::Parse {
+                    path: path.into(),
+                    line: None,
+                    message: e.message().to_string(),
+                })
+            }
+        }
+    }
+
+    /// Reads a bench file.
+    pub fn load(path: &Path) -> Result<Self, SimError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io { path: path.into(), source })?;
+        let mut b = Self::from_toml(&text, path)?;
+        if b.name.is_empty() {
+            b.name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        }
+        Ok(b)
+    }
+
+    /// The bench as TOML (every field written out, so the file is complete).
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).unwrap_or_else(|e| format!("# serialisation failed: {e}\n"))
+    }
+}
+
+/// Parses TOML text into `T`, with the line of the error.
+pub(crate) fn parse<T: serde::de::DeserializeOwned>(text: &str, path: &Path) -> Result<T, SimError> {
+    toml::from_str::<T>(text).map_err(|e| {
         let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-        BenchFileError::Parse { path: path.to_path_buf(), line, message: e.message().to_string() }
+        SimError::Parse { path: path.to_path_buf(), line, message: e.message().to_string() }
     })
 }
 
-/// Serialises a bench to TOML.
-pub fn to_toml<B: serde::Serialize>(bench: &B) -> String {
-    toml::to_string_pretty(bench).unwrap_or_else(|e| format!("# serialisation failed: {e}\n"))
-}
-
-/// Reads a bench file.
-pub fn load<B: serde::de::DeserializeOwned>(path: &Path) -> Result<B, BenchFileError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|source| BenchFileError::Io { path: path.to_path_buf(), source })?;
-    from_toml(&text, path)
+/// Deep-merges `over` into `base`: tables merge key by key, anything else replaces. A table
+/// with a different `kind` replaces the base table whole (another valve, another controller).
+fn merge(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o))
+                if o.get("kind").is_none() || o.get("kind") == b.get("kind") =>
+            {
+                merge(b, o)
+            }
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
 }

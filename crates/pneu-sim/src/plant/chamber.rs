@@ -9,12 +9,19 @@ use serde::{Deserialize, Serialize};
 
 /// The heat-exchange model of the chambers.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "snake_case")]
+#[serde(tag = "kind", deny_unknown_fields, rename_all = "snake_case")]
 pub enum Thermal {
     /// Temperature held at the wall temperature (infinite exchange).
     Isothermal,
     /// No heat exchange.
     Adiabatic,
+    /// The polytropic law (1) of [Abry16] with index `k`: the temperature moves so that
+    /// `dp/dt = k*r*T_supply/V*Σq - k*p*dV/dt/V`, i.e.
+    /// `m*dT/dt = (k*T_supply - T)*Σq - (k - 1)*p*dV/dt/r`.
+    Polytropic {
+        /// Polytropic index `k` in [1, γ].
+        index: f64,
+    },
     /// Convective exchange with the wall, `Qdot = hA*(T_wall - T)`.
     Convective {
         /// Heat transfer coefficient times wall area `hA` (W/K).
@@ -72,6 +79,13 @@ pub fn chamber_rates(
     let qdot = match *thermal {
         Thermal::Isothermal => return (dm, 0.0),
         Thermal::Adiabatic => 0.0,
+        Thermal::Polytropic { index } => {
+            let p = m_kg * gas.gas_constant_j_kg_k * t_k / v_m3;
+            let dt = ((index * gas.supply_temperature_k - t_k) * dm
+                - (index - 1.0) * p * dv_m3_s / gas.gas_constant_j_kg_k)
+                / m_kg;
+            return (dm, dt);
+        }
         Thermal::Convective { heat_transfer_w_k } => heat_transfer_w_k * (gas.wall_temperature_k - t_k),
     };
     let g = gas.heat_capacity_ratio;

@@ -43,6 +43,100 @@ impl FrictionParams {
     }
 }
 
+/// The plant's friction law, as a bench file describes it (`kind = "stribeck"` or `"model"`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Friction {
+    /// Viscous plus Stribeck, regularised by `tanh` (the realistic seals).
+    Stribeck {
+        /// Viscous coefficient `b` (N·s/m).
+        viscous_n_s_per_m: f64,
+        /// Coulomb (sliding) friction `Fc` (N).
+        coulomb_n: f64,
+        /// Static (breakaway) friction `Fs >= Fc` (N).
+        static_n: f64,
+        /// Stribeck velocity `vs` (m/s).
+        stribeck_velocity_m_s: f64,
+        /// Regularisation velocity `v_eps` (m/s).
+        smoothing_velocity_m_s: f64,
+    },
+    /// The control model (5) of [Abry16]: `b*v + Fs*sat(v/vL)`.
+    Model {
+        /// Viscous coefficient `b` (N·s/m).
+        viscous_n_s_per_m: f64,
+        /// Dry friction level `Fs` (N).
+        dry_friction_n: f64,
+        /// Velocity `vL` (m/s) of the linear ramp through zero.
+        friction_velocity_m_s: f64,
+    },
+}
+
+impl Friction {
+    /// Friction force (N) opposing velocity `v_m_s`.
+    #[inline]
+    pub fn force(&self, v_m_s: f64) -> f64 {
+        match *self {
+            Friction::Stribeck {
+                viscous_n_s_per_m,
+                coulomb_n,
+                static_n,
+                stribeck_velocity_m_s,
+                smoothing_velocity_m_s,
+            } => {
+                FrictionParams { viscous_n_s_per_m, coulomb_n, static_n, stribeck_velocity_m_s, smoothing_velocity_m_s }
+                    .force(v_m_s)
+            }
+            Friction::Model { viscous_n_s_per_m, dry_friction_n, friction_velocity_m_s } => {
+                pneu_core::friction::friction_force(v_m_s, viscous_n_s_per_m, dry_friction_n, friction_velocity_m_s)
+            }
+        }
+    }
+
+    /// The viscous coefficient `b` (N·s/m).
+    pub fn viscous_n_s_per_m(&self) -> f64 {
+        match *self {
+            Friction::Stribeck { viscous_n_s_per_m, .. } | Friction::Model { viscous_n_s_per_m, .. } => {
+                viscous_n_s_per_m
+            }
+        }
+    }
+
+    /// The `(dry level, velocity)` a controller's model (5) takes from this law: Coulomb
+    /// friction and the Stribeck velocity, or the model's own.
+    pub fn model_dry(&self) -> (f64, f64) {
+        match *self {
+            Friction::Stribeck { coulomb_n, stribeck_velocity_m_s, .. } => (coulomb_n, stribeck_velocity_m_s),
+            Friction::Model { dry_friction_n, friction_velocity_m_s, .. } => (dry_friction_n, friction_velocity_m_s),
+        }
+    }
+
+    /// Validates: coefficients finite and `>= 0`, velocities `> 0`.
+    pub fn check(&self) -> Result<(), pneu_core::ParamError> {
+        use crate::check::{non_negative, positive};
+        match *self {
+            Friction::Stribeck {
+                viscous_n_s_per_m,
+                coulomb_n,
+                static_n,
+                stribeck_velocity_m_s,
+                smoothing_velocity_m_s,
+            } => {
+                non_negative("viscous_n_s_per_m", viscous_n_s_per_m)?;
+                non_negative("coulomb_n", coulomb_n)?;
+                non_negative("static_n", static_n)?;
+                positive("stribeck_velocity_m_s", stribeck_velocity_m_s)?;
+                positive("smoothing_velocity_m_s", smoothing_velocity_m_s)?;
+            }
+            Friction::Model { viscous_n_s_per_m, dry_friction_n, friction_velocity_m_s } => {
+                non_negative("viscous_n_s_per_m", viscous_n_s_per_m)?;
+                non_negative("dry_friction_n", dry_friction_n)?;
+                positive("friction_velocity_m_s", friction_velocity_m_s)?;
+            }
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,5 +1,6 @@
 //! Loads: the force-controlled linear motor of the [Abry16] bench (Tecmotion TB30N) pushing the
-//! moving mass, and the imposed (hand-moved) piston motion of [Zheng16].
+//! moving mass, and the imposed (hand-moved) piston motion of [Zheng16], whose trajectory the
+//! scenario gives.
 
 use serde::{Deserialize, Serialize};
 
@@ -27,32 +28,55 @@ impl MotorParams {
     }
 }
 
-/// An imposed piston motion `x(t) = centre - amplitude*cos(2π f (t - start))` (a hand moving
-/// the piston back and forth, [Zheng16] Sec. 4). It starts from rest at `centre - amplitude`,
-/// so position and velocity are continuous.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ImposedMotion {
-    /// Centre of the motion (m).
-    pub centre_m: f64,
-    /// Amplitude (m).
-    pub amplitude_m: f64,
-    /// Frequency (Hz).
-    pub frequency_hz: f64,
-    /// Time at which the motion starts (s); the piston rests at `centre - amplitude` before.
-    pub start_s: f64,
+/// A source of imposed piston motion (the scenario's): `(x, v, a)` at a time.
+pub trait MotionSource {
+    /// Position (m), velocity (m/s) and acceleration (m/s²) at `t_s`.
+    fn motion_at(&self, t_s: f64) -> (f64, f64, f64);
 }
 
-impl ImposedMotion {
-    /// `(x, v, a)` at time `t_s`.
-    #[inline]
-    pub fn sample(&self, t_s: f64) -> (f64, f64, f64) {
-        let a = self.amplitude_m;
-        if t_s < self.start_s {
-            return (self.centre_m - a, 0.0, 0.0);
+/// What moves the piston besides the air, as a bench describes it (`kind = "motor"` or
+/// `"imposed"`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum LoadKind {
+    /// A mass pushed by a force-controlled motor (positive force toward `-y`, erratum A8);
+    /// the scenario's force profile is its command.
+    Motor {
+        /// Electric time constant (s). Default 8e-3 ([Abry16] Table II).
+        #[serde(default = "default_tau")]
+        time_constant_s: f64,
+        /// Largest force magnitude (N). Default 4500 (TB30N peak force).
+        #[serde(default = "default_fmax")]
+        max_force_n: f64,
+    },
+    /// The piston follows the scenario's imposed motion (a hand, [Zheng16] Sec. 4); the
+    /// pneumatic force is what is measured.
+    Imposed,
+}
+
+fn default_tau() -> f64 {
+    MotorParams::default().time_constant_s
+}
+
+fn default_fmax() -> f64 {
+    MotorParams::default().max_force_n
+}
+
+impl LoadKind {
+    /// The motor, if the load is one.
+    pub fn motor(&self) -> Option<MotorParams> {
+        match *self {
+            LoadKind::Motor { time_constant_s, max_force_n } => Some(MotorParams { time_constant_s, max_force_n }),
+            LoadKind::Imposed => None,
         }
-        let w = 2.0 * std::f64::consts::PI * self.frequency_hz;
-        let th = w * (t_s - self.start_s);
-        (self.centre_m - a * th.cos(), a * w * th.sin(), a * w * w * th.cos())
     }
+}
+
+/// The load's input over one integration step.
+#[derive(Clone, Copy)]
+pub enum LoadDrive<'a> {
+    /// The motor's force command (N).
+    Force(f64),
+    /// The imposed motion.
+    Motion(&'a dyn MotionSource),
 }

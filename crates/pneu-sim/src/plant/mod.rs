@@ -1,9 +1,9 @@
 //! The realistic plant: a two-chamber cylinder (symmetric or single-rod) with mass and energy
-//! balance, heat exchange, end stops, leakage, Stribeck friction, valves with their own
-//! dynamics, and a load. Richer than any controller's model on purpose (erratum A10).
+//! balance, heat exchange, end stops, leakage, friction, valves with their own dynamics, and a
+//! load. Richer than any controller's model on purpose (erratum A10).
 //!
-//! The plant holds no time or trajectory: [`Plant::derivatives`] writes `dx/dt` into a buffer
-//! the caller owns, from the state and the held [`Actuation`].
+//! The plant holds no time or trajectory: [`SimPlant::derivatives`] writes `dx/dt` into a
+//! buffer the caller owns, from the state, the held [`Command`] and the load's input.
 
 pub mod chamber;
 pub mod friction;
@@ -12,15 +12,14 @@ pub mod sensors;
 pub mod valves;
 
 use pneu_core::ParamError;
+use pneu_core::control::{Command, CommandKind};
 use pneu_core::flow::{Nozzle, NozzleParams};
-use pneu_core::predictor::ValvePosition;
-use serde::{Deserialize, Serialize};
 
 use crate::check;
 use chamber::{ChamberFlow, GasParams, Thermal, chamber_rates};
-use friction::FrictionParams;
-use load::{ImposedMotion, MotorParams};
-use valves::{OnOffValve, OnOffValveParams, Servovalve, ServovalvePlantParams, ValveFlows};
+use friction::Friction;
+use load::{LoadDrive, LoadKind};
+use valves::Valves;
 
 /// Length of the plant state vector.
 pub const STATE_LEN: usize = 14;
@@ -40,7 +39,7 @@ pub mod ix {
     /// Temperature of chamber N / b (K).
     pub const T_N: usize = 5;
     /// Valve states: servo spool `x`, `x'` for P then N; on/off openings (supply, exhaust)
-    /// for a then b; the single proportional valve's spool `x`, `x'` in the first two.
+    /// for P then N; the single proportional valve's spool `x`, `x'` in the first two.
     pub const VALVE: usize = 6;
     /// Motor force (N).
     pub const F_MOTOR: usize = 10;
@@ -52,9 +51,105 @@ pub mod ix {
     pub const SUPPLY_MASS: usize = 13;
 }
 
-/// Cylinder geometry, end stops and leakage (SI, pressures absolute).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// Names of the state components, for error messages.
+pub const STATE_NAMES: [&str; STATE_LEN] = [
+    "position_m",
+    "velocity_m_s",
+    "chamber_mass_p_kg",
+    "temperature_p_k",
+    "chamber_mass_n_kg",
+    "temperature_n_k",
+    "valve_state_0",
+    "valve_state_1",
+    "valve_state_2",
+    "valve_state_3",
+    "motor_force_n",
+    "valve_mass_p_kg",
+    "valve_mass_n_kg",
+    "supply_air_kg",
+];
+
+/// What a plant shows at a state under a command: the true signals a run records.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Observation {
+    /// Position (m).
+    pub position_m: f64,
+    /// Velocity (m/s).
+    pub velocity_m_s: f64,
+    /// Chamber P pressure (Pa).
+    pub pressure_p_pa: f64,
+    /// Chamber N pressure (Pa).
+    pub pressure_n_pa: f64,
+    /// Chamber P temperature (K).
+    pub temperature_p_k: f64,
+    /// Chamber N temperature (K).
+    pub temperature_n_k: f64,
+    /// Pneumatic force `pP*AP - pN*AN - Patm*(AP - AN)` (N).
+    pub pneumatic_force_n: f64,
+    /// The motor's force on the piston (N, positive toward `-y`); 0 under imposed motion.
+    pub external_force_n: f64,
+    /// Valve flow into P (kg/s).
+    pub valve_flow_p_kg_s: f64,
+    /// Valve flow into N (kg/s).
+    pub valve_flow_n_kg_s: f64,
+    /// Air in P (kg).
+    pub chamber_mass_p_kg: f64,
+    /// Air in N (kg).
+    pub chamber_mass_n_kg: f64,
+    /// Integral of the valve flows into P (kg).
+    pub valve_mass_p_kg: f64,
+    /// Integral of the valve flows into N (kg).
+    pub valve_mass_n_kg: f64,
+    /// Air drawn from the supply (kg).
+    pub supply_air_kg: f64,
+}
+
+/// A plant the sampled-data loop can integrate: a state of `N` numbers, derivatives under a
+/// held command and load input, and what it shows.
+pub trait SimPlant<const N: usize>: Clone {
+    /// Names of the state components (for the non-finite error).
+    fn state_names(&self) -> &'static [&'static str];
+    /// The command kind its valves take.
+    fn command_kind(&self) -> CommandKind;
+    /// A state at rest at `y_m` (the imposed motion's start when `motion` is given), both
+    /// chambers at `pressures_pa`.
+    fn rest_state(&self, y_m: f64, pressures_pa: [f64; 2], motion: Option<&dyn load::MotionSource>) -> [f64; N];
+    /// `dx/dt` into `dx`.
+    fn derivatives(&self, t_s: f64, x: &[f64; N], cmd: &Command<f64>, load: LoadDrive<'_>, dx: &mut [f64; N]);
+    /// `(y, v, pP, pN)` at `x`: what the sensors see.
+    fn sense(&self, x: &[f64; N]) -> [f64; 4];
+    /// Dead time (s) between a command and the valves' response.
+    fn dead_time_s(&self) -> f64;
+    /// The command that keeps the valves shut or centred (fills the dead-time line).
+    fn idle_command(&self) -> Command<f64>;
+    /// The true signals at `x` under `cmd`.
+    fn observe(&self, x: &[f64; N], cmd: &Command<f64>) -> Observation;
+    /// The same plant under the faults `supply_pa` (a new supply pressure) and `leak_m2`
+    /// (a leak from P to the atmosphere); `(None, None)` gives the plant itself.
+    fn faulted(&self, supply_pa: Option<f64>, leak_m2: Option<f64>) -> Result<Self, ParamError>;
+}
+
+/// A plant with its inputs held over an integration step: the system RK4 integrates.
+#[derive(Clone, Copy)]
+pub struct Driven<'a, P> {
+    /// The plant.
+    pub plant: &'a P,
+    /// The held command (after any dead time).
+    pub command: Command<f64>,
+    /// The load input.
+    pub load: LoadDrive<'a>,
+}
+
+impl<P: SimPlant<N>, const N: usize> crate::integrate::System<N> for Driven<'_, P> {
+    #[inline]
+    fn derivatives(&self, t_s: f64, x: &[f64; N], dx: &mut [f64; N]) {
+        self.plant.derivatives(t_s, x, &self.command, self.load, dx);
+    }
+}
+
+/// Cylinder geometry, end stops and leakage of a plant (SI, pressures absolute), as derived
+/// from a bench's cylinder description.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CylinderGeometry {
     /// Piston area on the P (rodless, a) side (m²).
     pub area_p_m2: f64,
@@ -82,34 +177,8 @@ pub struct CylinderGeometry {
     pub leak_n_to_atmosphere_m2: f64,
 }
 
-/// The valves driving the chambers.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "snake_case")]
-pub enum ValveSet {
-    /// One proportional servovalve per chamber ([Abry16]).
-    Servovalves(ServovalvePlantParams),
-    /// One three-position on/off valve per chamber ([Zheng16]).
-    OnOff(OnOffValveParams),
-    /// One 5/3 proportional valve driving both chambers in opposition ([Zheng16] PID
-    /// baseline): spool `x` feeds a with `x` and b with `-x`.
-    Proportional(ServovalvePlantParams),
-    /// Ideal flow sources: the commanded mass flows, exactly (sanity checks).
-    Ideal,
-}
-
-/// What moves the piston besides the air.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "snake_case")]
-pub enum LoadKind {
-    /// A mass pushed by a force-controlled motor (positive force toward `-y`, erratum A8).
-    Motor(MotorParams),
-    /// The piston follows an imposed motion; the pneumatic force is what is measured.
-    Imposed(ImposedMotion),
-}
-
-/// Everything the plant needs (SI).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// Everything the plant needs besides its valves (SI).
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlantParams {
     /// Geometry, end stops, leakage.
     pub cylinder: CylinderGeometry,
@@ -118,85 +187,11 @@ pub struct PlantParams {
     /// Heat exchange.
     pub thermal: Thermal,
     /// Friction.
-    pub friction: FrictionParams,
-    /// Valves.
-    pub valves: ValveSet,
+    pub friction: Friction,
     /// Load.
     pub load: LoadKind,
     /// Nozzle law of the leakage paths.
     pub leak_nozzle: NozzleParams<f64>,
-}
-
-/// The actuator command, held between controller samples.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Actuation {
-    /// Servovalve voltages (V) for P and N.
-    Servo {
-        /// Chamber P valve voltage (V).
-        voltage_p_v: f64,
-        /// Chamber N valve voltage (V).
-        voltage_n_v: f64,
-    },
-    /// On/off valve positions as they reach the valves (after the runner's delay line).
-    OnOff {
-        /// Valve of chamber a.
-        a: ValvePosition,
-        /// Valve of chamber b.
-        b: ValvePosition,
-    },
-    /// The single proportional valve's voltage (V).
-    Proportional {
-        /// Voltage (V).
-        voltage_v: f64,
-    },
-    /// Ideal mass flows (kg/s).
-    Flows {
-        /// Into P (kg/s).
-        qm_p_kg_s: f64,
-        /// Into N (kg/s).
-        qm_n_kg_s: f64,
-    },
-}
-
-#[derive(Debug, Clone, Copy)]
-enum Valves {
-    Servo(Servovalve),
-    OnOff(OnOffValve),
-    Proportional(Servovalve),
-    Ideal,
-}
-
-/// The plant with its inputs held over an integration step: the [`System`] that
-/// [`rk4_step`](crate::integrate::rk4_step) integrates.
-#[derive(Debug, Clone, Copy)]
-pub struct Driven<'a> {
-    /// The plant.
-    pub plant: &'a Plant,
-    /// The held actuator command.
-    pub actuation: Actuation,
-    /// The held motor force command (N).
-    pub motor_command_n: f64,
-}
-
-impl crate::integrate::System<STATE_LEN> for Driven<'_> {
-    fn derivatives(&self, t_s: f64, x: &[f64; STATE_LEN], dx: &mut [f64; STATE_LEN]) {
-        self.plant.derivatives(t_s, x, &self.actuation, self.motor_command_n, dx);
-    }
-}
-
-/// Instantaneous outputs of the plant at a state (for sensors and records).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct PlantOutputs {
-    /// Chamber pressures (Pa).
-    pub pressure_p_pa: f64,
-    /// Chamber pressures (Pa).
-    pub pressure_n_pa: f64,
-    /// Pneumatic force `pP*AP - pN*AN - Patm*(AP - AN)` (N).
-    pub pneumatic_force_n: f64,
-    /// Valve flow into P (kg/s).
-    pub valve_flow_p_kg_s: f64,
-    /// Valve flow into N (kg/s).
-    pub valve_flow_n_kg_s: f64,
 }
 
 /// A validated plant.
@@ -208,8 +203,9 @@ pub struct Plant {
 }
 
 impl Plant {
-    /// Validates the parameters (positive areas, masses, volumes; valid valves).
-    pub fn new(p: PlantParams) -> Result<Self, ParamError> {
+    /// Validates the parameters (positive areas, masses, volumes; valid friction, thermal and
+    /// load) and takes the validated valves.
+    pub fn new(p: PlantParams, valves: Valves) -> Result<Self, ParamError> {
         let c = &p.cylinder;
         check::positive("area_p_m2", c.area_p_m2)?;
         check::positive("area_n_m2", c.area_n_m2)?;
@@ -227,38 +223,27 @@ impl Plant {
         check::greater("heat_capacity_ratio", p.gas.heat_capacity_ratio, 1.0)?;
         check::positive("supply_temperature_k", p.gas.supply_temperature_k)?;
         check::positive("wall_temperature_k", p.gas.wall_temperature_k)?;
-        if let Thermal::Convective { heat_transfer_w_k } = p.thermal {
-            check::non_negative("heat_transfer_w_k", heat_transfer_w_k)?;
-        }
-        check::non_negative("viscous_n_s_per_m", p.friction.viscous_n_s_per_m)?;
-        check::non_negative("coulomb_n", p.friction.coulomb_n)?;
-        check::non_negative("static_n", p.friction.static_n)?;
-        check::positive("stribeck_velocity_m_s", p.friction.stribeck_velocity_m_s)?;
-        check::positive("smoothing_velocity_m_s", p.friction.smoothing_velocity_m_s)?;
-        let valves = match p.valves {
-            ValveSet::Servovalves(v) => Valves::Servo(Servovalve::new(v)?),
-            ValveSet::OnOff(v) => Valves::OnOff(OnOffValve::new(v)?),
-            ValveSet::Proportional(v) => Valves::Proportional(Servovalve::new(v)?),
-            ValveSet::Ideal => Valves::Ideal,
-        };
-        match p.load {
-            LoadKind::Motor(m) => {
-                check::positive("time_constant_s", m.time_constant_s)?;
-                check::positive("max_force_n", m.max_force_n)?;
+        match p.thermal {
+            Thermal::Convective { heat_transfer_w_k } => {
+                check::non_negative("heat_transfer_w_k", heat_transfer_w_k)?;
             }
-            LoadKind::Imposed(m) => {
-                check::non_negative("amplitude_m", m.amplitude_m)?;
-                check::positive("frequency_hz", m.frequency_hz)?;
-                if m.centre_m.abs() + m.amplitude_m >= c.half_stroke_m {
+            Thermal::Polytropic { index } => {
+                if !(index >= 1.0 && index <= p.gas.heat_capacity_ratio) {
                     return Err(ParamError::TooLarge {
-                        field: "amplitude_m",
-                        value: m.centre_m.abs() + m.amplitude_m,
-                        bound: c.half_stroke_m,
-                        inclusive: false,
-                        rule: "imposed motion inside the stroke",
+                        field: "index",
+                        value: index,
+                        bound: p.gas.heat_capacity_ratio,
+                        inclusive: true,
+                        rule: "polytropic index in [1, heat_capacity_ratio]",
                     });
                 }
             }
+            Thermal::Isothermal | Thermal::Adiabatic => {}
+        }
+        p.friction.check()?;
+        if let Some(m) = p.load.motor() {
+            check::positive("time_constant_s", m.time_constant_s)?;
+            check::positive("max_force_n", m.max_force_n)?;
         }
         Ok(Plant { p, valves, leak: Nozzle::new(p.leak_nozzle)? })
     }
@@ -266,6 +251,11 @@ impl Plant {
     /// The parameters.
     pub fn params(&self) -> &PlantParams {
         &self.p
+    }
+
+    /// The valves.
+    pub fn valves(&self) -> &Valves {
+        &self.valves
     }
 
     /// Chamber volumes `(VP, VN)` (m³) at position `y`, never below the dead volumes' 1 %.
@@ -283,45 +273,6 @@ impl Plant {
         m * self.p.gas.gas_constant_j_kg_k * t / v
     }
 
-    /// A state at rest at `y` with both chambers at pressures `(pp, pn)` and the wall
-    /// temperature, valves closed or centred, the motor force `f_motor`.
-    pub fn rest_state(&self, y: f64, pp: f64, pn: f64, f_motor: f64) -> [f64; STATE_LEN] {
-        let (vp, vn) = self.volumes(y);
-        let t = self.p.gas.wall_temperature_k;
-        let r = self.p.gas.gas_constant_j_kg_k;
-        let mut x = [0.0; STATE_LEN];
-        x[ix::Y] = y;
-        x[ix::M_P] = pp * vp / (r * t);
-        x[ix::T_P] = t;
-        x[ix::M_N] = pn * vn / (r * t);
-        x[ix::T_N] = t;
-        x[ix::F_MOTOR] = f_motor;
-        if let (LoadKind::Imposed(m), _) = (self.p.load, ()) {
-            let (y0, v0, _) = m.sample(0.0);
-            x[ix::Y] = y0;
-            x[ix::V] = v0;
-            let (vp, vn) = self.volumes(y0);
-            x[ix::M_P] = pp * vp / (r * t);
-            x[ix::M_N] = pn * vn / (r * t);
-        }
-        x
-    }
-
-    fn valve_flows(&self, x: &[f64; STATE_LEN], pp: f64, pn: f64, act: &Actuation) -> (ValveFlows, ValveFlows) {
-        let (tp, tn) = (x[ix::T_P], x[ix::T_N]);
-        let s = &x[ix::VALVE..ix::VALVE + 4];
-        match (&self.valves, act) {
-            (Valves::Servo(v), _) => (v.flows(pp, tp, s[0]), v.flows(pn, tn, s[2])),
-            (Valves::OnOff(v), _) => (v.flows(pp, tp, s[0], s[1]), v.flows(pn, tn, s[2], s[3])),
-            (Valves::Proportional(v), _) => (v.flows(pp, tp, s[0]), v.flows(pn, tn, -s[0])),
-            (Valves::Ideal, Actuation::Flows { qm_p_kg_s, qm_n_kg_s }) => (
-                ValveFlows { net_kg_s: *qm_p_kg_s, from_supply_kg_s: qm_p_kg_s.max(0.0) },
-                ValveFlows { net_kg_s: *qm_n_kg_s, from_supply_kg_s: qm_n_kg_s.max(0.0) },
-            ),
-            (Valves::Ideal, _) => (ValveFlows::default(), ValveFlows::default()),
-        }
-    }
-
     /// Chamber pressures `(pP, pN)` (Pa) at state `x`.
     #[inline]
     pub fn pressures(&self, x: &[f64; STATE_LEN]) -> (f64, f64) {
@@ -329,31 +280,102 @@ impl Plant {
         (self.pressure(x[ix::M_P], x[ix::T_P], vp), self.pressure(x[ix::M_N], x[ix::T_N], vn))
     }
 
-    /// Pressures, force and valve flows at state `x` under `act`.
-    pub fn outputs(&self, x: &[f64; STATE_LEN], act: &Actuation) -> PlantOutputs {
-        let (vp, vn) = self.volumes(x[ix::Y]);
-        let pp = self.pressure(x[ix::M_P], x[ix::T_P], vp);
-        let pn = self.pressure(x[ix::M_N], x[ix::T_N], vn);
-        let (fp, fn_) = self.valve_flows(x, pp, pn, act);
+    #[inline]
+    fn valve_states(x: &[f64; STATE_LEN]) -> [f64; 4] {
+        [x[ix::VALVE], x[ix::VALVE + 1], x[ix::VALVE + 2], x[ix::VALVE + 3]]
+    }
+
+    /// Pneumatic force `pP*AP - pN*AN - Patm*(AP - AN)` (N).
+    #[inline]
+    pub fn force(&self, pp: f64, pn: f64) -> f64 {
         let c = &self.p.cylinder;
-        PlantOutputs {
+        pp * c.area_p_m2 - pn * c.area_n_m2 - c.atmospheric_pressure_pa * (c.area_p_m2 - c.area_n_m2)
+    }
+}
+
+impl SimPlant<STATE_LEN> for Plant {
+    fn state_names(&self) -> &'static [&'static str] {
+        &STATE_NAMES
+    }
+
+    fn command_kind(&self) -> CommandKind {
+        self.valves.kind()
+    }
+
+    fn rest_state(&self, y: f64, [pp, pn]: [f64; 2], motion: Option<&dyn load::MotionSource>) -> [f64; STATE_LEN] {
+        let (y0, v0) = match motion {
+            Some(m) => {
+                let (y0, v0, _) = m.motion_at(0.0);
+                (y0, v0)
+            }
+            None => (y, 0.0),
+        };
+        let (vp, vn) = self.volumes(y0);
+        let t = self.p.gas.wall_temperature_k;
+        let r = self.p.gas.gas_constant_j_kg_k;
+        let mut x = [0.0; STATE_LEN];
+        x[ix::Y] = y0;
+        x[ix::V] = v0;
+        x[ix::M_P] = pp * vp / (r * t);
+        x[ix::T_P] = t;
+        x[ix::M_N] = pn * vn / (r * t);
+        x[ix::T_N] = t;
+        x
+    }
+
+    fn sense(&self, x: &[f64; STATE_LEN]) -> [f64; 4] {
+        let (pp, pn) = self.pressures(x);
+        [x[ix::Y], x[ix::V], pp, pn]
+    }
+
+    fn dead_time_s(&self) -> f64 {
+        self.valves.dead_time_s()
+    }
+
+    fn idle_command(&self) -> Command<f64> {
+        self.valves.idle_command()
+    }
+
+    fn observe(&self, x: &[f64; STATE_LEN], cmd: &Command<f64>) -> Observation {
+        let (pp, pn) = self.pressures(x);
+        let (fp, fn_) = self.valves.flows(&Self::valve_states(x), pp, x[ix::T_P], pn, x[ix::T_N], cmd);
+        Observation {
+            position_m: x[ix::Y],
+            velocity_m_s: x[ix::V],
             pressure_p_pa: pp,
             pressure_n_pa: pn,
-            pneumatic_force_n: pp * c.area_p_m2
-                - pn * c.area_n_m2
-                - c.atmospheric_pressure_pa * (c.area_p_m2 - c.area_n_m2),
+            temperature_p_k: x[ix::T_P],
+            temperature_n_k: x[ix::T_N],
+            pneumatic_force_n: self.force(pp, pn),
+            external_force_n: x[ix::F_MOTOR],
             valve_flow_p_kg_s: fp.net_kg_s,
             valve_flow_n_kg_s: fn_.net_kg_s,
+            chamber_mass_p_kg: x[ix::M_P],
+            chamber_mass_n_kg: x[ix::M_N],
+            valve_mass_p_kg: x[ix::VALVE_MASS_P],
+            valve_mass_n_kg: x[ix::VALVE_MASS_N],
+            supply_air_kg: x[ix::SUPPLY_MASS],
         }
     }
 
-    /// `dx/dt` at time `t_s`, state `x`, actuation `act` and motor command `motor_command_n`.
-    pub fn derivatives(
+    fn faulted(&self, supply_pa: Option<f64>, leak_m2: Option<f64>) -> Result<Self, ParamError> {
+        let mut p = self.p;
+        let valves = match supply_pa {
+            Some(s) => self.valves.with_supply(s)?,
+            None => self.valves,
+        };
+        if let Some(a) = leak_m2 {
+            p.cylinder.leak_p_to_atmosphere_m2 = a;
+        }
+        Plant::new(p, valves)
+    }
+
+    fn derivatives(
         &self,
         t_s: f64,
         x: &[f64; STATE_LEN],
-        act: &Actuation,
-        motor_command_n: f64,
+        cmd: &Command<f64>,
+        load: LoadDrive<'_>,
         dx: &mut [f64; STATE_LEN],
     ) {
         let c = &self.p.cylinder;
@@ -363,7 +385,8 @@ impl Plant {
         let (dvp, dvn) = (c.area_p_m2 * v, -c.area_n_m2 * v);
         let pp = self.pressure(x[ix::M_P], x[ix::T_P], vp);
         let pn = self.pressure(x[ix::M_N], x[ix::T_N], vn);
-        let (fp, fn_) = self.valve_flows(x, pp, pn, act);
+        let s = Self::valve_states(x);
+        let (fp, fn_) = self.valves.flows(&s, pp, x[ix::T_P], pn, x[ix::T_N], cmd);
         // leakage: P -> N, P -> atm, N -> atm
         let patm = c.atmospheric_pressure_pa;
         let leak = |a: f64, p1: f64, p2: f64| if a > 0.0 { self.leak.mass_flow(a, p1, p2) } else { 0.0 };
@@ -391,35 +414,14 @@ impl Plant {
         dx[ix::VALVE_MASS_P] = fp.net_kg_s;
         dx[ix::VALVE_MASS_N] = fn_.net_kg_s;
         dx[ix::SUPPLY_MASS] = fp.from_supply_kg_s + fn_.from_supply_kg_s;
-        // valves
-        let s = [x[ix::VALVE], x[ix::VALVE + 1], x[ix::VALVE + 2], x[ix::VALVE + 3]];
         let mut ds = [0.0; 4];
-        match (&self.valves, act) {
-            (Valves::Servo(sv), Actuation::Servo { voltage_p_v, voltage_n_v }) => {
-                ds = [
-                    s[1],
-                    sv.spool_acceleration(s[0], s[1], *voltage_p_v),
-                    s[3],
-                    sv.spool_acceleration(s[2], s[3], *voltage_n_v),
-                ];
-            }
-            (Valves::OnOff(ov), Actuation::OnOff { a, b }) => {
-                let (sa, ea) = ov.opening_rates(s[0], s[1], *a);
-                let (sb, eb) = ov.opening_rates(s[2], s[3], *b);
-                ds = [sa, ea, sb, eb];
-            }
-            (Valves::Proportional(sv), Actuation::Proportional { voltage_v }) => {
-                ds[0] = s[1];
-                ds[1] = sv.spool_acceleration(s[0], s[1], *voltage_v);
-            }
-            _ => {}
-        }
+        self.valves.rates(&s, cmd, &mut ds);
         dx[ix::VALVE..ix::VALVE + 4].copy_from_slice(&ds);
         // mechanics
-        let fpneu = pp * c.area_p_m2 - pn * c.area_n_m2 - patm * (c.area_p_m2 - c.area_n_m2);
-        match self.p.load {
-            LoadKind::Motor(m) => {
-                dx[ix::F_MOTOR] = m.force_rate(x[ix::F_MOTOR], motor_command_n);
+        let fpneu = self.force(pp, pn);
+        match (self.p.load.motor(), load) {
+            (Some(m), LoadDrive::Force(command_n)) => {
+                dx[ix::F_MOTOR] = m.force_rate(x[ix::F_MOTOR], command_n);
                 let h = c.half_stroke_m;
                 let pen = if y > h {
                     y - h
@@ -438,11 +440,18 @@ impl Plant {
                 dx[ix::Y] = v;
                 dx[ix::V] = (fpneu - self.p.friction.force(v) - x[ix::F_MOTOR] + stop) / c.moving_mass_kg;
             }
-            LoadKind::Imposed(m) => {
-                let (_, vi, ai) = m.sample(t_s);
+            (_, LoadDrive::Motion(m)) => {
+                let (_, vi, ai) = m.motion_at(t_s);
                 dx[ix::F_MOTOR] = 0.0;
                 dx[ix::Y] = vi;
                 dx[ix::V] = ai;
+            }
+            // a motor load driven without a force, or an imposed load without a motion, is
+            // refused when the run is set up; hold still here
+            (None, LoadDrive::Force(_)) => {
+                dx[ix::F_MOTOR] = 0.0;
+                dx[ix::Y] = 0.0;
+                dx[ix::V] = 0.0;
             }
         }
     }

@@ -2,13 +2,17 @@
 //! offset), velocity (exact or a filtered difference), an optional one-sample delay. Noise is
 //! seeded and reproducible (PCG64 with Box-Muller).
 
+use pneu_core::control::Measurement;
 use rand_core::Rng;
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
 
+/// One set of readings: core's [`Measurement`].
+pub type Readings = Measurement<f64>;
+
 /// How the controller gets its velocity.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "snake_case")]
+#[serde(tag = "kind", deny_unknown_fields, rename_all = "snake_case")]
 pub enum VelocityEstimator {
     /// The true velocity (a sanity-check bench).
     Exact,
@@ -52,19 +56,6 @@ impl SensorParams {
             seed: 0,
         }
     }
-}
-
-/// One set of readings.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Readings {
-    /// Position (m).
-    pub position_m: f64,
-    /// Velocity (m/s).
-    pub velocity_m_s: f64,
-    /// Pressure of chamber P / a (Pa absolute).
-    pub pressure_p_pa: f64,
-    /// Pressure of chamber N / b (Pa absolute).
-    pub pressure_n_pa: f64,
 }
 
 /// The sensor chain with its state (noise generator, filter, delay).

@@ -7,7 +7,7 @@ use super::{Signal, Trace, write_atomic};
 
 /// Writes `trace` as CSV to `out`.
 pub fn write_csv(trace: &Trace, out: &mut dyn Write) -> std::io::Result<()> {
-    let cols: Vec<&[f64]> = trace.signals().iter().map(|s| trace.col(s.name)).collect();
+    let cols: Vec<&[f64]> = trace.columns();
     write_columns_csv(&trace.time_s, trace.signals(), &cols, out)
 }
 

@@ -26,7 +26,7 @@ fn err(e: impl std::fmt::Display) -> McapError {
 
 /// Serialises `trace` to MCAP bytes.
 pub fn to_mcap(trace: &Trace) -> Result<Vec<u8>, McapError> {
-    let cols: Vec<&[f64]> = trace.signals().iter().map(|s| trace.col(s.name)).collect();
+    let cols: Vec<&[f64]> = trace.columns();
     columns_to_mcap(&trace.time_s, trace.signals(), &cols)
 }
 

@@ -21,11 +21,11 @@ pub struct Trace {
 
 impl Trace {
     /// An empty trace with these signals, room reserved for `rows` samples.
-    pub fn new(signals: &[Signal], rows: usize) -> Self {
+    pub fn new(signals: Vec<Signal>, rows: usize) -> Self {
         Trace {
             time_s: Vec::with_capacity(rows),
-            signals: signals.to_vec(),
             columns: signals.iter().map(|_| Vec::with_capacity(rows)).collect(),
+            signals,
         }
     }
 
@@ -58,9 +58,18 @@ impl Trace {
         self.signals.iter().position(|s| s.name == name).map(|i| self.columns[i].as_slice())
     }
 
-    /// A column by name, or an empty slice.
-    pub fn col(&self, name: &str) -> &[f64] {
-        self.column(name).unwrap_or(&[])
+    /// A column by name; an unknown name is an error that lists the known ones.
+    pub fn col(&self, name: &str) -> Result<&[f64], crate::SimError> {
+        self.column(name).ok_or_else(|| crate::SimError::Unknown {
+            kind: "signal",
+            name: name.to_string(),
+            known: self.signals.iter().map(|s| s.name.to_string()).collect(),
+        })
+    }
+
+    /// Every column, in signal order.
+    pub fn columns(&self) -> Vec<&[f64]> {
+        self.columns.iter().map(Vec::as_slice).collect()
     }
 
     /// Takes the columns out (for zero-copy hand-over to Python).

@@ -1,0 +1,103 @@
+//! What `pneu bench check` prints: a bench validated and what follows from it (areas,
+//! volumes, force capacity at its supply, the reachable `Kpneu` range at mid-stroke and at
+//! the stroke ends, the controller's derived model).
+
+use serde::Serialize;
+
+use crate::SimError;
+use crate::bench::{Bench, Geometry};
+
+/// The reachable stiffness at one position.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct KpneuAt {
+    /// Position (m).
+    pub position_m: f64,
+    /// Lowest `Kpneu` (both chambers at the atmosphere) (N/m).
+    pub min_n_per_m: f64,
+    /// Highest `Kpneu` (both chambers at the supply) (N/m).
+    pub max_n_per_m: f64,
+}
+
+/// A validated bench's derived quantities (SI).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Bench name.
+    pub name: String,
+    /// Areas, stroke, dead volumes and lengths.
+    pub geometry: Geometry,
+    /// Chamber volumes `[P, N]` at mid-stroke (m³).
+    pub volumes_mid_m3: [f64; 2],
+    /// Force capacity toward `+y` (resisting a positive external force) (N).
+    pub force_capacity_plus_n: f64,
+    /// Force capacity toward `-y` (N).
+    pub force_capacity_minus_n: f64,
+    /// Polytropic index used for `Kpneu` (from the thermal law or the controller's model).
+    pub polytropic_index: f64,
+    /// `Kpneu` range at `-stroke/2 + 5 %`, mid-stroke and `+stroke/2 - 5 %`.
+    pub kpneu: [KpneuAt; 3],
+    /// The default `Kpneu` reference of a scenario without one (N/m).
+    pub natural_kpneu_n_per_m: f64,
+    /// Valves and the command kind they take.
+    pub valves: String,
+    /// Controller and the command kind it produces.
+    pub controller: String,
+    /// The controller's model of the cylinder (position controllers), as TOML-like pairs.
+    pub controller_model: Option<pneu_core::CylinderParams<f64>>,
+}
+
+impl Bench {
+    /// Validates the bench (it must build) and derives its summary.
+    pub fn summary(&self) -> Result<Summary, SimError> {
+        let inst = self.instantiate()?;
+        let g = inst.geometry;
+        let model = self.controller_model()?;
+        let k = model.map_or(self.polytropic_index(), |m| m.polytropic_index);
+        let (ps, pa) = (self.supply.pressure_pa, self.supply.atmosphere_pa);
+        let (up, down) = g.force_capacity_n(ps, pa);
+        let at = |y: f64| {
+            let (lo, hi) = g.kpneu_range_n_per_m(y, ps, pa, k);
+            KpneuAt { position_m: y, min_n_per_m: lo, max_n_per_m: hi }
+        };
+        let h = 0.95 * g.half_stroke_m;
+        let (vp, vn) = g.volumes(0.0);
+        Ok(Summary {
+            name: self.name.clone(),
+            geometry: g,
+            volumes_mid_m3: [vp, vn],
+            force_capacity_plus_n: up,
+            force_capacity_minus_n: down,
+            polytropic_index: k,
+            kpneu: [at(-h), at(0.0), at(h)],
+            natural_kpneu_n_per_m: crate::scenario::check::natural_stiffness(self, &g),
+            valves: format!("{} ({} commands)", self.valves.name(), self.valves.kind().name()),
+            controller: format!("{} ({} commands)", self.controller.name(), inst.controller.kind().name()),
+            controller_model: model,
+        })
+    }
+}
+
+impl Summary {
+    /// The summary as lines of text.
+    pub fn render(&self) -> String {
+        let g = &self.geometry;
+        let mut s = format!("{}: valid bench\n", if self.name.is_empty() { "bench" } else { &self.name });
+        s += &format!("  areas P / N            {:.6e} / {:.6e} m²\n", g.area_p_m2, g.area_n_m2);
+        s += &format!("  stroke                 {:.6} m (y in ±{:.6} m)\n", 2.0 * g.half_stroke_m, g.half_stroke_m);
+        s += &format!("  dead volumes P / N     {:.4e} / {:.4e} m³\n", g.dead_volume_p_m3, g.dead_volume_n_m3);
+        s += &format!("  volumes at mid-stroke  {:.4e} / {:.4e} m³\n", self.volumes_mid_m3[0], self.volumes_mid_m3[1]);
+        s += &format!(
+            "  force capacity         +{:.1} N (P side) / -{:.1} N (N side)\n",
+            self.force_capacity_plus_n, self.force_capacity_minus_n
+        );
+        for k in &self.kpneu {
+            s += &format!(
+                "  Kpneu at y = {:+.4} m  {:.4e} .. {:.4e} N/m (k = {})\n",
+                k.position_m, k.min_n_per_m, k.max_n_per_m, self.polytropic_index
+            );
+        }
+        s += &format!("  default Kpneu ref      {:.4e} N/m\n", self.natural_kpneu_n_per_m);
+        s += &format!("  valves                 {}\n", self.valves);
+        s += &format!("  controller             {}\n", self.controller);
+        s
+    }
+}

@@ -1,0 +1,136 @@
+"""Benches and scenarios as editable objects: ``Bench.load(path)``, ``Scenario.load(path)``,
+``.to_toml()``, ``.save(path)``. The document is the TOML file's content as nested sections
+with attribute access (``b.cylinder.bore_m = 0.05``); pneu-sim parses and validates it (unknown
+fields are refused, naming the field) whenever it is written out or run. SI units, absolute Pa.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any, Union
+
+from pneu import _pneu
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+class Section:
+    """A table of a bench or scenario document: attribute and item access to its fields."""
+
+    def __init__(self, data: dict[str, Any]) -> None:
+        object.__setattr__(self, "_data", data)
+
+    def __getattr__(self, name: str) -> Any:
+        try:
+            v = self._data[name]
+        except KeyError:
+            raise AttributeError(f"no field {name!r}; fields: {sorted(self._data)}") from None
+        return Section(v) if isinstance(v, dict) else v
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        self._data[name] = value._data if isinstance(value, Section) else value
+
+    def __getitem__(self, name: str) -> Any:
+        return self.__getattr__(name)
+
+    def __setitem__(self, name: str, value: Any) -> None:
+        self.__setattr__(name, value)
+
+    def __dir__(self) -> list[str]:
+        return sorted(self._data)
+
+    def __repr__(self) -> str:
+        return f"Section({self._data!r})"
+
+    def to_dict(self) -> dict[str, Any]:
+        """A deep copy of the fields."""
+        return json.loads(json.dumps(self._data))
+
+
+def _is_path(s: PathLike) -> bool:
+    return isinstance(s, os.PathLike) or str(s).endswith(".toml")
+
+
+class _Document(Section):
+    _kind = ""
+
+    @classmethod
+    def _from_json(cls, text: str) -> Any:
+        return cls(json.loads(text))
+
+    def _json(self) -> str:
+        return json.dumps(self._data, allow_nan=True)
+
+    def save(self, path: PathLike) -> None:
+        """Write the document as TOML (validated first; the file is replaced atomically)."""
+        text = self.to_toml()
+        p = Path(path)
+        tmp = p.with_name(f".{p.name}.tmp")
+        tmp.write_text(text)
+        tmp.replace(p)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self._data.get('name', '')!r})"
+
+
+class Bench(_Document):
+    """A bench: one actuator, its supply, valves, load, sensors and controller."""
+
+    @classmethod
+    def load(cls, name_or_path: PathLike) -> "Bench":
+        """A shipped bench by name (``pneu.bench_names()``) or a bench file."""
+        return cls._from_json(_pneu.load_bench(os.fspath(name_or_path)))
+
+    @classmethod
+    def from_toml(cls, text: str, path: str = "<bench>") -> "Bench":
+        """A bench from TOML text (``path`` labels errors and anchors ``extends``)."""
+        return cls._from_json(_pneu.bench_from_toml(text, path))
+
+    @classmethod
+    def new(cls, *, bore_m: float, rod_m: float, stroke_m: float, mass_kg: float, supply_pa: float,
+            valve: str = "servovalves", single_rod: bool = False) -> "Bench":
+        """A complete bench for a cylinder from its data-sheet numbers (``pneu bench new``)."""
+        return cls.from_toml(_pneu.bench_new(bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve, single_rod))
+
+    def to_toml(self) -> str:
+        """The bench as complete TOML (validated)."""
+        return _pneu.bench_to_toml(self._json())
+
+    def check(self) -> dict[str, Any]:
+        """Validate the bench and return what it derives: areas, volumes, force capacity,
+        the reachable Kpneu range (``pneu bench check``)."""
+        return json.loads(_pneu.bench_check(self._json())[0])
+
+    def check_text(self) -> str:
+        """The same as readable lines."""
+        return _pneu.bench_check(self._json())[1]
+
+
+class Scenario(_Document):
+    """A scenario: the experiment run on a bench."""
+
+    @classmethod
+    def load(cls, name_or_path: PathLike) -> "Scenario":
+        """A shipped scenario by name (``pneu.shipped_scenario_names()``) or a scenario file."""
+        return cls._from_json(_pneu.load_scenario(os.fspath(name_or_path)))
+
+    @classmethod
+    def from_toml(cls, text: str, path: str = "<scenario>") -> "Scenario":
+        """A scenario from TOML text (``path`` anchors waveform CSV files)."""
+        return cls._from_json(_pneu.scenario_from_toml(text, path))
+
+    def to_toml(self) -> str:
+        """The scenario as TOML (validated)."""
+        return _pneu.scenario_to_toml(self._json())
+
+
+def as_bench(b: Union[Bench, PathLike]) -> Bench:
+    """A bench given as an object, a shipped name or a path."""
+    return b if isinstance(b, Bench) else Bench.load(b)
+
+
+def as_scenario(s: Union[Scenario, PathLike]) -> Scenario:
+    """A scenario given as an object, a shipped name or a path."""
+    return s if isinstance(s, Scenario) else Scenario.load(s)
