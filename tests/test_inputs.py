@@ -43,4 +43,4 @@ def test_non_finite_parameters_and_bad_files_are_reported():
         pneu.FlowTable.from_csv("pressure_pa,voltage_v,mass_flow_kg_s\n1e5,0\n")
     bad_toml = pneu.bench_toml("abry16_realistic").replace("plant_step_s", "plant_stepp_s", 1)
     with pytest.raises(ValueError, match=r"<bench>:\d+:.*plant_stepp_s"):
-        pneu.simulate("abry16_test2", bench_toml=bad_toml)
+        pneu.simulate("abry16_test2", pneu.Bench.from_toml(bad_toml))

@@ -23,10 +23,14 @@ def test_scenario_names():
 def test_run_scenario_returns_summary_and_trace_arrays():
     text, traces = pneu.run_scenario("abry16_test5")
     s = json.loads(text)
-    # 1000 N / 5e5 N/m = 2 mm within 10 % ([Abry16] test 5, issue 4)
-    assert s["tracking_error_shift_mm"] == pytest.approx(2.0, rel=0.1)
-    (label, tr), = traces
-    assert label == "abry16_test5"
+    # 1000 N / 5e5 N/m = 2 mm within 10 % ([Abry16] test 5, issue 4); the paper's value is in the report
+    assert s["paper"]["tracking_error_shift_mm"] == 2.0
+    assert s["runs"][0]["stiffness"][0]["deflection_m"] == pytest.approx(2e-3, rel=0.1)
+    # the report names its inputs with content hashes and the pneu version
+    assert s["scenario"]["name"] == "abry16_test5" and len(s["scenario"]["hash"]) == 16
+    assert s["runs"][0]["bench"]["name"] == "abry16_realistic" and s["pneu_version"] == pneu.__version__
+    (label, tr), (pva_label, _) = traces
+    assert (label, pva_label) == ("abry16_test5", "abry16_test5_pva")
     a = tr.arrays()
     assert a["time_s"].dtype == np.float64 and len(a["time_s"]) == len(tr) == 4000  # 8 s at 500 Hz
     assert set(tr.names()) <= set(a) and "position_m" in a
@@ -49,14 +53,14 @@ def test_mcap_reads_back_with_the_official_reader(tmp_path):
             assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
             if n == 1234:
                 m = json.loads(message.data)
-                assert m["force_n"] == a["force_n"][1234]
+                assert m["pneumatic_force_n"] == a["pneumatic_force_n"][1234]
                 assert message.log_time == round(a["time_s"][1234] * 1e9)
             n += 1
     assert n == len(tr)
 
 
 def test_invalid_input_raises_clear_errors():
-    with pytest.raises(ValueError, match="unknown scenario"):
+    with pytest.raises(ValueError, match="unknown reproduce entry"):
         pneu.run_scenario("abry16_test7")
     with pytest.raises(ValueError, match="unknown bench"):
         pneu.bench_toml("abry17")
@@ -73,10 +77,10 @@ def test_cli_reproduce_writes_summary_figures_and_logs(tmp_path):
     assert "Table IV" in r.stdout and "exp. 2" in r.stdout
     s = json.loads((out / "summary.json").read_text())
     assert set(s) == {"abry16_test2", "zheng16_exp2"}
-    for row in s["abry16_test2"]["rows"]:
+    for row in s["abry16_test2"]["runs"][0]["stiffness"]:
         assert {"fext_n", "dkcl_pct", "paper_dkcl_pct", "z3_peak_pct_of_fext", "kcl_n_per_m", "kclm_n_per_m"} <= set(row)
         assert abs(row["dkcl_pct"]) <= 10.0  # the paper's claim
-    z = s["zheng16_exp2"]
+    z = s["zheng16_exp2"]["runs"][0]["spring"]
     assert z["valve_cycles"] == [2, 2]  # one cycle per chamber per command
     assert max(max(e) for e in z["target_mass_error_pct"]) < 5.0  # delay-aware within 5 %
     assert (out / "abry16_test2.png").stat().st_size > 10_000

@@ -134,6 +134,7 @@ def _bench(args: argparse.Namespace) -> int:
         if args.action == "new":
             b = Bench.new(bore_m=args.bore, rod_m=args.rod, stroke_m=args.stroke, mass_kg=args.mass,
                           supply_pa=args.supply, valve=args.valve, single_rod=args.single_rod)
+            b.name = Path(args.file).stem
             b.save(args.file)
             print(f"wrote {args.file}")
             print(b.check_text(), end="")

@@ -31,6 +31,18 @@ def _pct(x: Any) -> str:
     return _f(x, "{:.1f}")
 
 
+def _versus(what: str, law: dict[str, Any], pva: dict[str, Any]) -> str:
+    return _table(
+        f"[Abry16] {what}: the backstepping law beside the PVA baseline on the same bench",
+        ["quantity", "backstepping", "PVA"],
+        [["RMS tracking error [mm]", _f(law.get("tracking_rms_error_mm"), "{:.3f}"),
+          _f(pva.get("tracking_rms_error_mm"), "{:.3f}")],
+         ["max tracking error [mm]", _f(law.get("tracking_max_error_mm"), "{:.3f}"),
+          _f(pva.get("tracking_max_error_mm"), "{:.3f}")],
+         ["supply air [g]", _f(law.get("supply_air_g"), "{:.1f}"), _f(pva.get("supply_air_g"), "{:.1f}")]],
+    )
+
+
 def render(name: str, s: dict[str, Any]) -> str:
     """The paper's table for report ``s`` of entry ``name`` with our values beside it. The
     paper's numbers come from the report (the scenario's windows and the entry's claims)."""
@@ -38,14 +50,15 @@ def render(name: str, s: dict[str, Any]) -> str:
     rows = main["stiffness"]
     paper = s.get("paper", {})
     if name == "abry16_test1":
-        pva = _run(s, "pva")["stiffness"] or [{} for _ in rows]
+        pva_run = _run(s, "pva")
+        pva = pva_run["stiffness"] or [{} for _ in rows]
         return _table(
             "[Abry16] Table III - test 1: Fext = 500 N, Kcl stepped in real time, Bcl minimal (last column: the PVA baseline's Kclm)",
             ["Kcl [N/m]", "Kclm [N/m]", "paper dKcl [%]", "ours dKcl [%]", "diff [pt]", "PVA Kclm [N/m]"],
             [[_f(r["kcl_n_per_m"], "{:.3g}"), _f(r["kclm_n_per_m"], "{:.4g}"), _f(r["paper_dkcl_pct"]),
               _f(r["dkcl_pct"]), _f(r["dkcl_pct"] - r["paper_dkcl_pct"]), _f(p.get("kclm_n_per_m"), "{:.3g}")]
              for r, p in zip(rows, pva)],
-        )
+        ) + "\n\n" + _versus("test 1 (25 s)", main, pva_run)
     if name == "abry16_test2":
         obs = _run(s, "observer")["stiffness"] or [{} for _ in rows]
         below = _f(paper.get("z3_peak_pct_of_fext_below"), "< {:.0f}")
@@ -72,7 +85,8 @@ def render(name: str, s: dict[str, Any]) -> str:
               _f(r["paper_qma_peak_g_per_s"]), _f(r["qma_peak_g_per_s"])] for r in rows],
         )
     if name == "abry16_test5":
-        pva = _run(s, "pva")["stiffness"]
+        pva_run = _run(s, "pva")
+        pva = pva_run["stiffness"]
         shift = paper.get("tracking_error_shift_mm")
         return _table(
             "[Abry16] Figs. 14-15 - test 5: 3 Hz sine, Kcl = 5e5 N/m, 1000 N applied (last column: the PVA baseline)",
@@ -80,7 +94,10 @@ def render(name: str, s: dict[str, Any]) -> str:
             [["tracking-error shift [mm]", _f(shift, "{:g} (= Fext/Kcl)"), _f(1e3 * rows[0]["deflection_m"], "{:.3f}"),
               _f(1e3 * pva[0]["deflection_m"], "{:.3f}") if pva else "-"],
              ["measured stiffness [N/m]", "-", _f(rows[0]["kclm_n_per_m"], "{:.3g}"),
-              _f(pva[0]["kclm_n_per_m"], "{:.3g}") if pva else "-"]],
+              _f(pva[0]["kclm_n_per_m"], "{:.3g}") if pva else "-"],
+             ["RMS tracking error [mm]", "-", _f(main["tracking_rms_error_mm"], "{:.3f}"),
+              _f(pva_run.get("tracking_rms_error_mm"), "{:.3f}")],
+             ["supply air [g]", "-", _f(main["supply_air_g"], "{:.1f}"), _f(pva_run.get("supply_air_g"), "{:.1f}")]],
         )
     if name == "abry16_test6":
         return _table(

@@ -10,6 +10,7 @@ use crate::SimError;
 use crate::bench::Bench;
 use crate::metrics::{SpringMetrics, StiffnessMeasure, spring, stiffness};
 use crate::record::Trace;
+use crate::run::signals as sig;
 use crate::scenario::Scenario;
 
 /// A bench or scenario a report was computed from.
@@ -58,6 +59,12 @@ pub struct RunReport {
     pub spring: Option<SpringMetrics>,
     /// Largest `|ΔKcl|` over the stiffness rows (%), when there are any.
     pub max_abs_dkcl_pct: Option<f64>,
+    /// Air drawn from the supply over the run (g).
+    pub supply_air_g: f64,
+    /// RMS of the position error `y - yd` over the run (mm); position controllers only.
+    pub tracking_rms_error_mm: Option<f64>,
+    /// Largest `|y - yd|` over the run (mm); position controllers only.
+    pub tracking_max_error_mm: Option<f64>,
     /// Notes on scenario parts the controller does not use.
     pub notes: Vec<String>,
 }
@@ -89,11 +96,24 @@ impl RunReport {
     ) -> Result<Self, SimError> {
         let st = stiffness(trace, sc)?;
         let sp = if sc.spring.is_empty() { None } else { Some(spring(trace, sc)?) };
+        let air = trace.column(sig::SUPPLY_AIR).unwrap_or(&[]);
+        let supply_air_g = 1e3 * (air.last().copied().unwrap_or(0.0) - air.first().copied().unwrap_or(0.0));
+        let (rms, max) = match (sc.motion.is_none(), trace.column(sig::POSITION), trace.column(sig::REF_POSITION)) {
+            (true, Some(y), Some(yd)) if !y.is_empty() => {
+                let e: Vec<f64> = y.iter().zip(yd).map(|(a, b)| a - b).collect();
+                let rms = (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt();
+                (Some(1e3 * rms), Some(1e3 * e.iter().fold(0.0_f64, |m, x| m.max(x.abs()))))
+            }
+            _ => (None, None),
+        };
         Ok(RunReport {
             label: label.into(),
             key: key.into(),
             bench: Source::bench(bench),
             max_abs_dkcl_pct: max_abs(&st),
+            supply_air_g,
+            tracking_rms_error_mm: rms,
+            tracking_max_error_mm: max,
             stiffness: st,
             spring: sp,
             notes,

@@ -130,16 +130,18 @@ pub fn reproduce(name: &str) -> Result<(Report, Vec<(String, Trace)>), SimError>
                 .into_iter()
                 .collect();
                 let rows: Vec<_> = rows?.into_iter().flatten().collect();
-                let mut rr =
-                    RunReport::of(&r.label, &r.key, &bench, &s, &Trace::default(), Vec::new()).unwrap_or(RunReport {
-                        label: r.label.clone(),
-                        key: r.key.clone(),
-                        bench: crate::report::Source::bench(&bench),
-                        stiffness: Vec::new(),
-                        spring: None,
-                        max_abs_dkcl_pct: None,
-                        notes: Vec::new(),
-                    });
+                let mut rr = RunReport {
+                    label: r.label.clone(),
+                    key: r.key.clone(),
+                    bench: crate::report::Source::bench(&bench),
+                    stiffness: Vec::new(),
+                    spring: None,
+                    max_abs_dkcl_pct: None,
+                    supply_air_g: f64::NAN,
+                    tracking_rms_error_mm: None,
+                    tracking_max_error_mm: None,
+                    notes: Vec::new(),
+                };
                 rr.max_abs_dkcl_pct = max_abs(&rows);
                 rr.stiffness = rows;
                 report.runs.push(rr);

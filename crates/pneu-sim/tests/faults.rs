@@ -44,7 +44,7 @@ fn idx(tr: &Trace, t: f64) -> usize {
 /// Seconds after `t_clear` until |y - y_final| stays below `tol_m` for the rest of the run,
 /// `y_final` the mean of the last 0.5 s (the new static deflection).
 fn recovery_s(tr: &Trace, t_clear: f64, tol_m: f64) -> f64 {
-    let y = col(&tr, "position_m");
+    let y = col(tr, "position_m");
     let tail = &y[idx(tr, 5.5)..];
     let before = tail.iter().sum::<f64>() / tail.len() as f64;
     let i0 = idx(tr, t_clear);
@@ -53,13 +53,13 @@ fn recovery_s(tr: &Trace, t_clear: f64, tol_m: f64) -> f64 {
 }
 
 fn faulted(tr: &Trace, t0: f64, t1: f64, bit: f64) -> bool {
-    col(&tr, "fault_bits")[idx(tr, t0)..idx(tr, t1)].iter().all(|&b| (b as u32) & (bit as u32) != 0)
+    col(tr, "fault_bits")[idx(tr, t0)..idx(tr, t1)].iter().all(|&b| (b as u32) & (bit as u32) != 0)
 }
 
 fn safe_command(tr: &Trace, t0: f64, t1: f64) -> bool {
     let (a, b) = (idx(tr, t0), idx(tr, t1));
-    col(&tr, "voltage_p_v")[a..b].iter().chain(&col(&tr, "voltage_n_v")[a..b]).all(|&u| u == 5.0)
-        && col(&tr, "qm_p_kg_s")[a..b].iter().all(|&q| q == 0.0)
+    col(tr, "voltage_p_v")[a..b].iter().chain(&col(tr, "voltage_n_v")[a..b]).all(|&u| u == 5.0)
+        && col(tr, "qm_p_kg_s")[a..b].iter().all(|&q| q == 0.0)
 }
 
 #[test]

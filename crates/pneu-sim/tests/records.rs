@@ -1,5 +1,5 @@
 //! Bench files (TOML) and logs (MCAP, CSV) round-trip.
-#![allow(clippy::unwrap_used)]
+#![allow(clippy::unwrap_used, clippy::panic)]
 
 use std::path::Path;
 

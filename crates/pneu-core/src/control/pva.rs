@@ -26,18 +26,27 @@
 //! (P4)   Ka = 3*M*w - b,   Kv = 3*M*w² - K0,   Kp = M*w³.
 //! ```
 //!
-//! The total flow `qmT` of (8) is not controlled (`qmT = 0`): the chambers move in opposition
-//! as with one 5/3 valve, and the mean pressure settles where the valves' leakage puts it. A
-//! constant `Fext` is held with zero steady position error in the linear model (the force
-//! integrates `qmA`), so the PVA law has no tunable closed-loop stiffness: what the bench
-//! measures comes from what the model leaves out (leakage, table error, friction).
+//! With two servovalves the total flow `qmT` of (8) is free. Left at zero, the mean pressure
+//! drifts with the valves' leakage until one chamber reaches the supply or the exhaust and
+//! the active flow can no longer be delivered (seen on the realistic bench). By (13) at rest,
+//! `d((pP + pN)/2)/dt = k*r*T/(2*V0)*qmT`, so the law holds the mean pressure at `pm`, the
+//! mean of supply and exhaust, at rate `lambda`:
+//!
+//! ```text
+//! (P5)   qmT = 2*V0/(k*r*T) * lambda * (pm - (pP + pN)/2),
+//! ```
+//!
+//! limited, like the [Abry16] law's, to the range that keeps `qmA` exact with both chamber
+//! flows inside the table's reach (from (32)). A constant `Fext` is held with zero steady
+//! position error in the linear model (the force integrates `qmA`), so the PVA law has no
+//! tunable closed-loop stiffness: what the bench measures comes from what the model leaves
+//! out (leakage, table error, friction).
 //!
 //! # Discretisation
 //! The acceleration `a` is the backward difference of the measured velocity through a
 //! first-order low-pass `a[k] = a[k-1] + alpha*((v[k] - v[k-1])/Ts - a[k-1])`, with
-//! `alpha = 1 - exp(-2*pi*fc*Ts)`. The chamber flows are `(qmP, qmN)` of (32) with `qmT = 0`;
-//! when one leaves the table's range at the measured pressure, both are scaled by the same
-//! factor, which keeps the sign of the force change.
+//! `alpha = 1 - exp(-2*pi*fc*Ts)`. The chamber flows are `(qmP, qmN)` of (32); when no `qmT`
+//! keeps both inside the table's reach, each is clamped to it.
 //!
 //! ```
 //! use pneu_core::control::{Controller, Measurement, Pva, PvaParams, Reference, References};
@@ -78,6 +87,8 @@ pub struct PvaParams<T> {
     pub feedforward: bool,
     /// Cut-off of the acceleration estimate's low-pass (Hz). Default 50.
     pub acceleration_filter_hz: T,
+    /// Rate `lambda` (1/s) of the mean-pressure loop (P5); 0 leaves `qmT = 0`. Default 5.
+    pub mean_pressure_rate_per_s: T,
     /// Largest mass flow magnitude per chamber (kg/s). Default 0.025.
     pub max_flow_kg_s: T,
     /// Sample period `Ts` (s). Default 0.002 (500 Hz).
@@ -102,6 +113,7 @@ impl<T: Real> PvaParams<T> {
             ka_n_s_per_m: three * m * w_rad_s - b,
             feedforward: true,
             acceleration_filter_hz: T::from_f64(50.0),
+            mean_pressure_rate_per_s: T::from_f64(5.0),
             max_flow_kg_s: T::from_f64(0.025),
             sample_period_s: T::from_f64(0.002),
             max_velocity_m_s: T::from_f64(5.0),
@@ -135,6 +147,7 @@ impl<T: Real, S: AsRef<[T]>> Pva<T, S> {
         finite("kv_n_per_m", p.kv_n_per_m)?;
         finite("ka_n_s_per_m", p.ka_n_s_per_m)?;
         let fc = positive("acceleration_filter_hz", p.acceleration_filter_hz)?;
+        crate::error::non_negative("mean_pressure_rate_per_s", p.mean_pressure_rate_per_s)?;
         positive("max_flow_kg_s", p.max_flow_kg_s)?;
         let ts = positive("sample_period_s", p.sample_period_s)?;
         positive("max_velocity_m_s", p.max_velocity_m_s)?;
@@ -196,18 +209,27 @@ impl<T: Real, S: AsRef<[T]>> Controller<T> for Pva<T, S> {
             u += c.mass_kg * rf.jerk_m_s3 + c.viscous_n_s_per_m * rf.acceleration_m_s2 + kpneu * rf.velocity_m_s;
         }
         let qma = u / self.cyl.constants().b1;
+        let v0 = c.half_volume_m3;
         let (vp, vn) = self.cyl.volumes(m.position_m);
-        let q = from_at(c.half_volume_m3, vp, vn, AtFlows { qm_a_kg_s: qma, qm_t_kg_s: T::ZERO });
-        // one common scale keeps both chambers inside their reachable flows
+        // (P5): the mean pressure toward the middle of supply and exhaust
+        let pm = (c.supply_pressure_pa + c.exhaust_pressure_pa) / T::TWO;
+        let krt = c.polytropic_index * c.gas_constant_j_kg_k * c.temperature_k;
+        let p_mean = (m.pressure_p_pa + m.pressure_n_pa) / T::TWO;
+        let qmt_want = T::TWO * v0 / krt * self.p.mean_pressure_rate_per_s * (pm - p_mean);
+        // the range of qmT that keeps both chambers inside their reach for this qmA, from (32)
         let qmax = self.p.max_flow_kg_s;
-        let (plo, phi) = self.table.flow_range(m.pressure_p_pa);
-        let (nlo, nhi) = self.table.flow_range(m.pressure_n_pa);
-        let room = |x: T, lo: T, hi: T| {
-            let lim = if x > T::ZERO { hi.min(qmax) } else { (-lo).min(qmax) };
-            if x.abs() > lim && x.abs() > T::ZERO { (lim / x.abs()).max(T::ZERO) } else { T::ONE }
-        };
-        let scale = room(q.qm_p_kg_s, plo, phi).min(room(q.qm_n_kg_s, nlo, nhi));
-        let (qp, qn) = (q.qm_p_kg_s * scale, q.qm_n_kg_s * scale);
+        let lim = |(lo, hi): (T, T)| (lo.max(-qmax).min(T::ZERO), hi.min(qmax).max(T::ZERO));
+        let ((plo, phi), (nlo, nhi)) =
+            (lim(self.table.flow_range(m.pressure_p_pa)), lim(self.table.flow_range(m.pressure_n_pa)));
+        let two_v0 = T::TWO * v0;
+        let lo = (two_v0 * plo / vp - qma).max(two_v0 * nlo / vn + qma);
+        let hi = (two_v0 * phi / vp - qma).min(two_v0 * nhi / vn + qma);
+        let qmt = if lo <= hi { qmt_want.clamp_to(lo, hi) } else { (lo + hi) / T::TWO };
+        let q = from_at(v0, vp, vn, AtFlows { qm_a_kg_s: qma, qm_t_kg_s: qmt });
+        let (qp, qn) = (q.qm_p_kg_s.clamp_to(plo, phi), q.qm_n_kg_s.clamp_to(nlo, nhi));
+        let qma_done =
+            crate::transform::to_at(v0, vp, vn, crate::transform::ChamberFlows { qm_p_kg_s: qp, qm_n_kg_s: qn })
+                .qm_a_kg_s;
         let (cp, cn) = (self.table.voltage(m.pressure_p_pa, qp), self.table.voltage(m.pressure_n_pa, qn));
         let (up, un) = (cp.voltage_v, cn.voltage_v);
         if !(up.is_finite() && un.is_finite() && qma.is_finite()) {
@@ -215,7 +237,7 @@ impl<T: Real, S: AsRef<[T]>> Controller<T> for Pva<T, S> {
             write_terms(terms, &[T::ZERO, e, ev, self.acceleration, u, T::from_f64(f64::from(f.bits()))]);
             return Control { command: Command::Servo { voltage_p_v: u0, voltage_n_v: u0 }, fault: f };
         }
-        write_terms(terms, &[qma * scale, e, ev, self.acceleration, u, T::ZERO]);
+        write_terms(terms, &[qma_done, e, ev, self.acceleration, u, T::ZERO]);
         Control { command: Command::Servo { voltage_p_v: up, voltage_n_v: un }, fault }
     }
 

@@ -124,6 +124,8 @@ pub struct PvaSpec {
     pub feedforward: bool,
     /// Acceleration-estimate cut-off (Hz). Default 50.
     pub acceleration_filter_hz: f64,
+    /// Rate (1/s) of the mean-pressure loop (P5) on the total flow; 0: `qmT = 0`. Default 5.
+    pub mean_pressure_rate_per_s: f64,
     /// Largest mass flow per chamber (kg/s). Default 0.025.
     pub max_flow_kg_s: f64,
     /// Sample period (s). Default 0.002.
@@ -146,6 +148,7 @@ impl Default for PvaSpec {
             ka_n_s_per_m: None,
             feedforward: p.feedforward,
             acceleration_filter_hz: p.acceleration_filter_hz,
+            mean_pressure_rate_per_s: p.mean_pressure_rate_per_s,
             max_flow_kg_s: p.max_flow_kg_s,
             sample_period_s: p.sample_period_s,
             max_velocity_m_s: p.max_velocity_m_s,
@@ -349,6 +352,7 @@ impl ControllerSpec {
                 p.ka_n_s_per_m = s.ka_n_s_per_m.unwrap_or(p.ka_n_s_per_m);
                 p.feedforward = s.feedforward;
                 p.acceleration_filter_hz = s.acceleration_filter_hz;
+                p.mean_pressure_rate_per_s = s.mean_pressure_rate_per_s;
                 p.max_flow_kg_s = s.max_flow_kg_s;
                 p.sample_period_s = s.sample_period_s;
                 p.max_velocity_m_s = s.max_velocity_m_s;

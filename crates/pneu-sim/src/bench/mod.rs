@@ -331,6 +331,9 @@ impl Bench {
                     message: "extends must be a string".into(),
                 })?;
                 let mut merged = crate::catalogue::bench_table(base, path)?;
+                // the name and description are the base's own: a derived bench states its own
+                merged.remove("name");
+                merged.remove("description");
                 let mut child = table;
                 child.remove("extends");
                 merge(&mut merged, child);

@@ -1,6 +1,6 @@
 //! Helpers shared by the integration tests: shipped benches and scenarios by name, a run, a
 //! column, the stiffness measurements.
-#![allow(dead_code, clippy::unwrap_used)]
+#![allow(dead_code, clippy::unwrap_used, clippy::panic)]
 
 use pneu_sim::bench::Bench;
 use pneu_sim::metrics::StiffnessMeasure;

@@ -1,0 +1,139 @@
+//! The simulator open to other actuators (issue 12): any supply, infeasible scenarios refused
+//! with the quantity named (and run when allowed), mismatched benches refused, the PVA
+//! baseline in the same loop.
+#![allow(clippy::unwrap_used, clippy::panic)]
+
+mod common;
+
+use common::{bench, col, scenario};
+use pneu_sim::bench::{ControllerSpec, controller::PredictiveSpec};
+use pneu_sim::scenario::check::natural_stiffness;
+use pneu_sim::{RunOptions, SimError, run};
+
+#[test]
+fn any_supply_from_3_to_10_bar_runs_test1_scaled_to_the_force_capacity() {
+    for ps in [3e5, 4e5, 5e5, 6e5, 8e5, 10e5] {
+        let mut b = bench("abry16_realistic");
+        b.supply.pressure_pa = ps;
+        b.supply.atmosphere_pa = 1e5;
+        let g = b.cylinder.geometry().unwrap();
+        let (cap, _) = g.force_capacity_n(ps, 1e5);
+        let mut sc = scenario("abry16_test1");
+        // a fifth of the capacity, and the bench's own stiffness as the Kpneu reference
+        let f = 0.2 * cap;
+        for s in &mut sc.force {
+            if s.force_n != 0.0 {
+                s.force_n = f;
+            }
+        }
+        sc.stiffness.clear();
+        let out = run(&b, &sc, &RunOptions::default()).unwrap_or_else(|e| panic!("{ps} Pa: {e}"));
+        let tr = &out.trace;
+        assert!(col(tr, "fault_bits").iter().all(|&x| x == 0.0), "{ps} Pa: fault flags");
+        // the reference the run used is the bench's own
+        assert_eq!(col(tr, "ref_stiffness_n_per_m")[0], natural_stiffness(&b, &g));
+        for m in pneu_sim::metrics::stiffness(tr, &sc).unwrap() {
+            assert_eq!(m.fext_n, f);
+            // the paper's claim, on any supply: |dKcl| <= 10 %
+            assert!(m.dkcl_pct.abs() <= 10.0, "{ps} Pa, Kcl {}: dKcl {} %", m.kcl_n_per_m, m.dkcl_pct);
+        }
+    }
+}
+
+fn infeasible(e: SimError) -> &'static str {
+    match e {
+        SimError::Infeasible { quantity, .. } => quantity,
+        other => panic!("expected an infeasible scenario, got {other}"),
+    }
+}
+
+#[test]
+fn infeasible_scenarios_are_refused_by_name_and_run_when_allowed() {
+    let b = bench("abry16_realistic");
+    let allow = RunOptions { allow_infeasible: true, ..RunOptions::default() };
+    // a force beyond (7 - 1) bar * 7238 mm² = 4343 N
+    let mut force = scenario("abry16_test2");
+    force.duration_s = 3.0;
+    force.force[1].force_n = 5000.0;
+    let e = run(&b, &force, &RunOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("4342.8"), "{e}");
+    assert_eq!(infeasible(e), "external force");
+    assert!(run(&b, &force, &allow).is_ok());
+    // a Kpneu reference above 4.38e5 N/m, the reach at mid-stroke with both chambers at 7 bar
+    let mut kpneu = scenario("abry16_test2");
+    kpneu.duration_s = 1.0;
+    kpneu.stiffness = vec![(0.0, 4.5e5)];
+    assert_eq!(infeasible(run(&b, &kpneu, &RunOptions::default()).unwrap_err()), "Kpneu reference");
+    assert!(run(&b, &kpneu, &allow).is_ok());
+    // a position reference beyond the 25 mm half stroke
+    let mut pos = scenario("abry16_test5");
+    pos.duration_s = 1.0;
+    pos.position = pneu_sim::scenario::PositionProfile::Hold { position_m: 0.03 };
+    assert_eq!(infeasible(run(&b, &pos, &RunOptions::default()).unwrap_err()), "position reference");
+    // allowed, it runs: the controller flags the reference and holds the chambers closed
+    let tr = run(&b, &pos, &allow).unwrap().trace;
+    assert!(col(&tr, "fault_bits").iter().all(|&x| x == 8.0));
+}
+
+#[test]
+fn a_controller_that_does_not_fit_the_valves_is_refused_naming_both() {
+    let mut b = bench("abry16_realistic");
+    b.controller = ControllerSpec::Predictive(PredictiveSpec::default());
+    let e = b.instantiate().unwrap_err().to_string();
+    assert!(e.contains("predictive") && e.contains("servovalves"), "{e}");
+    // a scenario that does not fit the bench: spring commands for a position controller
+    let e = run(&bench("abry16_realistic"), &scenario("zheng16_exp1"), &RunOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("motor"), "{e}");
+    // a single-rod cylinder for the symmetric [Abry16] model
+    let mut b = bench("abry16_realistic");
+    b.cylinder.area_n_m2 = Some(6e-3);
+    let e = b.instantiate().unwrap_err().to_string();
+    assert!(e.contains("symmetric cylinder"), "{e}");
+}
+
+#[test]
+fn pva_baseline_runs_in_the_same_loop_and_tracks_the_sine() {
+    let b = bench("abry16_pva");
+    let sc = scenario("abry16_test5");
+    let tr = run(&b, &sc, &RunOptions::default()).unwrap().trace;
+    assert!(col(&tr, "fault_bits").iter().all(|&x| x == 0.0));
+    // no Kcl for PVA: the column is NaN, and the stiffness it shows is far above test 5's
+    // 5e5 N/m (the force integrates the active flow, so a constant load leaves little error)
+    assert!(col(&tr, "kcl_n_per_m").iter().all(|x| x.is_nan()));
+    let m = pneu_sim::metrics::stiffness(&tr, &sc).unwrap().remove(0);
+    assert!(m.kclm_n_per_m > 1e5, "PVA Kclm {}", m.kclm_n_per_m);
+    // tracking of the 3 Hz, 5 mm sine before the load: within 1 mm
+    let (y, yd) = (col(&tr, "position_m"), col(&tr, "ref_position_m"));
+    let worst = (1000..2000).map(|i| (y[i] - yd[i]).abs()).fold(0.0, f64::max);
+    assert!(worst < 1e-3, "PVA tracking error {worst} m");
+    // and a tuning schedule is refused for it
+    let e = run(&b, &scenario("abry16_test1"), &RunOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("no such tuning"), "{e}");
+}
+
+#[test]
+fn user_files_load_extend_and_name_their_errors() {
+    let dir = std::env::temp_dir().join(format!("pneu-open-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // a bench that extends a shipped one and changes its supply
+    std::fs::write(dir.join("mine.toml"), "extends = \"abry16_realistic\"\n[supply]\npressure_pa = 6e5\n").unwrap();
+    let b = pneu_sim::bench::Bench::load(&dir.join("mine.toml")).unwrap();
+    assert_eq!((b.name.as_str(), b.supply.pressure_pa, b.supply.atmosphere_pa), ("mine", 6e5, 1e5));
+    // and one that extends that file: a relative path
+    std::fs::write(dir.join("mine2.toml"), "extends = \"mine.toml\"\n[cylinder]\nmoving_mass_kg = 80.0\n").unwrap();
+    let b2 = pneu_sim::bench::Bench::load(&dir.join("mine2.toml")).unwrap();
+    assert_eq!((b2.supply.pressure_pa, b2.cylinder.moving_mass_kg), (6e5, 80.0));
+    // a scenario with a waveform from CSV, columns in another order, ';' separated
+    std::fs::write(dir.join("w.csv"), "position_m;time_s\n0.0;0.0\n0.004;1.0\n0.004;2.0\n").unwrap();
+    std::fs::write(dir.join("w.toml"), "duration_s = 2.0\n[position]\nkind = \"waveform\"\ncsv = \"w.csv\"\n").unwrap();
+    let sc = pneu_sim::scenario::Scenario::load(&dir.join("w.toml")).unwrap();
+    assert_eq!(sc.position.at(0.5).0, 0.002);
+    let tr = run(&b, &sc, &RunOptions::default()).unwrap().trace;
+    let y = col(&tr, "position_m");
+    assert!((y[y.len() - 1] - 0.004).abs() < 2e-4, "follows the waveform: {}", y[y.len() - 1]);
+    // an unknown field is refused with the file, line and field
+    std::fs::write(dir.join("bad.toml"), "duration_s = 1.0\n\nforce_n = 3.0\n").unwrap();
+    let e = pneu_sim::scenario::Scenario::load(&dir.join("bad.toml")).unwrap_err().to_string();
+    assert!(e.contains("bad.toml:3") && e.contains("force_n"), "{e}");
+    std::fs::remove_dir_all(dir).unwrap();
+}

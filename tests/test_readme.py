@@ -1,0 +1,66 @@
+"""The README's examples run as written: the new-actuator walk-through (its commands give the
+output the README shows, to the character) and the Python blocks."""
+
+import os
+import re
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+
+
+def _blocks(section: str) -> list[tuple[str, str]]:
+    """The fenced blocks ``(language, text)`` of the README section headed ``section``."""
+    start = README.index(f"## {section}\n")
+    end = README.find("\n## ", start + 1)
+    body = README[start:end if end > 0 else None]
+    return re.findall(r"```(\w*)\n(.*?)```", body, flags=re.S)
+
+
+def _pneu(cmd: str, cwd: Path) -> subprocess.CompletedProcess:
+    args = shlex.split(cmd)
+    assert args[0] == "pneu"
+    return subprocess.run([sys.executable, "-m", "pneu.cli", *args[1:]], cwd=cwd, capture_output=True, text=True, check=False)
+
+
+def test_walk_through_gives_the_output_the_readme_shows(tmp_path, capsys):
+    blocks = _blocks("Your own actuator, from files")
+    langs = [b[0] for b in blocks]
+    assert langs == ["sh", "text", "toml", "sh", "text", "python"], langs
+    (tmp_path / "my_test.toml").write_text(blocks[2][1])
+    for cmd_block, out_block in [(blocks[0], blocks[1]), (blocks[3], blocks[4])]:
+        r = _pneu(cmd_block[1].strip(), tmp_path)
+        assert r.returncode == 0, r.stderr
+        assert r.stdout == out_block[1], f"README shows\n{out_block[1]}\nthe command prints\n{r.stdout}"
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    capsys.readouterr()
+    try:
+        exec(compile(blocks[5][1], "README walk-through", "exec"), {})
+    finally:
+        os.chdir(cwd)
+    printed = capsys.readouterr().out.splitlines()
+    # the measured stiffnesses of the run, within 10 % of 2e4, 5e4, 1e5 N/m
+    kclm = [float(x) for x in printed[0].strip("[]").split(",")]
+    assert all(abs(k - want) < 0.1 * want for k, want in zip(kclm, [2e4, 5e4, 1e5])), kclm
+    # the comment's figure: (5e5 - 101325) Pa on the 16.49 cm² annulus
+    assert float(printed[1]) == pytest.approx((5e5 - 101_325.0) * 1.649336e-3, rel=1e-6)
+    assert f"{round(float(printed[1]))} N" in blocks[5][1]
+    assert (tmp_path / "my_cylinder_5bar.toml").exists()
+
+
+def test_python_quick_start_runs(tmp_path, capsys):
+    py = [b for lang, b in _blocks("Quick start") if lang == "python"]
+    assert len(py) == 1
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        exec(compile(py[0], "README quick start", "exec"), {})
+    finally:
+        os.chdir(cwd)
+    assert (tmp_path / "test2.mcap").stat().st_size > 100_000
+    assert "nan" not in capsys.readouterr().out.lower()
