@@ -44,12 +44,18 @@ def abry16(label: str, a: Mapping[str, np.ndarray], out: Path) -> Path:
     ax[2].plot(t, a["kcl_n_per_m"], ":", label="Kcl")
     ax[2].set_ylabel("stiffness [N/m]")
     ax[2].legend(loc="upper right")
+    # the active flow on its own axis, so that z3 (N) stays readable beside it (g/s)
+    q = ax[3].twinx() if "z3_n" in a else ax[3]
+    q.plot(t, 1e3 * a["qm_a_kg_s"], color="tab:orange", lw=0.6, label="qmA [g/s]")
+    q.set_ylabel("qmA [g/s]")
+    q.legend(loc="lower right")
     if "z3_n" in a:
-        ax[3].plot(t, a["z3_n"], label="z3")
-    ax[3].plot(t, 100 * a["qm_a_kg_s"] * 1e3, label="qmA x100 [g/s]")
-    ax[3].set_ylabel("z3 [N]" if "z3_n" in a else "qmA x100 [g/s]")
+        ax[3].plot(t, a["z3_n"], color="tab:blue", lw=0.8, label="z3")
+        ax[3].set_ylabel("z3 [N]")
+        ax[3].set_zorder(q.get_zorder() + 1)
+        ax[3].patch.set_visible(False)
+        ax[3].legend(loc="upper right")
     ax[3].set_xlabel("t [s]")
-    ax[3].legend(loc="upper right")
     return _save(fig, label, out / f"{label}.png")
 
 

@@ -84,6 +84,11 @@ fn a_controller_that_does_not_fit_the_valves_is_refused_naming_both() {
     // a scenario that does not fit the bench: spring commands for a position controller
     let e = run(&bench("abry16_realistic"), &scenario("zheng16_exp1"), &RunOptions::default()).unwrap_err();
     assert!(e.to_string().contains("motor"), "{e}");
+    // a field that would not act is refused: a flow table with ideal flow sources
+    let mut b = bench("abry16_ideal");
+    common::backstepping(&mut b).table = Some(pneu_sim::bench::TableSource::Default);
+    let e = b.instantiate().unwrap_err().to_string();
+    assert!(e.contains("table") && e.contains("servovalves"), "{e}");
     // a single-rod cylinder for the symmetric [Abry16] model
     let mut b = bench("abry16_realistic");
     b.cylinder.area_n_m2 = Some(6e-3);

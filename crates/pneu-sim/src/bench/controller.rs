@@ -79,8 +79,10 @@ pub struct BacksteppingSpec {
     /// Bandwidth (rad/s) of the optional external-force observer (not in [Abry16]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub force_observer_rad_s: Option<f64>,
-    /// The flow table the servo controller inverts (servovalve benches only).
-    pub table: TableSource,
+    /// The flow table the servo controller inverts (servovalve benches only; refused with
+    /// other valves). Default `characterised`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub table: Option<TableSource>,
     /// Model errors of the controller.
     pub model: ModelOverrides,
 }
@@ -99,7 +101,7 @@ impl Default for BacksteppingSpec {
             max_velocity_m_s: p.max_velocity_m_s,
             force_gain_budget_per_s: None,
             force_observer_rad_s: None,
-            table: TableSource::Characterised,
+            table: None,
             model: ModelOverrides::default(),
         }
     }
@@ -132,8 +134,9 @@ pub struct PvaSpec {
     pub sample_period_s: f64,
     /// Largest plausible velocity (m/s). Default 5.
     pub max_velocity_m_s: f64,
-    /// The flow table it inverts.
-    pub table: TableSource,
+    /// The flow table it inverts. Default `characterised`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub table: Option<TableSource>,
     /// Model errors of the controller.
     pub model: ModelOverrides,
 }
@@ -152,7 +155,7 @@ impl Default for PvaSpec {
             max_flow_kg_s: p.max_flow_kg_s,
             sample_period_s: p.sample_period_s,
             max_velocity_m_s: p.max_velocity_m_s,
-            table: TableSource::Characterised,
+            table: None,
             model: ModelOverrides::default(),
         }
     }
@@ -276,8 +279,8 @@ pub fn valve_name(v: &Valves) -> &'static str {
     }
 }
 
-fn table(src: TableSource, valves: &Valves) -> Result<FlowTable<f64, Vec<f64>>, SimError> {
-    match (src, valves) {
+fn table(src: Option<TableSource>, valves: &Valves) -> Result<FlowTable<f64, Vec<f64>>, SimError> {
+    match (src.unwrap_or_default(), valves) {
         (TableSource::Characterised, Valves::Servo(v)) => crate::characterise::characterise(v),
         (TableSource::Default, _) => Ok(default_table::<f64>().to_owned_table()),
         _ => Err(SimError::Mismatch("a characterised flow table needs servovalves".into())),
@@ -340,6 +343,9 @@ impl ControllerSpec {
                 }
                 match ctx.valves {
                     Valves::Servo(_) => Ok(Built::Servo(ServoController::new(law, table(s.table, ctx.valves)?))),
+                    Valves::Ideal(_) if s.table.is_some() => Err(SimError::Mismatch(
+                        "controller backstepping: a flow table is used only with servovalves; remove `table` for ideal valves".into(),
+                    )),
                     Valves::Ideal(_) => Ok(Built::Law(law)),
                     v => Err(mismatch("backstepping", "servovalves or ideal flow sources", v)),
                 }
@@ -405,7 +411,29 @@ impl ControllerSpec {
     }
 }
 
+/// Something done with a built controller of any type: [`Built::accept`] calls
+/// [`ControllerVisitor::visit`] with the concrete controller, so that code generic over
+/// [`Controller`](pneu_core::control::Controller) (the simulator's loop) needs no list of
+/// controllers of its own.
+pub trait ControllerVisitor {
+    /// What the visit returns.
+    type Output;
+    /// Does it with controller `c`.
+    fn visit<C: pneu_core::control::Controller<f64>>(self, c: C) -> Self::Output;
+}
+
 impl Built {
+    /// Hands the concrete controller to `v`.
+    pub fn accept<V: ControllerVisitor>(self, v: V) -> V::Output {
+        match self {
+            Built::Servo(c) => v.visit(c),
+            Built::Law(c) => v.visit(c),
+            Built::Pva(c) => v.visit(c),
+            Built::Predictive(c) => v.visit(c),
+            Built::PidSpring(c) => v.visit(c),
+        }
+    }
+
     /// The command kind it produces.
     pub fn kind(&self) -> CommandKind {
         use pneu_core::control::Controller;

@@ -4,12 +4,14 @@
 //! retune, build the references, sense, inject sensor faults, step the controller, inject
 //! valve faults, delay the command by the valves' dead time, record, integrate.
 
+pub mod faults;
 pub mod signals;
 
-use pneu_core::control::{Command, Controller, Reference, References, SpringCommand};
+use pneu_core::control::{Controller, Reference, References, SpringCommand};
 
 use crate::SimError;
-use crate::bench::{Bench, Built, BuiltPlant};
+use crate::bench::controller::ControllerVisitor;
+use crate::bench::{Bench, BuiltPlant};
 use crate::integrate::rk4_step;
 use crate::plant::load::{LoadDrive, MotionSource};
 use crate::plant::sensors::Sensors;
@@ -17,7 +19,7 @@ use crate::plant::valves::CommandDelay;
 use crate::plant::{Driven, SimPlant};
 use crate::record::Trace;
 use crate::scenario::check::{check, natural_stiffness};
-use crate::scenario::{Chamber, FaultKind, Scenario, SensorSignal, TuningStep};
+use crate::scenario::{Scenario, TuningStep};
 
 /// Most controller samples one run may have (a 10⁸-row trace is 30 GB): a longer run is
 /// refused before it allocates.
@@ -67,22 +69,28 @@ pub fn run(bench: &Bench, scenario: &Scenario, opt: &RunOptions) -> Result<Run, 
         kd0: natural_stiffness(bench, &inst.geometry),
         p0: inst.initial_pressure_pa,
     };
-    macro_rules! with_controller {
-        ($plant:expr) => {
-            match inst.controller {
-                Built::Servo(c) => simulate($plant, c, &env),
-                Built::Law(c) => simulate($plant, c, &env),
-                Built::Pva(c) => simulate($plant, c, &env),
-                Built::Predictive(c) => simulate($plant, c, &env),
-                Built::PidSpring(c) => simulate($plant, c, &env),
-            }
-        };
-    }
     let trace = match inst.plant {
-        BuiltPlant::Realistic(p) => with_controller!(p),
-        BuiltPlant::Model(p) => with_controller!(p),
+        BuiltPlant::Realistic(plant) => {
+            inst.controller.accept(Loop::<_, { crate::plant::STATE_LEN }> { plant, env: &env })
+        }
+        BuiltPlant::Model(plant) => {
+            inst.controller.accept(Loop::<_, { crate::model_plant::MODEL_STATE_LEN }> { plant, env: &env })
+        }
     }?;
     Ok(Run { trace, notes })
+}
+
+/// The loop on one plant, waiting for its controller.
+struct Loop<'a, P, const N: usize> {
+    plant: P,
+    env: &'a Env<'a>,
+}
+
+impl<P: SimPlant<N>, const N: usize> ControllerVisitor for Loop<'_, P, N> {
+    type Output = Result<Trace, SimError>;
+    fn visit<C: Controller<f64>>(self, c: C) -> Self::Output {
+        simulate(self.plant, c, self.env)
+    }
 }
 
 struct Env<'a> {
@@ -145,6 +153,7 @@ where
     let mut row = vec![0.0; width];
     let mut terms = vec![0.0; C::TERM_NAMES.len()];
     let mut tuned: Option<(u64, u64)> = None;
+    let faults = faults::Faults::new(&sc.faults);
     for k in 0..n {
         let t = k as f64 * ts;
         // real-time retuning, at the sample nearest each step
@@ -170,18 +179,8 @@ where
             spring: spring
                 .map(|c| SpringCommand { stiffness_n_per_m: c.stiffness_n_per_m, equilibrium_m: c.equilibrium_m }),
         };
-        // the active faults, without allocating in the loop
-        let active = || sc.faults.iter().filter(move |f| f.active(t)).map(|f| f.kind);
-        let mut motor = sc.force_at(t);
-        let (mut supply, mut leak) = (None, None);
-        for f in active() {
-            match f {
-                FaultKind::MotorForce { force_n } => motor = force_n,
-                FaultKind::SupplyPressure { pressure_pa } => supply = Some(pressure_pa),
-                FaultKind::Leak { area_m2 } => leak = Some(area_m2),
-                _ => {}
-            }
-        }
+        let motor = faults.motor(t, sc.force_at(t));
+        let (supply, leak) = faults.plant(t);
         let key = (supply.map(f64::to_bits), leak.map(f64::to_bits));
         if key != plant_key {
             plant = base.faulted(supply, leak).map_err(crate::error::within("faults"))?;
@@ -189,28 +188,10 @@ where
         }
         let [y, v, pp, pn] = plant.sense(&x);
         let mut m = sensors.sample(y, v, pp, pn, ts);
-        for f in active() {
-            if let FaultKind::SensorNan { signal } = f {
-                match signal {
-                    SensorSignal::Position => m.position_m = f64::NAN,
-                    SensorSignal::Velocity => m.velocity_m_s = f64::NAN,
-                    SensorSignal::PressureP => m.pressure_p_pa = f64::NAN,
-                    SensorSignal::PressureN => m.pressure_n_pa = f64::NAN,
-                }
-            }
-        }
+        faults.sensors(t, &mut m);
         let out = ctl.step(&m, &refs, &mut terms);
         let mut cmd = out.command;
-        for f in active() {
-            if let (FaultKind::ValveStuck { chamber, voltage_v }, Command::Servo { voltage_p_v, voltage_n_v }) =
-                (f, &mut cmd)
-            {
-                match chamber {
-                    Chamber::P => *voltage_p_v = voltage_v,
-                    Chamber::N => *voltage_n_v = voltage_v,
-                }
-            }
-        }
+        faults.valves(t, &mut cmd);
         let held = delay.push(cmd);
         if k % env.record_every == 0 {
             let o = plant.observe(&x, &held);
