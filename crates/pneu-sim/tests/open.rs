@@ -142,3 +142,24 @@ fn user_files_load_extend_and_name_their_errors() {
     assert!(e.contains("bad.toml:3") && e.contains("force_n"), "{e}");
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn runs_that_would_exhaust_memory_or_time_are_refused_before_they_start() {
+    // a 1e9 s valve dead time would be a 2e12-entry delay line
+    let mut b = bench("zheng16_onoff");
+    if let pneu_sim::plant::valves::ValveSpec::OnOff(v) = &mut b.valves {
+        v.delay_s = 1e9;
+    }
+    let e = run(&b, &scenario("zheng16_exp1"), &RunOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("dead time"), "{e}");
+    // a 1e-300 s plant step would never end; a 1e-12 s sample period would be 1.5e13 samples
+    let mut b = bench("abry16_realistic");
+    b.plant_step_s = 1e-300;
+    let e = run(&b, &scenario("abry16_test2"), &RunOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("plant steps per controller sample"), "{e}");
+    let mut b = bench("abry16_realistic");
+    common::backstepping(&mut b).sample_period_s = 1e-12;
+    b.plant_step_s = 1e-12;
+    let e = run(&b, &scenario("abry16_test2"), &RunOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("samples"), "{e}");
+}

@@ -21,11 +21,16 @@ use crate::record::Trace;
 use crate::scenario::check::{check, natural_stiffness};
 use crate::scenario::{Scenario, TuningStep};
 
-/// Most controller samples one run may have (a 10⁸-row trace is 30 GB): a longer run is
-/// refused before it allocates.
-pub const MAX_SAMPLES: usize = 20_000_000;
+/// Most controller samples one run may have (28 h at 500 Hz): a longer run is refused
+/// before it starts.
+pub const MAX_SAMPLES: usize = 50_000_000;
+/// Most rows a trace may record (5e6 rows of 40 signals are 1.6 GB); record every n-th
+/// sample (`RunOptions::record_every`) for longer runs.
+pub const MAX_ROWS: usize = 5_000_000;
 /// Most plant steps per controller sample.
 pub const MAX_SUBSTEPS: usize = 100_000;
+/// Most controller periods of valve dead time (the delay line's length).
+pub const MAX_DELAY_SAMPLES: usize = 100_000;
 
 /// How to run a scenario.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -140,6 +145,19 @@ where
         )));
     }
     let n = n_f as usize;
+    if n / env.record_every + 1 > MAX_ROWS {
+        return Err(SimError::Mismatch(format!(
+            "{n} samples recorded every {} would be more than {MAX_ROWS} trace rows; raise record_every",
+            env.record_every
+        )));
+    }
+    let dead = plant.dead_time_s() / ts;
+    if !(dead <= MAX_DELAY_SAMPLES as f64) {
+        return Err(SimError::Mismatch(format!(
+            "a valve dead time of {} s is {dead} controller periods (at most {MAX_DELAY_SAMPLES})",
+            plant.dead_time_s()
+        )));
+    }
     let motion: Option<&dyn MotionSource> = sc.motion.as_ref().map(|m| m as &dyn MotionSource);
     let mut x = plant.rest_state(0.0, env.p0, motion);
     let base = plant.clone();
