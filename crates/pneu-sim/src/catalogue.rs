@@ -78,7 +78,7 @@ pub fn scenario_or_file(s: &str) -> Result<Scenario, SimError> {
 
 /// The merged TOML table of the bench `base` that a file at `from` extends: a shipped name,
 /// or a `.toml` path relative to `from`'s folder. Bases may extend further bases.
-pub(crate) fn bench_table(base: &str, from: &Path) -> Result<toml::Table, SimError> {
+pub(crate) fn bench_table(base: &str, from: &Path, depth: usize) -> Result<toml::Table, SimError> {
     let (text, path) = if base.ends_with(".toml") {
         let p = from.parent().unwrap_or(Path::new(".")).join(base);
         let t = std::fs::read_to_string(&p).map_err(|source| SimError::Io { path: p.clone(), source })?;
@@ -87,7 +87,7 @@ pub(crate) fn bench_table(base: &str, from: &Path) -> Result<toml::Table, SimErr
         (bench_text(base)?.to_string(), Path::new(&format!("<catalogue>/benches/{base}.toml")).to_path_buf())
     };
     // parse through Bench so the base itself is complete and valid
-    let b = Bench::from_toml(&text, &path)?;
+    let b = Bench::from_toml_within(&text, &path, depth)?;
     let v = toml::Table::try_from(&b).map_err(|e| SimError::Parse { path, line: None, message: e.to_string() })?;
     Ok(v)
 }

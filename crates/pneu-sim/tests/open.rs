@@ -136,6 +136,10 @@ fn user_files_load_extend_and_name_their_errors() {
     let tr = run(&b, &sc, &RunOptions::default()).unwrap().trace;
     let y = col(&tr, "position_m");
     assert!((y[y.len() - 1] - 0.004).abs() < 2e-4, "follows the waveform: {}", y[y.len() - 1]);
+    // a file that extends itself is refused, not a stack overflow
+    std::fs::write(dir.join("loop.toml"), "extends = \"loop.toml\"\n").unwrap();
+    let e = pneu_sim::bench::Bench::load(&dir.join("loop.toml")).unwrap_err().to_string();
+    assert!(e.contains("levels of extends"), "{e}");
     // an unknown field is refused with the file, line and field
     std::fs::write(dir.join("bad.toml"), "duration_s = 1.0\n\nforce_n = 3.0\n").unwrap();
     let e = pneu_sim::scenario::Scenario::load(&dir.join("bad.toml")).unwrap_err().to_string();

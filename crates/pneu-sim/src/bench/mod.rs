@@ -321,6 +321,21 @@ impl Bench {
 
     /// Parses a bench from TOML text; `path` labels errors and anchors a relative `extends`.
     pub fn from_toml(text: &str, path: &Path) -> Result<Self, SimError> {
+        Self::from_toml_within(text, path, 0)
+    }
+
+    /// Most benches a chain of `extends` may pass through (a file that extends itself ends
+    /// here, with an error).
+    pub const MAX_EXTENDS: usize = 8;
+
+    pub(crate) fn from_toml_within(text: &str, path: &Path, depth: usize) -> Result<Self, SimError> {
+        if depth > Self::MAX_EXTENDS {
+            return Err(SimError::Parse {
+                path: path.into(),
+                line: None,
+                message: format!("more than {} levels of extends (a cycle?)", Self::MAX_EXTENDS),
+            });
+        }
         let table: toml::Table = parse(text, path)?;
         match table.get("extends") {
             None => parse(text, path),
@@ -330,7 +345,7 @@ impl Bench {
                     line: None,
                     message: "extends must be a string".into(),
                 })?;
-                let mut merged = crate::catalogue::bench_table(base, path)?;
+                let mut merged = crate::catalogue::bench_table(base, path, depth + 1)?;
                 // the name and description are the base's own: a derived bench states its own
                 merged.remove("name");
                 merged.remove("description");
