@@ -167,3 +167,33 @@ fn runs_that_would_exhaust_memory_or_time_are_refused_before_they_start() {
     let e = run(&b, &scenario("abry16_test2"), &RunOptions::default()).unwrap_err().to_string();
     assert!(e.contains("samples"), "{e}");
 }
+
+#[test]
+fn a_plant_step_beyond_rk4_stability_is_refused_and_bench_new_picks_a_stable_one() {
+    // 500 Hz spools at a 1 ms step: h*wn = 3.14, beyond RK4's bound (the plant went NaN at 1.1 s)
+    let mut b = bench("abry16_realistic");
+    if let pneu_sim::plant::valves::ValveSpec::Servovalves(v) = &mut b.valves {
+        v.natural_frequency_hz = 500.0;
+    }
+    let e = b.instantiate().unwrap_err().to_string();
+    assert!(e.contains("valve spool") && e.contains("plant_step_s"), "{e}");
+    b.plant_step_s = 5e-4;
+    assert!(b.instantiate().is_ok());
+    // the shipped benches sit inside the bound with their documented margins
+    let g = bench("abry16_realistic").cylinder.geometry().unwrap();
+    let top = pneu_sim::bench::stability::modes(&bench("abry16_realistic"), &g)[0];
+    assert_eq!(top.name, "friction through zero velocity");
+    assert!((top.rate_per_s - 961.2).abs() < 0.1, "{}", top.rate_per_s);
+    // an 8 kg mass on the default stops is a 3.5e3 rad/s contact, and its friction 7.5e3 1/s:
+    // `bench new` steps at 2.5e-4 s (h*|λ| = 1.9)
+    let nb = pneu_sim::bench::new::NewBench {
+        bore_m: 0.05,
+        rod_m: 0.02,
+        stroke_m: 0.1,
+        mass_kg: 8.0,
+        supply_pa: 6e5,
+        valve: pneu_sim::bench::new::ValveChoice::Servovalves,
+        single_rod: false,
+    };
+    assert_eq!(nb.bench().unwrap().plant_step_s, 2.5e-4);
+}

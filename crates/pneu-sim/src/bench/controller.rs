@@ -298,6 +298,16 @@ impl ControllerSpec {
         }
     }
 
+    /// The controller's sample period (s).
+    pub fn sample_period_s(&self) -> f64 {
+        match self {
+            ControllerSpec::Backstepping(s) => s.sample_period_s,
+            ControllerSpec::Pva(s) => s.sample_period_s,
+            ControllerSpec::Predictive(s) => s.control_period_s,
+            ControllerSpec::PidSpring(s) => s.pid.sample_period_s,
+        }
+    }
+
     /// `true` for controllers that track the pneumatic-stiffness reference `Kd`.
     pub fn tracks_stiffness(&self) -> bool {
         matches!(self, ControllerSpec::Backstepping(_))

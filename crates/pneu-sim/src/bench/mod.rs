@@ -11,6 +11,7 @@
 pub mod controller;
 pub mod cylinder;
 pub mod new;
+pub mod stability;
 pub mod summary;
 
 use std::path::Path;
@@ -277,6 +278,7 @@ impl Bench {
         crate::check::greater("pressure_pa", s.pressure_pa, s.atmosphere_pa).map_err(within("supply"))?;
         crate::check::positive("atmosphere_pa", s.atmosphere_pa).map_err(within("supply"))?;
         crate::check::positive("plant_step_s", self.plant_step_s).map_err(within("bench"))?;
+        stability::check(self, &g)?;
         let valves: Valves = self.valves.build(&s).map_err(within("valves"))?;
         let ctx =
             controller::Context { model: self.cylinder_model(&g), spring: self.spring_model(&g), valves: &valves };

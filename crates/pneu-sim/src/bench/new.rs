@@ -1,7 +1,8 @@
 //! `pneu bench new`: a complete bench for a user's cylinder from its data-sheet numbers. What
 //! the data sheet does not give is scaled from the [Abry16] bench and marked in the
 //! description: friction with the bore, heat exchange with the wall area, dead volumes as
-//! 5 mm of piston travel per chamber.
+//! 5 mm of piston travel per chamber. The plant step is the largest that keeps RK4 stable
+//! for the bench's stiffest mode ([`crate::bench::stability`]).
 
 use serde::{Deserialize, Serialize};
 
@@ -88,7 +89,7 @@ impl NewBench {
             ),
         };
         let imposed = !matches!(self.valve, ValveChoice::Servovalves);
-        let b = Bench {
+        let mut b = Bench {
             name: String::new(),
             description: format!(
                 "Written by `pneu bench new`: bore {} m, rod {} m, stroke {} m, {} kg, supply {} Pa absolute. \
@@ -136,6 +137,9 @@ impl NewBench {
             initial_pressure_pa: if imposed { Some([101_325.0, 101_325.0]) } else { None },
             plant_model: PlantModel::Realistic,
         };
+        // the largest plant step inside RK4's stability for this cylinder's stiffest mode
+        let g = b.cylinder.geometry()?;
+        b.plant_step_s = crate::bench::stability::choose_step(&b, &g, b.controller.sample_period_s());
         b.instantiate()?;
         Ok(b)
     }

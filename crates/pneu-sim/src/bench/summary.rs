@@ -41,8 +41,12 @@ pub struct Summary {
     pub valves: String,
     /// Controller and the command kind it produces.
     pub controller: String,
-    /// The controller's model of the cylinder (position controllers), as TOML-like pairs.
+    /// The controller's model of the cylinder (position controllers).
     pub controller_model: Option<pneu_core::CylinderParams<f64>>,
+    /// The plant's stiffest mode, against which the plant step is checked.
+    pub stiffest_mode: Option<crate::bench::stability::Mode>,
+    /// The plant step (s).
+    pub plant_step_s: f64,
 }
 
 impl Bench {
@@ -72,6 +76,8 @@ impl Bench {
             valves: format!("{} ({} commands)", self.valves.name(), self.valves.kind().name()),
             controller: format!("{} ({} commands)", self.controller.name(), inst.controller.kind().name()),
             controller_model: model,
+            stiffest_mode: crate::bench::stability::modes(self, &g).first().copied(),
+            plant_step_s: self.plant_step_s,
         })
     }
 }
@@ -98,6 +104,15 @@ impl Summary {
         s += &format!("  default Kpneu ref      {:.4e} N/m\n", self.natural_kpneu_n_per_m);
         s += &format!("  valves                 {}\n", self.valves);
         s += &format!("  controller             {}\n", self.controller);
+        if let Some(m) = self.stiffest_mode {
+            s += &format!(
+                "  plant step             {} s ({}: {:.3e} 1/s, h*|λ| = {:.2})\n",
+                self.plant_step_s,
+                m.name,
+                m.rate_per_s,
+                self.plant_step_s * m.rate_per_s
+            );
+        }
         s
     }
 }
