@@ -105,7 +105,14 @@ impl<T: Real> Pid<T> {
         };
         self.last_meas = Some(measurement);
         let tau = self.p.derivative_filter_s;
-        self.d_state = (tau * self.d_state - ts * self.p.kd * dy) / (tau + ts);
+        let d_new = (tau * self.d_state - ts * self.p.kd * dy) / (tau + ts);
+        // a jump too large for f64 (0*inf, inf - inf) restarts the filter instead of latching NaN
+        if d_new.is_finite() {
+            self.d_state = d_new;
+        } else {
+            self.d_state = T::ZERO;
+            self.last_meas = None;
+        }
         let d = self.d_state;
         let candidate = self.integral + self.p.ki * e * ts;
         let unclamped = p + candidate + d;

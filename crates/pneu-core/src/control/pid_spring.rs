@@ -5,7 +5,9 @@ use crate::Real;
 use crate::control::controller::{Controller, write_terms};
 use crate::control::fault::Fault;
 use crate::control::pid::{Pid, PidOutput, PidParams};
-use crate::control::signals::{Command, CommandKind, Control, Measurement, References, SpringCommand};
+use crate::control::signals::{
+    Command, CommandKind, Control, Measurement, MeasurementBounds, References, SpringCommand,
+};
 use crate::error::{ParamError, non_negative, positive};
 use crate::spring::{Spring, SpringParams};
 
@@ -26,6 +28,8 @@ pub struct PidSpringParams<T> {
     pub neutral_voltage_v: T,
     /// Voltage swing from neutral to command ±1 (V). Default 5.
     pub half_span_v: T,
+    /// Largest plausible velocity magnitude (m/s); beyond it the sample is a fault. Default 2.
+    pub max_velocity_m_s: T,
 }
 
 impl<T: Real> Default for PidSpringParams<T> {
@@ -44,6 +48,7 @@ impl<T: Real> Default for PidSpringParams<T> {
             damping_n_s_per_m: T::ZERO,
             neutral_voltage_v: T::from_f64(5.0),
             half_span_v: T::from_f64(5.0),
+            max_velocity_m_s: T::from_f64(2.0),
         }
     }
 }
@@ -78,6 +83,7 @@ pub struct PidSpringOutput<T> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PidSpring<T> {
     spring: Spring<T>,
+    bounds: MeasurementBounds<T>,
     pid: Pid<T>,
     b: T,
     u0: T,
@@ -87,7 +93,13 @@ pub struct PidSpring<T> {
 impl<T: Real> PidSpring<T> {
     /// Validates the spring, the PID, `B >= 0` and the voltage map.
     pub fn new(p: PidSpringParams<T>) -> Result<Self, ParamError> {
+        let bounds = MeasurementBounds {
+            half_stroke_m: p.spring.stroke_m * T::HALF,
+            max_pressure_pa: T::TWO * p.spring.supply_pressure_pa,
+            max_velocity_m_s: positive("max_velocity_m_s", p.max_velocity_m_s)?,
+        };
         Ok(PidSpring {
+            bounds,
             spring: Spring::new(p.spring)?,
             pid: Pid::new(p.pid)?,
             b: non_negative("damping_n_s_per_m", p.damping_n_s_per_m)?,
@@ -107,17 +119,17 @@ impl<T: Real> PidSpring<T> {
         self.pid.reset();
     }
 
-    /// One sample. Never panics, never allocates; a non-finite or non-positive measurement or
-    /// a non-finite command gives command 0 (valve centred) with the fault flag.
+    /// One sample. Never panics, never allocates. A measurement outside
+    /// [`MeasurementBounds`] (non-finite, a pressure outside `(0, 2*supply]`, `|x| >=` half
+    /// the stroke, `|v|` above `max_velocity_m_s`) or a command that is non-finite, negative
+    /// or has its equilibrium outside the stroke gives command 0 (valve centred) with the
+    /// fault flags; the next valid sample resumes.
     pub fn step(&mut self, m: &Measurement<T>, cmd: &SpringCommand<T>) -> PidSpringOutput<T> {
-        let vals = [m.position_m, m.velocity_m_s, m.pressure_p_pa, m.pressure_n_pa];
-        let mut fault = Fault::NONE;
-        if !vals.iter().all(|x| x.is_finite()) {
-            fault |= Fault::NON_FINITE_MEASUREMENT;
-        } else if !(m.pressure_p_pa > T::ZERO && m.pressure_n_pa > T::ZERO) {
-            fault |= Fault::PRESSURE_OUT_OF_RANGE;
-        }
-        if !(cmd.stiffness_n_per_m.is_finite() && cmd.equilibrium_m.is_finite() && cmd.stiffness_n_per_m >= T::ZERO) {
+        let mut fault = self.bounds.check(m);
+        if !(cmd.stiffness_n_per_m.is_finite()
+            && cmd.stiffness_n_per_m >= T::ZERO
+            && cmd.equilibrium_m.abs() < self.bounds.half_stroke_m)
+        {
             fault |= Fault::INVALID_REFERENCE;
         }
         if fault.is_fault() {

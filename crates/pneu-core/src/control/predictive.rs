@@ -20,7 +20,9 @@
 use crate::Real;
 use crate::control::controller::{Controller, write_terms};
 use crate::control::fault::Fault;
-use crate::control::signals::{Command, CommandKind, Control, Measurement, References, SpringCommand};
+use crate::control::signals::{
+    Command, CommandKind, Control, Measurement, MeasurementBounds, References, SpringCommand,
+};
 use crate::error::{ParamError, non_negative, positive};
 use crate::flow::NozzleParams;
 use crate::predictor::{Predictor, PredictorParams, ValvePosition};
@@ -70,6 +72,9 @@ pub struct PredictiveParams<T> {
     pub mass_deadband: T,
     /// Where the stiffness row of the inverse is evaluated (erratum Z7). Default at `xe`.
     pub stiffness_at: StiffnessAt,
+    /// Largest plausible velocity magnitude (m/s); beyond it the sample is a fault and both
+    /// valves close. Default 2, above any hand motion of a 65 mm cylinder.
+    pub max_velocity_m_s: T,
     /// Close at the sample nearest the target rather than the first one past it: close now
     /// if the shortfall of closing now is smaller than the overshoot of closing one period
     /// later. Halves the quantisation error of a 1 ms decision grid. Default `true`; the
@@ -91,6 +96,7 @@ impl<T: Real> Default for PredictiveParams<T> {
             horizon: Horizon::DelayAware,
             mass_deadband: T::from_f64(0.01),
             stiffness_at: StiffnessAt::Equilibrium,
+            max_velocity_m_s: T::from_f64(2.0),
             nearest_sample: true,
         }
     }
@@ -208,6 +214,7 @@ impl<T: Real> PredictiveController<T> {
             positive("horizon_s", horizon_s)?;
         }
         non_negative("mass_deadband", p.mass_deadband)?;
+        positive("max_velocity_m_s", p.max_velocity_m_s)?;
         crate::error::less("mass_deadband", p.mass_deadband, T::ONE, "")?;
         let idle = Chamber { valve: ValvePosition::Closed, opened_at_s: T::ZERO, target_kg: T::ZERO };
         Ok(PredictiveController {
@@ -251,20 +258,12 @@ impl<T: Real> PredictiveController<T> {
     }
 
     fn check(&self, m: &Measurement<T>) -> Fault {
-        let mut f = Fault::NONE;
-        let v = [m.position_m, m.velocity_m_s, m.pressure_p_pa, m.pressure_n_pa];
-        if !v.iter().all(|x| x.is_finite()) {
-            f |= Fault::NON_FINITE_MEASUREMENT;
+        MeasurementBounds {
+            half_stroke_m: self.p.spring.stroke_m * T::HALF,
+            max_pressure_pa: T::TWO * self.p.spring.supply_pressure_pa,
+            max_velocity_m_s: self.p.max_velocity_m_s,
         }
-        let pmax = T::TWO * self.p.spring.supply_pressure_pa;
-        let bad = |x: T| x.is_finite() && !(x > T::ZERO && x <= pmax);
-        if bad(m.pressure_p_pa) || bad(m.pressure_n_pa) {
-            f |= Fault::PRESSURE_OUT_OF_RANGE;
-        }
-        if m.position_m.is_finite() && m.position_m.abs() > self.p.spring.stroke_m * T::HALF {
-            f |= Fault::POSITION_OUT_OF_RANGE;
-        }
-        f
+        .check(m)
     }
 
     fn close_all(&mut self, out: &mut PredictiveOutput<T>) {

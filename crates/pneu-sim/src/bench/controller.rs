@@ -179,6 +179,8 @@ pub struct PredictiveSpec {
     pub stiffness_at: StiffnessAt,
     /// Close at the sample nearest the target. Default `true`; the paper's rule is `false`.
     pub nearest_sample: bool,
+    /// Largest plausible velocity (m/s); beyond it both valves close. Default 2.
+    pub max_velocity_m_s: f64,
 }
 
 impl Default for PredictiveSpec {
@@ -191,6 +193,7 @@ impl Default for PredictiveSpec {
             mass_deadband: p.mass_deadband,
             stiffness_at: p.stiffness_at,
             nearest_sample: p.nearest_sample,
+            max_velocity_m_s: p.max_velocity_m_s,
         }
     }
 }
@@ -203,12 +206,14 @@ pub struct PidSpringSpec {
     pub pid: PidParams<f64>,
     /// Spring damping `B` (N·s/m). Default 0.
     pub damping_n_s_per_m: f64,
+    /// Largest plausible velocity (m/s); beyond it the valve centres. Default 2.
+    pub max_velocity_m_s: f64,
 }
 
 impl Default for PidSpringSpec {
     fn default() -> Self {
         let p = PidSpringParams::<f64>::default();
-        PidSpringSpec { pid: p.pid, damping_n_s_per_m: p.damping_n_s_per_m }
+        PidSpringSpec { pid: p.pid, damping_n_s_per_m: p.damping_n_s_per_m, max_velocity_m_s: p.max_velocity_m_s }
     }
 }
 
@@ -400,6 +405,7 @@ impl ControllerSpec {
                     mass_deadband: s.mass_deadband,
                     stiffness_at: s.stiffness_at,
                     nearest_sample: s.nearest_sample,
+                    max_velocity_m_s: s.max_velocity_m_s,
                 };
                 Ok(Built::Predictive(PredictiveController::new(p).map_err(&ctl)?))
             }
@@ -414,6 +420,7 @@ impl ControllerSpec {
                     damping_n_s_per_m: s.damping_n_s_per_m,
                     neutral_voltage_v: m.neutral_voltage_v,
                     half_span_v: m.half_span_v,
+                    max_velocity_m_s: s.max_velocity_m_s,
                 };
                 Ok(Built::PidSpring(PidSpring::new(p).map_err(&ctl)?))
             }
