@@ -44,3 +44,25 @@ def test_non_finite_parameters_and_bad_files_are_reported():
     bad_toml = pneu.bench_toml("abry16_realistic").replace("plant_step_s", "plant_stepp_s", 1)
     with pytest.raises(ValueError, match=r"<bench>:\d+:.*plant_stepp_s"):
         pneu.simulate("abry16_test2", pneu.Bench.from_toml(bad_toml))
+
+
+def test_reliability_regressions_r1_r9_r10():
+    """Issue 19: each input aborted, returned inf or NaN, or was silently accepted on 48b785d."""
+    import time
+
+    # R1: 60 000 scattered points would span a 3.6e9-cell grid (57.6 GB, SIGABRT)
+    lines = ["pressure_pa,voltage_v,mass_flow_kg_s"] + [f"{1e5 + i},{i * 1e-4},0" for i in range(60_000)]
+    t0 = time.perf_counter()
+    with pytest.raises(ValueError, match="cannot fill"):
+        pneu.FlowTable.from_csv("\n".join(lines))
+    assert time.perf_counter() - t0 < 30.0  # refused before allocating, not after swapping
+    with pytest.raises(ValueError, match="line 3: field mass_flow_kg_s is not a finite number"):
+        pneu.FlowTable.from_csv("pressure_pa,voltage_v,mass_flow_kg_s\n2e5,0,0\n1e5,0,nan\n")
+    # R9: a table of ±1e308 V made the inverse command an infinite voltage
+    with pytest.raises(ValueError, match="voltages_v"):
+        pneu.FlowTable([1e5, 7e5], [-1e308, 1e308], [-0.01, 0.01, -0.01, 0.01], neutral_voltage_v=0.0)
+    # R10: min_damping(nan, 5e5) returned 0.0 and min_damping(125, inf) returned inf
+    for m, k in [(float("nan"), 5e5), (125.0, float("inf")), (125.0, 100.0)]:
+        with pytest.raises(ValueError):
+            pneu.min_damping(m, k)
+    assert pneu.min_damping(125.0, 1e5) == pytest.approx(2 * (125.0 * (1e5 - 125.0)) ** 0.5, rel=1e-12)

@@ -52,7 +52,8 @@ class Tuning:
         """``G = -1/Kcl`` (m/N), eq. (50)."""
 
 def min_damping(mass_kg: float, kcl_n_per_m: float) -> float:
-    """Minimal damping ``2*sqrt(M*(Kcl - M))`` (N·s/m) of eq. (43) of [Abry16]."""
+    """Minimal damping ``2*sqrt(M*(Kcl - M))`` (N·s/m) of eq. (43) of [Abry16]; ``ValueError`` for a
+    non-finite input or ``Kcl <= M``."""
 
 class SimulationError(RuntimeError):
     """A simulation failed; the message gives the simulated time of the failure."""

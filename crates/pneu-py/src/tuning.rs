@@ -2,7 +2,7 @@
 
 use pyo3::prelude::*;
 
-use pneu_core::control::{Tuning, min_damping};
+use pneu_core::control::Tuning;
 
 use crate::error;
 
@@ -63,8 +63,9 @@ impl PyTuning {
 }
 
 #[pyfunction(name = "min_damping")]
-fn min_damping_py(mass_kg: f64, kcl_n_per_m: f64) -> f64 {
-    min_damping(mass_kg, kcl_n_per_m)
+fn min_damping_py(mass_kg: f64, kcl_n_per_m: f64) -> PyResult<f64> {
+    // core validates (M > 0, Kcl > M, both finite) and computes (43)
+    Tuning::with_min_damping(mass_kg, kcl_n_per_m).map(|t| t.bcl_n_s_per_m()).map_err(error::param)
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -60,6 +60,24 @@ pub enum CsvError {
         /// Voltage of the missing cell (V).
         voltage_v: f64,
     },
+    /// The entries cannot fill a grid: a full grid of `pressures × voltages` needs exactly
+    /// that many entries. Checked before the grid is allocated, so a file of scattered points
+    /// is refused at once.
+    Incomplete {
+        /// Entries in the file.
+        entries: usize,
+        /// Distinct pressures.
+        pressures: usize,
+        /// Distinct voltages.
+        voltages: usize,
+    },
+    /// A value is out of its physical range (a pressure `<= 0`).
+    Range {
+        /// Line number.
+        line: usize,
+        /// Column name.
+        column: &'static str,
+    },
     /// The grid is complete but fails table validation.
     Invalid(ParamError),
 }
@@ -69,7 +87,13 @@ impl fmt::Display for CsvError {
         match self {
             CsvError::Header { line } => write!(f, "line {line}: expected header `{CSV_HEADER}`"),
             CsvError::FieldCount { line, found } => write!(f, "line {line}: expected 3 fields, found {found}"),
-            CsvError::Field { line, column } => write!(f, "line {line}: field {column} is not a number"),
+            CsvError::Field { line, column } => write!(f, "line {line}: field {column} is not a finite number"),
+            CsvError::Incomplete { entries, pressures, voltages } => write!(
+                f,
+                "{entries} entries cannot fill the {pressures} pressures x {voltages} voltages grid they span \
+                 (a full grid has every pressure at every voltage once)"
+            ),
+            CsvError::Range { line, column } => write!(f, "line {line}: {column} must be > 0 (absolute)"),
             CsvError::Duplicate { line } => write!(f, "line {line}: duplicate (pressure_pa, voltage_v) entry"),
             CsvError::Missing { pressure_pa, voltage_v } => {
                 write!(f, "no entry for pressure_pa = {pressure_pa}, voltage_v = {voltage_v}")
@@ -89,6 +113,9 @@ impl From<ParamError> for CsvError {
 
 const COLUMNS: [&str; 3] = ["pressure_pa", "voltage_v", "mass_flow_kg_s"];
 
+/// The largest grid a CSV may describe (pressures × voltages).
+pub const MAX_GRID_CELLS: usize = 10_000_000;
+
 impl<T: Real> FlowTable<T, Vec<T>> {
     /// Parses the CSV format above into a validated table with the given neutral voltage (V).
     pub fn from_csv(text: &str, neutral_voltage_v: T) -> Result<Self, CsvError> {
@@ -96,7 +123,8 @@ impl<T: Real> FlowTable<T, Vec<T>> {
         let mut rows: Vec<(f64, f64, f64, usize)> = Vec::new();
         for (k, raw) in text.lines().enumerate() {
             let line = k + 1;
-            let s = raw.trim();
+            // a UTF-8 byte-order mark, as spreadsheet exports write it
+            let s = if k == 0 { raw.trim_start_matches('\u{feff}') } else { raw }.trim();
             if s.is_empty() || s.starts_with('#') {
                 continue;
             }
@@ -115,6 +143,12 @@ impl<T: Real> FlowTable<T, Vec<T>> {
             let mut v = [0.0; 3];
             for (c, f) in fields.iter().enumerate() {
                 v[c] = f.parse::<f64>().map_err(|_| CsvError::Field { line, column: COLUMNS[c] })?;
+                if !v[c].is_finite() {
+                    return Err(CsvError::Field { line, column: COLUMNS[c] });
+                }
+            }
+            if !(v[0] > 0.0) {
+                return Err(CsvError::Range { line, column: COLUMNS[0] });
             }
             rows.push((v[0], v[1], v[2], line));
         }
@@ -130,6 +164,13 @@ impl<T: Real> FlowTable<T, Vec<T>> {
         let ps = axis(|r| r.0);
         let us = axis(|r| r.1);
         let (np, nu) = (ps.len(), us.len());
+        // a grid far larger than the entries cannot be filled: refuse it before allocating it
+        // (60 000 scattered points span a 3.6e9-cell grid); a near-complete one is allocated so
+        // that the first missing cell can be named
+        match np.checked_mul(nu) {
+            Some(cells) if cells <= MAX_GRID_CELLS && cells <= 4 * rows.len().max(1) => {}
+            _ => return Err(CsvError::Incomplete { entries: rows.len(), pressures: np, voltages: nu }),
+        }
         let mut q: Vec<Option<f64>> = std::vec![None; np * nu];
         for &(p, u, f, line) in &rows {
             let i = ps.partition_point(|&x| x < p);
@@ -208,6 +249,36 @@ mod tests {
         assert_eq!(back.flows_kg_s(), t.flows_kg_s());
         assert_eq!(back.pressures_pa(), t.pressures_pa());
         assert_eq!(back.voltages_v(), t.voltages_v());
+    }
+
+    #[test]
+    fn scattered_points_are_refused_before_the_grid_is_allocated() {
+        // issue 19 R1: 60 000 lines, each a new pressure and voltage, made the loader allocate
+        // a 3.6e9-cell grid (57.6 GB) and abort
+        let mut text = std::string::String::from("pressure_pa,voltage_v,mass_flow_kg_s\n");
+        for i in 0..60_000 {
+            text.push_str(&std::format!("{},{},0\n", 1e5 + i as f64, i as f64 * 1e-4));
+        }
+        let e = FlowTable::<f64, Vec<f64>>::from_csv(&text, 5.0).unwrap_err();
+        assert_eq!(e, CsvError::Incomplete { entries: 60_000, pressures: 60_000, voltages: 60_000 });
+    }
+
+    #[test]
+    fn non_finite_and_negative_values_name_their_line_and_a_bom_is_accepted() {
+        for (bad, line, column) in
+            [("1e5,0,nan", 3, "mass_flow_kg_s"), ("1e5,inf,0", 3, "voltage_v"), ("1e400,0,0", 3, "pressure_pa")]
+        {
+            let text = std::format!("pressure_pa,voltage_v,mass_flow_kg_s\n2e5,0,0\n{bad}\n");
+            assert_eq!(FlowTable::<f64, Vec<f64>>::from_csv(&text, 5.0).unwrap_err(), CsvError::Field { line, column });
+        }
+        let text = "pressure_pa,voltage_v,mass_flow_kg_s\n-1e5,0,0\n";
+        assert_eq!(
+            FlowTable::<f64, Vec<f64>>::from_csv(text, 5.0).unwrap_err(),
+            CsvError::Range { line: 2, column: "pressure_pa" }
+        );
+        let t = default_table::<f64>();
+        let bom = std::format!("\u{feff}{}", t.to_csv());
+        assert!(FlowTable::<f64, Vec<f64>>::from_csv(&bom, 5.0).is_ok());
     }
 
     #[test]

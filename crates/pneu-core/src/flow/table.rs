@@ -11,7 +11,7 @@
 //! `Vec` (CSV loading, feature `std`).
 
 use crate::Real;
-use crate::error::{ParamError, finite, positive};
+use crate::error::{ParamError, finite, less, positive};
 
 /// How the inverse met the request.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -56,6 +56,13 @@ pub struct FlowTable<T, S> {
     neutral: T,
 }
 
+/// The largest table pressure (Pa absolute): 1000 bar.
+pub const MAX_PRESSURE_PA: f64 = 1e8;
+/// The largest table voltage magnitude (V).
+pub const MAX_VOLTAGE_V: f64 = 1e4;
+/// The largest table flow magnitude (kg/s).
+pub const MAX_FLOW_KG_S: f64 = 1e3;
+
 impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
     /// Validates and wraps a table of `np` pressures × `nu` voltages (both >= 2) in the buffer
     /// layout above. Rejects: a wrong length, non-finite values, non-positive or unsorted
@@ -75,14 +82,17 @@ impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
         }
         let (p, rest) = d.split_at(np);
         let (u, q) = rest.split_at(nu);
+        // plausible ranges, so that interpolation and the inverse stay finite: 1000 bar,
+        // ±10 kV, ±1000 kg/s (a table of ±1e308 V commanded an infinite voltage)
         for &x in p {
             positive("pressures_pa", x)?;
+            less("pressures_pa", x, T::from_f64(MAX_PRESSURE_PA), "a plausible absolute pressure")?;
         }
         for &x in u {
-            finite("voltages_v", x)?;
+            less("voltages_v", x.abs(), T::from_f64(MAX_VOLTAGE_V), "|voltage| plausible for a valve input")?;
         }
         for &x in q {
-            finite("mass_flows_kg_s", x)?;
+            less("mass_flows_kg_s", x.abs(), T::from_f64(MAX_FLOW_KG_S), "|mass flow| plausible for a valve")?;
         }
         if let Some(i) = (1..np).find(|&i| !(p[i] > p[i - 1])) {
             return Err(ParamError::NotSorted { field: "pressures_pa", index: i });
@@ -231,6 +241,17 @@ impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn implausible_axes_and_flows_are_refused() {
+        // issue 19 R9: voltages of ±1e308 were accepted and the inverse commanded inf
+        let d = [1e5, 7e5, -1e308, 1e308, -0.01, 0.01, -0.01, 0.01];
+        assert_eq!(FlowTable::new(2, 2, d, 0.0).unwrap_err().field(), "voltages_v");
+        let d = [1e5, 2e8, 0.0, 10.0, -0.01, 0.01, -0.01, 0.01];
+        assert_eq!(FlowTable::new(2, 2, d, 5.0).unwrap_err().field(), "pressures_pa");
+        let d = [1e5, 7e5, 0.0, 10.0, -1e4, 0.01, -0.01, 0.01];
+        assert_eq!(FlowTable::new(2, 2, d, 5.0).unwrap_err().field(), "mass_flows_kg_s");
+    }
+
     use super::*;
 
     fn small() -> FlowTable<f64, [f64; 11]> {
