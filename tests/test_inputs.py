@@ -66,3 +66,13 @@ def test_reliability_regressions_r1_r9_r10():
         with pytest.raises(ValueError):
             pneu.min_damping(m, k)
     assert pneu.min_damping(125.0, 1e5) == pytest.approx(2 * (125.0 * (1e5 - 125.0)) ** 0.5, rel=1e-12)
+
+
+def test_reliability_regression_r3_predictor_substeps_are_bounded():
+    """Issue 19 R3: 4294967295 substeps held the GIL for more than 20 s in one predict call."""
+    import dataclasses
+
+    from pneu.params import PredictorParams
+
+    with pytest.raises(ValueError, match="substeps = 4294967295 must be <= 1000"):
+        pneu.Predictor(dataclasses.replace(PredictorParams(), substeps=4294967295))

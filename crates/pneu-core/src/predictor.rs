@@ -42,6 +42,10 @@ impl ValvePosition {
     }
 }
 
+/// The most RK4 steps one prediction may take (8 are enough for 1e-4 relative accuracy; see
+/// the accuracy test).
+pub const MAX_SUBSTEPS: u32 = 1000;
+
 /// Parameters of the pressure predictor (SI, pressures absolute).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
@@ -99,7 +103,8 @@ pub struct Predictor<T> {
 }
 
 impl<T: Real> Predictor<T> {
-    /// Validates: the nozzle, `Av > 0`, exhaust > 0, supply above exhaust, `substeps >= 1`.
+    /// Validates: the nozzle, `Av > 0`, exhaust > 0, supply above exhaust,
+    /// `1 <= substeps <= MAX_SUBSTEPS` (a bounded step time).
     pub fn new(p: PredictorParams<T>) -> Result<Self, ParamError> {
         let nozzle = Nozzle::new(p.nozzle)?;
         let av = positive("valve_area_m2", p.valve_area_m2)?;
@@ -107,6 +112,16 @@ impl<T: Real> Predictor<T> {
         greater("supply_pressure_pa", p.supply_pressure_pa, pe, "supply above exhaust")?;
         if p.substeps == 0 {
             return Err(ParamError::TooSmall { field: "substeps", value: 0.0, bound: 1.0, inclusive: true, rule: "" });
+        }
+        if p.substeps > MAX_SUBSTEPS {
+            // issue 19 R3: 4294967295 substeps held one predict call for more than 20 s
+            return Err(ParamError::TooLarge {
+                field: "substeps",
+                value: f64::from(p.substeps),
+                bound: f64::from(MAX_SUBSTEPS),
+                inclusive: true,
+                rule: "a bounded prediction time per control period",
+            });
         }
         let rt = p.nozzle.gas_constant_j_kg_k * p.nozzle.temperature_k;
         // flux(Pu, 0) is the choked flux Cf*Pu*C*: evaluate at Pu = 1 Pa
@@ -253,6 +268,10 @@ mod tests {
         let mut p = PredictorParams::<f64>::default();
         p.substeps = 0;
         assert_eq!(Predictor::new(p).unwrap_err().field(), "substeps");
+        p.substeps = u32::MAX;
+        assert_eq!(Predictor::new(p).unwrap_err().field(), "substeps");
+        p.substeps = MAX_SUBSTEPS;
+        assert!(Predictor::new(p).is_ok());
         let mut p = PredictorParams::<f64>::default();
         p.valve_area_m2 = 0.0;
         assert_eq!(Predictor::new(p).unwrap_err().field(), "valve_area_m2");

@@ -197,3 +197,21 @@ fn a_plant_step_beyond_rk4_stability_is_refused_and_bench_new_picks_a_stable_one
     };
     assert_eq!(nb.bench().unwrap().plant_step_s, 2.5e-4);
 }
+
+#[test]
+fn sensor_parameters_are_validated() {
+    // issue 19 R8: a NaN position noise made every measurement NaN; negative noise was accepted
+    for edit in [
+        |b: &mut pneu_sim::bench::Bench| b.sensors.position_noise_m = f64::NAN,
+        |b: &mut pneu_sim::bench::Bench| b.sensors.pressure_noise_pa = -1.0,
+        |b: &mut pneu_sim::bench::Bench| b.sensors.pressure_offset_pa = [f64::INFINITY, 0.0],
+    ] {
+        let mut b = bench("abry16_realistic");
+        edit(&mut b);
+        let e = b.instantiate().unwrap_err().to_string();
+        assert!(e.contains("[sensors]"), "{e}");
+    }
+    let mut b = bench("abry16_realistic");
+    b.initial_pressure_pa = Some([-1e5, 4e5]);
+    assert!(b.instantiate().unwrap_err().to_string().contains("initial_pressure_pa"));
+}

@@ -279,6 +279,7 @@ impl Bench {
         crate::check::positive("atmosphere_pa", s.atmosphere_pa).map_err(within("supply"))?;
         crate::check::positive("plant_step_s", self.plant_step_s).map_err(within("bench"))?;
         stability::check(self, &g)?;
+        self.sensors.check().map_err(within("sensors"))?;
         let valves: Valves = self.valves.build(&s).map_err(within("valves"))?;
         let ctx =
             controller::Context { model: self.cylinder_model(&g), spring: self.spring_model(&g), valves: &valves };

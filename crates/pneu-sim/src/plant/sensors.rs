@@ -44,6 +44,24 @@ pub struct SensorParams {
 }
 
 impl SensorParams {
+    /// Validates: resolution and noises finite and `>= 0`, offsets finite, a filter cut-off
+    /// `> 0` (a NaN noise made every measurement NaN).
+    pub fn check(&self) -> Result<(), pneu_core::ParamError> {
+        use crate::check::{non_negative, positive};
+        non_negative("position_resolution_m", self.position_resolution_m)?;
+        non_negative("position_noise_m", self.position_noise_m)?;
+        non_negative("pressure_noise_pa", self.pressure_noise_pa)?;
+        for o in self.pressure_offset_pa {
+            if !o.is_finite() {
+                return Err(pneu_core::ParamError::NotFinite { field: "pressure_offset_pa" });
+            }
+        }
+        if let VelocityEstimator::FilteredDifference { cutoff_hz } = self.velocity {
+            positive("cutoff_hz", cutoff_hz)?;
+        }
+        Ok(())
+    }
+
     /// Perfect sensors.
     pub fn exact() -> Self {
         SensorParams {
