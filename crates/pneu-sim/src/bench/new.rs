@@ -10,7 +10,7 @@ use crate::SimError;
 use crate::bench::controller::{BacksteppingSpec, PidSpringSpec, PredictiveSpec};
 use crate::bench::{Bench, ControllerSpec, CylinderSpec, GasSpec, PlantModel, SupplySpec};
 use crate::plant::chamber::Thermal;
-use crate::plant::friction::Friction;
+use crate::plant::friction::{Friction, FrictionParams};
 use crate::plant::load::LoadKind;
 use crate::plant::sensors::{SensorParams, VelocityEstimator};
 use crate::plant::valves::{OnOffSpec, ServovalveSpec, ValveSpec};
@@ -118,13 +118,13 @@ impl NewBench {
             supply: SupplySpec { pressure_pa: self.supply_pa, atmosphere_pa: 101_325.0, temperature_k: 293.0 },
             gas: GasSpec::default(),
             thermal: Thermal::Convective { heat_transfer_w_k: 0.75 * scale * scale },
-            friction: Friction::Stribeck {
+            friction: Friction::Stribeck(FrictionParams {
                 viscous_n_s_per_m: 150.0 * scale,
                 coulomb_n: 40.0 * scale,
                 static_n: 60.0 * scale,
                 stribeck_velocity_m_s: 5e-3,
                 smoothing_velocity_m_s: 5e-4,
-            },
+            }),
             valves,
             load: if imposed {
                 LoadKind::Imposed

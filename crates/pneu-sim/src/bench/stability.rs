@@ -17,7 +17,6 @@ use serde::Serialize;
 use crate::SimError;
 use crate::bench::{Bench, Geometry, PlantModel};
 use crate::plant::chamber::Thermal;
-use crate::plant::friction::Friction;
 use crate::plant::load::LoadKind;
 use crate::plant::valves::ValveSpec;
 
@@ -55,14 +54,7 @@ pub fn modes(b: &Bench, g: &Geometry) -> Vec<Mode> {
         m.push(Mode { name: "motor force lag", rate_per_s: 1.0 / time_constant_s });
         let (k, c) = (b.cylinder.end_stop_stiffness_n_per_m, b.cylinder.end_stop_damping_n_s_per_m);
         m.push(Mode { name: "end-stop contact", rate_per_s: (k / mass).sqrt().max(c / mass) });
-        let rate = match b.friction {
-            Friction::Stribeck { viscous_n_s_per_m, coulomb_n, static_n, smoothing_velocity_m_s, .. } => {
-                (viscous_n_s_per_m + coulomb_n.max(static_n) / smoothing_velocity_m_s) / mass
-            }
-            Friction::Model { viscous_n_s_per_m, dry_friction_n, friction_velocity_m_s } => {
-                (viscous_n_s_per_m + dry_friction_n / friction_velocity_m_s) / mass
-            }
-        };
+        let rate = b.friction.slope_at_zero_n_s_per_m() / mass;
         m.push(Mode { name: "friction through zero velocity", rate_per_s: rate });
     }
     if let Thermal::Convective { heat_transfer_w_k } = b.thermal {

@@ -23,17 +23,6 @@ pub struct FrictionParams {
 }
 
 impl FrictionParams {
-    /// No friction at all.
-    pub fn none() -> Self {
-        FrictionParams {
-            viscous_n_s_per_m: 0.0,
-            coulomb_n: 0.0,
-            static_n: 0.0,
-            stribeck_velocity_m_s: 1.0,
-            smoothing_velocity_m_s: 1.0,
-        }
-    }
-
     /// Friction force (N) opposing velocity `v_m_s`.
     #[inline]
     pub fn force(&self, v_m_s: f64) -> f64 {
@@ -48,18 +37,7 @@ impl FrictionParams {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Friction {
     /// Viscous plus Stribeck, regularised by `tanh` (the realistic seals).
-    Stribeck {
-        /// Viscous coefficient `b` (N·s/m).
-        viscous_n_s_per_m: f64,
-        /// Coulomb (sliding) friction `Fc` (N).
-        coulomb_n: f64,
-        /// Static (breakaway) friction `Fs >= Fc` (N).
-        static_n: f64,
-        /// Stribeck velocity `vs` (m/s).
-        stribeck_velocity_m_s: f64,
-        /// Regularisation velocity `v_eps` (m/s).
-        smoothing_velocity_m_s: f64,
-    },
+    Stribeck(FrictionParams),
     /// The control model (5) of [Abry16]: `b*v + Fs*sat(v/vL)`.
     Model {
         /// Viscous coefficient `b` (N·s/m).
@@ -76,16 +54,7 @@ impl Friction {
     #[inline]
     pub fn force(&self, v_m_s: f64) -> f64 {
         match *self {
-            Friction::Stribeck {
-                viscous_n_s_per_m,
-                coulomb_n,
-                static_n,
-                stribeck_velocity_m_s,
-                smoothing_velocity_m_s,
-            } => {
-                FrictionParams { viscous_n_s_per_m, coulomb_n, static_n, stribeck_velocity_m_s, smoothing_velocity_m_s }
-                    .force(v_m_s)
-            }
+            Friction::Stribeck(p) => p.force(v_m_s),
             Friction::Model { viscous_n_s_per_m, dry_friction_n, friction_velocity_m_s } => {
                 pneu_core::friction::friction_force(v_m_s, viscous_n_s_per_m, dry_friction_n, friction_velocity_m_s)
             }
@@ -95,9 +64,8 @@ impl Friction {
     /// The viscous coefficient `b` (N·s/m).
     pub fn viscous_n_s_per_m(&self) -> f64 {
         match *self {
-            Friction::Stribeck { viscous_n_s_per_m, .. } | Friction::Model { viscous_n_s_per_m, .. } => {
-                viscous_n_s_per_m
-            }
+            Friction::Stribeck(p) => p.viscous_n_s_per_m,
+            Friction::Model { viscous_n_s_per_m, .. } => viscous_n_s_per_m,
         }
     }
 
@@ -105,8 +73,18 @@ impl Friction {
     /// friction and the Stribeck velocity, or the model's own.
     pub fn model_dry(&self) -> (f64, f64) {
         match *self {
-            Friction::Stribeck { coulomb_n, stribeck_velocity_m_s, .. } => (coulomb_n, stribeck_velocity_m_s),
+            Friction::Stribeck(p) => (p.coulomb_n, p.stribeck_velocity_m_s),
             Friction::Model { dry_friction_n, friction_velocity_m_s, .. } => (dry_friction_n, friction_velocity_m_s),
+        }
+    }
+
+    /// The slope `dF/dv` (N·s/m) through zero velocity, where the law is stiffest.
+    pub fn slope_at_zero_n_s_per_m(&self) -> f64 {
+        match *self {
+            Friction::Stribeck(p) => p.viscous_n_s_per_m + p.coulomb_n.max(p.static_n) / p.smoothing_velocity_m_s,
+            Friction::Model { viscous_n_s_per_m, dry_friction_n, friction_velocity_m_s } => {
+                viscous_n_s_per_m + dry_friction_n / friction_velocity_m_s
+            }
         }
     }
 
@@ -114,18 +92,12 @@ impl Friction {
     pub fn check(&self) -> Result<(), pneu_core::ParamError> {
         use crate::check::{non_negative, positive};
         match *self {
-            Friction::Stribeck {
-                viscous_n_s_per_m,
-                coulomb_n,
-                static_n,
-                stribeck_velocity_m_s,
-                smoothing_velocity_m_s,
-            } => {
-                non_negative("viscous_n_s_per_m", viscous_n_s_per_m)?;
-                non_negative("coulomb_n", coulomb_n)?;
-                non_negative("static_n", static_n)?;
-                positive("stribeck_velocity_m_s", stribeck_velocity_m_s)?;
-                positive("smoothing_velocity_m_s", smoothing_velocity_m_s)?;
+            Friction::Stribeck(p) => {
+                non_negative("viscous_n_s_per_m", p.viscous_n_s_per_m)?;
+                non_negative("coulomb_n", p.coulomb_n)?;
+                non_negative("static_n", p.static_n)?;
+                positive("stribeck_velocity_m_s", p.stribeck_velocity_m_s)?;
+                positive("smoothing_velocity_m_s", p.smoothing_velocity_m_s)?;
             }
             Friction::Model { viscous_n_s_per_m, dry_friction_n, friction_velocity_m_s } => {
                 non_negative("viscous_n_s_per_m", viscous_n_s_per_m)?;
