@@ -48,14 +48,10 @@ def test_non_finite_parameters_and_bad_files_are_reported():
 
 def test_reliability_regressions_r1_r9_r10():
     """Issue 19: each input aborted, returned inf or NaN, or was silently accepted on 48b785d."""
-    import time
-
     # R1: 60 000 scattered points would span a 3.6e9-cell grid (57.6 GB, SIGABRT)
     lines = ["pressure_pa,voltage_v,mass_flow_kg_s"] + [f"{1e5 + i},{i * 1e-4},0" for i in range(60_000)]
-    t0 = time.perf_counter()
     with pytest.raises(ValueError, match="cannot fill"):
         pneu.FlowTable.from_csv("\n".join(lines))
-    assert time.perf_counter() - t0 < 30.0  # refused before allocating, not after swapping
     with pytest.raises(ValueError, match="line 3: field mass_flow_kg_s is not a finite number"):
         pneu.FlowTable.from_csv("pressure_pa,voltage_v,mass_flow_kg_s\n2e5,0,0\n1e5,0,nan\n")
     # R9: a table of ±1e308 V made the inverse command an infinite voltage

@@ -166,6 +166,11 @@ fn runs_that_would_exhaust_memory_or_time_are_refused_before_they_start() {
     b.plant_step_s = 1e-12;
     let e = run(&b, &scenario("abry16_test2"), &RunOptions::default()).unwrap_err().to_string();
     assert!(e.contains("samples"), "{e}");
+    // a 1e300 s scenario is refused promptly (its feasibility check is bounded too)
+    let mut sc = scenario("abry16_test2");
+    sc.duration_s = 1e300;
+    let e = run(&bench("abry16_realistic"), &sc, &RunOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("samples"), "{e}");
 }
 
 #[test]

@@ -13,7 +13,7 @@ use crate::bench::{Bench, ControllerSpec, Geometry};
 use crate::plant::load::LoadKind;
 use crate::scenario::Scenario;
 
-/// Time step (s) at which profiles are sampled for the checks.
+/// Time step (s) at which profiles are sampled for the checks (coarser for runs over 1000 s).
 const CHECK_STEP_S: f64 = 1e-3;
 
 fn mismatch(m: String) -> SimError {
@@ -112,9 +112,11 @@ pub fn check(sc: &Scenario, bench: &Bench, g: &Geometry, allow_infeasible: bool)
     let h = g.half_stroke_m;
     let k = bench.polytropic_index();
     let kd0 = natural_stiffness(bench, g);
-    let n = (sc.duration_s / CHECK_STEP_S).ceil() as usize;
+    // at most 1e6 checks, whatever the duration (a day-long run is checked every 0.09 s)
+    let step = CHECK_STEP_S.max(sc.duration_s / 1e6);
+    let n = (sc.duration_s / step).ceil().min(1e6) as usize;
     for i in 0..=n {
-        let t = (i as f64 * CHECK_STEP_S).min(sc.duration_s);
+        let t = (i as f64 * step).min(sc.duration_s);
         let profiles = [Some(("position reference", &sc.position)), sc.motion.as_ref().map(|m| ("imposed motion", m))];
         for (what, p) in profiles.into_iter().flatten() {
             if what == "position reference" && sc.motion.is_some() {
