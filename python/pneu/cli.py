@@ -146,11 +146,7 @@ def _bench(args: argparse.Namespace) -> int:
     except (ValueError, OSError) as e:
         print(f"pneu bench: {e}", file=sys.stderr)
         return 2
-    if args.action == "show":
-        print(text)
-    else:
-        Path(args.file or f"{args.name}.toml").write_text(text)
-    return 0
+    return _show_or_export(args, text)
 
 
 def _scenario(args: argparse.Namespace) -> int:
@@ -159,10 +155,15 @@ def _scenario(args: argparse.Namespace) -> int:
     except ValueError as e:
         print(f"pneu scenario: {e}", file=sys.stderr)
         return 2
+    return _show_or_export(args, text)
+
+
+def _show_or_export(args: argparse.Namespace, text: str) -> int:
+    """``show`` prints the TOML; ``export`` writes it to FILE (default NAME.toml)."""
     if args.action == "show":
         print(text)
     else:
-        Path(args.file or f"{args.name}.toml").write_text(text)
+        Path(args.file or f"{Path(args.name).stem}.toml").write_text(text)
     return 0
 
 

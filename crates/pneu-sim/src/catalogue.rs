@@ -81,7 +81,7 @@ pub fn scenario_or_file(s: &str) -> Result<Scenario, SimError> {
 pub(crate) fn bench_table(base: &str, from: &Path, depth: usize) -> Result<toml::Table, SimError> {
     let (text, path) = if base.ends_with(".toml") {
         let p = from.parent().unwrap_or(Path::new(".")).join(base);
-        let t = std::fs::read_to_string(&p).map_err(|source| SimError::Io { path: p.clone(), source })?;
+        let t = crate::bench::read_text(&p)?;
         (t, p)
     } else {
         (bench_text(base)?.to_string(), Path::new(&format!("<catalogue>/benches/{base}.toml")).to_path_buf())

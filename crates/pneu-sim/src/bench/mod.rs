@@ -364,20 +364,34 @@ impl Bench {
         }
     }
 
-    /// Reads a bench file.
+    /// Reads a bench file; without a `name` it is named after the file.
     pub fn load(path: &Path) -> Result<Self, SimError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io { path: path.into(), source })?;
-        let mut b = Self::from_toml(&text, path)?;
+        let mut b = Self::from_toml(&read_text(path)?, path)?;
         if b.name.is_empty() {
-            b.name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            b.name = stem_name(path);
         }
         Ok(b)
     }
 
     /// The bench as TOML (every field written out, so the file is complete).
     pub fn to_toml(&self) -> String {
-        toml::to_string_pretty(self).unwrap_or_else(|e| format!("# serialisation failed: {e}\n"))
+        to_toml_text(self)
     }
+}
+
+/// Reads a text file, naming it in the error.
+pub(crate) fn read_text(path: &Path) -> Result<String, SimError> {
+    std::fs::read_to_string(path).map_err(|source| SimError::Io { path: path.into(), source })
+}
+
+/// The name of a file without its folder and extension (`benches/mine.toml` -> `mine`).
+pub(crate) fn stem_name(path: &Path) -> String {
+    path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+}
+
+/// A bench or scenario as pretty TOML.
+pub(crate) fn to_toml_text<T: Serialize>(v: &T) -> String {
+    toml::to_string_pretty(v).unwrap_or_else(|e| format!("# serialisation failed: {e}\n"))
 }
 
 /// Parses TOML text into `T`, with the line of the error.

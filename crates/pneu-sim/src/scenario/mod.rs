@@ -201,26 +201,25 @@ impl Scenario {
         Ok(sc)
     }
 
-    /// Reads a scenario file.
+    /// Reads a scenario file; without a `name` it is named after the file.
     pub fn load(path: &Path) -> Result<Self, SimError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io { path: path.into(), source })?;
-        let mut sc = Self::from_toml(&text, path)?;
+        let mut sc = Self::from_toml(&crate::bench::read_text(path)?, path)?;
         if sc.name.is_empty() {
-            sc.name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            sc.name = crate::bench::stem_name(path);
         }
         Ok(sc)
     }
 
     /// The scenario as TOML.
     pub fn to_toml(&self) -> String {
-        toml::to_string_pretty(self).unwrap_or_else(|e| format!("# serialisation failed: {e}\n"))
+        crate::bench::to_toml_text(self)
     }
 }
 
 /// Reads `time_s` and `position_m` columns (any order, comma or semicolon separated) from a
 /// CSV file.
 fn read_waveform(path: &Path) -> Result<Vec<[f64; 2]>, SimError> {
-    let text = std::fs::read_to_string(path).map_err(|source| SimError::Io { path: path.into(), source })?;
+    let text = crate::bench::read_text(path)?;
     let perr = |line: usize, message: String| SimError::Parse { path: path.into(), line: Some(line), message };
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
     let (hl, header) = lines.next().ok_or_else(|| perr(1, "empty waveform file".into()))?;
