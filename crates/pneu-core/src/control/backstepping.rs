@@ -15,7 +15,7 @@
 //! less critical (Sec. VIII-F), so `C4` can be smaller (default 30 1/s).
 
 use crate::Real;
-use crate::control::controller::{Controller, write_terms};
+use crate::control::controller::{Controller, write_state, write_terms};
 use crate::control::fault::Fault;
 use crate::control::observer::ForceObserver;
 use crate::control::signals::{Command, CommandKind, Control, Measurement, MeasurementBounds, Reference, References};
@@ -529,6 +529,26 @@ impl<T: Real> Controller<T> for Backstepping<T> {
 
     fn reset(&mut self) {
         Backstepping::reset(self);
+    }
+
+    /// `[z3i (N·s)]`, then the force observer's state if it has one.
+    fn state(&self, out: &mut [T]) -> Option<usize> {
+        match self.observer {
+            Some(o) => {
+                let [f, v0, u0] = o.state();
+                write_state(out, &[self.z3i, f, v0, u0])
+            }
+            None => write_state(out, &[self.z3i]),
+        }
+    }
+
+    fn set_state(&mut self, s: &[T]) {
+        if let Some(z) = s.first() {
+            self.z3i = *z;
+        }
+        if let (Some(o), Some(rest)) = (self.observer.as_mut(), s.get(1..4)) {
+            o.set_state([rest[0], rest[1], rest[2]]);
+        }
     }
 
     fn tuning(&self) -> Option<(T, T)> {

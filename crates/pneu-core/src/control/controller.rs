@@ -55,6 +55,29 @@ pub trait Controller<T: Real> {
         let _ = (kcl_n_per_m, bcl_n_s_per_m);
         Err(ParamError::Infeasible { field: "kcl_n_per_m", reason: "this controller has no (Kcl, Bcl) tuning" })
     }
+
+    /// The internal state as numbers (integrators, filters, held previous samples), for
+    /// linear analysis and checkpoints. Writes up to `out.len()` values and returns the
+    /// length of the whole state; a previous sample not yet taken reads as 0. `None` for a
+    /// controller that does not expose it: a switching controller has no linearisation.
+    fn state(&self, out: &mut [T]) -> Option<usize> {
+        let _ = out;
+        None
+    }
+
+    /// Restores a state in the order of [`Controller::state`]; held previous samples count
+    /// as taken. Missing values leave their part unchanged, extra ones are ignored.
+    fn set_state(&mut self, s: &[T]) {
+        let _ = s;
+    }
+}
+
+/// Copies `values` into the front of `out` as far as both go and returns `values.len()`:
+/// the body of [`Controller::state`].
+#[inline]
+pub(crate) fn write_state<T: Copy>(out: &mut [T], values: &[T]) -> Option<usize> {
+    write_terms(out, values);
+    Some(values.len())
 }
 
 /// Copies `values` into the front of `terms`, as far as both go (never panics).

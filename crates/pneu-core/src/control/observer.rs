@@ -79,6 +79,21 @@ impl<T: Real> ForceObserver<T> {
         self.f
     }
 
+    /// The state `[F̂ (N), previous v (m/s), previous u (N)]`; the previous sample reads as 0
+    /// before the first.
+    #[inline]
+    pub fn state(&self) -> [T; 3] {
+        let (v0, u0) = self.prev.unwrap_or((T::ZERO, T::ZERO));
+        [self.f, v0, u0]
+    }
+
+    /// Restores a [`ForceObserver::state`] (the previous sample counts as taken).
+    #[inline]
+    pub fn set_state(&mut self, s: [T; 3]) {
+        self.f = s[0];
+        self.prev = Some((s[1], s[2]));
+    }
+
     /// Forgets the estimate and the stored sample (`F̂ = 0`).
     pub fn reset(&mut self) {
         self.f = T::ZERO;

@@ -80,6 +80,21 @@ impl<T: Real> Pid<T> {
         &self.p
     }
 
+    /// The state `[integral, derivative filter, previous measurement]` (output units, output
+    /// units, measurement units); the previous measurement reads as 0 before the first.
+    #[inline]
+    pub fn state(&self) -> [T; 3] {
+        [self.integral, self.d_state, self.last_meas.unwrap_or(T::ZERO)]
+    }
+
+    /// Restores a [`Pid::state`] (the previous measurement counts as taken).
+    #[inline]
+    pub fn set_state(&mut self, s: [T; 3]) {
+        self.integral = s[0];
+        self.d_state = s[1];
+        self.last_meas = Some(s[2]);
+    }
+
     /// Clears the integrator and the derivative filter.
     pub fn reset(&mut self) {
         self.integral = T::ZERO;

@@ -2,7 +2,7 @@
 //! 5/3 valve that makes the cylinder follow `Fd = -K*(x - xe) - B*v`.
 
 use crate::Real;
-use crate::control::controller::{Controller, write_terms};
+use crate::control::controller::{Controller, write_state, write_terms};
 use crate::control::fault::Fault;
 use crate::control::pid::{Pid, PidOutput, PidParams};
 use crate::control::signals::{
@@ -173,5 +173,16 @@ impl<T: Real> Controller<T> for PidSpring<T> {
 
     fn reset(&mut self) {
         PidSpring::reset(self);
+    }
+
+    /// The force PID's `[integral, derivative filter, previous force (N)]`.
+    fn state(&self, out: &mut [T]) -> Option<usize> {
+        write_state(out, &self.pid.state())
+    }
+
+    fn set_state(&mut self, s: &[T]) {
+        if let Some(s) = s.get(..3) {
+            self.pid.set_state([s[0], s[1], s[2]]);
+        }
     }
 }

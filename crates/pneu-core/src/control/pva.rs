@@ -63,7 +63,7 @@
 //! ```
 
 use crate::Real;
-use crate::control::controller::{Controller, write_terms};
+use crate::control::controller::{Controller, write_state, write_terms};
 use crate::control::fault::Fault;
 use crate::control::signals::{Command, CommandKind, Control, Measurement, MeasurementBounds, References};
 use crate::cylinder::{Cylinder, CylinderParams};
@@ -244,6 +244,20 @@ impl<T: Real, S: AsRef<[T]>> Controller<T> for Pva<T, S> {
     fn reset(&mut self) {
         self.last_velocity = None;
         self.acceleration = T::ZERO;
+    }
+
+    /// `[filtered acceleration (m/s²), previous velocity (m/s)]`.
+    fn state(&self, out: &mut [T]) -> Option<usize> {
+        write_state(out, &[self.acceleration, self.last_velocity.unwrap_or(T::ZERO)])
+    }
+
+    fn set_state(&mut self, s: &[T]) {
+        if let Some(a) = s.first() {
+            self.acceleration = *a;
+        }
+        if let Some(v) = s.get(1) {
+            self.last_velocity = Some(*v);
+        }
     }
 }
 

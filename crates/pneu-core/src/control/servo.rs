@@ -117,6 +117,15 @@ impl<T: Real, S: AsRef<[T]>> Controller<T> for ServoController<T, S> {
         self.law.reset();
     }
 
+    /// The law's state (the table inverse is stateless).
+    fn state(&self, out: &mut [T]) -> Option<usize> {
+        Controller::state(&self.law, out)
+    }
+
+    fn set_state(&mut self, s: &[T]) {
+        Controller::set_state(&mut self.law, s);
+    }
+
     fn tuning(&self) -> Option<(T, T)> {
         Controller::tuning(&self.law)
     }

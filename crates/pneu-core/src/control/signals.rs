@@ -148,6 +148,19 @@ impl CommandKind {
             CommandKind::Flows => &["command_qm_p_kg_s", "command_qm_n_kg_s"],
         }
     }
+
+    /// The command of this kind with `values` in the order of [`Command::values`]: the
+    /// inverse of `values` for the continuous kinds. `None` for on/off valves, whose
+    /// positions are discrete.
+    pub fn continuous<T: Real>(self, values: [T; 2]) -> Option<Command<T>> {
+        let [a, b] = values;
+        match self {
+            CommandKind::Servo => Some(Command::Servo { voltage_p_v: a, voltage_n_v: b }),
+            CommandKind::OnOff => None,
+            CommandKind::Proportional => Some(Command::Proportional { voltage_v: a }),
+            CommandKind::Flows => Some(Command::Flows { qm_p_kg_s: a, qm_n_kg_s: b }),
+        }
+    }
 }
 
 /// A controller's command for one sample, with its fault flags. When `fault` is set the
