@@ -10,8 +10,9 @@ use pneu_core::{Cylinder, ParamError};
 use crate::plant::load::{LoadDrive, MotionSource, MotorParams};
 use crate::plant::{Observation, SimPlant};
 
-/// State length: `[y, v, pP, pN, F_motor, ∫qP, ∫qN]`.
-pub const MODEL_STATE_LEN: usize = 7;
+/// State length: `[y, v, pP, pN, F_motor, ∫qP, ∫qN, qP, qN]`, the last two the lagged flows
+/// of ideal valves with a time constant (unused without).
+pub const MODEL_STATE_LEN: usize = 9;
 
 const NAMES: [&str; MODEL_STATE_LEN] = [
     "position_m",
@@ -21,6 +22,8 @@ const NAMES: [&str; MODEL_STATE_LEN] = [
     "motor_force_n",
     "valve_mass_p_kg",
     "valve_mass_n_kg",
+    "lagged_flow_p_kg_s",
+    "lagged_flow_n_kg_s",
 ];
 
 /// The controller-model plant.
@@ -30,6 +33,8 @@ pub struct ModelPlant {
     pub cylinder: Cylinder<f64>,
     /// The motor.
     pub motor: MotorParams,
+    /// The ideal valves (with their optional lag).
+    pub valves: crate::plant::valves::IdealSource,
 }
 
 impl ModelPlant {
@@ -51,12 +56,11 @@ impl ModelPlant {
         dx[5] = q.qm_p_kg_s;
         dx[6] = q.qm_n_kg_s;
     }
-}
 
-fn flows(cmd: &Command<f64>) -> ChamberFlows<f64> {
-    match *cmd {
-        Command::Flows { qm_p_kg_s, qm_n_kg_s } => ChamberFlows { qm_p_kg_s, qm_n_kg_s },
-        _ => ChamberFlows::default(),
+    /// The flows into the chambers at state `x` under `cmd` (the command, or its lag).
+    fn flows(&self, x: &[f64; MODEL_STATE_LEN], cmd: &Command<f64>) -> ChamberFlows<f64> {
+        let (p, n) = self.valves.flows(&[x[7], x[8], 0.0, 0.0], cmd);
+        ChamberFlows { qm_p_kg_s: p.net_kg_s, qm_n_kg_s: n.net_kg_s }
     }
 }
 
@@ -70,7 +74,7 @@ impl SimPlant<MODEL_STATE_LEN> for ModelPlant {
     }
 
     fn rest_state(&self, y_m: f64, [pp, pn]: [f64; 2], _motion: Option<&dyn MotionSource>) -> [f64; MODEL_STATE_LEN] {
-        [y_m, 0.0, pp, pn, 0.0, 0.0, 0.0]
+        [y_m, 0.0, pp, pn, 0.0, 0.0, 0.0, 0.0, 0.0]
     }
 
     fn derivatives(
@@ -85,7 +89,10 @@ impl SimPlant<MODEL_STATE_LEN> for ModelPlant {
             LoadDrive::Force(f) => f,
             LoadDrive::Motion(_) => 0.0,
         };
-        self.rates(x, flows(cmd), f, dx);
+        self.rates(x, self.flows(x, cmd), f, dx);
+        let (a, b) = self.valves.rates((x[7], x[8]), cmd);
+        dx[7] = a;
+        dx[8] = b;
     }
 
     fn sense(&self, x: &[f64; MODEL_STATE_LEN]) -> [f64; 4] {
@@ -105,7 +112,7 @@ impl SimPlant<MODEL_STATE_LEN> for ModelPlant {
         let p = c.params();
         let rt = p.gas_constant_j_kg_k * p.temperature_k;
         let (vp, vn) = c.volumes(x[0]);
-        let q = flows(cmd);
+        let q = self.flows(x, cmd);
         Observation {
             position_m: x[0],
             velocity_m_s: x[1],

@@ -302,7 +302,7 @@ impl Bench {
             }
             PlantModel::ControllerModel => {
                 let c = &self.cylinder;
-                if !matches!(self.valves, ValveSpec::Ideal) || !matches!(controller, Built::Law(_)) {
+                if !matches!(self.valves, ValveSpec::Ideal { .. }) || !matches!(controller, Built::Law(_)) {
                     return Err(SimError::Mismatch(
                         "plant_model = \"controller_model\" needs valves of kind \"ideal\" and a backstepping controller".into(),
                     ));
@@ -316,7 +316,10 @@ impl Bench {
                     return Err(SimError::Mismatch("the controller-model plant needs the motor load".into()));
                 };
                 let model = self.controller_model()?.ok_or_else(|| SimError::Mismatch("no model".into()))?;
-                BuiltPlant::Model(ModelPlant { cylinder: pneu_core::Cylinder::new(model)?, motor })
+                let Valves::Ideal(ideal) = valves else {
+                    return Err(SimError::Mismatch("the controller-model plant needs ideal valves".into()));
+                };
+                BuiltPlant::Model(ModelPlant { cylinder: pneu_core::Cylinder::new(model)?, motor, valves: ideal })
             }
         };
         Ok(Instance { plant, controller, initial_pressure_pa: [p0, n0], geometry: g })

@@ -36,10 +36,16 @@ pub struct Mode {
 pub fn modes(b: &Bench, g: &Geometry) -> Vec<Mode> {
     use std::f64::consts::PI;
     let mut m = Vec::new();
+    if let ValveSpec::Ideal { time_constant_s } = b.valves {
+        if time_constant_s > 0.0 {
+            m.push(Mode { name: "ideal valve lag", rate_per_s: 1.0 / time_constant_s });
+        }
+    }
     if b.plant_model == PlantModel::ControllerModel {
         if let LoadKind::Motor { time_constant_s, .. } = b.load {
             m.push(Mode { name: "motor force lag", rate_per_s: 1.0 / time_constant_s });
         }
+        m.sort_by(|a, b| b.rate_per_s.total_cmp(&a.rate_per_s));
         return m;
     }
     match &b.valves {
@@ -47,7 +53,7 @@ pub fn modes(b: &Bench, g: &Geometry) -> Vec<Mode> {
             m.push(Mode { name: "valve spool", rate_per_s: 2.0 * PI * v.natural_frequency_hz })
         }
         ValveSpec::OnOff(v) => m.push(Mode { name: "on/off valve opening", rate_per_s: 1.0 / v.opening_time_s }),
-        ValveSpec::Ideal => {}
+        ValveSpec::Ideal { .. } => {}
     }
     let mass = b.cylinder.moving_mass_kg;
     if let LoadKind::Motor { time_constant_s, .. } = b.load {

@@ -67,8 +67,13 @@ pub enum ValveSpec {
     /// One 5/3 proportional valve driving both chambers in opposition ([Zheng16] PID
     /// baseline): spool `x` feeds P with `x` and N with `-x`.
     Proportional(ServovalveSpec),
-    /// Ideal flow sources: the commanded mass flows, exactly (sanity benches).
-    Ideal,
+    /// Ideal flow sources: the commanded mass flows, exactly (sanity benches), or through a
+    /// first-order lag.
+    Ideal {
+        /// Lag time constant (s). Default 0: none.
+        #[serde(default)]
+        time_constant_s: f64,
+    },
 }
 
 impl ValveSpec {
@@ -80,7 +85,10 @@ impl ValveSpec {
             ValveSpec::Proportional(v) => {
                 Valves::Proportional(ProportionalValve::new(Servovalve::new(v.plant_params(supply))?))
             }
-            ValveSpec::Ideal => Valves::Ideal(IdealSource),
+            ValveSpec::Ideal { time_constant_s } => {
+                crate::check::non_negative("time_constant_s", *time_constant_s)?;
+                Valves::Ideal(IdealSource { time_constant_s: *time_constant_s })
+            }
         })
     }
 
@@ -90,7 +98,7 @@ impl ValveSpec {
             ValveSpec::Servovalves(_) => CommandKind::Servo,
             ValveSpec::OnOff(_) => CommandKind::OnOff,
             ValveSpec::Proportional(_) => CommandKind::Proportional,
-            ValveSpec::Ideal => CommandKind::Flows,
+            ValveSpec::Ideal { .. } => CommandKind::Flows,
         }
     }
 
@@ -100,7 +108,7 @@ impl ValveSpec {
             ValveSpec::Servovalves(_) => "servovalves",
             ValveSpec::OnOff(_) => "on_off",
             ValveSpec::Proportional(_) => "proportional",
-            ValveSpec::Ideal => "ideal",
+            ValveSpec::Ideal { .. } => "ideal",
         }
     }
 }
@@ -166,6 +174,28 @@ impl Valves {
         })
     }
 
+    /// The largest steady flows (kg/s, both positive) each chamber's valve can pass at the
+    /// chamber pressures `[pP, pN]` and gas temperature `t_k`: `[(fill P, exhaust P), (fill N,
+    /// exhaust N)]`, with the spool at full travel or the valve fully open, leakage included.
+    /// Ideal sources have no limit of their own (infinite).
+    pub fn max_flows(&self, p_pa: [f64; 2], t_k: f64) -> [(f64, f64); 2] {
+        let per = |i: usize| -> (f64, f64) {
+            let p = p_pa[i];
+            match self {
+                Valves::Servo(v) => (v.flows(p, t_k, 1.0).net_kg_s, -v.flows(p, t_k, -1.0).net_kg_s),
+                Valves::Proportional(v) => {
+                    (v.valve().flows(p, t_k, 1.0).net_kg_s, -v.valve().flows(p, t_k, -1.0).net_kg_s)
+                }
+                Valves::OnOff(v) => {
+                    let a = v.params().area_m2;
+                    (v.flows(p, t_k, a, 0.0).net_kg_s, -v.flows(p, t_k, 0.0, a).net_kg_s)
+                }
+                Valves::Ideal(_) => (f64::INFINITY, f64::INFINITY),
+            }
+        };
+        [per(0), per(1)]
+    }
+
     /// Flows into P and N at pressures `pp`, `pn` and temperatures `tp`, `tn` with the valve
     /// states `s` under the command `cmd`.
     #[inline]
@@ -182,7 +212,7 @@ impl Valves {
             Valves::Servo(v) => (v.flows(pp, tp, s[0]), v.flows(pn, tn, s[2])),
             Valves::OnOff(v) => (v.flows(pp, tp, s[0], s[1]), v.flows(pn, tn, s[2], s[3])),
             Valves::Proportional(v) => v.flows(pp, tp, pn, tn, s[0]),
-            Valves::Ideal(v) => v.flows(cmd),
+            Valves::Ideal(v) => v.flows(s, cmd),
         }
     }
 
@@ -209,7 +239,12 @@ impl Valves {
                 ds[0] = s[1];
                 ds[1] = pv.valve().spool_acceleration(s[0], s[1], *voltage_v);
             }
-            _ => debug_assert!(self.kind() == CommandKind::Flows, "command kind checked at bench build"),
+            (Valves::Ideal(iv), _) => {
+                let (a, b) = iv.rates((s[0], s[1]), cmd);
+                ds[0] = a;
+                ds[1] = b;
+            }
+            _ => debug_assert!(false, "command kind checked at bench build"),
         }
     }
 }
@@ -226,6 +261,20 @@ impl CommandDelay {
     pub fn new(dead_time_s: f64, period_s: f64, idle: Command<f64>) -> Self {
         let n = (dead_time_s / period_s).round().max(0.0) as usize;
         CommandDelay { ring: vec![idle; n], next: 0 }
+    }
+
+    /// The commands waiting, oldest (the next to reach the valves) first.
+    pub fn pending(&self) -> impl Iterator<Item = &Command<f64>> {
+        let (a, b) = self.ring.split_at(self.next.min(self.ring.len()));
+        b.iter().chain(a)
+    }
+
+    /// Replaces the waiting commands, oldest first (as [`CommandDelay::pending`] lists them).
+    pub fn set_pending(&mut self, cmds: impl IntoIterator<Item = Command<f64>>) {
+        self.next = 0;
+        for (slot, c) in self.ring.iter_mut().zip(cmds) {
+            *slot = c;
+        }
     }
 
     /// Pushes this period's command and returns the one that reaches the valves now.
