@@ -22,6 +22,7 @@ pub mod bench;
 pub mod catalogue;
 pub mod characterise;
 pub mod check;
+pub mod design;
 mod error;
 pub mod integrate;
 pub mod metrics;
@@ -33,6 +34,7 @@ pub mod reproduce;
 pub mod run;
 pub mod scenario;
 pub mod sweep;
+pub mod verdict;
 
 pub use error::SimError;
 pub use run::{Run, RunOptions, run};

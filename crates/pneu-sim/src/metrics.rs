@@ -48,6 +48,10 @@ pub struct StiffnessMeasure {
     pub overshoot_pct: f64,
     /// Time after the step until the deflection stays within 5 % of its final value (s).
     pub settling_time_s: f64,
+    /// The run's limit-cycle verdict, for a row measured alone (a `Kcl` sweep point); see
+    /// [`crate::verdict`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub verdict: Option<crate::verdict::Verdict>,
 }
 
 /// Evaluates every [`MeasureWindow`](crate::scenario::MeasureWindow) of `sc` on `trace`.
@@ -102,6 +106,7 @@ pub fn stiffness(trace: &Trace, sc: &Scenario) -> Result<Vec<StiffnessMeasure>, 
                 qma_peak_g_per_s: 1e3 * qma_peak,
                 overshoot_pct: 100.0 * (pk / dy - 1.0).max(0.0),
                 settling_time_s: settle * ts,
+                verdict: None,
             }
         })
         .collect())

@@ -65,6 +65,11 @@ pub struct RunReport {
     pub tracking_rms_error_mm: Option<f64>,
     /// Largest `|y - yd|` over the run (mm); position controllers only.
     pub tracking_max_error_mm: Option<f64>,
+    /// How the run ends once its inputs stop changing: oscillation amplitudes, the fraction
+    /// of samples at a flow limit, and the verdict (settled, settling, limit cycle,
+    /// diverged); `None` when the inputs change too close to the end.
+    #[serde(default)]
+    pub oscillation: Option<crate::verdict::Oscillation>,
     /// Notes on scenario parts the controller does not use.
     pub notes: Vec<String>,
 }
@@ -114,6 +119,7 @@ impl RunReport {
             supply_air_g,
             tracking_rms_error_mm: rms,
             tracking_max_error_mm: max,
+            oscillation: crate::verdict::oscillation(trace, bench)?,
             stiffness: st,
             spring: sp,
             notes,

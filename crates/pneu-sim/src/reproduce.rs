@@ -125,7 +125,8 @@ pub fn reproduce(name: &str) -> Result<(Report, Vec<(String, Trace)>), SimError>
                     let opt = RunOptions { tuning: Some((k, None)), ..RunOptions::default() };
                     let out = run(&bench, &s, &opt)?;
                     let rr = RunReport::of(&r.label, &r.key, &bench, &s, &out.trace, out.notes)?;
-                    Ok(rr.stiffness.into_iter().next())
+                    let verdict = rr.oscillation.map(|o| o.verdict);
+                    Ok(rr.stiffness.into_iter().next().map(|m| crate::metrics::StiffnessMeasure { verdict, ..m }))
                 })
                 .into_iter()
                 .collect();
@@ -140,6 +141,7 @@ pub fn reproduce(name: &str) -> Result<(Report, Vec<(String, Trace)>), SimError>
                     supply_air_g: f64::NAN,
                     tracking_rms_error_mm: None,
                     tracking_max_error_mm: None,
+                    oscillation: None,
                     notes: Vec::new(),
                 };
                 rr.max_abs_dkcl_pct = max_abs(&rows);

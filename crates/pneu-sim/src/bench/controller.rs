@@ -436,7 +436,7 @@ pub trait ControllerVisitor {
     /// What the visit returns.
     type Output;
     /// Does it with controller `c`.
-    fn visit<C: pneu_core::control::Controller<f64>>(self, c: C) -> Self::Output;
+    fn visit<C: pneu_core::control::Controller<f64> + Clone>(self, c: C) -> Self::Output;
 }
 
 impl Built {

@@ -105,6 +105,31 @@ impl Sensors {
         (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
     }
 
+    /// Length of [`Sensors::state`].
+    pub const STATE_LEN: usize = 6;
+
+    /// The chain's state for linear analysis: `[previous position (m), filtered velocity
+    /// (m/s), the delayed readings (y, v, pP, pN)]`; a sample not yet taken reads as 0. The
+    /// noise generator is not part of it.
+    pub fn state(&self) -> [f64; 6] {
+        let d = self.delayed.unwrap_or_default();
+        [
+            self.last_position.unwrap_or(0.0),
+            self.velocity_state,
+            d.position_m,
+            d.velocity_m_s,
+            d.pressure_p_pa,
+            d.pressure_n_pa,
+        ]
+    }
+
+    /// Restores a [`Sensors::state`] (previous samples count as taken).
+    pub fn set_state(&mut self, s: &[f64; 6]) {
+        self.last_position = Some(s[0]);
+        self.velocity_state = s[1];
+        self.delayed = Some(Readings { position_m: s[2], velocity_m_s: s[3], pressure_p_pa: s[4], pressure_n_pa: s[5] });
+    }
+
     /// Samples the true state `(y, v, pP, pN)` taken every `ts_s` seconds.
     pub fn sample(&mut self, y: f64, v: f64, pp: f64, pn: f64, ts_s: f64) -> Readings {
         let p = self.p;

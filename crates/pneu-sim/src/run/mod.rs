@@ -93,7 +93,7 @@ struct Loop<'a, P, const N: usize> {
 
 impl<P: SimPlant<N>, const N: usize> ControllerVisitor for Loop<'_, P, N> {
     type Output = Result<Trace, SimError>;
-    fn visit<C: Controller<f64>>(self, c: C) -> Self::Output {
+    fn visit<C: Controller<f64> + Clone>(self, c: C) -> Self::Output {
         simulate(self.plant, c, self.env)
     }
 }

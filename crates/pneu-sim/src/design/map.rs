@@ -1,0 +1,306 @@
+//! The design map of a bench: over a grid of `(Kcl, Bcl)`, what the closed loop holds, by two
+//! methods that check each other, with the static limits and the measured stiffness error.
+//!
+//! Per grid point, `Bcl` given as a multiple of the (43) minimum:
+//! - **linear**: the spectral radius of the linearised sampled-data loop ([`super::linear`]),
+//!   for both readings of dry friction that bracket its describing-function gain;
+//! - **simulation**: a probe run on the full nonlinear bench (noise, friction, spool overlap,
+//!   flow limits): the loop holds still, an external-force step of `probe_force_n` arrives at
+//!   [`PROBE_STEP_S`], and the run continues to `probe_s`. Its [`crate::verdict`] says
+//!   settled, settling, limit cycle or diverged; the measured stiffness
+//!   `Kclm = ΔF/|Δy|` ((52)-(53), base window before the step, loaded window the last second)
+//!   gives `ΔKcl = (Kcl - Kclm)/Kcl` (53);
+//! - **static**: the largest external-force step (L5) of [`super::limits`].
+//!
+//! Per `Bcl` multiple, the boundary is the first unstable `Kcl`: for the linear method found
+//! by bisection on `ρ = 1` to 0.5 % in `Kcl`, for the simulation by [`SIM_BISECTIONS`]
+//! bisections between the first grid point above the lowest settled one that oscillates or
+//! diverges and the point before it. (At the low end of the
+//! grid a soft loop may hunt by a few noise floors against stick-slip friction; the map shows
+//! those points, but they are not the stability boundary.)
+
+use serde::Serialize;
+
+use super::limits::{StaticLimits, static_limits};
+use super::linear::{DryFriction, LinearOptions, Linearisation, linearise};
+use crate::SimError;
+use crate::bench::Bench;
+use crate::run::{RunOptions, run};
+use crate::scenario::{ForceStep, Scenario};
+use crate::verdict::{Verdict, noise_floor_m, oscillation};
+
+/// When the probe's force step arrives (s): the loop has settled from its start by then.
+pub const PROBE_STEP_S: f64 = 0.5;
+/// Bisections of the simulated boundary between two grid points: 5 narrow a 26 % grid step
+/// to under 1 %.
+pub const SIM_BISECTIONS: usize = 5;
+
+/// The grid and probe of a design map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapOptions {
+    /// `Kcl` values (N/m), increasing.
+    pub kcl_n_per_m: Vec<f64>,
+    /// `Bcl` as multiples of the (43) minimum (>= 1).
+    pub bcl_factors: Vec<f64>,
+    /// The probe's external-force step (N).
+    pub probe_force_n: f64,
+    /// The probe's duration (s), at least 2.5 s after the step.
+    pub probe_s: f64,
+    /// Threads for the probe runs (`None`: all cores).
+    pub threads: Option<usize>,
+}
+
+impl Default for MapOptions {
+    /// 25 `Kcl` from 3e4 to 8e6 N/m (log-spaced), `Bcl` at 1, 1.5, 2 and 3 times the minimum,
+    /// a 200 N probe over 3.5 s.
+    fn default() -> Self {
+        let n = 25;
+        MapOptions {
+            kcl_n_per_m: (0..n).map(|i| 3e4 * (8e6_f64 / 3e4).powf(i as f64 / (n - 1) as f64)).collect(),
+            bcl_factors: vec![1.0, 1.5, 2.0, 3.0],
+            probe_force_n: 200.0,
+            probe_s: 3.5,
+            threads: None,
+        }
+    }
+}
+
+/// One `(Kcl, Bcl)` of the map.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MapPoint {
+    /// `Kcl` (N/m).
+    pub kcl_n_per_m: f64,
+    /// `Bcl` (N·s/m).
+    pub bcl_n_s_per_m: f64,
+    /// `Bcl` over the (43) minimum.
+    pub bcl_factor: f64,
+    /// `ρ` of the linearised loop without dry friction.
+    pub rho_without_dry_friction: f64,
+    /// `ρ` with dry friction at its small-signal slope.
+    pub rho_small_signal: f64,
+    /// Frequency (Hz) of the least damped mode (without dry friction).
+    pub dominant_mode_hz: f64,
+    /// The probe run's verdict.
+    pub verdict: Verdict,
+    /// Oscillation amplitude of the position at the end of the probe (m).
+    pub position_amplitude_m: f64,
+    /// Fraction of the probe's final samples at a flow limit.
+    pub flow_limit_fraction: f64,
+    /// Measured `ΔKcl` (%) from the probe; NaN if it did not settle.
+    pub dkcl_pct: f64,
+    /// (L5): the largest external-force step (N) within the valves' force rate.
+    pub max_force_step_n: f64,
+}
+
+/// The stability boundary at one `Bcl` multiple: the first unstable `Kcl` (N/m) by each
+/// method, `None` if the whole grid holds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Boundary {
+    /// `Bcl` over the (43) minimum.
+    pub bcl_factor: f64,
+    /// Linear, without dry friction (the lower end of the bracket).
+    pub linear_without_dry_friction_kcl: Option<f64>,
+    /// Linear, dry friction at its small-signal slope (the upper end).
+    pub linear_small_signal_kcl: Option<f64>,
+    /// The nonlinear probe runs.
+    pub simulated_kcl: Option<f64>,
+}
+
+/// A tuning the paper tested on this bench.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TestedPoint {
+    /// Where (scenario name).
+    pub label: String,
+    /// `Kcl` (N/m).
+    pub kcl_n_per_m: f64,
+    /// `Bcl` (N·s/m).
+    pub bcl_n_s_per_m: f64,
+}
+
+/// A bench's design map.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DesignMap {
+    /// The bench's name.
+    pub bench: String,
+    /// Its static limits (L2 at mid-stroke and ±40 % of the half stroke).
+    pub limits: StaticLimits,
+    /// The probe's force step (N).
+    pub probe_force_n: f64,
+    /// The position amplitude (m) under which a probe counts as settled.
+    pub noise_floor_m: f64,
+    /// The grid, `Bcl` multiple by `Bcl` multiple, `Kcl` increasing.
+    pub points: Vec<MapPoint>,
+    /// The boundary per `Bcl` multiple.
+    pub boundaries: Vec<Boundary>,
+    /// The paper's tested tunings (shipped [Abry16] benches only).
+    pub tested: Vec<TestedPoint>,
+}
+
+/// Computes the design map of `bench` (a controller tuned by `(Kcl, Bcl)`).
+pub fn design_map(bench: &Bench, opt: &MapOptions) -> Result<DesignMap, SimError> {
+    if opt.kcl_n_per_m.is_empty() || opt.bcl_factors.iter().any(|f| !(*f >= 1.0 && f.is_finite())) {
+        return Err(SimError::Mismatch("a design map needs Kcl values and Bcl factors >= 1".into()));
+    }
+    let probe_ok = opt.probe_s >= PROBE_STEP_S + 2.5 && opt.probe_force_n.is_finite() && opt.probe_force_n != 0.0;
+    if !probe_ok {
+        return Err(SimError::Mismatch(format!(
+            "the probe needs probe_s >= {} s and a finite, non-zero force",
+            PROBE_STEP_S + 2.5
+        )));
+    }
+    let half = bench.cylinder.geometry()?.half_stroke_m;
+    let limits = static_limits(bench, &[-0.4 * half, 0.0, 0.4 * half])?;
+    let grid: Vec<(f64, f64, f64)> = opt
+        .bcl_factors
+        .iter()
+        .flat_map(|&f| opt.kcl_n_per_m.iter().map(move |&k| (k, f)))
+        .map(|(k, f)| (k, f * limits.min_bcl_n_s_per_m(k), f))
+        .collect();
+    let tunings: Vec<(f64, Option<f64>)> = grid.iter().map(|&(k, b, _)| (k, Some(b))).collect();
+    let lin = |df: DryFriction, t: &[(f64, Option<f64>)]| {
+        linearise(bench, t, &LinearOptions { dry_friction: df, ..LinearOptions::default() })
+    };
+    let removed = lin(DryFriction::Removed, &tunings)?;
+    let small = lin(DryFriction::SmallSignal, &tunings)?;
+    let probe = probe_scenario(opt)?;
+    let sims = crate::sweep::sweep(&grid, opt.threads, |&(k, b, _)| probe_run(bench, &probe, opt, k, b));
+    let mut points = Vec::with_capacity(grid.len());
+    for (i, (&(k, b, f), s)) in grid.iter().zip(sims).enumerate() {
+        let s = s?;
+        points.push(MapPoint {
+            kcl_n_per_m: k,
+            bcl_n_s_per_m: b,
+            bcl_factor: f,
+            rho_without_dry_friction: removed[i].spectral_radius,
+            rho_small_signal: small[i].spectral_radius,
+            dominant_mode_hz: dominant_oscillation_hz(&removed[i]),
+            verdict: s.verdict,
+            position_amplitude_m: s.amplitude_m,
+            flow_limit_fraction: s.flow_limit_fraction,
+            dkcl_pct: s.dkcl_pct,
+            max_force_step_n: limits.max_force_step_n(k, b),
+        });
+    }
+    let mut boundaries = Vec::with_capacity(opt.bcl_factors.len());
+    for &f in &opt.bcl_factors {
+        let row: Vec<&MapPoint> = points.iter().filter(|p| p.bcl_factor == f).collect();
+        let linear = |df: DryFriction, rho: fn(&MapPoint) -> f64| -> Result<Option<f64>, SimError> {
+            let Some(i) = row.iter().position(|p| rho(p) >= 1.0) else { return Ok(None) };
+            if i == 0 {
+                return Ok(Some(row[0].kcl_n_per_m));
+            }
+            let (mut lo, mut hi) = (row[i - 1].kcl_n_per_m, row[i].kcl_n_per_m);
+            while hi / lo > 1.005 {
+                let mid = (lo * hi).sqrt();
+                let b = f * limits.min_bcl_n_s_per_m(mid);
+                let l = lin(df, &[(mid, Some(b))])?;
+                if l[0].stable() { lo = mid } else { hi = mid }
+            }
+            Ok(Some((lo * hi).sqrt()))
+        };
+        // the upper end: the first point above the first settled one that oscillates or
+        // diverges, refined by bisection between it and the point before (a slow creep,
+        // "settling", is not instability)
+        let unstable = |v: Verdict| matches!(v, Verdict::LimitCycle | Verdict::Diverged);
+        let first = row.iter().position(|p| p.verdict == Verdict::Settled);
+        let simulated = match first.and_then(|a| row[a..].iter().position(|p| unstable(p.verdict)).map(|i| a + i)) {
+            None => None,
+            Some(i) => {
+                let (mut lo, mut hi) = (row[i - 1].kcl_n_per_m, row[i].kcl_n_per_m);
+                for _ in 0..SIM_BISECTIONS {
+                    let mid = (lo * hi).sqrt();
+                    let p = probe_run(bench, &probe, opt, mid, f * limits.min_bcl_n_s_per_m(mid))?;
+                    if unstable(p.verdict) { hi = mid } else { lo = mid }
+                }
+                Some((lo * hi).sqrt())
+            }
+        };
+        boundaries.push(Boundary {
+            bcl_factor: f,
+            linear_without_dry_friction_kcl: linear(DryFriction::Removed, |p| p.rho_without_dry_friction)?,
+            linear_small_signal_kcl: linear(DryFriction::SmallSignal, |p| p.rho_small_signal)?,
+            simulated_kcl: simulated,
+        });
+    }
+    Ok(DesignMap {
+        bench: bench.name.clone(),
+        limits,
+        probe_force_n: opt.probe_force_n,
+        noise_floor_m: noise_floor_m(bench),
+        points,
+        boundaries,
+        tested: tested_points(bench)?,
+    })
+}
+
+/// The frequency (Hz) of the largest oscillatory mode; 0 if every mode is real.
+fn dominant_oscillation_hz(l: &Linearisation) -> f64 {
+    l.modes.iter().find(|m| m.im.abs() > 0.0).map_or(0.0, |m| m.frequency_hz)
+}
+
+fn probe_scenario(opt: &MapOptions) -> Result<Scenario, SimError> {
+    let text = format!(
+        "name = \"design_probe\"\ndescription = \"design-map probe: hold, then an external-force step\"\nduration_s = {:?}\n",
+        opt.probe_s
+    );
+    let mut sc = Scenario::from_toml(&text, std::path::Path::new("<design probe>"))?;
+    sc.force = vec![
+        ForceStep { time_s: 0.0, force_n: 0.0, ramp_s: 0.0 },
+        ForceStep { time_s: PROBE_STEP_S, force_n: opt.probe_force_n, ramp_s: 0.0 },
+    ];
+    Ok(sc)
+}
+
+#[derive(Debug, Clone)]
+struct Probe {
+    verdict: Verdict,
+    amplitude_m: f64,
+    flow_limit_fraction: f64,
+    dkcl_pct: f64,
+}
+
+fn probe_run(bench: &Bench, sc: &Scenario, opt: &MapOptions, kcl: f64, bcl: f64) -> Result<Probe, SimError> {
+    let ro = RunOptions { allow_infeasible: true, tuning: Some((kcl, Some(bcl))), ..RunOptions::default() };
+    let r = match run(bench, sc, &ro) {
+        Ok(r) => r,
+        // a plant driven non-finite has diverged
+        Err(SimError::NonFinite { .. }) => {
+            return Ok(Probe { verdict: Verdict::Diverged, amplitude_m: f64::NAN, flow_limit_fraction: f64::NAN, dkcl_pct: f64::NAN });
+        }
+        Err(e) => return Err(e),
+    };
+    let o = oscillation(&r.trace, bench)?
+        .ok_or_else(|| SimError::Mismatch("the design probe left no window for a verdict".into()))?;
+    let t = &r.trace.time_s;
+    let y = r.trace.col(crate::run::signals::POSITION)?;
+    let mean_in = |a: f64, b: f64| {
+        let (i, j) = (t.partition_point(|&x| x < a), t.partition_point(|&x| x < b));
+        y[i..j.max(i + 1).min(y.len())].iter().sum::<f64>() / (j.max(i + 1).min(y.len()) - i) as f64
+    };
+    let dy = (mean_in(opt.probe_s - 1.0, opt.probe_s) - mean_in(PROBE_STEP_S - 0.2, PROBE_STEP_S)).abs();
+    let dkcl_pct = if o.verdict == Verdict::Settled { 100.0 * (kcl - opt.probe_force_n.abs() / dy) / kcl } else { f64::NAN };
+    Ok(Probe { verdict: o.verdict, amplitude_m: o.position_amplitude_m, flow_limit_fraction: o.flow_limit_fraction, dkcl_pct })
+}
+
+/// The tunings of the shipped [Abry16] scenarios, for a bench whose name starts `abry16`.
+fn tested_points(bench: &Bench) -> Result<Vec<TestedPoint>, SimError> {
+    if !bench.name.starts_with("abry16") {
+        return Ok(Vec::new());
+    }
+    let mass = bench.cylinder.moving_mass_kg;
+    let mut out = Vec::new();
+    for &(name, _) in crate::catalogue::SCENARIOS {
+        if !name.starts_with("abry16") {
+            continue;
+        }
+        let sc = crate::catalogue::scenario(name)?;
+        for t in &sc.tuning {
+            let b = t.bcl_n_s_per_m.unwrap_or_else(|| pneu_core::control::min_damping(mass, t.kcl_n_per_m));
+            let p = TestedPoint { label: name.to_string(), kcl_n_per_m: t.kcl_n_per_m, bcl_n_s_per_m: b };
+            if !out.contains(&p) {
+                out.push(p);
+            }
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,12 @@
+//! What a bench can achieve, before and without a long simulation: the design map of
+//! [Abry16] Sec. VIII and XI.
+//! - [`limits`]: force capacity, reachable Kpneu, minimum Bcl, force rate and the largest
+//!   force step (static, from the cylinder, supply and valves);
+//! - [`linear`]: the sampled-data loop linearised about its rest point, its eigenvalues and
+//!   stability margin per `(Kcl, Bcl)`;
+//! - [`map`]: the design map over a `(Kcl, Bcl)` grid, linear and simulated boundaries that
+//!   check each other, the static limits and the measured stiffness error.
+
+pub mod linear;
+pub mod limits;
+pub mod map;

@@ -1,0 +1,191 @@
+//! Limit-cycle detection: does a run settle once its inputs stop changing, or does it keep
+//! oscillating? A run that "completes" can hide a bounded oscillation with a fifth of its
+//! samples at the valves' flow limit; this metric names it.
+//!
+//! The analysis window starts [`SETTLE_S`] after the last change of any input the loop is
+//! given (position reference, `Kcl`, `Bcl`, external force) and runs to the end; runs whose
+//! window is shorter than [`MIN_WINDOW_S`] (a reference that moves to the end) get no
+//! verdict. In the two halves `A`, `B` of the window:
+//! - the oscillation amplitude of the position error `y - yd` and of the pneumatic force is
+//!   half their range;
+//! - a sample is at a flow limit when a chamber's valve flow reaches 95 % of the largest flow
+//!   its valve (or the controller's limit) can pass at that chamber's pressure.
+//!
+//! Verdict, in this order:
+//! - **diverged**: the piston reaches 95 % of the half stroke in the window, the error
+//!   amplitude exceeds 20 % of the half stroke (a loss of control, not an oscillation one
+//!   tunes around), or it triples from `A` to `B` and exceeds 5 % of the half stroke;
+//! - **settled**: in `B` the error amplitude is below the noise floor [`noise_floor_m`] and
+//!   under 1 % of the samples are at a flow limit;
+//! - **settling**: above the floor but not swinging across its mean at least four times in
+//!   `B` (a slow creep: run longer);
+//! - **limit cycle**: anything else: an oscillation above the floor a second after the last
+//!   input change. Any loop mode damped enough to matter has decayed by then (a 60 Hz mode
+//!   with a damping ratio of 0.05 loses a factor e every 50 ms), so what still swings is a
+//!   bounded oscillation, however irregular.
+
+use serde::{Deserialize, Serialize};
+
+use crate::SimError;
+use crate::bench::Bench;
+use crate::record::Trace;
+use crate::run::signals as sig;
+
+/// Time (s) after the last input change before the window starts.
+pub const SETTLE_S: f64 = 0.5;
+/// Shortest window (s) that gets a verdict.
+pub const MIN_WINDOW_S: f64 = 0.2;
+
+/// What the end of a run does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    /// At rest within the noise floor.
+    Settled,
+    /// Still decaying at the end of the run.
+    Settling,
+    /// A bounded oscillation that does not decay.
+    LimitCycle,
+    /// Reached the end stops or grew without bound.
+    Diverged,
+}
+
+impl Verdict {
+    /// The name used in reports and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Verdict::Settled => "settled",
+            Verdict::Settling => "settling",
+            Verdict::LimitCycle => "limit cycle",
+            Verdict::Diverged => "diverged",
+        }
+    }
+}
+
+/// The oscillation metrics of a run's final window.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Oscillation {
+    /// Window start (s).
+    pub from_s: f64,
+    /// Window end (s).
+    pub to_s: f64,
+    /// Half the range of `y - yd` in the second half of the window (m).
+    pub position_amplitude_m: f64,
+    /// The same in the first half (m).
+    pub position_amplitude_first_m: f64,
+    /// Half the range of the pneumatic force in the second half (N).
+    pub force_amplitude_n: f64,
+    /// Fraction of the window's samples at a flow limit, in [0, 1].
+    pub flow_limit_fraction: f64,
+    /// The verdict.
+    pub verdict: Verdict,
+}
+
+fn half_range(x: &[f64]) -> f64 {
+    let (lo, hi) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+    if x.is_empty() { 0.0 } else { 0.5 * (hi - lo) }
+}
+
+/// Swings of `x` across its mean: transitions between above `mean + amp/2` and below
+/// `mean - amp/2` (`amp` half its range). A slow monotone creep makes one, a limit cycle two
+/// per period; noise near the mean makes none.
+fn swings(x: &[f64]) -> usize {
+    let amp = half_range(x);
+    let mean = x.iter().sum::<f64>() / x.len().max(1) as f64;
+    let mut side = 0_i8;
+    let mut n = 0;
+    for v in x {
+        let s = if *v > mean + 0.5 * amp { 1 } else if *v < mean - 0.5 * amp { -1 } else { 0 };
+        if s != 0 && s != side {
+            if side != 0 {
+                n += 1;
+            }
+            side = s;
+        }
+    }
+    n
+}
+
+/// The last time (s) any loop input changed: the position reference by more than 1 nm, the
+/// tuning by more than 1e-9 of itself, the external force by more than 1 mN (the motor's
+/// first-order lag approaches its command for ever).
+fn last_change(trace: &Trace) -> f64 {
+    let t = &trace.time_s;
+    let mut last = 0.0_f64;
+    let signals: [(&str, f64, f64); 4] =
+        [(sig::REF_POSITION, 1e-9, 0.0), (sig::KCL, 0.0, 1e-9), (sig::BCL, 0.0, 1e-9), (sig::EXTERNAL_FORCE, 1e-3, 0.0)];
+    for (name, abs, rel) in signals {
+        let Some(x) = trace.column(name) else { continue };
+        let changed = |i: usize| {
+            let (a, b) = (x[i], x[i - 1]);
+            let same = (a - b).abs() <= abs + rel * a.abs().max(b.abs()) || (a.is_nan() && b.is_nan());
+            !same
+        };
+        if let Some(i) = (1..x.len()).rev().find(|&i| changed(i)) {
+            last = last.max(t[i]);
+        }
+    }
+    last
+}
+
+/// The position amplitude (m) below which a run counts as at rest: `max(5 µm, position
+/// noise + resolution)`. The [Abry16] bench's sensors (2 µm noise, 0.8 µm steps) leave the piston
+/// jittering by about 1 µm at rest; its first limit cycles are 10 µm.
+pub fn noise_floor_m(bench: &Bench) -> f64 {
+    let s = &bench.sensors;
+    5e-6_f64.max(s.position_noise_m + s.position_resolution_m)
+}
+
+/// The oscillation metrics and verdict of `trace`, run on `bench`; `None` when the inputs
+/// change too close to the end for a window.
+pub fn oscillation(trace: &Trace, bench: &Bench) -> Result<Option<Oscillation>, SimError> {
+    let t = &trace.time_s;
+    let Some(&end) = t.last() else { return Ok(None) };
+    let from = last_change(trace) + SETTLE_S;
+    if end - from < MIN_WINDOW_S {
+        return Ok(None);
+    }
+    let a = t.partition_point(|&x| x < from);
+    let mid = t.partition_point(|&x| x < 0.5 * (from + end));
+    let (y, yd) = (trace.col(sig::POSITION)?, trace.col(sig::REF_POSITION)?);
+    let f = trace.col(sig::PNEUMATIC_FORCE)?;
+    let e: Vec<f64> = y.iter().zip(yd).map(|(a, b)| a - b).collect();
+    let (amp_a, amp_b) = (half_range(&e[a..mid]), half_range(&e[mid..]));
+    let geometry = bench.cylinder.geometry()?;
+    let half = geometry.half_stroke_m;
+    let valves = bench.valves.build(&bench.supply()).map_err(crate::error::within("valves"))?;
+    let cap = crate::design::limits::controller_max_flow(&bench.controller);
+    let (pp, pn) = (trace.col(sig::PRESSURE_P)?, trace.col(sig::PRESSURE_N)?);
+    let (qp, qn) = (trace.col(sig::VALVE_FLOW_P)?, trace.col(sig::VALVE_FLOW_N)?);
+    let tk = bench.supply.temperature_k;
+    let at_limit = |i: usize| {
+        let lim = valves.max_flows([pp[i], pn[i]], tk);
+        [(qp[i], lim[0]), (qn[i], lim[1])].iter().any(|&(q, (fill, exhaust))| {
+            let l = if q >= 0.0 { fill.min(cap) } else { exhaust.min(cap) };
+            q.abs() >= 0.95 * l
+        })
+    };
+    let n = t.len() - a;
+    let limited = (a..t.len()).filter(|&i| at_limit(i)).count();
+    let fraction = limited as f64 / n.max(1) as f64;
+    let floor = noise_floor_m(bench);
+    let peak = y[a..].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let verdict = if !(peak < 0.95 * half) || amp_b > 0.2 * half || (amp_b > 3.0 * amp_a && amp_b > 0.05 * half) {
+        Verdict::Diverged
+    } else if amp_b < floor && fraction < 0.01 {
+        Verdict::Settled
+    } else if swings(&e[mid..]) < 4 {
+        Verdict::Settling
+    } else {
+        Verdict::LimitCycle
+    };
+    Ok(Some(Oscillation {
+        from_s: from,
+        to_s: end,
+        position_amplitude_m: amp_b,
+        position_amplitude_first_m: amp_a,
+        force_amplitude_n: half_range(&f[mid..]),
+        flow_limit_fraction: fraction,
+        verdict,
+    }))
+}

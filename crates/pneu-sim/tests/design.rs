@@ -1,0 +1,241 @@
+//! The design map (issue 13): static limits against hand calculations, the linearisation
+//! against the poles the law is designed for, the linear boundary against the nonlinear one,
+//! and the limit-cycle verdict.
+#![allow(clippy::unwrap_used, clippy::too_many_arguments)]
+
+mod common;
+
+use common::{backstepping, bench};
+use pneu_sim::bench::controller::ControllerSpec;
+use pneu_sim::bench::cylinder::CylinderSpec;
+use pneu_sim::design::limits::{force_rate_per_newton, static_limits};
+use pneu_sim::design::linear::{DryFriction, LinearOptions, linearise};
+use pneu_sim::design::map::{Boundary, MapOptions, design_map};
+use pneu_sim::plant::valves::ValveSpec;
+use pneu_sim::scenario::Scenario;
+use pneu_sim::verdict::{Verdict, oscillation};
+use pneu_sim::{RunOptions, run};
+
+/// Kpneu by (14) generalised, by hand: `k*(AP²*p/(V0P + AP*(L/2 + y)) + AN²*p/(V0N + AN*(L/2 - y)))`.
+fn kpneu(k: f64, ap: f64, an: f64, v0p: f64, v0n: f64, half: f64, y: f64, p: f64) -> f64 {
+    k * (ap * ap * p / (v0p + ap * (half + y)) + an * an * p / (v0n + an * (half - y)))
+}
+
+#[test]
+fn static_limits_match_hand_calculations_on_two_cylinders() {
+    // [Abry16]: 7238 mm² both sides, 50 mm stroke, 20 cm³ dead volumes, 7 bar, k = 1.2
+    let b = bench("abry16_realistic");
+    let ys = [-0.01, 0.0, 0.015];
+    let l = static_limits(&b, &ys).unwrap();
+    let a = 7.238e-3;
+    assert!((l.force_capacity_n[0] - 6e5 * a).abs() < 1e-9 * 6e5 * a);
+    assert!((l.force_capacity_n[1] - 6e5 * a).abs() < 1e-9 * 6e5 * a);
+    for (r, &y) in l.kpneu.iter().zip(&ys) {
+        let lo = kpneu(1.2, a, a, 2e-5, 2e-5, 0.025, y, 1e5);
+        let hi = kpneu(1.2, a, a, 2e-5, 2e-5, 0.025, y, 7e5);
+        assert!((r.min_n_per_m - lo).abs() < 1e-9 * lo, "{y}: {} vs {lo}", r.min_n_per_m);
+        assert!((r.max_n_per_m - hi).abs() < 1e-9 * hi, "{y}: {} vs {hi}", r.max_n_per_m);
+    }
+    // a 50/20 mm single-rod cylinder, 200 mm stroke, 6 bar, 5 cm³ dead volumes
+    let mut s = bench("abry16_realistic");
+    s.cylinder = CylinderSpec {
+        bore_m: Some(0.05),
+        rod_m: Some(0.02),
+        through_rod: false,
+        area_p_m2: None,
+        area_n_m2: None,
+        stroke_m: 0.2,
+        dead_volume_p_m3: Some(5e-6),
+        dead_volume_n_m3: Some(5e-6),
+        dead_length_p_m: None,
+        dead_length_n_m: None,
+        moving_mass_kg: 20.0,
+        ..b.cylinder
+    };
+    s.supply.pressure_pa = 6e5;
+    s.plant_step_s = 2e-4; // the lighter piston's friction mode needs a shorter step
+    backstepping(&mut s).kcl_n_per_m = 1e5;
+    let ys = [-0.05, 0.0, 0.08];
+    let l = static_limits(&s, &ys).unwrap();
+    let ap = std::f64::consts::PI / 4.0 * 0.05 * 0.05;
+    let an = ap - std::f64::consts::PI / 4.0 * 0.02 * 0.02;
+    assert!((l.force_capacity_n[0] - 5e5 * ap).abs() < 1e-9 * 5e5 * ap);
+    assert!((l.force_capacity_n[1] - 5e5 * an).abs() < 1e-9 * 5e5 * an);
+    for (r, &y) in l.kpneu.iter().zip(&ys) {
+        let lo = kpneu(1.2, ap, an, 5e-6, 5e-6, 0.1, y, 1e5);
+        let hi = kpneu(1.2, ap, an, 5e-6, 5e-6, 0.1, y, 6e5);
+        assert!((r.min_n_per_m - lo).abs() < 1e-9 * lo && (r.max_n_per_m - hi).abs() < 1e-9 * hi, "{y}");
+    }
+    // (L3) is (43)
+    assert!((l.min_bcl_n_s_per_m(1e5) - 2.0 * (20.0_f64 * (1e5 - 20.0)).sqrt()).abs() < 1e-9);
+}
+
+#[test]
+fn force_rate_and_force_step_follow_the_closed_loop_response() {
+    // overdamped M a + B v + K y = -1: closed form with roots r1, r2
+    let (m, b, k, c): (f64, f64, f64, f64) = (125.0, 150.0, 5e5, 4e4);
+    let d = (c * c - 4.0 * m * k).sqrt();
+    let (r1, r2) = ((-c + d) / (2.0 * m), (-c - d) / (2.0 * m));
+    let peak = (0..200_000)
+        .map(|i| {
+            let t = i as f64 * 1e-6;
+            let v = -((r1 * t).exp() - (r2 * t).exp()) / (m * (r1 - r2));
+            let a = -(r1 * (r1 * t).exp() - r2 * (r2 * t).exp()) / (m * (r1 - r2));
+            (k * v + (c - b) * a).abs()
+        })
+        .fold(0.0, f64::max);
+    let g = force_rate_per_newton(m, b, k, c);
+    // the closed form is sampled every 1 µs (ωn = 63 rad/s): its peak to about 1e-6
+    assert!((g - peak).abs() < 1e-5 * peak, "{g} vs {peak}");
+    // at t = 0+ the rate is (B - b)/M per newton, a lower bound of the peak
+    assert!(g >= (c - b) / m * (1.0 - 1e-12));
+    // (L4) at rest by hand, the largest force step is rate/g
+    let bench = bench("abry16_realistic");
+    let l = static_limits(&bench, &[0.0]).unwrap();
+    let [(fill, _), (_, exhaust)] = l.max_flow_kg_s;
+    let v = 2e-5 + 7.238e-3 * 0.025;
+    let want = 1.2 * 287.0 * 293.0 * 7.238e-3 * (fill + exhaust) / v;
+    assert!((l.max_force_rate_n_s[0] - want).abs() < 1e-9 * want);
+    // the valves limit fill to the 25 g/s controller limit and exhaust to the MPYE's own
+    assert!(fill <= 0.025 && exhaust > 0.0 && exhaust < fill);
+    let step = l.max_force_step_n(k, c);
+    assert!((step - l.max_force_rate_n_s[0].min(l.max_force_rate_n_s[1]) / g).abs() < 1e-9 * step);
+}
+
+/// On its own model with exact sensors and a fast sample, the law's linearised loop has the
+/// poles it is designed for: the position block `s² + (C1+C2)s + C1C2 + 1` ((36), (39)), the
+/// stiffness loop `-C4`, the force loop `s² + C3 s + Ki` (a double root at -100 1/s for the
+/// defaults) and the motor's `-1/τ`.
+#[test]
+fn linearisation_recovers_the_designed_poles() {
+    let mut b = bench("abry16_ideal");
+    b.plant_step_s = 1e-6;
+    let s = backstepping(&mut b);
+    s.sample_period_s = 1e-5;
+    s.model.dry_friction_n = Some(0.0);
+    let (kcl, bcl, m) = (5e5, 3e4, 125.0);
+    let l = linearise(&b, &[(kcl, Some(bcl))], &LinearOptions::default()).unwrap();
+    let ts = 1e-5;
+    let poles: Vec<(f64, f64)> =
+        l[0].modes.iter().filter(|x| x.magnitude > 1e-6).map(|x| (x.magnitude.ln() / ts, x.im.atan2(x.re) / ts)).collect();
+    let real = |want: f64, tol: f64| {
+        assert!(
+            poles.iter().any(|p| p.1.abs() < 1e-9 && ((p.0 - want) / want).abs() < tol),
+            "no pole at {want}: {poles:?}"
+        )
+    };
+    let (sum, prod) = (bcl / m, kcl / m);
+    let d = (sum * sum - 4.0 * prod).sqrt();
+    // O(Ts) discretisation and the weak coupling through the stiffness loop: 1 %
+    real(-(sum - d) / 2.0, 1e-2);
+    real(-(sum + d) / 2.0, 1e-2);
+    real(-30.0, 1e-2);
+    real(-125.0, 1e-6);
+    // the force loop's double root splits (a double root moves by the square root of any
+    // perturbation); its sum and product stay within 2 %
+    let pair: Vec<&(f64, f64)> = poles.iter().filter(|p| p.1 > 0.0).collect();
+    assert_eq!(pair.len(), 1, "{poles:?}");
+    let (re, im) = *pair[0];
+    assert!(((2.0 * re) + 200.0).abs() < 0.02 * 200.0, "{re}");
+    assert!(((re * re + im * im) - 1e4).abs() < 0.02 * 1e4, "{re} {im}");
+    assert!(l[0].stable() && l[0].fixed_point_residual < 1e-6);
+}
+
+fn boundary(b: &pneu_sim::bench::Bench, factors: &[f64]) -> Vec<Boundary> {
+    let opt = MapOptions { bcl_factors: factors.to_vec(), ..MapOptions::default() };
+    design_map(b, &opt).unwrap().boundaries
+}
+
+/// Without dry friction the two linear readings coincide; on the ideal plant with a 2 ms
+/// valve lag the nonlinear loop then loses stability where the linear one does.
+#[test]
+fn linear_and_simulated_boundaries_agree_on_the_lagged_ideal_plant() {
+    let mut b = bench("abry16_ideal");
+    b.valves = ValveSpec::Ideal { time_constant_s: 2e-3 };
+    backstepping(&mut b).model.dry_friction_n = Some(0.0);
+    for r in boundary(&b, &[1.0, 2.0]) {
+        let (lo, hi, sim) = (
+            r.linear_without_dry_friction_kcl.unwrap(),
+            r.linear_small_signal_kcl.unwrap(),
+            r.simulated_kcl.unwrap(),
+        );
+        assert!((lo - hi).abs() < 1e-9 * lo, "{r:?}");
+        // the probe's growth must pass the 5 µm floor within its 3 s: a loop just past ρ = 1
+        // grows too slowly for that, so the simulated end sits up to 2 % higher (measured:
+        // 0.5 % at Bcl min, 1.3 % at 2x)
+        assert!(sim >= lo * 0.995 && sim <= lo * 1.03, "{r:?}");
+    }
+}
+
+/// On the realistic bench with the force-gain budget off and no spool overlap, the nonlinear
+/// boundary lies inside the linear bracket; with the overlap it lies above it, since the dead
+/// band lowers the valve gain for small oscillations.
+#[test]
+fn linear_bracket_holds_the_realistic_boundary() {
+    let mut b = bench("abry16_realistic");
+    backstepping(&mut b).force_gain_budget_per_s = None;
+    let mut flat = b.clone();
+    if let ValveSpec::Servovalves(v) = &mut flat.valves {
+        v.overlap = 0.0;
+    }
+    let with_overlap = boundary(&b, &[1.0, 1.5]);
+    for (r, o) in boundary(&flat, &[1.0, 1.5]).iter().zip(&with_overlap) {
+        let (lo, hi) = (r.linear_without_dry_friction_kcl.unwrap(), r.linear_small_signal_kcl.unwrap());
+        let sim = r.simulated_kcl.unwrap();
+        // measured at Bcl min: 1.24e6 <= 1.41e6 <= 1.47e6; 1 % for the bisection's resolution
+        assert!(sim >= lo * 0.99 && sim <= hi * 1.01, "{r:?}");
+        let s = o.simulated_kcl.unwrap();
+        assert!(s > hi && s < 2.0 * hi, "{o:?}");
+    }
+    // the README's figure: the law without the budget limit-cycles from about 1.7e6 N/m
+    let s = with_overlap[0].simulated_kcl.unwrap();
+    assert!((1.5e6..1.95e6).contains(&s), "{s}");
+}
+
+fn probe(b: &pneu_sim::bench::Bench, kcl: f64) -> Verdict {
+    let sc = Scenario::from_toml(
+        "name = \"probe\"\nduration_s = 3.5\nforce = [{ time_s = 0.0, force_n = 0.0 }, { time_s = 0.5, force_n = 200.0 }]\n",
+        std::path::Path::new("probe.toml"),
+    )
+    .unwrap();
+    let r = run(b, &sc, &RunOptions { allow_infeasible: true, tuning: Some((kcl, None)), ..RunOptions::default() }).unwrap();
+    oscillation(&r.trace, b).unwrap().unwrap().verdict
+}
+
+#[test]
+fn verdict_names_settled_limit_cycle_and_diverged() {
+    let b = bench("abry16_realistic");
+    assert_eq!(probe(&b, 5e5), Verdict::Settled);
+    // the paper's law with C3 = 400 1/s on the 100 Hz valves at 500 Hz
+    let mut c3 = b.clone();
+    let s = backstepping(&mut c3);
+    s.c3_per_s = 400.0;
+    s.force_gain_budget_per_s = None;
+    assert_eq!(probe(&c3, 5e5), Verdict::LimitCycle);
+    // deliberately unstable: Kcl = 2e7 N/m without the budget swings over a fifth of the stroke
+    let mut wild = b.clone();
+    backstepping(&mut wild).force_gain_budget_per_s = None;
+    assert_eq!(probe(&wild, 2e7), Verdict::Diverged);
+    // a run whose reference moves to the end gets no verdict
+    let sine = Scenario::from_toml(
+        "name = \"sine\"\nduration_s = 2.0\nposition = { kind = \"sine\", amplitude_m = 0.005, frequency_hz = 1.0, start_s = 0.0 }\n",
+        std::path::Path::new("sine.toml"),
+    )
+    .unwrap();
+    let r = run(&b, &sine, &RunOptions::default()).unwrap();
+    assert!(oscillation(&r.trace, &b).unwrap().is_none());
+}
+
+#[test]
+fn bad_design_requests_are_refused() {
+    let b = bench("abry16_realistic");
+    let bad = MapOptions { bcl_factors: vec![0.5], ..MapOptions::default() };
+    assert!(design_map(&b, &bad).is_err());
+    let short = MapOptions { probe_s: 1.0, ..MapOptions::default() };
+    assert!(design_map(&b, &short).is_err());
+    // a switching controller has no linearisation
+    let z = bench("zheng16_onoff");
+    assert!(matches!(z.controller, ControllerSpec::Predictive(_)));
+    let e = linearise(&z, &[(1e5, None)], &LinearOptions { dry_friction: DryFriction::Removed, ..LinearOptions::default() });
+    assert!(e.unwrap_err().to_string().contains("no linearisation"));
+}
