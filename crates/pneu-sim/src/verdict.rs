@@ -95,7 +95,13 @@ fn swings(x: &[f64]) -> usize {
     let mut side = 0_i8;
     let mut n = 0;
     for v in x {
-        let s = if *v > mean + 0.5 * amp { 1 } else if *v < mean - 0.5 * amp { -1 } else { 0 };
+        let s = if *v > mean + 0.5 * amp {
+            1
+        } else if *v < mean - 0.5 * amp {
+            -1
+        } else {
+            0
+        };
         if s != 0 && s != side {
             if side != 0 {
                 n += 1;
@@ -112,8 +118,12 @@ fn swings(x: &[f64]) -> usize {
 fn last_change(trace: &Trace) -> f64 {
     let t = &trace.time_s;
     let mut last = 0.0_f64;
-    let signals: [(&str, f64, f64); 4] =
-        [(sig::REF_POSITION, 1e-9, 0.0), (sig::KCL, 0.0, 1e-9), (sig::BCL, 0.0, 1e-9), (sig::EXTERNAL_FORCE, 1e-3, 0.0)];
+    let signals: [(&str, f64, f64); 4] = [
+        (sig::REF_POSITION, 1e-9, 0.0),
+        (sig::KCL, 0.0, 1e-9),
+        (sig::BCL, 0.0, 1e-9),
+        (sig::EXTERNAL_FORCE, 1e-3, 0.0),
+    ];
     for (name, abs, rel) in signals {
         let Some(x) = trace.column(name) else { continue };
         let changed = |i: usize| {

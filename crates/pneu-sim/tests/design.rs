@@ -116,8 +116,12 @@ fn linearisation_recovers_the_designed_poles() {
     let (kcl, bcl, m) = (5e5, 3e4, 125.0);
     let l = linearise(&b, &[(kcl, Some(bcl))], &LinearOptions::default()).unwrap();
     let ts = 1e-5;
-    let poles: Vec<(f64, f64)> =
-        l[0].modes.iter().filter(|x| x.magnitude > 1e-6).map(|x| (x.magnitude.ln() / ts, x.im.atan2(x.re) / ts)).collect();
+    let poles: Vec<(f64, f64)> = l[0]
+        .modes
+        .iter()
+        .filter(|x| x.magnitude > 1e-6)
+        .map(|x| (x.magnitude.ln() / ts, x.im.atan2(x.re) / ts))
+        .collect();
     let real = |want: f64, tol: f64| {
         assert!(
             poles.iter().any(|p| p.1.abs() < 1e-9 && ((p.0 - want) / want).abs() < tol),
@@ -154,11 +158,8 @@ fn linear_and_simulated_boundaries_agree_on_the_lagged_ideal_plant() {
     b.valves = ValveSpec::Ideal { time_constant_s: 2e-3 };
     backstepping(&mut b).model.dry_friction_n = Some(0.0);
     for r in boundary(&b, &[1.0, 2.0]) {
-        let (lo, hi, sim) = (
-            r.linear_without_dry_friction_kcl.unwrap(),
-            r.linear_small_signal_kcl.unwrap(),
-            r.simulated_kcl.unwrap(),
-        );
+        let (lo, hi, sim) =
+            (r.linear_without_dry_friction_kcl.unwrap(), r.linear_small_signal_kcl.unwrap(), r.simulated_kcl.unwrap());
         assert!((lo - hi).abs() < 1e-9 * lo, "{r:?}");
         // the probe's growth must pass the 5 µm floor within its 3 s: a loop just past ρ = 1
         // grows too slowly for that, so the simulated end sits up to 2 % higher (measured:
@@ -198,7 +199,8 @@ fn probe(b: &pneu_sim::bench::Bench, kcl: f64) -> Verdict {
         std::path::Path::new("probe.toml"),
     )
     .unwrap();
-    let r = run(b, &sc, &RunOptions { allow_infeasible: true, tuning: Some((kcl, None)), ..RunOptions::default() }).unwrap();
+    let r = run(b, &sc, &RunOptions { allow_infeasible: true, tuning: Some((kcl, None)), ..RunOptions::default() })
+        .unwrap();
     oscillation(&r.trace, b).unwrap().unwrap().verdict
 }
 
@@ -236,6 +238,10 @@ fn bad_design_requests_are_refused() {
     // a switching controller has no linearisation
     let z = bench("zheng16_onoff");
     assert!(matches!(z.controller, ControllerSpec::Predictive(_)));
-    let e = linearise(&z, &[(1e5, None)], &LinearOptions { dry_friction: DryFriction::Removed, ..LinearOptions::default() });
+    let e = linearise(
+        &z,
+        &[(1e5, None)],
+        &LinearOptions { dry_friction: DryFriction::Removed, ..LinearOptions::default() },
+    );
     assert!(e.unwrap_err().to_string().contains("no linearisation"));
 }

@@ -161,11 +161,9 @@ pub fn linearise(
 /// The friction law with its dry part removed (D5).
 fn viscous_only(f: &Friction) -> Friction {
     match *f {
-        Friction::Stribeck(p) => Friction::Stribeck(crate::plant::friction::FrictionParams {
-            coulomb_n: 0.0,
-            static_n: 0.0,
-            ..p
-        }),
+        Friction::Stribeck(p) => {
+            Friction::Stribeck(crate::plant::friction::FrictionParams { coulomb_n: 0.0, static_n: 0.0, ..p })
+        }
         Friction::Model { viscous_n_s_per_m, friction_velocity_m_s, .. } => {
             Friction::Model { viscous_n_s_per_m, dry_friction_n: 0.0, friction_velocity_m_s }
         }
@@ -238,10 +236,12 @@ impl<P: SimPlant<N>, C: Controller<f64> + Clone, const N: usize> Sampled<P, C, N
         let delay = CommandDelay::new(plant.dead_time_s(), ts, plant.idle_command());
         let delay_len = delay.pending().count();
         let mut names: Vec<String> = plant.state_names().iter().map(|s| format!("plant.{s}")).collect();
-        names.extend(["previous_position_m", "filtered_velocity_m_s", "delayed_position_m", "delayed_velocity_m_s"]
-            .iter()
-            .chain(&["delayed_pressure_p_pa", "delayed_pressure_n_pa"])
-            .map(|s| format!("sensors.{s}")));
+        names.extend(
+            ["previous_position_m", "filtered_velocity_m_s", "delayed_position_m", "delayed_velocity_m_s"]
+                .iter()
+                .chain(&["delayed_pressure_p_pa", "delayed_pressure_n_pa"])
+                .map(|s| format!("sensors.{s}")),
+        );
         names.extend((0..ctl_len).map(|i| format!("controller.state_{i}")));
         for k in 0..delay_len {
             for c in kind.column_names().iter().chain(["unused"].iter()).take(2) {

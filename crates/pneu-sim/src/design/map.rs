@@ -265,7 +265,12 @@ fn probe_run(bench: &Bench, sc: &Scenario, opt: &MapOptions, kcl: f64, bcl: f64)
         Ok(r) => r,
         // a plant driven non-finite has diverged
         Err(SimError::NonFinite { .. }) => {
-            return Ok(Probe { verdict: Verdict::Diverged, amplitude_m: f64::NAN, flow_limit_fraction: f64::NAN, dkcl_pct: f64::NAN });
+            return Ok(Probe {
+                verdict: Verdict::Diverged,
+                amplitude_m: f64::NAN,
+                flow_limit_fraction: f64::NAN,
+                dkcl_pct: f64::NAN,
+            });
         }
         Err(e) => return Err(e),
     };
@@ -278,8 +283,14 @@ fn probe_run(bench: &Bench, sc: &Scenario, opt: &MapOptions, kcl: f64, bcl: f64)
         y[i..j.max(i + 1).min(y.len())].iter().sum::<f64>() / (j.max(i + 1).min(y.len()) - i) as f64
     };
     let dy = (mean_in(opt.probe_s - 1.0, opt.probe_s) - mean_in(PROBE_STEP_S - 0.2, PROBE_STEP_S)).abs();
-    let dkcl_pct = if o.verdict == Verdict::Settled { 100.0 * (kcl - opt.probe_force_n.abs() / dy) / kcl } else { f64::NAN };
-    Ok(Probe { verdict: o.verdict, amplitude_m: o.position_amplitude_m, flow_limit_fraction: o.flow_limit_fraction, dkcl_pct })
+    let dkcl_pct =
+        if o.verdict == Verdict::Settled { 100.0 * (kcl - opt.probe_force_n.abs() / dy) / kcl } else { f64::NAN };
+    Ok(Probe {
+        verdict: o.verdict,
+        amplitude_m: o.position_amplitude_m,
+        flow_limit_fraction: o.flow_limit_fraction,
+        dkcl_pct,
+    })
 }
 
 /// The tunings of the shipped [Abry16] scenarios, for a bench whose name starts `abry16`.

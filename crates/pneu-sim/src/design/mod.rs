@@ -7,6 +7,6 @@
 //! - [`map`]: the design map over a `(Kcl, Bcl)` grid, linear and simulated boundaries that
 //!   check each other, the static limits and the measured stiffness error.
 
-pub mod linear;
 pub mod limits;
+pub mod linear;
 pub mod map;

@@ -127,7 +127,8 @@ impl Sensors {
     pub fn set_state(&mut self, s: &[f64; 6]) {
         self.last_position = Some(s[0]);
         self.velocity_state = s[1];
-        self.delayed = Some(Readings { position_m: s[2], velocity_m_s: s[3], pressure_p_pa: s[4], pressure_n_pa: s[5] });
+        self.delayed =
+            Some(Readings { position_m: s[2], velocity_m_s: s[3], pressure_p_pa: s[4], pressure_n_pa: s[5] });
     }
 
     /// Samples the true state `(y, v, pP, pN)` taken every `ts_s` seconds.
