@@ -64,3 +64,25 @@ def test_python_quick_start_runs(tmp_path, capsys):
         os.chdir(cwd)
     assert (tmp_path / "test2.mcap").stat().st_size > 100_000
     assert "nan" not in capsys.readouterr().out.lower()
+
+
+def test_design_map_section_gives_the_output_the_readme_shows(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    blocks = _blocks("What your actuator can hold: the design map")
+    assert [b[0] for b in blocks] == ["sh", "text", "python"]
+    r = _pneu(blocks[0][1].strip(), tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout == blocks[1][1], f"README shows\n{blocks[1][1]}\nthe command prints\n{r.stdout}"
+    assert (tmp_path / "pneu-design" / "design_abry16_realistic.png").exists()
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    capsys.readouterr()
+    try:
+        exec(compile(blocks[2][1], "README design map", "exec"), {})
+    finally:
+        os.chdir(cwd)
+    lo, hi, sim = (float(x) for x in capsys.readouterr().out.splitlines()[0].split())
+    # the figures the section quotes: bracket 1.24e6-1.47e6, limit cycle from 1.73e6 N/m
+    assert (round(lo, -4), round(hi, -4), round(sim, -4)) == (1.24e6, 1.47e6, 1.73e6)
+    for figure in ("1.24e6-1.47e6", "1.73e6", "1.41e6"):
+        assert figure in README

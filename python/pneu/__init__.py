@@ -25,6 +25,7 @@ from pneu._pneu import (
 )
 from pneu.control import Backstepping, PidSpring, PredictiveController, Predictor, Spring
 from pneu import params
+from pneu.design import DesignMap, design
 from pneu.files import Bench, Scenario
 from pneu.results import ScenarioReport, SimResult, SpringMetrics, StiffnessMeasure, reproduce, simulate, sweep_kcl
 from pneu.tuning import regulation_tf
@@ -32,7 +33,9 @@ from pneu.tuning import regulation_tf
 __all__ = [
     "Backstepping",
     "Bench",
+    "DesignMap",
     "Scenario",
+    "design",
     "bench_names",
     "scenario_toml",
     "shipped_scenario_names",

@@ -136,6 +136,13 @@ def bench_new(
 ) -> str:
     """A complete bench TOML for a cylinder (SI units, supply in Pa absolute)."""
 
+def design_map(
+    bench_json: str,
+    kcl: list[float] | None = None,
+    bcl_factors: list[float] | None = None,
+    probe_force_n: float | None = None,
+    probe_s: float | None = None,
+) -> str: ...
 def simulate(
     scenario_json: str,
     bench_json: str,

@@ -127,6 +127,42 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _design(args: argparse.Namespace) -> int:
+    from pneu.design import design
+
+    try:
+        factors = [float(f) for f in args.bcl_factors.split(",")] if args.bcl_factors else None
+        kcl = None
+        if args.kcl:
+            lo, hi = (float(x) for x in args.kcl.split(".."))
+            n = args.points
+            kcl = [lo * (hi / lo) ** (i / (n - 1)) for i in range(n)]
+        m = design(args.bench, kcl_n_per_m=kcl, bcl_factors=factors, probe_force_n=args.probe_force)
+    except (ValueError, OSError) as e:
+        print(f"pneu design: {e}", file=sys.stderr)
+        return 2
+    print(m.table())
+    try:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        _write_json(out / f"design_{m.bench}.json", m.data)
+        wrote = [str(out / f"design_{m.bench}.json")]
+        if _have_matplotlib("design"):
+            wrote.append(str(m.plot(out)))
+    except OSError as e:
+        print(f"pneu design: {e}", file=sys.stderr)
+        return 2
+    print(f"wrote {' and '.join(wrote)}")
+    return 0
+
+
+def _kcl_range(s: str) -> str:
+    lo, hi = (float(x) for x in s.split(".."))  # argparse turns a ValueError into a usage error
+    if not (0 < lo < hi):
+        raise ValueError(s)
+    return s
+
+
 def _bench(args: argparse.Namespace) -> int:
     from pneu.files import Bench
 
@@ -213,6 +249,14 @@ def main(argv: list[str] | None = None) -> int:
     u.add_argument("--mcap", help="write the trace as MCAP")
     u.add_argument("--csv", help="write the trace as CSV")
     u.set_defaults(func=_run)
+    d = sub.add_parser("design", help="the design map: which (Kcl, Bcl) a bench holds, linear and simulated")
+    d.add_argument("bench", nargs="?", default="abry16_realistic", help="a shipped bench or a bench .toml (default abry16_realistic)")
+    d.add_argument("--out", default="pneu-design", help="folder for design_BENCH.json and .png (default pneu-design)")
+    d.add_argument("--kcl", type=_kcl_range, help="Kcl range FROM..TO (N/m), log-spaced (default 3e4..8e6)")
+    d.add_argument("--points", type=int, default=25, help="Kcl values with --kcl (default 25)")
+    d.add_argument("--bcl-factors", help="Bcl as multiples of the (43) minimum, comma-separated (default 1,1.5,2,3)")
+    d.add_argument("--probe-force", type=float, help="the probe's external-force step (N), default 200")
+    d.set_defaults(func=_design)
     b = sub.add_parser("bench", help="show, export, create or check a bench")
     bsub = b.add_subparsers(dest="action", required=True)
     for act, hlp in [("show", "print a bench as TOML"), ("export", "write a bench as TOML")]:

@@ -104,3 +104,73 @@ def fig16(rows: list[Mapping[str, Any]], out: Path) -> Path:
     ax[1].set_xlabel("Kcl [N/m]")
     ax[1].legend(loc="upper left")
     return _save(fig, "abry16_test6 (Fig. 16)", out / "abry16_test6.png")
+
+
+def design_map(m: Any, out: Path) -> Path:
+    """The design map over ``Kcl`` (log) and ``Bcl`` as a multiple of its (43) minimum: probe
+    verdicts and measured ``|ΔKcl|``, the linear and simulated stability boundaries, the
+    reachable Kpneu at mid-stroke, the largest force step (L5) and the paper's tested tunings."""
+    from pneu.design import _VERDICT_STYLE, _num
+
+    plt = _plt()
+    pts = m.points
+    mass = m.limits["mass_kg"]
+    bmin = lambda kcl: 2 * np.sqrt(mass * (np.asarray(kcl) - mass))  # noqa: E731
+    fig, ax = plt.subplots(figsize=(9.5, 6))
+    k = np.array([p["kcl_n_per_m"] for p in pts])
+    f = np.array([p["bcl_factor"] for p in pts])
+    # reachable Kpneu at mid-stroke (static, L2)
+    k0 = next(r for r in m.limits["kpneu"] if r["position_m"] == 0.0)
+    ax.axvspan(k0["min_n_per_m"], k0["max_n_per_m"], color="tab:blue", alpha=0.08,
+               label="reachable Kpneu at mid-stroke (L2)")
+    # probe verdicts; settled points by |dKcl|
+    for v, (marker, colour, label) in _VERDICT_STYLE.items():
+        sel = [i for i, p in enumerate(pts) if p["verdict"] == v]
+        if not sel:
+            continue
+        if v == "settled":
+            d = np.array([abs(_num(pts[i]["dkcl_pct"])) for i in sel])
+            for lo, hi, face, lab in [(0, 5, colour, "settled, |ΔKcl| < 5 %"),
+                                      (5, 10, "gold", "settled, |ΔKcl| 5-10 %"),
+                                      (10, np.inf, "white", "settled, |ΔKcl| > 10 %")]:
+                s = [i for i, x in zip(sel, d) if lo <= x < hi]
+                if s:
+                    ax.scatter(k[s], f[s], marker=marker, s=46, facecolors=face, edgecolors=colour,
+                               label=lab, zorder=3)
+        else:
+            ax.scatter(k[sel], f[sel], marker=marker, s=46, color=colour, label=label, zorder=3)
+    # the boundaries, one Kcl per Bcl multiple
+    for key, style, label in [("linear_without_dry_friction_kcl", "--", "linear boundary, no dry friction"),
+                              ("linear_small_signal_kcl", ":", "linear boundary, small-signal dry friction"),
+                              ("simulated_kcl", "-", "simulated boundary (probe runs)")]:
+        rows = [(r[key], r["bcl_factor"]) for r in m.boundaries if r[key] is not None]
+        if rows:
+            ax.plot([x for x, _ in rows], [y for _, y in rows], style, color="black", lw=1.8,
+                    marker="D", ms=4, label=label, zorder=4)
+    # static: the largest force step within the valves' force rate (L5), on the grid
+    step = np.array([p["max_force_step_n"] for p in pts])
+    ks, fs = sorted(set(k)), sorted(set(f))
+    if len(fs) > 1 and len(ks) * len(fs) == len(pts):
+        grid = {(p["kcl_n_per_m"], p["bcl_factor"]): p["max_force_step_n"] for p in pts}
+        z = np.array([[grid[(kv, fv)] for kv in ks] for fv in fs])
+        levels = [x for x in (250, 500, 1000, 2000) if step.min() < x < step.max()]
+        if levels:
+            cs = ax.contour(np.array(ks), np.array(fs), z, levels=levels, colors="tab:purple", linewidths=0.9)
+            ax.clabel(cs, fmt=lambda v: f"ΔF max {v:.0f} N (L5)", fontsize=7)
+    # the paper's tested tunings
+    if m.data["tested"]:
+        tk = np.array([t["kcl_n_per_m"] for t in m.data["tested"]])
+        tb = np.array([t["bcl_n_s_per_m"] for t in m.data["tested"]])
+        tf = tb / bmin(tk)
+        ax.scatter(tk, tf, marker="*", s=140, color="black", label="[Abry16] tested tunings", zorder=5)
+        f = np.concatenate([f, tf])
+    ax.set_xscale("log")
+    ax.set_xlim(k.min() / 1.3, k.max() * 1.3)
+    ax.set_yticks(fs)
+    ax.set_ylim(min(f.min(), 0.9) - 0.1, f.max() + 0.3)
+    ax.set_xlabel("closed-loop stiffness Kcl [N/m]")
+    ax.set_ylabel("closed-loop damping Bcl / its minimum (43)")
+    ax.grid(True, which="both", alpha=0.25)
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5), framealpha=0.9)
+    out.mkdir(parents=True, exist_ok=True)
+    return _save(fig, f"Design map: {m.bench} (probe {m.data['probe_force_n']:g} N)", out / f"design_{m.bench}.png")

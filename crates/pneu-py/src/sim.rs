@@ -7,6 +7,7 @@ use pyo3::types::{PyDict, PyList};
 
 use pneu_sim::bench::Bench;
 use pneu_sim::bench::new::{NewBench, ValveChoice};
+use pneu_sim::design::map::MapOptions;
 use pneu_sim::record::csv::save_columns_csv;
 use pneu_sim::record::mcap::save_columns_mcap;
 use pneu_sim::record::{Signal, Trace};
@@ -230,6 +231,31 @@ fn simulate(
     Ok((report.to_json(), PyTrace::new(py, out.trace)))
 }
 
+/// The design map of a bench (JSON) over `kcl` (N/m) and `bcl_factors` (multiples of the
+/// (43) minimum), with its probe; `None` takes the defaults. Returns the map as JSON.
+#[pyfunction]
+#[pyo3(signature = (bench_json, kcl = None, bcl_factors = None, probe_force_n = None, probe_s = None))]
+fn design_map(
+    py: Python<'_>,
+    bench_json: &str,
+    kcl: Option<Vec<f64>>,
+    bcl_factors: Option<Vec<f64>>,
+    probe_force_n: Option<f64>,
+    probe_s: Option<f64>,
+) -> PyResult<String> {
+    let b = bench_of(bench_json)?;
+    let d = MapOptions::default();
+    let opt = MapOptions {
+        kcl_n_per_m: kcl.unwrap_or(d.kcl_n_per_m),
+        bcl_factors: bcl_factors.unwrap_or(d.bcl_factors),
+        probe_force_n: probe_force_n.unwrap_or(d.probe_force_n),
+        probe_s: probe_s.unwrap_or(d.probe_s),
+        threads: None,
+    };
+    let map = py.detach(|| pneu_sim::design::map::design_map(&b, &opt)).map_err(error::sim)?;
+    to_json(&map)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyTrace>()?;
     m.add_function(wrap_pyfunction!(scenario_names, m)?)?;
@@ -248,6 +274,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bench_check, m)?)?;
     m.add_function(wrap_pyfunction!(bench_new, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(design_map, m)?)?;
     m.add("SimulationError", m.py().get_type::<error::SimulationError>())?;
     Ok(())
 }

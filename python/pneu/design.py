@@ -1,0 +1,137 @@
+"""The design map of a bench: which closed-loop stiffness and damping ``(Kcl, Bcl)`` the actuator
+really holds, by a linearisation of its sampled-data loop and by short nonlinear runs that check
+each other, with its static limits ([Abry16] Sec. VIII and XI). The computation is
+``pneu_sim::design`` (Rust); this module is its Python face: the result, its table and its figure.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Sequence
+
+from pneu import _pneu
+from pneu.files import Bench
+
+_VERDICT_STYLE = {
+    "settled": ("o", "tab:green", "settled"),
+    "settling": ("s", "0.6", "still settling (slow creep)"),
+    "limit_cycle": ("x", "tab:orange", "limit cycle"),
+    "diverged": ("X", "tab:red", "diverged"),
+}
+
+
+def _num(x: Any) -> float:
+    """JSON null (Rust NaN or None) as NaN."""
+    return float("nan") if x is None else float(x)
+
+
+@dataclass(frozen=True)
+class DesignMap:
+    """A bench's design map (all SI). ``data`` is the full result as ``pneu_sim`` returns it:
+    ``limits`` (static), ``points`` (one per ``(Kcl, Bcl)``), ``boundaries`` (one per ``Bcl``
+    multiple), ``tested`` (the paper's tunings on an [Abry16] bench)."""
+
+    data: dict[str, Any]
+
+    @property
+    def bench(self) -> str:
+        """The bench's name."""
+        return str(self.data["bench"])
+
+    @property
+    def points(self) -> list[dict[str, Any]]:
+        """The grid: ``kcl_n_per_m``, ``bcl_n_s_per_m``, ``bcl_factor``, ``rho_without_dry_friction``,
+        ``rho_small_signal``, ``verdict``, ``position_amplitude_m``, ``flow_limit_fraction``,
+        ``dkcl_pct`` (eq. (53)), ``max_force_step_n``."""
+        return list(self.data["points"])
+
+    @property
+    def boundaries(self) -> list[dict[str, Any]]:
+        """Per ``Bcl`` multiple, the first unstable ``Kcl`` (N/m) by each method (``None``: not
+        found on the grid)."""
+        return list(self.data["boundaries"])
+
+    @property
+    def limits(self) -> dict[str, Any]:
+        """The static limits: ``force_capacity_n``, ``kpneu`` ranges, ``max_force_rate_n_s``, ..."""
+        return dict(self.data["limits"])
+
+    def table(self) -> str:
+        """The map as text: static limits, the boundary per ``Bcl`` multiple, where ``|ΔKcl|``
+        stays under 5 % and 10 %."""
+        lim = self.limits
+        k0 = next(r for r in lim["kpneu"] if r["position_m"] == 0.0)
+        lines = [
+            f"Design map of {self.bench} (probe: a {self.data['probe_force_n']:g} N force step; "
+            f"settled = within {1e6 * self.data['noise_floor_m']:.0f} µm)",
+            "",
+            f"static: force capacity +{lim['force_capacity_n'][0]:.0f} / -{lim['force_capacity_n'][1]:.0f} N; "
+            f"Kpneu at mid-stroke {k0['min_n_per_m']:.2e} .. {k0['max_n_per_m']:.2e} N/m; "
+            f"force rate at rest {min(lim['max_force_rate_n_s']):.2e} N/s",
+            "",
+            "first unstable Kcl [N/m] by each method, and the largest settled Kcl with ΔKcl (53) within 5 % / 10 %:",
+            "",
+            "| Bcl / Bcl_min | linear, no dry friction | linear, small-signal friction | simulated "
+            "| ΔKcl within 5 % | within 10 % |",
+            "| --- | --- | --- | --- | --- | --- |",
+        ]
+        fmt = lambda v: "-" if v is None else f"{v:.2e}"  # noqa: E731
+        for b in self.boundaries:
+            f = b["bcl_factor"]
+            row = [p for p in self.points if p["bcl_factor"] == f]
+            lines.append(
+                f"| {f:g} | {fmt(b['linear_without_dry_friction_kcl'])} | {fmt(b['linear_small_signal_kcl'])} "
+                f"| {fmt(b['simulated_kcl'])} | {fmt(_reach(row, 5.0))} | {fmt(_reach(row, 10.0))} |"
+            )
+        return "\n".join(lines)
+
+    def to_json(self) -> str:
+        """The map as JSON."""
+        return json.dumps(self.data, indent=2)
+
+    def plot(self, out: str | os.PathLike[str]) -> Path:
+        """Draws the map in the ``(Kcl, Bcl)`` plane as ``design_BENCH.png`` in the folder ``out``
+        and returns its path (needs matplotlib)."""
+        from pneu.plot import design_map
+
+        return design_map(self, Path(out))
+
+
+def _reach(row: list[dict[str, Any]], pct: float) -> float | None:
+    """The largest ``Kcl`` of the settled run of points, from the lowest, with ``|ΔKcl| < pct``."""
+    best = None
+    for p in row:
+        d = _num(p["dkcl_pct"])
+        if p["verdict"] == "settled" and math.isfinite(d) and abs(d) < pct:
+            best = p["kcl_n_per_m"]
+        elif best is not None and p["verdict"] in ("limit_cycle", "diverged"):
+            break
+    return best
+
+
+def design(
+    bench: Bench | str | os.PathLike[str] = "abry16_realistic",
+    *,
+    kcl_n_per_m: Sequence[float] | None = None,
+    bcl_factors: Sequence[float] | None = None,
+    probe_force_n: float | None = None,
+    probe_s: float | None = None,
+) -> DesignMap:
+    """The design map of ``bench`` (a :class:`Bench`, a shipped name or a ``.toml`` path) over
+    ``kcl_n_per_m`` (N/m, increasing; default 25 values from 3e4 to 8e6) and ``bcl_factors``
+    (multiples of the (43) minimum; default 1, 1.5, 2, 3). ``probe_force_n`` (default 200 N) is
+    the probe's external-force step, ``probe_s`` (default 3.5 s) its length. Raises
+    ``ValueError`` for a bench whose controller has no ``(Kcl, Bcl)`` tuning or linearisation."""
+    b = bench if isinstance(bench, Bench) else Bench.load(bench)
+    text = _pneu.design_map(
+        b._json(),
+        None if kcl_n_per_m is None else [float(k) for k in kcl_n_per_m],
+        None if bcl_factors is None else [float(f) for f in bcl_factors],
+        probe_force_n,
+        probe_s,
+    )
+    return DesignMap(json.loads(text))

@@ -1,0 +1,79 @@
+"""The design map from Python and the CLI (issue 13): the boundaries the Rust tests check, the
+table and the figure, and clear errors."""
+
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+import pneu
+
+
+def _row(m: pneu.DesignMap, factor: float) -> dict:
+    return next(b for b in m.boundaries if b["bcl_factor"] == factor)
+
+
+def test_design_map_of_the_realistic_bench_without_budget(tmp_path):
+    b = pneu.Bench.load("abry16_realistic")
+    b.controller.force_gain_budget_per_s = None
+    m = pneu.design(b, bcl_factors=[1.0])
+    r = _row(m, 1.0)
+    lo, hi, sim = r["linear_without_dry_friction_kcl"], r["linear_small_signal_kcl"], r["simulated_kcl"]
+    # the linear bracket (dry friction removed / at its small-signal slope), and the nonlinear
+    # bench above it: the spool overlap's dead band lowers the small-signal valve gain
+    assert 1.1e6 < lo < hi < sim < 2.0 * hi, r
+    # the README's "limit-cycles from about 1.7e6 N/m"
+    assert 1.5e6 < sim < 1.95e6
+    # below the boundary the probes settle with the paper's |dKcl| < 10 %, above it they do not
+    row = [p for p in m.points if p["bcl_factor"] == 1.0]
+    for p in row:
+        if 2e5 <= p["kcl_n_per_m"] < sim:
+            assert p["verdict"] == "settled" and abs(p["dkcl_pct"]) < 10.0, p
+        if p["kcl_n_per_m"] > 1.1 * sim:
+            assert p["verdict"] in ("limit_cycle", "diverged"), p
+            assert p["dkcl_pct"] is None  # NaN in Rust: no stiffness from an oscillating run
+    # static limits: (Ps - Patm)*A = 6e5 * 7238 mm²
+    assert m.limits["force_capacity_n"][0] == pytest.approx(6e5 * 7.238e-3, rel=1e-12)
+    text = m.table()
+    assert "| 1 |" in text and f"{sim:.2e}" in text
+
+
+def test_cli_design_writes_table_json_and_figure(tmp_path):
+    pytest.importorskip("matplotlib")
+    r = subprocess.run(
+        [sys.executable, "-m", "pneu.cli", "design", "abry16_realistic", "--out", str(tmp_path),
+         "--bcl-factors", "1,2", "--kcl", "1e5..6e6", "--points", "8"],
+        capture_output=True, text=True, check=False,
+    )
+    assert r.returncode == 0, r.stderr
+    assert "Design map of abry16_realistic" in r.stdout
+    data = json.loads((tmp_path / "design_abry16_realistic.json").read_text())
+    assert len(data["points"]) == 16 and [b["bcl_factor"] for b in data["boundaries"]] == [1.0, 2.0]
+    # the paper's tested tunings are marked on its bench
+    assert {"abry16_test1", "abry16_test3"} <= {t["label"] for t in data["tested"]}
+    png = tmp_path / "design_abry16_realistic.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 20_000
+
+
+def test_design_refuses_what_it_cannot_map(tmp_path):
+    with pytest.raises(ValueError, match="no linearisation"):
+        pneu.design("zheng16_onoff")
+    with pytest.raises(ValueError, match="Bcl factors >= 1"):
+        pneu.design("abry16_realistic", bcl_factors=[0.5])
+    r = subprocess.run([sys.executable, "-m", "pneu.cli", "design", "zheng16_onoff", "--out", str(tmp_path)],
+                       capture_output=True, text=True, check=False)
+    assert r.returncode == 2 and "pneu design:" in r.stderr and "Traceback" not in r.stderr
+    r = subprocess.run([sys.executable, "-m", "pneu.cli", "design", "--kcl", "5e6..1e5"],
+                       capture_output=True, text=True, check=False)
+    assert r.returncode == 2  # a usage error, not a traceback
+
+
+def test_every_run_report_carries_its_verdict():
+    run = pneu.simulate("abry16_test2")
+    o = run.report["runs"][0]["oscillation"]
+    # test 2 ends 1 s after its last force step: at rest within the noise floor
+    assert o["verdict"] == "settled" and o["position_amplitude_m"] < 5e-6
+    assert 0.0 <= o["flow_limit_fraction"] < 0.01
+    assert math.isclose(o["to_s"], 15.0, abs_tol=0.01)
