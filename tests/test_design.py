@@ -77,3 +77,24 @@ def test_every_run_report_carries_its_verdict():
     assert o["verdict"] == "settled" and o["position_amplitude_m"] < 5e-6
     assert 0.0 <= o["flow_limit_fraction"] < 0.01
     assert math.isclose(o["to_s"], 15.0, abs_tol=0.01)
+
+
+def test_size_from_python_and_cli_with_a_catalogue_file(tmp_path):
+    extra = tmp_path / "parts.toml"
+    extra.write_text('[[cylinder]]\nstandard = "my shop"\nbore_m = 0.11\nrod_m = 0.025\nstrokes_m = [0.045]\n')
+    r = pneu.size(mass_kg=125, max_force_n=1500, force_step_n=500, kcl_n_per_m=(1e5, 1.5e6),
+                  supply_pa=7e5, catalogue=extra)
+    mine = [c for c in r.meeting if c["standard"] == "my shop"]
+    assert mine and mine[0]["stroke_m"] == pytest.approx(0.045)
+    assert len(r.candidates) == 11 * 5
+    out = subprocess.run(
+        [sys.executable, "-m", "pneu.cli", "size", "--mass", "20", "--max-force", "800", "--kcl", "1e4..5e5",
+         "--supply", "6e5", "--top", "3"], capture_output=True, text=True, check=False)
+    assert out.returncode == 0, out.stderr
+    assert "No pair of the 50 meets the specification" in out.stdout and "bound by dynamics" in out.stdout
+    bad = subprocess.run(
+        [sys.executable, "-m", "pneu.cli", "size", "--mass", "20", "--max-force", "800", "--kcl", "1e4..5e5",
+         "--supply", "6e5", "--catalogue", str(tmp_path / "missing.toml")], capture_output=True, text=True, check=False)
+    assert bad.returncode == 2 and "missing.toml" in bad.stderr and "Traceback" not in bad.stderr
+    with pytest.raises(ValueError, match="specification"):
+        pneu.size(mass_kg=20, max_force_n=800, kcl_n_per_m=(5e5, 1e4), supply_pa=6e5)

@@ -86,3 +86,15 @@ def test_design_map_section_gives_the_output_the_readme_shows(tmp_path, capsys):
     assert (round(lo, -4), round(hi, -4), round(sim, -4)) == (1.24e6, 1.47e6, 1.73e6)
     for figure in ("1.24e6-1.47e6", "1.73e6", "1.41e6"):
         assert figure in README
+
+
+def test_sizing_section_gives_the_output_the_readme_shows(tmp_path, capsys):
+    blocks = _blocks("Sizing from a specification")
+    assert [b[0] for b in blocks] == ["sh", "text", "python"]
+    r = _pneu(blocks[0][1].strip(), tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout == blocks[1][1], f"README shows\n{blocks[1][1]}\nthe command prints\n{r.stdout}"
+    exec(compile(blocks[2][1], "README sizing", "exec"), {})
+    meeting = capsys.readouterr().out
+    assert "(100, 'proportional 1/8 HF class (MPYE-5-1/8-HF, [Abry16])')" in meeting
+    assert "3 of 50 cylinder-valve pairs meet" in blocks[1][1]

@@ -26,6 +26,7 @@ from pneu._pneu import (
 from pneu.control import Backstepping, PidSpring, PredictiveController, Predictor, Spring
 from pneu import params
 from pneu.design import DesignMap, design
+from pneu.sizing import Sizing, size
 from pneu.files import Bench, Scenario
 from pneu.results import ScenarioReport, SimResult, SpringMetrics, StiffnessMeasure, reproduce, simulate, sweep_kcl
 from pneu.tuning import regulation_tf
@@ -36,6 +37,8 @@ __all__ = [
     "DesignMap",
     "Scenario",
     "design",
+    "Sizing",
+    "size",
     "bench_names",
     "scenario_toml",
     "shipped_scenario_names",

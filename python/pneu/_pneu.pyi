@@ -143,6 +143,7 @@ def design_map(
     probe_force_n: float | None = None,
     probe_s: float | None = None,
 ) -> str: ...
+def size(spec_json: str, catalogue: str | None = None) -> str: ...
 def simulate(
     scenario_json: str,
     bench_json: str,

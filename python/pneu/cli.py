@@ -156,6 +156,29 @@ def _design(args: argparse.Namespace) -> int:
     return 0
 
 
+def _size(args: argparse.Namespace) -> int:
+    from pneu.sizing import size
+
+    lo, hi = (float(x) for x in args.kcl.split(".."))
+    bcl = "min" if args.bcl == "min" else args.bcl.rstrip("x")
+    try:
+        r = size(mass_kg=args.mass, max_force_n=args.max_force, kcl_n_per_m=(lo, hi), supply_pa=args.supply,
+                 bcl=bcl, force_step_n=args.step, stroke_m=args.stroke, catalogue=args.catalogue)
+    except (ValueError, OSError) as e:
+        print(f"pneu size: {e}", file=sys.stderr)
+        return 2
+    print(r.table(args.top))
+    return 0
+
+
+def _bcl_factor(s: str) -> str:
+    if s != "min":
+        f = float(s.rstrip("x"))  # argparse turns a ValueError into a usage error
+        if not f >= 1.0:
+            raise ValueError(s)
+    return s
+
+
 def _kcl_range(s: str) -> str:
     lo, hi = (float(x) for x in s.split(".."))  # argparse turns a ValueError into a usage error
     if not (0 < lo < hi):
@@ -257,6 +280,17 @@ def main(argv: list[str] | None = None) -> int:
     d.add_argument("--bcl-factors", help="Bcl as multiples of the (43) minimum, comma-separated (default 1,1.5,2,3)")
     d.add_argument("--probe-force", type=float, help="the probe's external-force step (N), default 200")
     d.set_defaults(func=_design)
+    z = sub.add_parser("size", help="the catalogue cylinders and valves that meet a specification, ranked by margin")
+    z.add_argument("--mass", type=float, required=True, help="moving mass (kg)")
+    z.add_argument("--max-force", type=float, required=True, help="largest external force (N)")
+    z.add_argument("--kcl", type=_kcl_range, required=True, help="Kcl range FROM..TO (N/m)")
+    z.add_argument("--bcl", type=_bcl_factor, default="min", help="'min' (default) or a multiple of the (43) minimum, e.g. 1.5x")
+    z.add_argument("--supply", type=float, required=True, help="supply pressure (Pa absolute)")
+    z.add_argument("--step", type=float, help="force step (N) to answer within the flow limit (default --max-force)")
+    z.add_argument("--stroke", type=float, help="shortest stroke (m); default from the deflection at the softest Kcl")
+    z.add_argument("--catalogue", help="a TOML file of more cylinders and valves (the shape of the shipped sizing.toml)")
+    z.add_argument("--top", type=int, default=10, help="candidates to list (default 10)")
+    z.set_defaults(func=_size)
     b = sub.add_parser("bench", help="show, export, create or check a bench")
     bsub = b.add_subparsers(dest="action", required=True)
     for act, hlp in [("show", "print a bench as TOML"), ("export", "write a bench as TOML")]:

@@ -8,6 +8,7 @@ use pyo3::types::{PyDict, PyList};
 use pneu_sim::bench::Bench;
 use pneu_sim::bench::new::{NewBench, ValveChoice};
 use pneu_sim::design::map::MapOptions;
+use pneu_sim::design::sizing::{Catalogue, Spec};
 use pneu_sim::record::csv::save_columns_csv;
 use pneu_sim::record::mcap::save_columns_mcap;
 use pneu_sim::record::{Signal, Trace};
@@ -256,6 +257,18 @@ fn design_map(
     to_json(&map)
 }
 
+/// Sizing (JSON specification): the shipped catalogue, plus the entries of the TOML file
+/// `catalogue` if given; returns the candidates, best margin first, as JSON.
+#[pyfunction]
+#[pyo3(signature = (spec_json, catalogue = None))]
+fn size(py: Python<'_>, spec_json: &str, catalogue: Option<&str>) -> PyResult<String> {
+    let spec: Spec =
+        serde_json::from_str(spec_json).map_err(|e| PyValueError::new_err(format!("specification: {e}")))?;
+    let cat = Catalogue::shipped_and(catalogue.map(std::path::Path::new)).map_err(error::sim)?;
+    let out = py.detach(|| pneu_sim::design::sizing::size(&spec, &cat, None)).map_err(error::sim)?;
+    to_json(&out)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyTrace>()?;
     m.add_function(wrap_pyfunction!(scenario_names, m)?)?;
@@ -275,6 +288,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bench_new, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(design_map, m)?)?;
+    m.add_function(wrap_pyfunction!(size, m)?)?;
     m.add("SimulationError", m.py().get_type::<error::SimulationError>())?;
     Ok(())
 }

@@ -245,3 +245,90 @@ fn bad_design_requests_are_refused() {
     );
     assert!(e.unwrap_err().to_string().contains("no linearisation"));
 }
+
+fn abry16_spec() -> pneu_sim::design::sizing::Spec {
+    // what the paper's bench does: 125 kg, holds 1500 N (test 2), answers 500 N steps at
+    // Kcl up to 1.5e6 N/m (test 1), minimal Bcl, 7 bar
+    pneu_sim::design::sizing::Spec {
+        mass_kg: 125.0,
+        max_force_n: 1500.0,
+        force_step_n: Some(500.0),
+        kcl_n_per_m: (1e5, 1.5e6),
+        bcl_factor: 1.0,
+        supply_pa: 7e5,
+        stroke_m: None,
+    }
+}
+
+#[test]
+fn sizing_finds_the_papers_cylinder_and_valve_for_the_papers_specification() {
+    use pneu_sim::design::sizing::{Catalogue, Limit, size};
+    let cat = Catalogue::shipped().unwrap();
+    let c = size(&abry16_spec(), &cat, None).unwrap();
+    assert_eq!(c.len(), cat.cylinder.len() * cat.valve.len());
+    let hit = c.iter().find(|x| x.bore_m == 0.1 && x.valve.contains("MPYE-5-1/8-HF")).unwrap();
+    assert!(hit.meets, "{hit:?}");
+    // the stroke holds 1.25 times the 15 mm deflection at Kcl 1e5 in each half
+    assert!((hit.stroke_m - 0.04).abs() < 1e-12);
+    // capacity 7 bar less 1 atm on the 100/25 mm annulus against 1500 N
+    let area = std::f64::consts::FRAC_PI_4 * (0.1_f64 * 0.1 - 0.025 * 0.025);
+    assert!((hit.force_margin - ((7e5 - 101_325.0) * area / 1500.0 - 1.0)).abs() < 1e-9);
+    // ranked by the smallest margin, which names the binding limit
+    assert!(c.windows(2).all(|w| w[0].margin >= w[1].margin));
+    for x in &c {
+        let m = [(x.force_margin, Limit::Force), (x.flow_margin, Limit::Flow), (x.dynamics_margin, Limit::Dynamics)];
+        if x.binding != Limit::Stroke {
+            let min = m.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
+            assert_eq!(x.margin, min);
+            assert_eq!(m.iter().find(|p| p.0 == min).unwrap().1, x.binding);
+        }
+    }
+    // the small bores cannot hold 1500 N: force binds
+    let small = c.iter().find(|x| x.bore_m == 0.032 && x.valve.contains("HF")).unwrap();
+    assert_eq!(small.binding, Limit::Force);
+    // the slow 3/8 valve (50 Hz) cannot hold 1.5e6 N/m on the 100 mm bore
+    let slow = c.iter().find(|x| x.bore_m == 0.1 && x.valve.contains("3/8")).unwrap();
+    assert_eq!(slow.binding, Limit::Dynamics);
+    assert!(!slow.meets);
+}
+
+#[test]
+fn sizing_names_the_limit_when_nothing_meets_the_specification() {
+    use pneu_sim::design::sizing::{Catalogue, Limit, Spec, size};
+    let cat = Catalogue::shipped().unwrap();
+    // the example: 20 kg, 800 N, Kcl up to 5e5 N/m, 6 bar. At 5e5 N/m a 20 kg mass
+    // asks for a 25 Hz loop whose force loop the 400 1/s budget cannot keep faster.
+    let spec = Spec {
+        mass_kg: 20.0,
+        max_force_n: 800.0,
+        force_step_n: None,
+        kcl_n_per_m: (1e4, 5e5),
+        bcl_factor: 1.0,
+        supply_pa: 6e5,
+        stroke_m: None,
+    };
+    let c = size(&spec, &cat, None).unwrap();
+    assert!(c.iter().all(|x| !x.meets));
+    assert!(matches!(c[0].binding, Limit::Dynamics | Limit::Flow), "{:?}", c[0]);
+    // a stroke beyond every catalogue stroke binds as stroke
+    let long = Spec { stroke_m: Some(5.0), ..spec };
+    let c = size(&long, &cat, None).unwrap();
+    assert!(c.iter().all(|x| x.binding == Limit::Stroke && x.stroke_m.is_nan()));
+    // an impossible specification is refused before any search
+    assert!(size(&Spec { kcl_n_per_m: (1e5, 1e4), ..spec }, &cat, None).is_err());
+    assert!(size(&Spec { bcl_factor: 0.5, ..spec }, &cat, None).is_err());
+}
+
+#[test]
+fn sizing_catalogue_extends_from_a_file() {
+    use pneu_sim::design::sizing::{Catalogue, size};
+    let extra = "[[cylinder]]\nstandard = \"my shop\"\nbore_m = 0.11\nrod_m = 0.025\nstrokes_m = [0.045]\n";
+    let cat =
+        Catalogue::shipped().unwrap().extended(Catalogue::from_toml(extra, std::path::Path::new("x.toml")).unwrap());
+    let c = size(&abry16_spec(), &cat, None).unwrap();
+    let mine = c.iter().find(|x| x.standard == "my shop" && x.valve.contains("HF")).unwrap();
+    assert!(mine.meets && (mine.stroke_m - 0.045).abs() < 1e-12, "{mine:?}");
+    // a misspelled field is refused, naming it
+    let bad = Catalogue::from_toml("[[valve]]\nnam = \"x\"\n", std::path::Path::new("bad.toml")).unwrap_err();
+    assert!(bad.to_string().contains("nam"), "{bad}");
+}

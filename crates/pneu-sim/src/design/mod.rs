@@ -5,8 +5,11 @@
 //! - [`linear`]: the sampled-data loop linearised about its rest point, its eigenvalues and
 //!   stability margin per `(Kcl, Bcl)`;
 //! - [`map`]: the design map over a `(Kcl, Bcl)` grid, linear and simulated boundaries that
-//!   check each other, the static limits and the measured stiffness error.
+//!   check each other, the static limits and the measured stiffness error;
+//! - [`sizing`]: the catalogue cylinders and valves that meet a specification, ranked by
+//!   margin, with the limit that binds.
 
 pub mod limits;
 pub mod linear;
 pub mod map;
+pub mod sizing;

@@ -1,0 +1,344 @@
+//! Sizing from a specification: which catalogue cylinders and valves give a moving mass the
+//! largest external force and the `Kcl` range asked for, and which limit binds ([Abry16]
+//! Sec. VIII: force, flow, dynamics).
+//!
+//! For each cylinder bore and valve of the catalogue ([`CATALOGUE`], extensible by a file of
+//! the same shape):
+//! - **stroke**: the shortest standard stroke (at least the one asked for) whose half stroke
+//!   holds 1.25 times the static deflection `Fmax/Kcl_lo` of the softest tuning;
+//! - the bench: `pneu bench new` for that cylinder (through-rod, the [Abry16] law with its
+//!   force-gain budget), with the valve's ISO 6358 data turned into orifice areas (S1) and the
+//!   controller's flow limit set to the valve's choked flow;
+//! - three margins, each `achieved/required - 1` (negative: not met):
+//!   - **force**: the capacity (L1) in the weaker direction against `Fmax`;
+//!   - **flow**: the largest external-force step (L5) the loop answers within the valves' force
+//!     rate, at the worse end of the `Kcl` range, against the step asked for (default `Fmax`);
+//!   - **dynamics**: the first unstable `Kcl` of the linearised loop against `Kcl_hi`, with dry
+//!     friction at its small-signal slope: the reading a small disturbance at rest sees, and
+//!     the one the nonlinear bench matched or exceeded on the design maps (the reading without
+//!     dry friction flags a mode on the [Abry16] bench that grows by 0.03 % per sample and that
+//!     any seal friction damps). Probe runs at both ends of the range (a quarter of `Fmax` as
+//!     a step) must then not oscillate or diverge ([`crate::verdict`]), or the margin is
+//!     negative.
+//!
+//! Candidates are ranked by their smallest margin; that margin's limit is the one that binds.
+//!
+//! (S1) ISO 6358 gives the choked flow `qm = C*ρ0*p1*sqrt(T0/T1)` (`ρ0` = 1.185 kg/m³ and
+//! `T0` = 293.15 K, its reference air). The nozzle law ([Zheng16] (21)-(26)) gives
+//! `qm = Cf*A*p1*Ψ*/sqrt(T1)` with `Ψ* = sqrt(γ/r)*(2/(γ+1))^((γ+1)/(2(γ-1)))`. So the
+//! effective area is `Cf*A = C*ρ0*sqrt(T0)/Ψ*` (1.506e-5 m² for C = 3e-8 m³/(s·Pa)), and the
+//! critical ratio `Cr` is `b`.
+
+use serde::{Deserialize, Serialize};
+
+use super::limits::static_limits;
+use super::linear::{DryFriction, LinearOptions, linearise};
+use crate::SimError;
+use crate::bench::controller::ControllerSpec;
+use crate::bench::new::{NewBench, ValveChoice};
+use crate::bench::{Bench, parse};
+use crate::plant::valves::{ServovalveSpec, ValveSpec};
+use crate::run::{RunOptions, run};
+use crate::scenario::{ForceStep, Scenario};
+use crate::verdict::{Verdict, oscillation};
+
+/// The shipped catalogue (`catalogue/sizing.toml`).
+pub const CATALOGUE: &str = include_str!("../../catalogue/sizing.toml");
+
+/// ISO 6358 reference air density `ρ0` (kg/m³).
+pub const ISO6358_DENSITY_KG_M3: f64 = 1.185;
+/// ISO 6358 reference temperature `T0` (K).
+pub const ISO6358_TEMPERATURE_K: f64 = 293.15;
+
+/// A cylinder family of the catalogue.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderEntry {
+    /// The standard it follows (text).
+    pub standard: String,
+    /// Bore (m).
+    pub bore_m: f64,
+    /// Rod diameter (m), through both chambers.
+    pub rod_m: f64,
+    /// Standard strokes (m).
+    pub strokes_m: Vec<f64>,
+}
+
+/// A valve of the catalogue, by ISO 6358.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ValveEntry {
+    /// Name.
+    pub name: String,
+    /// Sonic conductance `C` (m³/(s·Pa)) from the supply to a port at full opening.
+    pub sonic_conductance_m3_s_pa: f64,
+    /// Critical pressure ratio `b`.
+    pub critical_ratio: f64,
+    /// Exhaust conductance over supply conductance.
+    pub exhaust_ratio: f64,
+    /// Spool natural frequency (Hz).
+    pub natural_frequency_hz: f64,
+    /// Spool damping ratio.
+    pub damping_ratio: f64,
+}
+
+/// Cylinders and valves to choose from.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Catalogue {
+    /// Cylinder families.
+    #[serde(default)]
+    pub cylinder: Vec<CylinderEntry>,
+    /// Valves.
+    #[serde(default)]
+    pub valve: Vec<ValveEntry>,
+}
+
+impl Catalogue {
+    /// The shipped catalogue.
+    pub fn shipped() -> Result<Self, SimError> {
+        parse(CATALOGUE, std::path::Path::new("<catalogue>/sizing.toml"))
+    }
+
+    /// Parses a catalogue file's text (`path` labels errors).
+    pub fn from_toml(text: &str, path: &std::path::Path) -> Result<Self, SimError> {
+        parse(text, path)
+    }
+
+    /// The shipped catalogue extended by the file at `path`, if given.
+    pub fn shipped_and(path: Option<&std::path::Path>) -> Result<Self, SimError> {
+        let cat = Self::shipped()?;
+        Ok(match path {
+            Some(p) => cat.extended(Self::from_toml(&crate::bench::read_text(p)?, p)?),
+            None => cat,
+        })
+    }
+
+    /// This catalogue with `other`'s entries added.
+    pub fn extended(mut self, other: Catalogue) -> Self {
+        self.cylinder.extend(other.cylinder);
+        self.valve.extend(other.valve);
+        self
+    }
+}
+
+/// What the actuator must do.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spec {
+    /// Moving mass (kg): piston, rod and load.
+    pub mass_kg: f64,
+    /// Largest external force it must hold (N).
+    pub max_force_n: f64,
+    /// The external-force step it must answer without reaching the valves' flow limit (N);
+    /// `None`: the largest force.
+    pub force_step_n: Option<f64>,
+    /// The `Kcl` range to tune over (N/m).
+    pub kcl_n_per_m: (f64, f64),
+    /// `Bcl` as a multiple of its (43) minimum (1: the minimum).
+    pub bcl_factor: f64,
+    /// Supply pressure (Pa absolute).
+    pub supply_pa: f64,
+    /// Shortest stroke (m); `None`: from the deflection at the softest tuning.
+    pub stroke_m: Option<f64>,
+}
+
+impl Spec {
+    fn check(&self) -> Result<(), SimError> {
+        let (lo, hi) = self.kcl_n_per_m;
+        let ok = self.mass_kg > 0.0
+            && self.max_force_n > 0.0
+            && lo > self.mass_kg
+            && hi >= lo
+            && hi.is_finite()
+            && self.bcl_factor >= 1.0
+            && self.bcl_factor.is_finite()
+            && self.supply_pa > 101_325.0
+            && self.supply_pa.is_finite()
+            && self.stroke_m.is_none_or(|s| s > 0.0 && s.is_finite())
+            && self.force_step_n.is_none_or(|s| s > 0.0 && s.is_finite());
+        if ok {
+            Ok(())
+        } else {
+            Err(SimError::Mismatch(format!(
+                "specification {self:?}: needs mass > 0, force > 0, M < Kcl_lo <= Kcl_hi, Bcl factor >= 1, supply above the atmosphere"
+            )))
+        }
+    }
+}
+
+/// The limit a margin measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Limit {
+    /// No standard stroke holds the deflection.
+    Stroke,
+    /// Force capacity (L1).
+    Force,
+    /// Force rate of the valves' flow (L5).
+    Flow,
+    /// Closed-loop stability at `Kcl_hi`.
+    Dynamics,
+}
+
+/// One cylinder and valve, checked.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Candidate {
+    /// Cylinder standard.
+    pub standard: String,
+    /// Bore (m).
+    pub bore_m: f64,
+    /// Rod (m).
+    pub rod_m: f64,
+    /// Stroke chosen (m); NaN if none fits.
+    pub stroke_m: f64,
+    /// Valve name.
+    pub valve: String,
+    /// Force margin.
+    pub force_margin: f64,
+    /// Flow margin.
+    pub flow_margin: f64,
+    /// Dynamics margin.
+    pub dynamics_margin: f64,
+    /// The first unstable `Kcl` (N/m) of the linearised loop, if below 30 `Kcl_hi`.
+    pub unstable_from_kcl_n_per_m: Option<f64>,
+    /// Probe verdicts at `Kcl_lo` and `Kcl_hi`.
+    pub verdicts: Vec<Verdict>,
+    /// The smallest margin.
+    pub margin: f64,
+    /// Its limit.
+    pub binding: Limit,
+    /// Every margin is met.
+    pub meets: bool,
+}
+
+/// The cylinder and valve as a bench: `pneu bench new` with the valve's data (S1).
+pub fn candidate_bench(spec: &Spec, cyl: &CylinderEntry, stroke_m: f64, valve: &ValveEntry) -> Result<Bench, SimError> {
+    let mut b = NewBench {
+        bore_m: cyl.bore_m,
+        rod_m: cyl.rod_m,
+        stroke_m,
+        mass_kg: spec.mass_kg,
+        supply_pa: spec.supply_pa,
+        valve: ValveChoice::Servovalves,
+        single_rod: false,
+    }
+    .bench()?;
+    b.name = format!("size_{:.0}mm_{}", 1e3 * cyl.bore_m, valve.name.split_whitespace().nth(1).unwrap_or("valve"));
+    let g = &b.gas;
+    let (gamma, r) = (g.heat_capacity_ratio, g.gas_constant_j_kg_k);
+    let psi = (gamma / r).sqrt() * (2.0 / (gamma + 1.0)).powf((gamma + 1.0) / (2.0 * (gamma - 1.0)));
+    let cf = 0.8;
+    let area = valve.sonic_conductance_m3_s_pa * ISO6358_DENSITY_KG_M3 * ISO6358_TEMPERATURE_K.sqrt() / psi / cf;
+    b.valves = ValveSpec::Servovalves(ServovalveSpec {
+        supply_area_m2: area,
+        exhaust_area_m2: valve.exhaust_ratio * area,
+        discharge_coefficient: cf,
+        critical_ratio: valve.critical_ratio,
+        natural_frequency_hz: valve.natural_frequency_hz,
+        damping_ratio: valve.damping_ratio,
+        ..ServovalveSpec::default()
+    });
+    // the controller's flow limit: the valve's choked flow from the supply
+    let choked = cf * area * spec.supply_pa * psi / b.supply.temperature_k.sqrt();
+    if let ControllerSpec::Backstepping(s) = &mut b.controller {
+        s.max_flow_kg_s = choked;
+        s.kcl_n_per_m = spec.kcl_n_per_m.0;
+    }
+    let geom = b.cylinder.geometry()?;
+    let period = b.controller.sample_period_s();
+    b.plant_step_s = crate::bench::stability::choose_step(&b, &geom, period);
+    Ok(b)
+}
+
+/// The stroke for `spec` from `cyl`'s standard strokes.
+fn stroke_for(spec: &Spec, cyl: &CylinderEntry) -> Option<f64> {
+    let deflection = spec.max_force_n / spec.kcl_n_per_m.0;
+    let need = spec.stroke_m.unwrap_or(0.0).max(2.0 * 1.25 * deflection);
+    cyl.strokes_m.iter().copied().filter(|s| *s >= need).reduce(f64::min)
+}
+
+fn probe_settles(b: &Bench, spec: &Spec, kcl: f64, bcl: f64) -> Result<Verdict, SimError> {
+    let text = "name = \"size_probe\"\nduration_s = 3.5\n";
+    let mut sc = Scenario::from_toml(text, std::path::Path::new("<size probe>"))?;
+    sc.force = vec![
+        ForceStep { time_s: 0.0, force_n: 0.0, ramp_s: 0.0 },
+        ForceStep { time_s: 0.5, force_n: 0.25 * spec.max_force_n, ramp_s: 0.0 },
+    ];
+    let ro = RunOptions { allow_infeasible: true, tuning: Some((kcl, Some(bcl))), ..RunOptions::default() };
+    match run(b, &sc, &ro) {
+        Ok(r) => Ok(oscillation(&r.trace, b)?.map_or(Verdict::Settling, |o| o.verdict)),
+        Err(SimError::NonFinite { .. }) => Ok(Verdict::Diverged),
+        Err(e) => Err(e),
+    }
+}
+
+/// Checks one cylinder and valve against `spec`.
+pub fn check_candidate(spec: &Spec, cyl: &CylinderEntry, valve: &ValveEntry) -> Result<Candidate, SimError> {
+    let mut c = Candidate {
+        standard: cyl.standard.clone(),
+        bore_m: cyl.bore_m,
+        rod_m: cyl.rod_m,
+        stroke_m: f64::NAN,
+        valve: valve.name.clone(),
+        force_margin: f64::NAN,
+        flow_margin: f64::NAN,
+        dynamics_margin: f64::NAN,
+        unstable_from_kcl_n_per_m: None,
+        verdicts: Vec::new(),
+        margin: -1.0,
+        binding: Limit::Stroke,
+        meets: false,
+    };
+    let Some(stroke) = stroke_for(spec, cyl) else { return Ok(c) };
+    c.stroke_m = stroke;
+    let b = candidate_bench(spec, cyl, stroke, valve)?;
+    let lim = static_limits(&b, &[0.0])?;
+    let (klo, khi) = spec.kcl_n_per_m;
+    let bcl = |k: f64| spec.bcl_factor * lim.min_bcl_n_s_per_m(k);
+    c.force_margin = lim.force_capacity_n[0].min(lim.force_capacity_n[1]) / spec.max_force_n - 1.0;
+    let step = spec.force_step_n.unwrap_or(spec.max_force_n);
+    c.flow_margin = lim.max_force_step_n(klo, bcl(klo)).min(lim.max_force_step_n(khi, bcl(khi))) / step - 1.0;
+    // the first unstable Kcl on a log grid up to 30 Kcl_hi, then bisection to 1 %
+    let grid: Vec<f64> = (0..=12).map(|i| klo * (30.0 * khi / klo).powf(f64::from(i) / 12.0)).collect();
+    let opt = LinearOptions { dry_friction: DryFriction::SmallSignal, ..LinearOptions::default() };
+    let lin = linearise(&b, &grid.iter().map(|&k| (k, Some(bcl(k)))).collect::<Vec<_>>(), &opt)?;
+    c.unstable_from_kcl_n_per_m = match lin.iter().position(|l| !l.stable()) {
+        None => None,
+        Some(0) => Some(klo),
+        Some(i) => {
+            let (mut lo, mut hi) = (grid[i - 1], grid[i]);
+            while hi / lo > 1.01 {
+                let mid = (lo * hi).sqrt();
+                if linearise(&b, &[(mid, Some(bcl(mid)))], &opt)?[0].stable() { lo = mid } else { hi = mid }
+            }
+            Some((lo * hi).sqrt())
+        }
+    };
+    c.dynamics_margin = c.unstable_from_kcl_n_per_m.map_or(29.0, |k| k / khi - 1.0);
+    c.verdicts = vec![probe_settles(&b, spec, klo, bcl(klo))?, probe_settles(&b, spec, khi, bcl(khi))?];
+    if c.verdicts.iter().any(|v| matches!(v, Verdict::LimitCycle | Verdict::Diverged)) {
+        c.dynamics_margin = c.dynamics_margin.min(-0.01);
+    }
+    let margins = [(c.force_margin, Limit::Force), (c.flow_margin, Limit::Flow), (c.dynamics_margin, Limit::Dynamics)];
+    let (m, l) = margins.iter().copied().fold((f64::INFINITY, Limit::Force), |a, x| if x.0 < a.0 { x } else { a });
+    c.margin = m;
+    c.binding = l;
+    c.meets = m >= 0.0;
+    Ok(c)
+}
+
+/// Every cylinder and valve of `cat` checked against `spec`, best margin first.
+pub fn size(spec: &Spec, cat: &Catalogue, threads: Option<usize>) -> Result<Vec<Candidate>, SimError> {
+    spec.check()?;
+    if cat.cylinder.is_empty() || cat.valve.is_empty() {
+        return Err(SimError::Mismatch("the sizing catalogue needs at least one cylinder and one valve".into()));
+    }
+    let pairs: Vec<(&CylinderEntry, &ValveEntry)> =
+        cat.cylinder.iter().flat_map(|c| cat.valve.iter().map(move |v| (c, v))).collect();
+    let mut out: Vec<Candidate> = crate::sweep::sweep(&pairs, threads, |(c, v)| check_candidate(spec, c, v))
+        .into_iter()
+        .collect::<Result<_, _>>()?;
+    out.sort_by(|a, b| b.margin.total_cmp(&a.margin));
+    Ok(out)
+}
