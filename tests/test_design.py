@@ -59,11 +59,11 @@ def test_cli_design_writes_table_json_and_figure(tmp_path):
 
 def test_design_refuses_what_it_cannot_map(tmp_path):
     with pytest.raises(ValueError, match="no linearisation"):
-        pneu.design("zheng16_onoff")
+        pneu.design("zheng16_onoff")  # a switching controller: its map is pneu.spring
     with pytest.raises(ValueError, match="Bcl factors >= 1"):
         pneu.design("abry16_realistic", bcl_factors=[0.5])
-    r = subprocess.run([sys.executable, "-m", "pneu.cli", "design", "zheng16_onoff", "--out", str(tmp_path)],
-                       capture_output=True, text=True, check=False)
+    r = subprocess.run([sys.executable, "-m", "pneu.cli", "design", "abry16_pva", "--bcl-factors", "0.5",
+                        "--out", str(tmp_path)], capture_output=True, text=True, check=False)
     assert r.returncode == 2 and "pneu design:" in r.stderr and "Traceback" not in r.stderr
     r = subprocess.run([sys.executable, "-m", "pneu.cli", "design", "--kcl", "5e6..1e5"],
                        capture_output=True, text=True, check=False)
@@ -98,3 +98,18 @@ def test_size_from_python_and_cli_with_a_catalogue_file(tmp_path):
     assert bad.returncode == 2 and "missing.toml" in bad.stderr and "Traceback" not in bad.stderr
     with pytest.raises(ValueError, match="specification"):
         pneu.size(mass_kg=20, max_force_n=800, kcl_n_per_m=(5e5, 1e4), supply_pa=6e5)
+
+
+def test_spring_region_of_the_onoff_bench_from_python_and_cli(tmp_path):
+    r = pneu.spring("zheng16_onoff")
+    # [Zheng16] experiment 1 asks for 15 N/mm about 5 mm; experiment 2 spans 5-25 N/mm
+    near = min(r.reach, key=lambda x: abs(x["equilibrium_m"] - 5e-3))
+    assert near["min_n_per_m"] < 15e3 < near["max_n_per_m"]
+    assert all(x["min_n_per_m"] < x["max_n_per_m"] for x in r.reach)
+    a, b = r.data["pulse"]
+    assert a["fill_dk_n_per_m"] > 0 > a["exhaust_dk_n_per_m"] and r.data["min_pulse_s"] > 0
+    out = subprocess.run([sys.executable, "-m", "pneu.cli", "design", "zheng16_onoff", "--out", str(tmp_path)],
+                         capture_output=True, text=True, check=False)
+    assert out.returncode == 0, out.stderr
+    assert "Spring region of zheng16_onoff" in out.stdout and "one shortest valve pulse" in out.stdout
+    assert json.loads((tmp_path / "design_zheng16_onoff.json").read_text())["reach"]

@@ -98,3 +98,11 @@ def test_sizing_section_gives_the_output_the_readme_shows(tmp_path, capsys):
     meeting = capsys.readouterr().out
     assert "(100, 'proportional 1/8 HF class (MPYE-5-1/8-HF, [Abry16])')" in meeting
     assert "3 of 50 cylinder-valve pairs meet" in blocks[1][1]
+
+
+def test_spring_reach_section_gives_the_output_the_readme_shows(tmp_path):
+    blocks = _blocks("The spring's reach ([Zheng16])")
+    assert [b[0] for b in blocks] == ["sh", "text"]
+    r = _pneu(blocks[0][1].strip(), tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout == blocks[1][1], f"README shows\n{blocks[1][1]}\nthe command prints\n{r.stdout}"

@@ -25,7 +25,7 @@ from pneu._pneu import (
 )
 from pneu.control import Backstepping, PidSpring, PredictiveController, Predictor, Spring
 from pneu import params
-from pneu.design import DesignMap, design
+from pneu.design import DesignMap, SpringRegion, design, spring
 from pneu.sizing import Sizing, size
 from pneu.files import Bench, Scenario
 from pneu.results import ScenarioReport, SimResult, SpringMetrics, StiffnessMeasure, reproduce, simulate, sweep_kcl
@@ -37,6 +37,8 @@ __all__ = [
     "DesignMap",
     "Scenario",
     "design",
+    "spring",
+    "SpringRegion",
     "Sizing",
     "size",
     "bench_names",

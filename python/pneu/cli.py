@@ -128,16 +128,29 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _design(args: argparse.Namespace) -> int:
-    from pneu.design import design
+    from pneu.design import _SPRING_CONTROLLERS, design, spring
+    from pneu.files import Bench
 
     try:
+        b = Bench.load(args.bench)
+        if b.controller.kind in _SPRING_CONTROLLERS:
+            r = spring(b)
+            print(r.table())
+            out = Path(args.out)
+            out.mkdir(parents=True, exist_ok=True)
+            _write_json(out / f"design_{r.bench}.json", r.data)
+            wrote = [str(out / f"design_{r.bench}.json")]
+            if _have_matplotlib("design"):
+                wrote.append(str(r.plot(out)))
+            print(f"wrote {' and '.join(wrote)}")
+            return 0
         factors = [float(f) for f in args.bcl_factors.split(",")] if args.bcl_factors else None
         kcl = None
         if args.kcl:
             lo, hi = (float(x) for x in args.kcl.split(".."))
             n = args.points
             kcl = [lo * (hi / lo) ** (i / (n - 1)) for i in range(n)]
-        m = design(args.bench, kcl_n_per_m=kcl, bcl_factors=factors, probe_force_n=args.probe_force)
+        m = design(b, kcl_n_per_m=kcl, bcl_factors=factors, probe_force_n=args.probe_force)
     except (ValueError, OSError) as e:
         print(f"pneu design: {e}", file=sys.stderr)
         return 2

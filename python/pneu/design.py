@@ -113,6 +113,60 @@ def _reach(row: list[dict[str, Any]], pct: float) -> float | None:
     return best
 
 
+@dataclass(frozen=True)
+class SpringRegion:
+    """The [Zheng16] spring's reach on a bench (all SI): ``reach``, one row per equilibrium
+    ``xe`` with the smallest and largest closed-chamber stiffness (both pressures between the
+    atmosphere and the supply), and ``pulse``, the mass and stiffness step of one shortest valve
+    pulse (switching delay plus opening time) per chamber."""
+
+    data: dict[str, Any]
+
+    @property
+    def bench(self) -> str:
+        """The bench's name."""
+        return str(self.data["bench"])
+
+    @property
+    def reach(self) -> list[dict[str, Any]]:
+        """``equilibrium_m``, ``min_n_per_m``, ``max_n_per_m``, ``max_masses_kg`` per row."""
+        return list(self.data["reach"])
+
+    def table(self) -> str:
+        """The region as text."""
+        lines = [f"Spring region of {self.bench}: stiffness reachable with closed chambers, pressures in [Patm, Ps]", "",
+                 "| xe [mm] | K min [N/mm] | K max [N/mm] |", "| --- | --- | --- |"]
+        n = len(self.reach)
+        for r in [self.reach[round(i * (n - 1) / 6)] for i in range(7)] if n >= 7 else self.reach:
+            lines.append(f"| {1e3 * r['equilibrium_m']:+.1f} | {1e-3 * r['min_n_per_m']:.2f} | {1e-3 * r['max_n_per_m']:.2f} |")
+        pulse = self.data["pulse"]
+        if pulse:
+            a, b = pulse
+            lines += ["", f"one shortest valve pulse ({1e3 * self.data['min_pulse_s']:.1f} ms) at mid-stroke changes K by "
+                          f"+{1e-3 * a['fill_dk_n_per_m']:.2f} / {1e-3 * a['exhaust_dk_n_per_m']:.2f} N/mm (chamber a) and "
+                          f"+{1e-3 * b['fill_dk_n_per_m']:.2f} / {1e-3 * b['exhaust_dk_n_per_m']:.2f} N/mm (chamber b)"]
+        return "\n".join(lines)
+
+    def to_json(self) -> str:
+        """The region as JSON."""
+        return json.dumps(self.data, indent=2)
+
+    def plot(self, out: str | os.PathLike[str]) -> Path:
+        """Draws the region as ``design_BENCH.png`` in the folder ``out`` (needs matplotlib)."""
+        from pneu.plot import spring_region
+
+        return spring_region(self, Path(out))
+
+
+_SPRING_CONTROLLERS = ("predictive", "pid_spring")
+
+
+def spring(bench: Bench | str | os.PathLike[str] = "zheng16_onoff", *, n: int = 21) -> SpringRegion:
+    """The [Zheng16] spring region of ``bench`` at ``n`` equilibria across 90 % of the stroke."""
+    b = bench if isinstance(bench, Bench) else Bench.load(bench)
+    return SpringRegion(json.loads(_pneu.spring_region(b._json(), n)))
+
+
 def design(
     bench: Bench | str | os.PathLike[str] = "abry16_realistic",
     *,

@@ -174,3 +174,27 @@ def design_map(m: Any, out: Path) -> Path:
     ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5), framealpha=0.9)
     out.mkdir(parents=True, exist_ok=True)
     return _save(fig, f"Design map: {m.bench} (probe {m.data['probe_force_n']:g} N)", out / f"design_{m.bench}.png")
+
+
+def spring_region(r: Any, out: Path) -> Path:
+    """The [Zheng16] spring region: the stiffness band reachable at each equilibrium, with the
+    shortest valve pulse's stiffness step."""
+    plt = _plt()
+    xe = np.array([x["equilibrium_m"] for x in r.reach])
+    lo = np.array([x["min_n_per_m"] for x in r.reach])
+    hi = np.array([x["max_n_per_m"] for x in r.reach])
+    fig, ax = plt.subplots(figsize=(8, 5))
+    ax.fill_between(1e3 * xe, 1e-3 * lo, 1e-3 * hi, color="tab:blue", alpha=0.25,
+                    label="reachable with closed chambers, pressures in [Patm, Ps]")
+    ax.plot(1e3 * xe, 1e-3 * lo, color="tab:blue", lw=1)
+    ax.plot(1e3 * xe, 1e-3 * hi, color="tab:blue", lw=1)
+    if r.data["pulse"]:
+        a = r.data["pulse"][0]
+        ax.annotate(f"one {1e3 * r.data['min_pulse_s']:.0f} ms pulse on chamber a: ΔK = +{1e-3 * a['fill_dk_n_per_m']:.2f} N/mm",
+                    (0.02, 0.95), xycoords="axes fraction", fontsize=8, va="top")
+    ax.set_xlabel("equilibrium xe [mm]")
+    ax.set_ylabel("stiffness K [N/mm]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="lower right", fontsize=8)
+    out.mkdir(parents=True, exist_ok=True)
+    return _save(fig, f"Spring region: {r.bench}", out / f"design_{r.bench}.png")

@@ -257,6 +257,14 @@ fn design_map(
     to_json(&map)
 }
 
+/// The [Zheng16] spring region of a bench (JSON) at `n` equilibria, as JSON.
+#[pyfunction]
+#[pyo3(signature = (bench_json, n = 21))]
+fn spring_region(bench_json: &str, n: usize) -> PyResult<String> {
+    let b = bench_of(bench_json)?;
+    to_json(&pneu_sim::design::spring::spring_region(&b, n).map_err(error::sim)?)
+}
+
 /// Sizing (JSON specification): the shipped catalogue, plus the entries of the TOML file
 /// `catalogue` if given; returns the candidates, best margin first, as JSON.
 #[pyfunction]
@@ -289,6 +297,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(design_map, m)?)?;
     m.add_function(wrap_pyfunction!(size, m)?)?;
+    m.add_function(wrap_pyfunction!(spring_region, m)?)?;
     m.add("SimulationError", m.py().get_type::<error::SimulationError>())?;
     Ok(())
 }

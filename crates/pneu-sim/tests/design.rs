@@ -332,3 +332,53 @@ fn sizing_catalogue_extends_from_a_file() {
     let bad = Catalogue::from_toml("[[valve]]\nnam = \"x\"\n", std::path::Path::new("bad.toml")).unwrap_err();
     assert!(bad.to_string().contains("nam"), "{bad}");
 }
+
+#[test]
+fn spring_region_matches_hand_calculations_and_the_inverse() {
+    use pneu_core::spring::{Spring, StiffnessAt};
+    use pneu_sim::design::spring::spring_region;
+    let b = bench("zheng16_onoff");
+    let r = spring_region(&b, 5).unwrap();
+    let g = b.cylinder.geometry().unwrap();
+    let s = Spring::new(b.spring_model(&g)).unwrap();
+    let p = *s.params();
+    let (aa, ab) = (p.area_a_m2, p.area_b_m2);
+    let (ps, pa0) = (p.supply_pressure_pa, p.atmospheric_pressure_pa);
+    // by hand: pb = (pa*Aa - Patm*(Aa - Ab))/Ab; pa from Patm up to where pb reaches Ps
+    let pb = |pa: f64| (pa * aa - pa0 * (aa - ab)) / ab;
+    let pa_hi = (ps * ab + pa0 * (aa - ab)) / aa;
+    for row in &r.reach {
+        let (la, lb) = s.lengths(row.equilibrium_m);
+        let k = |pa: f64| pa * aa / la + pb(pa) * ab / lb;
+        assert!((row.min_n_per_m - k(pa0)).abs() < 1e-9 * k(pa0), "{row:?}");
+        assert!((row.max_n_per_m - k(pa_hi)).abs() < 1e-9 * k(pa_hi), "{row:?}");
+        // the bound's masses have that stiffness (11) and equilibrium (15)
+        let m = pneu_core::spring::AirMasses { mass_a_kg: row.max_masses_kg.0, mass_b_kg: row.max_masses_kg.1 };
+        assert!((s.stiffness(m, row.equilibrium_m) - row.max_n_per_m).abs() < 1e-9 * row.max_n_per_m);
+        assert!((s.equilibrium(m).unwrap() - row.equilibrium_m).abs() < 1e-9);
+        // and the region is where the inverse (16)-(19) is feasible: 1 % inside, 1 % outside
+        let inv = |k: f64| s.masses_for(k, row.equilibrium_m, row.equilibrium_m, StiffnessAt::Equilibrium);
+        assert!(inv(0.99 * row.max_n_per_m).is_ok() && inv(1.01 * row.max_n_per_m).is_err(), "{row:?}");
+        assert!(inv(1.01 * row.min_n_per_m).is_ok() && inv(0.99 * row.min_n_per_m).is_err(), "{row:?}");
+    }
+    // [Zheng16] exp. 1 asks for 15 N/mm about 5 mm: inside the region
+    let near = r
+        .reach
+        .iter()
+        .min_by(|a, b| (a.equilibrium_m - 5e-3).abs().total_cmp(&(b.equilibrium_m - 5e-3).abs()))
+        .unwrap();
+    assert!(near.min_n_per_m < 15e3 && 15e3 < near.max_n_per_m, "{near:?}");
+    // one shortest pulse: delay + opening time at the full-open flow, dK = R*T*dm/l²
+    let ValveSpec::OnOff(v) = b.valves else { panic!() };
+    let tc = v.delay_s + v.opening_time_s;
+    assert_eq!(r.min_pulse_s, Some(tc));
+    let pulse = r.pulse.unwrap();
+    // the full-open flow by the exact nozzle law; the plant's valve evaluates it through its
+    // flow-function table (5e-6 of the choked flux), so 5e-5 of this subsonic flow
+    let nozzle = pneu_core::flow::Nozzle::new(b.supply().nozzle(v.discharge_coefficient, v.critical_ratio)).unwrap();
+    let q = nozzle.mass_flow(v.area_m2, b.supply.pressure_pa, r.at_pressure_pa[0]);
+    assert!((pulse[0].fill_kg - q * tc).abs() < 5e-5 * q * tc, "{} vs {}", pulse[0].fill_kg, q * tc);
+    let (la, _) = s.lengths(0.0);
+    assert!((pulse[0].fill_dk_n_per_m - s.rt() * pulse[0].fill_kg / (la * la)).abs() < 1e-9 * pulse[0].fill_dk_n_per_m);
+    assert!(pulse[0].fill_dk_n_per_m > 0.0 && pulse[0].exhaust_dk_n_per_m < 0.0);
+}

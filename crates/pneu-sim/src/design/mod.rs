@@ -7,9 +7,12 @@
 //! - [`map`]: the design map over a `(Kcl, Bcl)` grid, linear and simulated boundaries that
 //!   check each other, the static limits and the measured stiffness error;
 //! - [`sizing`]: the catalogue cylinders and valves that meet a specification, ranked by
-//!   margin, with the limit that binds.
+//!   margin, with the limit that binds;
+//! - [`spring`]: the [Zheng16] spring's reachable `(K, xe)` and the stiffness step of one
+//!   valve pulse.
 
 pub mod limits;
 pub mod linear;
 pub mod map;
 pub mod sizing;
+pub mod spring;

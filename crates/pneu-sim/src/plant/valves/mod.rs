@@ -186,10 +186,8 @@ impl Valves {
                 Valves::Proportional(v) => {
                     (v.valve().flows(p, t_k, 1.0).net_kg_s, -v.valve().flows(p, t_k, -1.0).net_kg_s)
                 }
-                Valves::OnOff(v) => {
-                    let a = v.params().area_m2;
-                    (v.flows(p, t_k, a, 0.0).net_kg_s, -v.flows(p, t_k, 0.0, a).net_kg_s)
-                }
+                // openings are fractions of the full area
+                Valves::OnOff(v) => (v.flows(p, t_k, 1.0, 0.0).net_kg_s, -v.flows(p, t_k, 0.0, 1.0).net_kg_s),
                 Valves::Ideal(_) => (f64::INFINITY, f64::INFINITY),
             }
         };
