@@ -43,6 +43,12 @@ def _versus(what: str, law: dict[str, Any], pva: dict[str, Any]) -> str:
     )
 
 
+def _verdicts(rows: list[dict[str, Any]]) -> str:
+    """Counts of the sweep runs' limit-cycle verdicts (a run that completes is not thereby stable)."""
+    names = ("settled", "settling", "limit_cycle", "diverged")
+    return " / ".join(str(sum(r.get("verdict") == n for r in rows)) for n in names)
+
+
 def render(name: str, s: dict[str, Any]) -> str:
     """The paper's table for report ``s`` of entry ``name`` with our values beside it. The
     paper's numbers come from the report (the scenario's windows and the entry's claims)."""
@@ -104,7 +110,8 @@ def render(name: str, s: dict[str, Any]) -> str:
             f"[Abry16] Fig. 16 - test 6: {len(rows)} Kcl from 3e4 to 3e6 N/m, Bcl minimal",
             ["quantity", "paper", "ours"],
             [["max |dKcl| [%]", _f(paper.get("max_abs_dkcl_pct_below"), "< {:g}"), _f(main["max_abs_dkcl_pct"])],
-             ["dKcl at 3e4 / 3e5 / 3e6 [%]", "-", " / ".join(_f(rows[i]["dkcl_pct"]) for i in (0, len(rows) // 2, -1))]],
+             ["dKcl at 3e4 / 3e5 / 3e6 [%]", "-", " / ".join(_f(rows[i]["dkcl_pct"]) for i in (0, len(rows) // 2, -1))],
+             ["runs settled / settling / limit cycle / diverged", "-", _verdicts(rows)]],
         )
     if name in ("zheng16_exp1", "zheng16_exp2"):
         a, p, iso = main["spring"], _run(s, "paper_horizon")["spring"], _run(s, "isothermal_plant")["spring"]
