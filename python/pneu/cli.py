@@ -52,9 +52,7 @@ def _have_matplotlib(cmd: str) -> bool:
 
 
 def _write_json(path: Path, data: object) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(data, indent=2, allow_nan=False, default=str))
-    tmp.replace(path)
+    _pneu.write_text(path, json.dumps(data, indent=2, allow_nan=False, default=str))
 
 
 def _reproduce(args: argparse.Namespace) -> int:
@@ -65,7 +63,11 @@ def _reproduce(args: argparse.Namespace) -> int:
         print(f"pneu reproduce: unknown scenario(s) {unknown}; choose from {names}", file=sys.stderr)
         return 2
     out = Path(args.out)
-    (out / "mcap").mkdir(parents=True, exist_ok=True)
+    try:
+        (out / "mcap").mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        print(f"pneu reproduce: {e}", file=sys.stderr)
+        return 2
     plots = not args.no_plots and _have_matplotlib("reproduce")
     summary: dict[str, object] = {}
     for name in only:
@@ -234,14 +236,25 @@ def _show_or_export(args: argparse.Namespace, text: str) -> int:
     """``show`` prints the TOML; ``export`` writes it to FILE (default NAME.toml)."""
     if args.action == "show":
         print(text)
-    else:
-        Path(args.file or f"{Path(args.name).stem}.toml").write_text(text)
+        return 0
+    out = args.file or f"{Path(args.name).stem}.toml"
+    try:
+        _pneu.write_text(out, text)
+    except OSError as e:
+        print(f"pneu {args.command} export: {e}", file=sys.stderr)
+        return 2
+    print(f"wrote {out}")
     return 0
 
 
 def _table(args: argparse.Namespace) -> int:
     if args.action == "default":
-        Path(args.file).write_text(_pneu.FlowTable.default().to_csv())
+        try:
+            _pneu.write_text(args.file, _pneu.FlowTable.default().to_csv())
+        except OSError as e:
+            print(f"pneu table default: {e}", file=sys.stderr)
+            return 2
+        print(f"wrote {args.file}")
         return 0
     try:
         t = _pneu.FlowTable.from_csv(Path(args.file).read_text(), args.neutral)
@@ -252,7 +265,12 @@ def _table(args: argparse.Namespace) -> int:
         if not args.out:
             print("pneu table convert: give an output file", file=sys.stderr)
             return 2
-        Path(args.out).write_text(t.to_csv())
+        try:
+            _pneu.write_text(args.out, t.to_csv())
+        except OSError as e:
+            print(f"pneu table convert: {e}", file=sys.stderr)
+            return 2
+        print(f"wrote {args.out}")
         return 0
     p, u, q = t.arrays()
     print(f"{args.file}: valid flow table, {len(p)} pressures x {len(u)} voltages = {len(q)} entries")

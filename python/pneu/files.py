@@ -65,11 +65,7 @@ class _Document(Section):
 
     def save(self, path: PathLike) -> None:
         """Write the document as TOML (validated first; the file is replaced atomically)."""
-        text = self.to_toml()
-        p = Path(path)
-        tmp = p.with_name(f".{p.name}.tmp")
-        tmp.write_text(text)
-        tmp.replace(p)
+        _pneu.write_text(os.fspath(path), self.to_toml())
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self._data.get('name', '')!r})"

@@ -257,6 +257,13 @@ fn design_map(
     to_json(&map)
 }
 
+/// Writes `text` to `path` atomically: a temporary `.NAME.pneu-tmp.PID`, then a rename; the
+/// temporary is removed on failure, and stale ones of killed writers first.
+#[pyfunction]
+fn write_text(path: std::path::PathBuf, text: &str) -> PyResult<()> {
+    pneu_sim::record::write_text_atomic(&path, text).map_err(error::io)
+}
+
 /// The [Zheng16] spring region of a bench (JSON) at `n` equilibria, as JSON.
 #[pyfunction]
 #[pyo3(signature = (bench_json, n = 21))]
@@ -298,6 +305,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(design_map, m)?)?;
     m.add_function(wrap_pyfunction!(size, m)?)?;
     m.add_function(wrap_pyfunction!(spring_region, m)?)?;
+    m.add_function(wrap_pyfunction!(write_text, m)?)?;
     m.add("SimulationError", m.py().get_type::<error::SimulationError>())?;
     Ok(())
 }
