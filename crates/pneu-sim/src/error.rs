@@ -68,6 +68,16 @@ pub enum SimError {
         /// What is wrong, naming the field.
         message: String,
     },
+    /// An invalid value of a file, located: the file, and the line that sets it when that
+    /// file does (not when it comes from the bench it `extends` or a default).
+    At {
+        /// File.
+        path: PathBuf,
+        /// Line (1-based) of the value, when the file sets it.
+        line: Option<usize>,
+        /// What is wrong.
+        source: Box<SimError>,
+    },
     /// No shipped bench, scenario or signal has this name.
     Unknown {
         /// What was looked up (`bench`, `scenario`, `signal`).
@@ -101,6 +111,14 @@ impl fmt::Display for SimError {
             SimError::Io { path, source } => write!(f, "{}: {source}", path.display()),
             SimError::Parse { path, line: Some(l), message } => write!(f, "{}:{l}: {message}", path.display()),
             SimError::Parse { path, line: None, message } => write!(f, "{}: {message}", path.display()),
+            SimError::At { path, line: Some(l), source } => write!(f, "{}:{l}: {source}", path.display()),
+            SimError::At { path, line: None, source } => {
+                write!(
+                    f,
+                    "{}: {source} (not set in this file: from the bench it extends, or a default)",
+                    path.display()
+                )
+            }
             SimError::Unknown { kind, name, known } => {
                 write!(f, "unknown {kind} {name:?}; known: {}", known.join(", "))
             }
@@ -114,6 +132,60 @@ impl From<ParamError> for SimError {
     fn from(e: ParamError) -> Self {
         SimError::Param(e)
     }
+}
+
+impl SimError {
+    /// The `(part, field)` an invalid-parameter error names; the part is `None` when unknown.
+    pub fn field(&self) -> Option<(Option<&'static str>, &'static str)> {
+        match self {
+            SimError::Param(e) => Some((None, e.field())),
+            SimError::In { part, source } => Some((Some(*part), source.field())),
+            SimError::At { source, .. } => source.field(),
+            _ => None,
+        }
+    }
+
+    /// Locates this error in the file `path` whose text is `text`: the line of
+    /// `[part]`'s `field = ...` (the first line setting `field` when the part is unknown).
+    /// Errors that name no field, or are located already, are returned as they are.
+    pub fn located(self, path: &std::path::Path, text: &str) -> SimError {
+        match self.field() {
+            Some((part, field)) if !matches!(self, SimError::At { .. }) => {
+                let line = locate(text, part, field).or_else(|| locate(text, None, field));
+                SimError::At { path: path.into(), line, source: Box::new(self) }
+            }
+            _ => self,
+        }
+    }
+}
+
+/// The 1-based line of `field = ...` in TOML `text`, inside the table `[part]` (or any of its
+/// sub-tables, `[part.model]`) when `part` is given; a top-level `bench` part means the lines
+/// before the first table. Inline tables (`velocity = { kind = ..., cutoff_hz = 0 }`) count.
+fn locate(text: &str, part: Option<&str>, field: &str) -> Option<usize> {
+    let mut table = String::new();
+    let in_part = |t: &str| match part {
+        None => true,
+        Some("bench") => t.is_empty(),
+        Some(p) => t == p || t.starts_with(&format!("{p}.")),
+    };
+    for (i, raw) in text.lines().enumerate() {
+        let line = raw.split('#').next().unwrap_or("").trim();
+        if let Some(h) = line.strip_prefix('[') {
+            table = h.trim_start_matches('[').trim_end_matches(']').trim().to_string();
+            continue;
+        }
+        if !in_part(&table) {
+            continue;
+        }
+        let sets = |s: &str| {
+            s.split([',', '{']).any(|kv| kv.split('=').next().is_some_and(|k| k.trim() == field) && kv.contains('='))
+        };
+        if sets(line) {
+            return Some(i + 1);
+        }
+    }
+    None
 }
 
 /// Tags a parameter error with the part of the bench it comes from.

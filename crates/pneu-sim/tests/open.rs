@@ -220,3 +220,45 @@ fn sensor_parameters_are_validated() {
     b.initial_pressure_pa = Some([-1e5, 4e5]);
     assert!(b.instantiate().unwrap_err().to_string().contains("initial_pressure_pa"));
 }
+
+/// Issue 19: a bench file's invalid value is reported with the file and the line that sets
+/// it, in its table or an inline table; a value from the bench it extends says so.
+#[test]
+fn invalid_values_name_the_file_and_line() {
+    use pneu_sim::bench::Bench;
+    use std::path::Path;
+    let cases = [
+        (
+            "extends = \"abry16_realistic\"\n\n[supply]\npressure_pa = -7e5\n",
+            "mine.toml:4:",
+            "pressure_pa = -700000 must be > 100000",
+        ),
+        (
+            "extends = \"abry16_realistic\"\n[cylinder]\nstroke_m = 0.05\narea_p_m2 = 7.238e-3\narea_n_m2 = 7.238e-3\ndead_volume_p_m3 = nan\ndead_volume_n_m3 = 2e-5\nmoving_mass_kg = 125.0\n",
+            "mine.toml:6:",
+            "dead_volume_p_m3 must be finite",
+        ),
+        (
+            "extends = \"abry16_realistic\"\n[sensors]\nvelocity = { kind = \"filtered_difference\", cutoff_hz = 0.0 }\n",
+            "mine.toml:3:",
+            "cutoff_hz = 0 must be > 0",
+        ),
+        (
+            "extends = \"abry16_realistic\"\n# a comment: position_noise_m = 1\n[sensors]\nposition_noise_m = -1\n",
+            "mine.toml:4:",
+            "position_noise_m = -1 must be >= 0",
+        ),
+    ];
+    for (text, at, what) in cases {
+        let e = Bench::from_toml(text, Path::new("mine.toml")).unwrap_err().to_string();
+        assert!(e.starts_with(at) && e.contains(what), "{e}");
+    }
+    let dir = std::env::temp_dir().join(format!("pneu-locate-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("base.toml"), "extends = \"abry16_realistic\"\n[sensors]\nposition_noise_m = -1\n")
+        .unwrap();
+    std::fs::write(dir.join("child.toml"), "extends = \"base.toml\"\nname = \"child\"\n").unwrap();
+    let e = Bench::load(&dir.join("child.toml")).unwrap_err().to_string();
+    assert!(e.contains("child.toml: ") && e.contains("not set in this file"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -325,9 +325,13 @@ impl Bench {
         Ok(Instance { plant, controller, initial_pressure_pa: [p0, n0], geometry: g })
     }
 
-    /// Parses a bench from TOML text; `path` labels errors and anchors a relative `extends`.
+    /// Parses a bench from TOML text and validates it (as [`Bench::instantiate`] does); `path`
+    /// labels errors and anchors a relative `extends`. An invalid value is reported with the
+    /// file and the line that sets it.
     pub fn from_toml(text: &str, path: &Path) -> Result<Self, SimError> {
-        Self::from_toml_within(text, path, 0)
+        let b = Self::from_toml_within(text, path, 0)?;
+        b.instantiate().map_err(|e| e.located(path, text))?;
+        Ok(b)
     }
 
     /// Most benches a chain of `extends` may pass through (a file that extends itself ends
