@@ -72,3 +72,29 @@ def test_reliability_regression_r3_predictor_substeps_are_bounded():
 
     with pytest.raises(ValueError, match="substeps = 4294967295 must be <= 1000"):
         pneu.Predictor(dataclasses.replace(PredictorParams(), substeps=4294967295))
+
+
+def test_reliability_regression_r10_parameters_have_plausible_ranges():
+    """Issue 19 R10: on 48b785d these parameters were accepted and made the models NaN or inf
+    without a flag; each is now refused, naming the parameter and its bound."""
+    import dataclasses as dc
+
+    from pneu.params import BacksteppingParams, PidSpringParams, PredictorParams
+
+    pp = PredictorParams()
+    for field in ("gas_constant_j_kg_k", "temperature_k", "heat_capacity_ratio"):
+        # R or T = 1e308 predicted NaN; a heat-capacity ratio of 1e308 gave a NaN flow
+        with pytest.raises(ValueError, match=f"{field} = 1e308 must be <= "):
+            pneu.Predictor(dc.replace(pp, nozzle=dc.replace(pp.nozzle, **{field: 1e308})))
+    ps = PidSpringParams()
+    # a PID spring with area_a_m2 = 1e308 reported a NaN force with fault bits 0
+    with pytest.raises(ValueError, match="area_a_m2 = 1e308 must be <= 10 "):
+        pneu.PidSpring(dc.replace(ps, spring=dc.replace(ps.spring, area_a_m2=1e308)))
+    bp = BacksteppingParams()
+    # a Backstepping with mass 5e-324 or Bcl 1e308 had inf/NaN law terms and no flag
+    with pytest.raises(ValueError, match="mass_kg = 5e-324 must be >= 1e-6"):
+        pneu.Backstepping(dc.replace(bp, cylinder=dc.replace(bp.cylinder, mass_kg=5e-324)))
+    with pytest.raises(ValueError, match="bcl_n_s_per_m = 1e308 must be <= 1000000000000"):
+        pneu.Backstepping(dc.replace(bp, bcl_n_s_per_m=1e308))
+    # the defaults and the papers' values stay inside every range
+    pneu.Predictor(pp), pneu.PidSpring(ps), pneu.Backstepping(bp)

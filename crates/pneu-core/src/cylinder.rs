@@ -5,7 +5,7 @@
 //! chamber pressures (Pa). Mass flows are positive into the chamber (kg/s).
 
 use crate::Real;
-use crate::error::{ParamError, finite, greater, non_negative, positive};
+use crate::error::{ParamError, between, bounds, finite, greater, non_negative, plausible, positive};
 use crate::friction::friction_force;
 use crate::transform::{AtFlows, ChamberFlows};
 
@@ -105,10 +105,10 @@ impl<T: Real> Cylinder<T> {
     /// Validates `p`: every field finite and positive (`b`, `Fs` may be 0), `V0 > S*ymax`,
     /// `k >= 1`, supply above exhaust.
     pub fn new(p: CylinderParams<T>) -> Result<Self, ParamError> {
-        let s = positive("area_m2", p.area_m2)?;
+        let s = plausible("area_m2", p.area_m2, bounds::AREA_MAX)?;
         let ymax = positive("half_stroke_m", p.half_stroke_m)?;
         greater("half_volume_m3", p.half_volume_m3, s * ymax, "V0 > S*ymax, eq. (2) of [Abry16]")?;
-        positive("mass_kg", p.mass_kg)?;
+        between("mass_kg", p.mass_kg, bounds::MASS.0, bounds::MASS.1)?;
         non_negative("viscous_n_s_per_m", p.viscous_n_s_per_m)?;
         non_negative("dry_friction_n", p.dry_friction_n)?;
         positive("friction_velocity_m_s", p.friction_velocity_m_s)?;
@@ -122,10 +122,11 @@ impl<T: Real> Cylinder<T> {
                 rule: "1 = isothermal",
             });
         }
-        positive("gas_constant_j_kg_k", p.gas_constant_j_kg_k)?;
-        positive("temperature_k", p.temperature_k)?;
+        between("gas_constant_j_kg_k", p.gas_constant_j_kg_k, bounds::GAS_CONSTANT.0, bounds::GAS_CONSTANT.1)?;
+        between("temperature_k", p.temperature_k, bounds::TEMPERATURE.0, bounds::TEMPERATURE.1)?;
         let pe = positive("exhaust_pressure_pa", p.exhaust_pressure_pa)?;
         greater("supply_pressure_pa", p.supply_pressure_pa, pe, "supply above exhaust")?;
+        plausible("supply_pressure_pa", p.supply_pressure_pa, bounds::PRESSURE_MAX)?;
         let kk = p.polytropic_index;
         let rt = p.gas_constant_j_kg_k * p.temperature_k;
         let s2 = s * s;

@@ -92,6 +92,21 @@ impl ParamError {
     }
 }
 
+/// A number as a reader wants it: plain, except beyond 1e15 or below 1e-4 in magnitude,
+/// where the 300 digits of `1e308` would hide the message.
+struct Num(f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let a = self.0.abs();
+        if a.is_finite() && (a >= 1e15 || (a < 1e-4 && a > 0.0)) {
+            write!(f, "{:e}", self.0)
+        } else {
+            write!(f, "{}", self.0)
+        }
+    }
+}
+
 fn rule_suffix(f: &mut fmt::Formatter<'_>, rule: &str) -> fmt::Result {
     if rule.is_empty() { Ok(()) } else { write!(f, " ({rule})") }
 }
@@ -102,12 +117,12 @@ impl fmt::Display for ParamError {
             ParamError::NotFinite { field } => write!(f, "{field} must be finite (got NaN or inf)"),
             ParamError::TooSmall { field, value, bound, inclusive, rule } => {
                 let op = if inclusive { ">=" } else { ">" };
-                write!(f, "{field} = {value} must be {op} {bound}")?;
+                write!(f, "{field} = {} must be {op} {}", Num(value), Num(bound))?;
                 rule_suffix(f, rule)
             }
             ParamError::TooLarge { field, value, bound, inclusive, rule } => {
                 let op = if inclusive { "<=" } else { "<" };
-                write!(f, "{field} = {value} must be {op} {bound}")?;
+                write!(f, "{field} = {} must be {op} {}", Num(value), Num(bound))?;
                 rule_suffix(f, rule)
             }
             ParamError::NotSorted { field, index } => {
@@ -154,6 +169,57 @@ pub(crate) fn non_negative<T: Real>(field: &'static str, value: T) -> Result<T, 
     } else {
         Err(ParamError::TooSmall { field, value: value.to_f64(), bound: 0.0, inclusive: true, rule: "" })
     }
+}
+
+/// Checks `0 < value <= hi`: positive and within a plausible physical range, so that the
+/// models' intermediate products stay finite in `f32` and `f64` (issue 19, R10: a mass of
+/// 5e-324 kg or a gas constant of 1e308 made the laws non-finite without a flag).
+pub(crate) fn plausible<T: Real>(field: &'static str, value: T, hi: f64) -> Result<T, ParamError> {
+    positive(field, value)?;
+    if value.to_f64() <= hi {
+        Ok(value)
+    } else {
+        Err(ParamError::TooLarge {
+            field,
+            value: value.to_f64(),
+            bound: hi,
+            inclusive: true,
+            rule: "a plausible physical range",
+        })
+    }
+}
+
+/// Checks `lo <= value <= hi` (both plausible physical bounds).
+pub(crate) fn between<T: Real>(field: &'static str, value: T, lo: f64, hi: f64) -> Result<T, ParamError> {
+    finite(field, value)?;
+    if value.to_f64() < lo {
+        return Err(ParamError::TooSmall {
+            field,
+            value: value.to_f64(),
+            bound: lo,
+            inclusive: true,
+            rule: "a plausible physical range",
+        });
+    }
+    plausible(field, value, hi)
+}
+
+/// The plausible ranges of physical parameters, one place for every model.
+pub(crate) mod bounds {
+    /// Specific gas constant (J/(kg·K)): hydrogen is 4124.
+    pub const GAS_CONSTANT: (f64, f64) = (1.0, 1e5);
+    /// Gas temperature (K).
+    pub const TEMPERATURE: (f64, f64) = (1.0, 1e4);
+    /// Ratio of specific heats: above 1, at most 3 (monatomic gases are 5/3).
+    pub const HEAT_CAPACITY_RATIO_MAX: f64 = 3.0;
+    /// Absolute pressure (Pa): 1000 bar.
+    pub const PRESSURE_MAX: f64 = 1e8;
+    /// Moving mass (kg).
+    pub const MASS: (f64, f64) = (1e-6, 1e6);
+    /// Piston or orifice area (m²): a 3.5 m bore.
+    pub const AREA_MAX: f64 = 10.0;
+    /// Closed-loop stiffness (N/m) and damping (N·s/m).
+    pub const TUNING_MAX: f64 = 1e12;
 }
 
 /// Checks `value < bound` (strict), after finiteness.

@@ -15,7 +15,7 @@
 //! closed form up to the crossing time, then numerical integration.
 
 use crate::Real;
-use crate::error::{ParamError, greater, positive};
+use crate::error::{ParamError, bounds, greater, plausible, positive};
 use crate::flow::{FluxTable, Nozzle, NozzleParams};
 
 /// The position of a chamber's three-position valve.
@@ -107,9 +107,10 @@ impl<T: Real> Predictor<T> {
     /// `1 <= substeps <= MAX_SUBSTEPS` (a bounded step time).
     pub fn new(p: PredictorParams<T>) -> Result<Self, ParamError> {
         let nozzle = Nozzle::new(p.nozzle)?;
-        let av = positive("valve_area_m2", p.valve_area_m2)?;
+        let av = plausible("valve_area_m2", p.valve_area_m2, bounds::AREA_MAX)?;
         let pe = positive("exhaust_pressure_pa", p.exhaust_pressure_pa)?;
         greater("supply_pressure_pa", p.supply_pressure_pa, pe, "supply above exhaust")?;
+        plausible("supply_pressure_pa", p.supply_pressure_pa, bounds::PRESSURE_MAX)?;
         if p.substeps == 0 {
             return Err(ParamError::TooSmall { field: "substeps", value: 0.0, bound: 1.0, inclusive: true, rule: "" });
         }

@@ -5,7 +5,7 @@
 //! Chamber a is the rodless side. Masses in kg, pressures absolute Pa.
 
 use crate::Real;
-use crate::error::{ParamError, finite, greater, positive};
+use crate::error::{ParamError, between, bounds, finite, greater, plausible, positive};
 
 /// Parameters of the single-rod cylinder of [Zheng16] (SI, pressures absolute).
 ///
@@ -97,7 +97,11 @@ impl<T: Real> Spring<T> {
         positive("dead_length_b_m", p.dead_length_b_m)?;
         let patm = positive("atmospheric_pressure_pa", p.atmospheric_pressure_pa)?;
         greater("supply_pressure_pa", p.supply_pressure_pa, patm, "supply above atmosphere")?;
-        let rt = positive("gas_constant_j_kg_k", p.gas_constant_j_kg_k)? * positive("temperature_k", p.temperature_k)?;
+        plausible("area_a_m2", p.area_a_m2, bounds::AREA_MAX)?;
+        plausible("supply_pressure_pa", p.supply_pressure_pa, bounds::PRESSURE_MAX)?;
+        let (r, t) = (bounds::GAS_CONSTANT, bounds::TEMPERATURE);
+        let rt = between("gas_constant_j_kg_k", p.gas_constant_j_kg_k, r.0, r.1)?
+            * between("temperature_k", p.temperature_k, t.0, t.1)?;
         Ok(Spring { p, rt })
     }
 

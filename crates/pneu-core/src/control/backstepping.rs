@@ -452,6 +452,14 @@ impl<T: Real> Backstepping<T> {
             qma += (c12 - p.viscous_n_s_per_m / p.mass_kg) * fext / self.cyl.constants().b1;
         }
         let at = self.with_total_flow(m, r, &e, qma);
+        if !(at.qm_a_kg_s.is_finite() && at.qm_t_kg_s.is_finite()) {
+            // the backstop: the parameters' ranges keep the law finite for checked inputs
+            return BacksteppingOutput {
+                fault: Fault::NON_FINITE_OUTPUT,
+                z3i_n_s: self.z3i,
+                ..BacksteppingOutput::default()
+            };
+        }
         let v0 = self.cyl.params().half_volume_m3;
         let (vp, vn) = self.cyl.volumes(m.position_m);
         let (plo, phi) = sanitize(lim.p_kg_s, self.qmax);

@@ -27,6 +27,9 @@ impl Fault {
     pub const INVALID_REFERENCE: Fault = Fault(8);
     /// The velocity magnitude exceeds the plausible maximum.
     pub const VELOCITY_OUT_OF_RANGE: Fault = Fault(16);
+    /// The law computed a non-finite term from inputs that passed every check: a backstop
+    /// (issue 19, R10); the parameters' plausible ranges keep it from happening.
+    pub const NON_FINITE_OUTPUT: Fault = Fault(32);
 
     /// The raw bits (for logging).
     #[inline]
@@ -36,7 +39,7 @@ impl Fault {
     /// Rebuilds a flag set from [`Fault::bits`].
     #[inline]
     pub const fn from_bits(bits: u8) -> Fault {
-        Fault(bits & 0x1f)
+        Fault(bits & 0x3f)
     }
     /// `true` if any flag is set.
     #[inline]

@@ -138,6 +138,10 @@ impl<T: Real> PidSpring<T> {
         let fd = -cmd.stiffness_n_per_m * (m.position_m - cmd.equilibrium_m) - self.b * m.velocity_m_s;
         let f = self.spring.force(m.pressure_p_pa, m.pressure_n_pa);
         let pid = self.pid.step(fd, f);
+        if !(pid.output.is_finite() && fd.is_finite() && f.is_finite()) {
+            let fault = Fault::NON_FINITE_OUTPUT;
+            return PidSpringOutput { voltage_v: self.u0, fault, ..PidSpringOutput::default() };
+        }
         PidSpringOutput {
             command: pid.output,
             voltage_v: self.u0 + self.span * pid.output,

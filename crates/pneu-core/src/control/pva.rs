@@ -233,7 +233,7 @@ impl<T: Real, S: AsRef<[T]>> Controller<T> for Pva<T, S> {
         let (cp, cn) = (self.table.voltage(m.pressure_p_pa, qp), self.table.voltage(m.pressure_n_pa, qn));
         let (up, un) = (cp.voltage_v, cn.voltage_v);
         if !(up.is_finite() && un.is_finite() && qma.is_finite()) {
-            let f = Fault::NON_FINITE_MEASUREMENT;
+            let f = Fault::NON_FINITE_OUTPUT;
             write_terms(terms, &[T::ZERO, e, ev, self.acceleration, u, T::from_f64(f64::from(f.bits()))]);
             return Control { command: Command::Servo { voltage_p_v: u0, voltage_n_v: u0 }, fault: f };
         }

@@ -5,6 +5,7 @@
 use crate::Real;
 use crate::control::backstepping::{BACKSTEPPING_TERM_NAMES, Backstepping, BacksteppingOutput, FlowLimits};
 use crate::control::controller::{Controller, write_terms};
+use crate::control::fault::Fault;
 use crate::control::signals::{Command, CommandKind, Control, Measurement, Reference, References};
 use crate::error::ParamError;
 use crate::flow::{FlowTable, InverseStatus};
@@ -84,6 +85,15 @@ impl<T: Real, S: AsRef<[T]>> ServoController<T, S> {
         }
         let cp = self.table.voltage(m.pressure_p_pa, law.flows.qm_p_kg_s);
         let cn = self.table.voltage(m.pressure_n_pa, law.flows.qm_n_kg_s);
+        if !(cp.voltage_v.is_finite() && cn.voltage_v.is_finite()) {
+            let u0 = self.table.neutral_voltage_v();
+            let law = BacksteppingOutput {
+                fault: Fault::NON_FINITE_OUTPUT,
+                z3i_n_s: law.z3i_n_s,
+                ..BacksteppingOutput::default()
+            };
+            return ServoOutput { law, voltage_p_v: u0, voltage_n_v: u0, ..ServoOutput::default() };
+        }
         ServoOutput {
             law,
             voltage_p_v: cp.voltage_v,

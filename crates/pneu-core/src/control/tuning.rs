@@ -5,7 +5,7 @@
 //! in SI (N/m, N·s/m, kg) and the law changes if you change units.
 
 use crate::Real;
-use crate::error::{ParamError, greater, positive};
+use crate::error::{ParamError, between, bounds, greater, plausible, positive};
 
 /// A validated closed-loop tuning: `(Kcl, Bcl)` and the gains `(C1, C2)` that realise it.
 ///
@@ -61,9 +61,10 @@ impl<T: Real> Tuning<T> {
     /// `bcl_n_s_per_m` the closed-loop damping. A `Bcl` within a few ulps of the minimum is
     /// accepted as the minimum (a double root).
     pub fn new(mass_kg: T, kcl_n_per_m: T, bcl_n_s_per_m: T) -> Result<Self, ParamError> {
-        let m = positive("mass_kg", mass_kg)?;
+        let m = between("mass_kg", mass_kg, bounds::MASS.0, bounds::MASS.1)?;
         let kcl = greater("kcl_n_per_m", kcl_n_per_m, m, KCL_RULE)?;
-        let bcl = positive("bcl_n_s_per_m", bcl_n_s_per_m)?;
+        plausible("kcl_n_per_m", kcl, bounds::TUNING_MAX)?;
+        let bcl = plausible("bcl_n_s_per_m", bcl_n_s_per_m, bounds::TUNING_MAX)?;
         let four_m_k = T::from_f64(4.0) * m * (kcl - m);
         let disc = bcl * bcl - four_m_k;
         // tolerance: the rounding of bcl² and 4M(Kcl-M), a few ulps of bcl²

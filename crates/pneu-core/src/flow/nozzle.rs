@@ -4,7 +4,7 @@
 //! leakage paths of the simulator use this one function.
 
 use crate::Real;
-use crate::error::{ParamError, greater, less, positive};
+use crate::error::{ParamError, between, bounds, greater, less, plausible, positive};
 
 /// Parameters of the nozzle flow law (SI).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -79,7 +79,10 @@ impl<T: Real> Nozzle<T> {
         positive("critical_ratio", p.critical_ratio)?;
         less("critical_ratio", p.critical_ratio, T::ONE, "")?;
         let c = greater("heat_capacity_ratio", p.heat_capacity_ratio, T::ONE, "")?;
-        let rt = positive("gas_constant_j_kg_k", p.gas_constant_j_kg_k)? * positive("temperature_k", p.temperature_k)?;
+        plausible("heat_capacity_ratio", c, bounds::HEAT_CAPACITY_RATIO_MAX)?;
+        let (r, t) = (bounds::GAS_CONSTANT, bounds::TEMPERATURE);
+        let rt = between("gas_constant_j_kg_k", p.gas_constant_j_kg_k, r.0, r.1)?
+            * between("temperature_k", p.temperature_k, t.0, t.1)?;
         let choked = (c / rt * (T::TWO / (c + T::ONE)).powf((c + T::ONE) / (c - T::ONE))).sqrt();
         let subsonic = (T::TWO * c / (rt * (c - T::ONE))).sqrt();
         Ok(Nozzle { p, choked, subsonic, e1: T::TWO / c, e2: (c + T::ONE) / c })
