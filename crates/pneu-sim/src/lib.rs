@@ -37,4 +37,4 @@ pub mod sweep;
 pub mod verdict;
 
 pub use error::SimError;
-pub use run::{Run, RunOptions, run};
+pub use run::{Run, RunOptions, run, run_controller};

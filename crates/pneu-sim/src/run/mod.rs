@@ -11,7 +11,7 @@ use pneu_core::control::{Controller, Reference, References, SpringCommand};
 
 use crate::SimError;
 use crate::bench::controller::ControllerVisitor;
-use crate::bench::{Bench, BuiltPlant};
+use crate::bench::{Bench, BuiltPlant, Instance};
 use crate::integrate::rk4_step;
 use crate::plant::load::{LoadDrive, MotionSource};
 use crate::plant::sensors::Sensors;
@@ -61,19 +61,8 @@ pub struct Run {
 
 /// Runs `scenario` on `bench`: builds and checks both, then the loop.
 pub fn run(bench: &Bench, scenario: &Scenario, opt: &RunOptions) -> Result<Run, SimError> {
-    let inst = bench.instantiate()?;
-    let mut sc = scenario.clone();
-    if let Some((kcl, bcl)) = opt.tuning {
-        sc.tuning = vec![TuningStep { time_s: 0.0, kcl_n_per_m: kcl, bcl_n_s_per_m: bcl, ramp_s: 0.0 }];
-    }
-    let notes = check(&sc, bench, &inst.geometry, opt.allow_infeasible)?;
-    let env = Env {
-        bench,
-        sc: &sc,
-        record_every: opt.record_every.max(1),
-        kd0: natural_stiffness(bench, &inst.geometry),
-        p0: inst.initial_pressure_pa,
-    };
+    let (inst, sc, notes) = prepare(bench, scenario, opt)?;
+    let env = Env::new(bench, &sc, opt, &inst);
     let trace = match inst.plant {
         BuiltPlant::Realistic(plant) => {
             inst.controller.accept(Loop::<_, { crate::plant::STATE_LEN }> { plant, env: &env })
@@ -81,6 +70,31 @@ pub fn run(bench: &Bench, scenario: &Scenario, opt: &RunOptions) -> Result<Run, 
         BuiltPlant::Model(plant) => {
             inst.controller.accept(Loop::<_, { crate::model_plant::MODEL_STATE_LEN }> { plant, env: &env })
         }
+    }?;
+    Ok(Run { trace, notes })
+}
+
+/// Runs `scenario` on `bench`'s plant, sensors and valves with a controller of your own in
+/// place of the bench's (a firmware's controller, a variant under test). Its command kind must
+/// be what the bench's valves take; the bench's own controller is still built and checked.
+pub fn run_controller<C: Controller<f64> + Clone>(
+    bench: &Bench,
+    scenario: &Scenario,
+    opt: &RunOptions,
+    controller: C,
+) -> Result<Run, SimError> {
+    let (inst, sc, notes) = prepare(bench, scenario, opt)?;
+    if C::COMMAND != inst.controller.kind() {
+        return Err(SimError::Mismatch(format!(
+            "the controller commands {}, the bench's valves take {}",
+            C::COMMAND.name(),
+            inst.controller.kind().name()
+        )));
+    }
+    let env = Env::new(bench, &sc, opt, &inst);
+    let trace = match inst.plant {
+        BuiltPlant::Realistic(plant) => simulate::<_, _, { crate::plant::STATE_LEN }>(plant, controller, &env),
+        BuiltPlant::Model(plant) => simulate::<_, _, { crate::model_plant::MODEL_STATE_LEN }>(plant, controller, &env),
     }?;
     Ok(Run { trace, notes })
 }
@@ -104,6 +118,33 @@ struct Env<'a> {
     record_every: usize,
     kd0: f64,
     p0: [f64; 2],
+}
+
+impl<'a> Env<'a> {
+    fn new(bench: &'a Bench, sc: &'a Scenario, opt: &RunOptions, inst: &Instance) -> Self {
+        Env {
+            bench,
+            sc,
+            record_every: opt.record_every.max(1),
+            kd0: natural_stiffness(bench, &inst.geometry),
+            p0: inst.initial_pressure_pa,
+        }
+    }
+}
+
+/// Builds the bench, applies the tuning override and checks the scenario against the bench.
+fn prepare(
+    bench: &Bench,
+    scenario: &Scenario,
+    opt: &RunOptions,
+) -> Result<(Instance, Scenario, Vec<String>), SimError> {
+    let inst = bench.instantiate()?;
+    let mut sc = scenario.clone();
+    if let Some((kcl, bcl)) = opt.tuning {
+        sc.tuning = vec![TuningStep { time_s: 0.0, kcl_n_per_m: kcl, bcl_n_s_per_m: bcl, ramp_s: 0.0 }];
+    }
+    let notes = check(&sc, bench, &inst.geometry, opt.allow_infeasible)?;
+    Ok((inst, sc, notes))
 }
 
 fn check_finite<const N: usize>(x: &[f64; N], names: &[&'static str], t: f64) -> Result<(), SimError> {
