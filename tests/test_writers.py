@@ -78,3 +78,4 @@ def test_stale_temporary_files_of_killed_writers_are_removed(tmp_path):
     assert not stale.exists()
     assert other.exists()  # another target's temporary is not this write's business
     assert mine.exists()
+

@@ -282,6 +282,7 @@ def _table(args: argparse.Namespace) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``pneu`` console script; returns the exit code."""
     p = argparse.ArgumentParser(prog="pneu", description="pneu: electro-pneumatic actuator toolkit")
+    p.add_argument("--version", action="version", version=f"pneu {_pneu.__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     t = sub.add_parser("tune", help="(Kcl, Bcl) -> C1, C2, wn, xi, eq. (36)-(50) of [Abry16]")
     t.add_argument("--kcl", type=float, required=True, help="closed-loop stiffness Kcl (N/m)")
