@@ -6,6 +6,7 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
 from pneu import _pneu
 from pneu._pneu import Tuning
@@ -136,35 +137,23 @@ def _design(args: argparse.Namespace) -> int:
     try:
         b = Bench.load(args.bench)
         if b.controller.kind in _SPRING_CONTROLLERS:
-            r = spring(b)
-            print(r.table())
-            out = Path(args.out)
-            out.mkdir(parents=True, exist_ok=True)
-            _write_json(out / f"design_{r.bench}.json", r.data)
-            wrote = [str(out / f"design_{r.bench}.json")]
-            if _have_matplotlib("design"):
-                wrote.append(str(r.plot(out)))
-            print(f"wrote {' and '.join(wrote)}")
-            return 0
-        factors = [float(f) for f in args.bcl_factors.split(",")] if args.bcl_factors else None
-        kcl = None
-        if args.kcl:
-            lo, hi = (float(x) for x in args.kcl.split(".."))
-            n = args.points
-            kcl = [lo * (hi / lo) ** (i / (n - 1)) for i in range(n)]
-        m = design(b, kcl_n_per_m=kcl, bcl_factors=factors, probe_force_n=args.probe_force)
-    except (ValueError, OSError) as e:
-        print(f"pneu design: {e}", file=sys.stderr)
-        return 2
-    print(m.table())
-    try:
+            r: Any = spring(b)
+        else:
+            factors = [float(f) for f in args.bcl_factors.split(",")] if args.bcl_factors else None
+            kcl = None
+            if args.kcl:
+                lo, hi = (float(x) for x in args.kcl.split(".."))
+                n = args.points
+                kcl = [lo * (hi / lo) ** (i / (n - 1)) for i in range(n)]
+            r = design(b, kcl_n_per_m=kcl, bcl_factors=factors, probe_force_n=args.probe_force)
+        print(r.table())
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
-        _write_json(out / f"design_{m.bench}.json", m.data)
-        wrote = [str(out / f"design_{m.bench}.json")]
+        _write_json(out / f"design_{r.bench}.json", r.data)
+        wrote = [str(out / f"design_{r.bench}.json")]
         if _have_matplotlib("design"):
-            wrote.append(str(m.plot(out)))
-    except OSError as e:
+            wrote.append(str(r.plot(out)))
+    except (ValueError, OSError) as e:
         print(f"pneu design: {e}", file=sys.stderr)
         return 2
     print(f"wrote {' and '.join(wrote)}")
@@ -237,25 +226,23 @@ def _show_or_export(args: argparse.Namespace, text: str) -> int:
     if args.action == "show":
         print(text)
         return 0
-    out = args.file or f"{Path(args.name).stem}.toml"
+    return _write(f"{args.command} export", args.file or f"{Path(args.name).stem}.toml", text)
+
+
+def _write(cmd: str, path: str, text: str) -> int:
+    """Writes ``text`` to ``path`` atomically and says so; a path it cannot write is rc 2."""
     try:
-        _pneu.write_text(out, text)
+        _pneu.write_text(path, text)
     except OSError as e:
-        print(f"pneu {args.command} export: {e}", file=sys.stderr)
+        print(f"pneu {cmd}: {e}", file=sys.stderr)
         return 2
-    print(f"wrote {out}")
+    print(f"wrote {path}")
     return 0
 
 
 def _table(args: argparse.Namespace) -> int:
     if args.action == "default":
-        try:
-            _pneu.write_text(args.file, _pneu.FlowTable.default().to_csv())
-        except OSError as e:
-            print(f"pneu table default: {e}", file=sys.stderr)
-            return 2
-        print(f"wrote {args.file}")
-        return 0
+        return _write("table default", args.file, _pneu.FlowTable.default().to_csv())
     try:
         t = _pneu.FlowTable.from_csv(Path(args.file).read_text(), args.neutral)
     except (OSError, ValueError) as e:
@@ -265,13 +252,7 @@ def _table(args: argparse.Namespace) -> int:
         if not args.out:
             print("pneu table convert: give an output file", file=sys.stderr)
             return 2
-        try:
-            _pneu.write_text(args.out, t.to_csv())
-        except OSError as e:
-            print(f"pneu table convert: {e}", file=sys.stderr)
-            return 2
-        print(f"wrote {args.out}")
-        return 0
+        return _write("table convert", args.out, t.to_csv())
     p, u, q = t.arrays()
     print(f"{args.file}: valid flow table, {len(p)} pressures x {len(u)} voltages = {len(q)} entries")
     print(f"  pressure {p[0]:.6g} .. {p[-1]:.6g} Pa (absolute), voltage {u[0]:g} .. {u[-1]:g} V")
