@@ -285,8 +285,11 @@ def main(argv: list[str] | None = None) -> int:
     u.add_argument("--mcap", help="write the trace as MCAP")
     u.add_argument("--csv", help="write the trace as CSV")
     u.set_defaults(func=_run)
-    d = sub.add_parser("design", help="the design map: which (Kcl, Bcl) a bench holds, linear and simulated")
-    d.add_argument("bench", nargs="?", default="abry16_realistic", help="a shipped bench or a bench .toml (default abry16_realistic)")
+    d = sub.add_parser("design", help="the design map: which (Kcl, Bcl) a bench holds, linear and simulated; "
+                                      "for a spring bench its reachable (K, xe)")
+    d.add_argument("bench", nargs="?", default="abry16_realistic",
+                   help="a shipped bench (" + ", ".join(_pneu.bench_names()) + ") or a bench .toml "
+                        "(default abry16_realistic); a spring bench (zheng16_*) gives its (K, xe) region")
     d.add_argument("--out", default="pneu-design", help="folder for design_BENCH.json and .png (default pneu-design)")
     d.add_argument("--kcl", type=_kcl_range, help="Kcl range FROM..TO (N/m), log-spaced (default 3e4..8e6)")
     d.add_argument("--points", type=int, default=25, help="Kcl values with --kcl (default 25)")
