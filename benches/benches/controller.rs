@@ -1,4 +1,4 @@
-//! Per-sample cost of the [Abry16] controller, with and without the flow-table inverse.
+//! Per-sample cost of the \[Abry16\] controller, with and without the flow-table inverse.
 #![allow(missing_docs, clippy::expect_used)] // a bench may stop on invalid defaults
 
 use criterion::{Criterion, criterion_group, criterion_main};

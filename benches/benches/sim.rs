@@ -1,4 +1,4 @@
-//! The simulator: one plant derivative, one RK4 step of the realistic plant, [Abry16] test 1
+//! The simulator: one plant derivative, one RK4 step of the realistic plant, \[Abry16\] test 1
 //! (25 s simulated) on the realistic and the ideal bench, and the Fig. 16 sweep serial and
 //! parallel.
 #![allow(missing_docs, clippy::expect_used)] // a bench may stop on invalid defaults

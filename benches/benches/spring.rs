@@ -1,4 +1,4 @@
-//! Per-call cost of the [Zheng16] pieces: nozzle flow, pressure predictor (choked closed form
+//! Per-call cost of the \[Zheng16\] pieces: nozzle flow, pressure predictor (choked closed form
 //! and unchoked RK4), spring inverse, and one predictive-controller update.
 #![allow(missing_docs, clippy::expect_used)] // a bench may stop on invalid defaults
 

@@ -1,4 +1,4 @@
-//! Picks the board's memory map and generates `data.rs`: the flow table, the [Zheng16]
+//! Picks the board's memory map and generates `data.rs`: the flow table, the \[Zheng16\]
 //! measurement sequence (pneu-sim, experiment 1 around the charge) and the digests the host
 //! computes for both workloads in f32.
 

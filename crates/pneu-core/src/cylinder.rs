@@ -1,4 +1,4 @@
-//! The symmetric (through-rod) cylinder of [Abry16]: volumes (2), pressure dynamics (1), force
+//! The symmetric (through-rod) cylinder of \[Abry16\]: volumes (2), pressure dynamics (1), force
 //! (3), motion (4), pneumatic stiffness (14) and the strict-feedback model (15).
 //!
 //! `y` is the piston position (0 at mid-stroke, m), `v = dy/dt` (m/s), `pP`, `pN` the absolute
@@ -11,7 +11,7 @@ use crate::transform::{AtFlows, ChamberFlows};
 
 /// Parameters of the symmetric cylinder and its air supply (all SI, pressures absolute).
 ///
-/// The defaults are the [Abry16] bench (Sec. II, Table I). Values that the paper does not give
+/// The defaults are the \[Abry16\] bench (Sec. II, Table I). Values that the paper does not give
 /// are marked *assumption* with their reason.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
@@ -72,7 +72,7 @@ impl<T: Real> Default for CylinderParams<T> {
     }
 }
 
-/// The constants of the strict-feedback model (15) of [Abry16].
+/// The constants of the strict-feedback model (15) of \[Abry16\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StrictFeedbackConstants<T> {
     /// `A1 = 2*S²*(k+1)` (m⁴).
@@ -87,7 +87,7 @@ pub struct StrictFeedbackConstants<T> {
     pub b3: T,
 }
 
-/// A validated symmetric cylinder: the control-synthesis model of [Abry16] Sec. III.
+/// A validated symmetric cylinder: the control-synthesis model of \[Abry16\] Sec. III.
 ///
 /// ```
 /// use pneu_core::{Cylinder, CylinderParams};
@@ -210,7 +210,7 @@ impl<T: Real> Cylinder<T> {
         (df, dk)
     }
 
-    /// Largest pneumatic force `S*(psupply - pexhaust)` in N (4343 N on the [Abry16] bench).
+    /// Largest pneumatic force `S*(psupply - pexhaust)` in N (4343 N on the \[Abry16\] bench).
     #[inline]
     pub fn max_force(&self) -> T {
         self.p.area_m2 * (self.p.supply_pressure_pa - self.p.exhaust_pressure_pa)

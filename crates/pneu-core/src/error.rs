@@ -2,7 +2,7 @@
 //!
 //! Every variant names the offending parameter (by its field name, with its unit suffix) and,
 //! where there is one, the bound it broke, so a message reads for example
-//! `kcl_n_per_m = 100 must be > 125 (Kcl > M, eq. (43) of [Abry16])`.
+//! `kcl_n_per_m = 100 must be > 125 (Kcl > M, eq. (43) of \[Abry16\])`.
 
 use core::fmt;
 

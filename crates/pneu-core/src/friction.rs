@@ -1,8 +1,8 @@
-//! Friction of the control model, eq. (4)-(5) of [Abry16].
+//! Friction of the control model, eq. (4)-(5) of \[Abry16\].
 
 use crate::Real;
 
-/// Dry friction `Fdry(v) = Fs * sat(v / vL)` in N, eq. (5) of [Abry16] with erratum A1 (the
+/// Dry friction `Fdry(v) = Fs * sat(v / vL)` in N, eq. (5) of \[Abry16\] with erratum A1 (the
 /// second branch carries `sign(v)`, so the function is odd in `v`).
 ///
 /// `fs_n` is the dry-friction level `Fs` (N), `vl_m_s` the velocity limit `vL` (m/s, > 0)
@@ -18,7 +18,7 @@ pub fn dry_friction<T: Real>(v_m_s: T, fs_n: T, vl_m_s: T) -> T {
     fs_n * (v_m_s / vl_m_s).clamp_to(-T::ONE, T::ONE)
 }
 
-/// Total friction force `b*v + Fdry(v)` in N, the friction terms of eq. (4) of [Abry16].
+/// Total friction force `b*v + Fdry(v)` in N, the friction terms of eq. (4) of \[Abry16\].
 ///
 /// ```
 /// use pneu_core::friction::friction_force;

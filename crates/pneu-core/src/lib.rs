@@ -2,16 +2,16 @@
 //!
 //! Models and controllers for electro-pneumatic actuators, `no_std` and allocation-free,
 //! generic over `f32` and `f64` through [`Real`]. Everything is in SI units with absolute
-//! pressures (Pa): the [Abry16] law is not unit-invariant (erratum A5 of `EQUATIONS.md`).
+//! pressures (Pa): the \[Abry16\] law is not unit-invariant (erratum A5 of `EQUATIONS.md`).
 //!
-//! - [`cylinder`]: the symmetric cylinder model (1)-(5), (14), (15) of [Abry16].
+//! - [`cylinder`]: the symmetric cylinder model (1)-(5), (14), (15) of \[Abry16\].
 //! - [`transform`]: the A-T transform (7)-(9) and its inverse (32).
 //! - [`control`]: the backstepping law (16)-(32), its `(Kcl, Bcl)` tuning (36)-(50), the
 //!   servo wrapper with the flow-table inverse.
-//! - [`flow`]: the nozzle law (21)-(26) of [Zheng16], the servovalve flow table and its inverse.
-//! - [`reference`]: position and stiffness reference generators.
-//! - [`predictor`]: chamber pressure prediction over a valve horizon, [Zheng16] (20), (27)-(32).
-//! - [`spring`]: the single-rod cylinder as a variable-stiffness spring, [Zheng16] (1)-(19).
+//! - [`flow`]: the nozzle law (21)-(26) of \[Zheng16\], the servovalve flow table and its inverse.
+//! - [`reference`](mod@reference): position and stiffness reference generators.
+//! - [`predictor`]: chamber pressure prediction over a valve horizon, \[Zheng16\] (20), (27)-(32).
+//! - [`spring`]: the single-rod cylinder as a variable-stiffness spring, \[Zheng16\] (1)-(19).
 //!
 //! ```
 //! use pneu_core::control::{Backstepping, BacksteppingParams, Measurement, Reference, ServoController};
@@ -32,11 +32,11 @@
 //!   `riscv32imac-unknown-none-elf`.
 //!
 //! # References
-//! - **[Abry16]** F. Abry, X. Brun, S. Sesmat, E. Bideaux, C. Ducat, "Electropneumatic Cylinder
+//! - **\[Abry16\]** F. Abry, X. Brun, S. Sesmat, E. Bideaux, C. Ducat, "Electropneumatic Cylinder
 //!   Backstepping Position Controller Design With Real-Time Closed-Loop Stiffness and Damping
 //!   Tuning", IEEE Trans. Control Systems Technology 24(2):541-552, 2016.
 //!   doi:10.1109/TCST.2015.2460692.
-//! - **[Zheng16]** H. Zheng, M. Wu, X. Shen, "Pneumatic Variable Series Elastic Actuator",
+//! - **\[Zheng16\]** H. Zheng, M. Wu, X. Shen, "Pneumatic Variable Series Elastic Actuator",
 //!   ASME J. Dyn. Sys., Meas., Control 138(8):081011, 2016. doi:10.1115/1.4033620.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]

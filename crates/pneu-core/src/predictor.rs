@@ -1,4 +1,4 @@
-//! Chamber pressure prediction over a horizon, [Zheng16] eq. (20), (27)-(32).
+//! Chamber pressure prediction over a horizon, \[Zheng16\] eq. (20), (27)-(32).
 //!
 //! Isothermal chamber (20): `dP/dt = R*T*mdot/V - P*Vdot/V`, with `V` and `Vdot` held constant
 //! over the horizon, and the valve held in one position:
@@ -50,14 +50,14 @@ pub const MAX_SUBSTEPS: u32 = 1000;
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct PredictorParams<T> {
-    /// Nozzle law of the valve ([Zheng16] Table 1 defaults; its temperature is the gas
+    /// Nozzle law of the valve (\[Zheng16\] Table 1 defaults; its temperature is the gas
     /// temperature of the isothermal chamber).
     pub nozzle: NozzleParams<T>,
-    /// Valve opening area `Av` (m²). Default 2.5e-6. *Assumption:* not given in [Zheng16];
+    /// Valve opening area `Av` (m²). Default 2.5e-6. *Assumption:* not given in \[Zheng16\];
     /// an SMC VQ1300K-class valve has a sonic conductance near 0.5 dm³/(s·bar), about 2 mm²
     /// of effective area `Cf*Av`.
     pub valve_area_m2: T,
-    /// Supply pressure `Ps` (Pa absolute). Default 653e3 ([Zheng16] Table 1, erratum Z3).
+    /// Supply pressure `Ps` (Pa absolute). Default 653e3 (\[Zheng16\] Table 1, erratum Z3).
     pub supply_pressure_pa: T,
     /// Exhaust pressure (Pa absolute). Default 101 325.
     pub exhaust_pressure_pa: T,
@@ -87,7 +87,7 @@ impl<T: Real> Default for PredictorParams<T> {
 /// ```
 /// use pneu_core::predictor::{Predictor, PredictorParams, ValvePosition};
 /// let p = Predictor::new(PredictorParams::<f64>::default()).unwrap();
-/// let v = 572e-6 * 0.0362; // chamber a of [Zheng16] at mid-stroke
+/// let v = 572e-6 * 0.0362; // chamber a of \[Zheng16\] at mid-stroke
 /// let p1 = p.predict(1.01325e5, v, 0.0, ValvePosition::Supply, 0.005);
 /// assert!(p1 > 1.5e5 && p1 < 2.0e5); // about 0.6 bar in 5 ms, choked
 /// assert_eq!(p.predict(3e5, v, 0.0, ValvePosition::Closed, 0.005), 3e5);
@@ -137,7 +137,7 @@ impl<T: Real> Predictor<T> {
     }
 
     /// Mass flow into the chamber (kg/s) at chamber pressure `p_pa` with the valve at `pos`,
-    /// [Zheng16] (21)-(26).
+    /// \[Zheng16\] (21)-(26).
     #[inline]
     pub fn mass_flow(&self, p_pa: T, pos: ValvePosition) -> T {
         let av = self.p.valve_area_m2;

@@ -1,5 +1,5 @@
 //! Reference generators: position trajectories with consistent derivatives `(yd, vd, ad, jd)`
-//! and stiffness references with their rate `(Kd, dKd/dt)`, as the [Abry16] law (16)-(31)
+//! and stiffness references with their rate `(Kd, dKd/dt)`, as the \[Abry16\] law (16)-(31)
 //! needs them.
 
 use crate::Real;
@@ -101,7 +101,7 @@ impl<T: Real> Move<T> {
 ///
 /// ```
 /// use pneu_core::reference::Sine;
-/// let s = Sine::new(0.0_f64, 0.004, 3.0, 0.0).unwrap(); // [Abry16] test 5 uses 3 Hz
+/// let s = Sine::new(0.0_f64, 0.004, 3.0, 0.0).unwrap(); // \[Abry16\] test 5 uses 3 Hz
 /// let w = 2.0 * core::f64::consts::PI * 3.0;
 /// assert!((s.sample(0.0).velocity_m_s - 0.004 * w).abs() < 1e-12);
 /// ```

@@ -1,4 +1,4 @@
-//! The single-rod cylinder as a variable-stiffness spring, [Zheng16] Sec. 2: pressures (7)-(8),
+//! The single-rod cylinder as a variable-stiffness spring, \[Zheng16\] Sec. 2: pressures (7)-(8),
 //! force (1), stiffness (11), equilibrium (15) and the air-mass inverse (16)-(19).
 //!
 //! `x` is the piston position from mid-stroke (m), positive toward chamber b (chamber a grows).
@@ -7,9 +7,9 @@
 use crate::Real;
 use crate::error::{ParamError, between, bounds, finite, greater, plausible, positive};
 
-/// Parameters of the single-rod cylinder of [Zheng16] (SI, pressures absolute).
+/// Parameters of the single-rod cylinder of \[Zheng16\] (SI, pressures absolute).
 ///
-/// Defaults are [Zheng16] Table 1 (Bimba 092.59-DPV), with the supply pressure taken as
+/// Defaults are \[Zheng16\] Table 1 (Bimba 092.59-DPV), with the supply pressure taken as
 /// absolute (erratum Z3).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
@@ -54,7 +54,7 @@ impl<T: Real> Default for SpringParams<T> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub enum StiffnessAt {
-    /// At the current position `x`, as printed in [Zheng16] (17).
+    /// At the current position `x`, as printed in \[Zheng16\] (17).
     CurrentPosition,
     /// At the equilibrium `xe`: the stiffness the spring has about its rest point.
     #[default]
@@ -75,7 +75,7 @@ pub struct AirMasses<T> {
 /// ```
 /// use pneu_core::spring::{Spring, SpringParams, StiffnessAt};
 /// let s = Spring::new(SpringParams::<f64>::default()).unwrap();
-/// // [Zheng16] experiment 1: 15 N/mm about xe = 5 mm
+/// // \[Zheng16\] experiment 1: 15 N/mm about xe = 5 mm
 /// let m = s.masses_for(15e3, 5e-3, 0.0, StiffnessAt::Equilibrium).unwrap();
 /// assert!((s.stiffness(m, 5e-3) - 15e3).abs() < 1e-6);
 /// assert!((s.equilibrium(m).unwrap() - 5e-3).abs() < 1e-9);

@@ -1,4 +1,4 @@
-//! The A-T transform of [Abry16], eq. (7)-(9) and its inverse (32).
+//! The A-T transform of \[Abry16\], eq. (7)-(9) and its inverse (32).
 //!
 //! It maps the two chamber mass flows `(qmP, qmN)` to an *active* flow `qmA`, which moves only
 //! the pneumatic force (eq. (11)), and a *total* flow `qmT`, which moves the stiffness without
@@ -24,7 +24,7 @@ pub struct AtFlows<T> {
     pub qm_t_kg_s: T,
 }
 
-/// Forward A-T transform, eq. (7)-(8) of [Abry16]:
+/// Forward A-T transform, eq. (7)-(8) of \[Abry16\]:
 /// `qmA = V0*(qmP/VP - qmN/VN)`, `qmT = V0*(qmP/VP + qmN/VN)`.
 ///
 /// `v0_m3` is the half volume `V0`, `vp_m3`/`vn_m3` the chamber volumes (all m³, > 0).
@@ -42,7 +42,7 @@ pub fn to_at<T: Real>(v0_m3: T, vp_m3: T, vn_m3: T, q: ChamberFlows<T>) -> AtFlo
     AtFlows { qm_a_kg_s: v0_m3 * (a - b), qm_t_kg_s: v0_m3 * (a + b) }
 }
 
-/// Inverse A-T transform, eq. (32) of [Abry16]:
+/// Inverse A-T transform, eq. (32) of \[Abry16\]:
 /// `qmP = VP*(qmA + qmT)/(2*V0)`, `qmN = VN*(qmT - qmA)/(2*V0)`.
 #[inline]
 pub fn from_at<T: Real>(v0_m3: T, vp_m3: T, vn_m3: T, q: AtFlows<T>) -> ChamberFlows<T> {
@@ -54,7 +54,7 @@ pub fn from_at<T: Real>(v0_m3: T, vp_m3: T, vn_m3: T, q: AtFlows<T>) -> ChamberF
 }
 
 /// Determinant of the A-T transform, `2*V0²/(VP*VN)` (> 0 for positive volumes), eq. (9) of
-/// [Abry16] with erratum A2 (the printed `2*V0/(VP*VN)` misses a factor `V0`).
+/// \[Abry16\] with erratum A2 (the printed `2*V0/(VP*VN)` misses a factor `V0`).
 #[inline]
 pub fn determinant<T: Real>(v0_m3: T, vp_m3: T, vn_m3: T) -> T {
     T::TWO * v0_m3 * v0_m3 / (vp_m3 * vn_m3)

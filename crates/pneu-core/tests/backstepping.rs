@@ -1,4 +1,4 @@
-//! Closed-loop properties of the [Abry16] law on its own model, faults, precision, robustness.
+//! Closed-loop properties of the \[Abry16\] law on its own model, faults, precision, robustness.
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
 use pneu_core::control::{Backstepping, BacksteppingParams, Fault, Measurement, Reference, ServoController};
@@ -97,7 +97,7 @@ proptest! {
         prop_assert!((dk - want_k).abs() <= 1e-6 * (want_k.abs() + 1e5));
     }
 
-    /// Lyapunov function V = (z1² + z2² + z3² + Ki*z3i² + z4²)/2 of [Abry16] Sec. VI has
+    /// Lyapunov function V = (z1² + z2² + z3² + Ki*z3i² + z4²)/2 of \[Abry16\] Sec. VI has
     /// dV/dt = -C1*z1² - C2*z2² - C3*z3² - C4*z4² <= 0 along the closed loop.
     #[test]
     fn lyapunov_derivative_is_negative(

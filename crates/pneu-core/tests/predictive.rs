@@ -1,4 +1,4 @@
-//! The [Zheng16] switching logic in closed loop with a small isothermal chamber plant whose
+//! The \[Zheng16\] switching logic in closed loop with a small isothermal chamber plant whose
 //! valves pass flow after a pure delay (the plant pneu-sim refines).
 #![allow(clippy::unwrap_used)]
 

@@ -1,4 +1,4 @@
-//! The [Zheng16] controllers flag every implausible measurement and recover (issue 19,
+//! The \[Zheng16\] controllers flag every implausible measurement and recover (issue 19,
 //! R4-R6): each input below was reproduced on main 48b785d returning a full valve command
 //! with no fault bits, or latching.
 #![allow(clippy::unwrap_used)]

@@ -14,7 +14,7 @@ use crate::error;
 use crate::flow::PyFlowTable;
 use crate::params::parse;
 
-/// One [Abry16] sample's output.
+/// One \[Abry16\] sample's output.
 #[pyclass(name = "BacksteppingOutput", frozen, get_all, module = "pneu._pneu")]
 pub struct PyBacksteppingOutput {
     qm_p_kg_s: f64,
@@ -65,7 +65,7 @@ enum Law {
     Servo(ServoController<f64, Vec<f64>>),
 }
 
-/// The [Abry16] controller; with a flow table it also returns the valve voltages.
+/// The \[Abry16\] controller; with a flow table it also returns the valve voltages.
 #[pyclass(name = "Backstepping", subclass, module = "pneu._pneu")]
 pub struct PyBackstepping(Law);
 
@@ -228,7 +228,7 @@ impl PyBackstepping {
     }
 }
 
-/// The [Zheng16] predictive on/off valve controller.
+/// The \[Zheng16\] predictive on/off valve controller.
 #[pyclass(name = "PredictiveController", subclass, module = "pneu._pneu")]
 pub struct PyPredictive(PredictiveController<f64>);
 
@@ -255,7 +255,7 @@ impl PyPredictive {
     }
 }
 
-/// The [Zheng16] PID force-loop spring.
+/// The \[Zheng16\] PID force-loop spring.
 #[pyclass(name = "PidSpring", subclass, module = "pneu._pneu")]
 pub struct PyPidSpring(PidSpring<f64>);
 

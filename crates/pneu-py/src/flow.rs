@@ -74,7 +74,7 @@ impl PyFlowTable {
     }
 }
 
-/// Signed nozzle mass flow (kg/s) from `p1_pa` to `p2_pa` through `area_m2`, [Zheng16] (21)-(26).
+/// Signed nozzle mass flow (kg/s) from `p1_pa` to `p2_pa` through `area_m2`, \[Zheng16\] (21)-(26).
 #[pyfunction]
 #[pyo3(signature = (area_m2, p1_pa, p2_pa, params_json=None))]
 fn nozzle_mass_flow(area_m2: f64, p1_pa: f64, p2_pa: f64, params_json: Option<&str>) -> PyResult<f64> {
@@ -94,7 +94,7 @@ fn valve(name: &str) -> PyResult<ValvePosition> {
     }
 }
 
-/// The chamber pressure predictor, [Zheng16] (20), (27)-(32).
+/// The chamber pressure predictor, \[Zheng16\] (20), (27)-(32).
 #[pyclass(name = "Predictor", frozen, subclass, module = "pneu._pneu")]
 pub struct PyPredictor(Predictor<f64>);
 
@@ -111,7 +111,7 @@ impl PyPredictor {
     }
 }
 
-/// The single-rod cylinder as a spring, [Zheng16] (1)-(19).
+/// The single-rod cylinder as a spring, \[Zheng16\] (1)-(19).
 #[pyclass(name = "Spring", frozen, subclass, module = "pneu._pneu")]
 pub struct PySpring(Spring<f64>);
 

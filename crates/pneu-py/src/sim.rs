@@ -264,7 +264,7 @@ fn write_text(path: std::path::PathBuf, text: &str) -> PyResult<()> {
     pneu_sim::record::write_text_atomic(&path, text).map_err(error::io)
 }
 
-/// The [Zheng16] spring region of a bench (JSON) at `n` equilibria, as JSON.
+/// The \[Zheng16\] spring region of a bench (JSON) at `n` equilibria, as JSON.
 #[pyfunction]
 #[pyo3(signature = (bench_json, n = 21))]
 fn spring_region(bench_json: &str, n: usize) -> PyResult<String> {

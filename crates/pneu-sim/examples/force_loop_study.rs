@@ -1,4 +1,4 @@
-//! The force-loop study behind issue 4's test-2 `|z3|` finding: runs [Abry16] tests 1-6 on the
+//! The force-loop study behind issue 4's test-2 `|z3|` finding: runs \[Abry16\] tests 1-6 on the
 //! realistic bench with the controller settings taken from the environment and prints, per
 //! test, the `|z3|` peaks (% of Fext), dKcl (%), peak |qmA| (g/s), the deflection, the longest
 //! settling time and `osc`, the largest standard deviation of qmA over a loaded window (a limit

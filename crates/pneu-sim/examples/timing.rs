@@ -1,4 +1,4 @@
-//! Scaling of the simulator (printed for BENCHMARKS.md): [Abry16] test 1 on the realistic
+//! Scaling of the simulator (printed for BENCHMARKS.md): \[Abry16\] test 1 on the realistic
 //! bench against simulated duration and plant step (with the Table III results' change
 //! against a 2.5e-5 s reference), and the Fig. 16 sweep against threads.
 //! Usage: `cargo run --release -p pneu-sim --example timing`.

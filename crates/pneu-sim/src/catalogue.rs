@@ -92,7 +92,7 @@ pub(crate) fn bench_table(base: &str, from: &Path, depth: usize) -> Result<toml:
     Ok(v)
 }
 
-/// The realistic [Abry16] sensors (for new benches).
+/// The realistic \[Abry16\] sensors (for new benches).
 pub fn realistic_sensors() -> SensorParams {
     bench("abry16_realistic").map(|b| b.sensors).unwrap_or(SensorParams::exact())
 }

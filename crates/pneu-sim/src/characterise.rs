@@ -1,5 +1,5 @@
 //! Valve characterisation: measure a simulated servovalve at steady state on a grid of
-//! chamber pressures × voltages and build a core flow table, as [Abry16] Sec. III-C did on its
+//! chamber pressures × voltages and build a core flow table, as \[Abry16\] Sec. III-C did on its
 //! bench. The controller then inverts a table, with a table's interpolation error, while the
 //! plant passes the valve's true flow.
 
@@ -16,7 +16,7 @@ pub const VOLTAGE_COLUMNS: usize = 21;
 
 /// Measures `valve` from its exhaust (atmospheric) to its supply pressure in 13 rows × its
 /// voltage range `neutral ± half_span` in 21 columns (1-7 bar × 0-10 V in 0.5 steps on the
-/// [Abry16] bench: 273 entries), each the steady flow with the spool settled. Works for any
+/// \[Abry16\] bench: 273 entries), each the steady flow with the spool settled. Works for any
 /// supply; a valve model whose flow decreases in voltage gives [`SimError::Table`] naming
 /// the pressure and the voltage.
 pub fn characterise(valve: &Servovalve) -> Result<FlowTable<f64, Vec<f64>>, SimError> {

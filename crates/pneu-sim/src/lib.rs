@@ -1,12 +1,12 @@
 //! # pneu-sim
 //!
 //! The simulated test bench of pneu, open to any two-chamber pneumatic actuator:
-//! - [`bench`]: an actuator described once (cylinder from bore, rod, stroke and dead volumes;
+//! - [`bench`](mod@bench): an actuator described once (cylinder from bore, rod, stroke and dead volumes;
 //!   supply; gas; valves; load; sensors; controller), loaded from TOML;
 //! - [`scenario`]: an experiment as data (position profiles, tuning schedules, forces,
 //!   stiffness references, spring commands, imposed motion, faults, measurement windows),
 //!   checked against the bench before it runs;
-//! - [`run`]: the one sampled-data loop that runs any core [`Controller`](pneu_core::control::Controller)
+//! - [`run`](mod@run): the one sampled-data loop that runs any core [`Controller`](pneu_core::control::Controller)
 //!   on the realistic plant ([`plant`]: energy balance with heat exchange, valve dynamics,
 //!   friction, end stops, leakage, noisy sensors) or on the controller's own model;
 //! - [`catalogue`]: the papers' benches and scenarios as shipped TOML files, and

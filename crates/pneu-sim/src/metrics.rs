@@ -19,7 +19,7 @@ fn mean(x: &[f64]) -> f64 {
     if x.is_empty() { f64::NAN } else { x.iter().sum::<f64>() / x.len() as f64 }
 }
 
-/// One stiffness measurement of an [Abry16] test (one force step).
+/// One stiffness measurement of an \[Abry16\] test (one force step).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StiffnessMeasure {
     /// The window's label (the paper's row name), if any.
@@ -112,7 +112,7 @@ pub fn stiffness(trace: &Trace, sc: &Scenario) -> Result<Vec<StiffnessMeasure>, 
         .collect())
 }
 
-/// Metrics of a [Zheng16] run.
+/// Metrics of a \[Zheng16\] run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SpringMetrics {
     /// Valve openings per chamber `[a, b]` (on/off valves), or command sign reversals of the
@@ -137,7 +137,7 @@ pub struct SpringMetrics {
     pub target_mass_error_pct: Vec<[f64; 2]>,
 }
 
-/// Evaluates a [Zheng16] run: on/off valves when the trace has `valve_p`/`valve_n`,
+/// Evaluates a \[Zheng16\] run: on/off valves when the trace has `valve_p`/`valve_n`,
 /// the proportional valve when it has `valve_command`.
 pub fn spring(trace: &Trace, sc: &Scenario) -> Result<SpringMetrics, SimError> {
     let f = trace.col(sig::PNEUMATIC_FORCE)?;

@@ -1,4 +1,4 @@
-//! The controller's own model as a plant: [Abry16] (1)-(5) with ideal flow sources, plus the
+//! The controller's own model as a plant: \[Abry16\] (1)-(5) with ideal flow sources, plus the
 //! motor. With exact sensors, erratum A10 says the integral term then makes `Kclm = Kcl`
 //! exactly: the sanity check of the bench, and the model the NumPy comparison reimplements.
 //! A bench selects it with `plant_model = "controller_model"`.

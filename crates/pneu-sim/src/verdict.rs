@@ -139,7 +139,7 @@ fn last_change(trace: &Trace) -> f64 {
 }
 
 /// The position amplitude (m) below which a run counts as at rest: `max(5 µm, position
-/// noise + resolution)`. The [Abry16] bench's sensors (2 µm noise, 0.8 µm steps) leave the piston
+/// noise + resolution)`. The \[Abry16\] bench's sensors (2 µm noise, 0.8 µm steps) leave the piston
 /// jittering by about 1 µm at rest; its first limit cycles are 10 µm.
 pub fn noise_floor_m(bench: &Bench) -> f64 {
     let s = &bench.sensors;

@@ -1,4 +1,4 @@
-//! Fault injection on the realistic [Abry16] bench (issue 8): every fault gives defined
+//! Fault injection on the realistic \[Abry16\] bench (issue 8): every fault gives defined
 //! behaviour, the plant never produces NaN, nothing panics, and control recovers once the
 //! fault clears; each test states how fast.
 #![allow(clippy::unwrap_used)]

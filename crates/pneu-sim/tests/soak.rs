@@ -1,4 +1,4 @@
-//! Soak: [Abry16] test-5 motion (3 Hz, 5 mm sine under 1000 N) on the realistic bench for a
+//! Soak: \[Abry16\] test-5 motion (3 Hz, 5 mm sine under 1000 N) on the realistic bench for a
 //! long time, with no drift: air bookkeeping within 1e-9, no NaN, bounded tracking error.
 //! The 10-minute run is part of the suite; the hour is opt-in: `cargo test --release -p
 //! pneu-sim --test soak -- --ignored`.

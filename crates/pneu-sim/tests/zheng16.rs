@@ -1,4 +1,4 @@
-//! [Zheng16] acceptance on the simulated benches (issue 4).
+//! \[Zheng16\] acceptance on the simulated benches (issue 4).
 #![allow(clippy::unwrap_used)]
 
 mod common;

@@ -1,5 +1,5 @@
-//! pneu-core on an emulated Cortex-M board (QEMU, semihosting): runs the [Abry16] controller
-//! with the flow-table inverse in closed loop with an on-target plant, and the [Zheng16]
+//! pneu-core on an emulated Cortex-M board (QEMU, semihosting): runs the \[Abry16\] controller
+//! with the flow-table inverse in closed loop with an on-target plant, and the \[Zheng16\]
 //! predictive controller on a sequence recorded by pneu-sim; prints the digests, compares them
 //! with the host's, reports stack use per step and (Cortex-M4F) instructions per step, and
 //! exits non-zero on any mismatch or panic.

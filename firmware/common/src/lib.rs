@@ -2,10 +2,10 @@
 //! expected digests: the same source, the same `libm`, IEEE `f32` on both sides, so the
 //! digests must match bit for bit.
 //!
-//! - [`abry16_closed_loop`]: the [Abry16] backstepping controller with the flow-table inverse
+//! - [`abry16_closed_loop`]: the \[Abry16\] backstepping controller with the flow-table inverse
 //!   in closed loop with a small on-target plant (the controller's model (1)-(5), flows from
 //!   the same table's forward map, RK4 at 4 substeps per 2 ms sample).
-//! - [`zheng16_replay`]: the [Zheng16] predictive valve controller on a recorded measurement
+//! - [`zheng16_replay`]: the \[Zheng16\] predictive valve controller on a recorded measurement
 //!   sequence (generated on the host by pneu-sim).
 #![no_std]
 
@@ -46,7 +46,7 @@ impl Default for Digest {
     }
 }
 
-/// Samples of the [Abry16] closed loop.
+/// Samples of the \[Abry16\] closed loop.
 pub const ABRY16_SAMPLES: usize = 2500;
 
 /// The reference of the closed loop at sample `k`: 3 mm steps every second, a 2e5 -> 4e5 N/m
@@ -63,7 +63,7 @@ fn reference(k: usize) -> Reference<f32> {
     }
 }
 
-/// Runs the [Abry16] closed loop; `on_step(k, &servo, &m, &r)` is called before each sample
+/// Runs the \[Abry16\] closed loop; `on_step(k, &servo, &m, &r)` is called before each sample
 /// (used by the firmware to time and measure the controller). Returns the digest of every
 /// voltage and flow command.
 pub fn abry16_closed_loop<S: AsRef<[f32]>>(
@@ -121,7 +121,7 @@ fn add(x: &[f32; 4], k: &[f32; 4], s: f32) -> [f32; 4] {
     [x[0] + s * k[0], x[1] + s * k[1], x[2] + s * k[2], x[3] + s * k[3]]
 }
 
-/// Runs the [Zheng16] predictive controller over `seq` (`[x, v, pa, pb]` per sample); the
+/// Runs the \[Zheng16\] predictive controller over `seq` (`[x, v, pa, pb]` per sample); the
 /// command 15 N/mm at 5 mm starts at sample `command_at`. Digest of valve positions and
 /// predicted pressures.
 pub fn zheng16_replay(seq: &[f32], command_at: usize) -> Digest {

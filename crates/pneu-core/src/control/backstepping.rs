@@ -1,4 +1,4 @@
-//! The backstepping position and stiffness controller of [Abry16], eq. (16)-(32).
+//! The backstepping position and stiffness controller of \[Abry16\], eq. (16)-(32).
 //!
 //! Per sample it takes the measured `(y, v, pP, pN)` and the references
 //! `(yd, vd, ad, jd, Kd, dKd/dt)` and returns the chamber mass flows `(qmP, qmN)` through the
@@ -10,7 +10,7 @@
 //! `s² + C3*s + Ki` sets the force loop: pick `Ki = C3²/4` for a double root at `-C3/2`. The
 //! tuning of (36)-(42) assumes `z3 ≈ 0` (Sec. VII-B), so keep `C3/2` above the position-loop
 //! frequency `sqrt(Kcl/M)` but well below the valve bandwidth and the sample rate: the defaults
-//! (`C3` = 200 1/s, `Ki` = 1e4 1/s², double root at 100 rad/s) suit the 500 Hz [Abry16] bench
+//! (`C3` = 200 1/s, `Ki` = 1e4 1/s², double root at 100 rad/s) suit the 500 Hz \[Abry16\] bench
 //! with valves of a few ms lag. `C4` sets `dz4/dt = dKd/dt - C4*z4`; stiffness precision is
 //! less critical (Sec. VIII-F), so `C4` can be smaller (default 30 1/s).
 
@@ -56,7 +56,7 @@ pub struct BacksteppingParams<T> {
     /// (the paper's fixed `C3`, `Ki`).
     pub force_gain_budget_per_s: Option<T>,
     /// Optional bandwidth `L` (rad/s) of a [`ForceObserver`] of the external force (not in
-    /// [Abry16]). The law (28) assumes `Fext = 0`; a force on the piston then drives the force
+    /// \[Abry16\]). The law (28) assumes `Fext = 0`; a force on the piston then drives the force
     /// error as `dz3/dt = ... - (C1 + C2 - b/M)*Fext`, which only the slow integral `z3i` can
     /// absorb, so a force step opens a large `z3` transient (Fig. 10). With the observer, the
     /// law adds the flow that cancels this term, `qmA += (C1 + C2 - b/M)*F̂/B1`. `Fd` (22) is
@@ -183,7 +183,7 @@ impl<T: Real> BacksteppingOutput<T> {
     }
 }
 
-/// The [Abry16] backstepping controller with real-time `(Kcl, Bcl)` tuning.
+/// The \[Abry16\] backstepping controller with real-time `(Kcl, Bcl)` tuning.
 ///
 /// ```
 /// use pneu_core::control::{Backstepping, BacksteppingParams, Measurement, Reference};

@@ -44,7 +44,7 @@ pub trait Controller<T: Real> {
     fn reset(&mut self);
 
     /// The closed-loop `(Kcl, Bcl)` (N/m, N·s/m) in force, for controllers tuned by them
-    /// ([Abry16] (36)-(50)); `None` for the others.
+    /// (\[Abry16\] (36)-(50)); `None` for the others.
     fn tuning(&self) -> Option<(T, T)> {
         None
     }

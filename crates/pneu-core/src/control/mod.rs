@@ -1,6 +1,6 @@
-//! Controllers, one law per file, behind one interface ([`Controller`]): the [Abry16]
+//! Controllers, one law per file, behind one interface ([`Controller`]): the \[Abry16\]
 //! backstepping law, its tuning, and the servo wrapper that turns flows into valve voltages;
-//! the [Zheng16] predictive on/off valve controller and its PID force-loop baseline; the
+//! the \[Zheng16\] predictive on/off valve controller and its PID force-loop baseline; the
 //! industrial PVA baseline. [`signals`] holds the shared measurement, reference and command
 //! types.
 

@@ -1,6 +1,6 @@
 //! [`ForceObserver`]: a first-order disturbance observer of the external force on the piston.
 //!
-//! Not in [Abry16]; an optional extension of its law (see
+//! Not in \[Abry16\]; an optional extension of its law (see
 //! [`BacksteppingParams::force_observer_rad_s`](crate::control::BacksteppingParams)).
 //! The motion equation (4) is `M*dv/dt = Fpneu - b*v - Fdry(v) - Fext`, so with the measured
 //! `Fpneu` (3), the model friction (5) and the measured velocity, `Fext` is what is left of

@@ -1,4 +1,4 @@
-//! The PID artificial-spring baseline of [Zheng16] Sec. 4: a force loop on one proportional
+//! The PID artificial-spring baseline of \[Zheng16\] Sec. 4: a force loop on one proportional
 //! 5/3 valve that makes the cylinder follow `Fd = -K*(x - xe) - B*v`.
 
 use crate::Real;
@@ -19,7 +19,7 @@ pub struct PidSpringParams<T> {
     pub spring: SpringParams<T>,
     /// The force PID: error in N, output the normalised valve command in `[-1, 1]`
     /// (+1: chamber a to supply, b to exhaust). Default `Kp` = 2e-3 1/N, `Ki` = 0.1 1/(N·s),
-    /// `Kd` = 0, 1 kHz. *Assumption:* [Zheng16] gives no gains; these were chosen on the
+    /// `Kd` = 0, 1 kHz. *Assumption:* \[Zheng16\] gives no gains; these were chosen on the
     /// simulated bench for a stable loop with a few ms valve lag.
     pub pid: PidParams<T>,
     /// Spring damping `B` (N·s/m) of the desired force. Default 0 (a pure spring, (33)).
@@ -70,7 +70,7 @@ pub struct PidSpringOutput<T> {
     pub fault: Fault,
 }
 
-/// The closed-loop artificial spring of [Zheng16] Sec. 4.
+/// The closed-loop artificial spring of \[Zheng16\] Sec. 4.
 ///
 /// ```
 /// use pneu_core::control::{PidSpring, PidSpringParams, SpringCommand, Measurement};

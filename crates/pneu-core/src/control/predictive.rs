@@ -1,4 +1,4 @@
-//! Predictive on/off valve control of the pneumatic spring, [Zheng16] Sec. 3 and Fig. 3.
+//! Predictive on/off valve control of the pneumatic spring, \[Zheng16\] Sec. 3 and Fig. 3.
 //!
 //! On a new `(K, xe)` the desired air masses come from the inverse (16)-(19). Each chamber's
 //! three-position closed-centre valve opens toward the supply or the exhaust (or stays shut
@@ -45,7 +45,7 @@ pub enum Horizon<T> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct PredictiveParams<T> {
-    /// The cylinder ([Zheng16] Table 1); its supply and atmospheric pressures feed the valves.
+    /// The cylinder (\[Zheng16\] Table 1); its supply and atmospheric pressures feed the valves.
     pub spring: SpringParams<T>,
     /// Nozzle law of the valves (Table 1: `Cf` = 0.8, `Cr` = 0.5, `c` = 1.4).
     pub nozzle: NozzleParams<T>,
@@ -53,7 +53,7 @@ pub struct PredictiveParams<T> {
     pub valve_area_m2: T,
     /// RK4 steps of the unchoked prediction. Default 8.
     pub substeps: u32,
-    /// Control period (s). Default 1e-3. *Assumption:* not given in [Zheng16].
+    /// Control period (s). Default 1e-3. *Assumption:* not given in \[Zheng16\].
     pub control_period_s: T,
     /// Delay from an open command to flow (s). Default 5e-3. *Assumption:* SMC rates the
     /// VQ1000 series at about 10 ms response or less; 5 ms is the dead time before flow.
@@ -171,7 +171,7 @@ struct Chamber<T> {
     target_kg: T,
 }
 
-/// The [Zheng16] predictive switching controller.
+/// The \[Zheng16\] predictive switching controller.
 ///
 /// ```
 /// use pneu_core::control::{PredictiveController, PredictiveParams, SpringCommand, Measurement};

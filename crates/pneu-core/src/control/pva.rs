@@ -1,9 +1,9 @@
 //! The industrial baseline: linear position-velocity-acceleration (PVA) state feedback on two
-//! servovalves, through the same flow-table inverse as the [Abry16] law. Not in either paper;
+//! servovalves, through the same flow-table inverse as the \[Abry16\] law. Not in either paper;
 //! it is the usual servo-pneumatic positioning law, and the literature's standard baseline.
 //!
 //! # Derivation
-//! With the active flow `qmA` of (7), the strict-feedback model (15) of [Abry16] gives the
+//! With the active flow `qmA` of (7), the strict-feedback model (15) of \[Abry16\] gives the
 //! force rate `dFpneu/dt = -Kpneu*v + B1*qmA` and the motion `M*dv/dt = Fpneu - b*v - Fext`.
 //! Linearised about a rest point with `Kpneu = K0`, the position answers the active flow as
 //!
@@ -36,7 +36,7 @@
 //! (P5)   qmT = 2*V0/(k*r*T) * lambda * (pm - (pP + pN)/2),
 //! ```
 //!
-//! limited, like the [Abry16] law's, to the range that keeps `qmA` exact with both chamber
+//! limited, like the \[Abry16\] law's, to the range that keeps `qmA` exact with both chamber
 //! flows inside the table's reach (from (32)). A constant `Fext` is held with zero steady
 //! position error in the linear model (the force integrates `qmA`), so the PVA law has no
 //! tunable closed-loop stiffness: what the bench measures comes from what the model leaves

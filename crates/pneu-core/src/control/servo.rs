@@ -1,4 +1,4 @@
-//! [`ServoController`]: the [Abry16] backstepping law followed by the servovalve inverse
+//! [`ServoController`]: the \[Abry16\] backstepping law followed by the servovalve inverse
 //! (Sec. III-C, Fig. 4), one valve per chamber. This is the complete per-sample computation
 //! that runs on the bench: measurements and references in, two valve voltages out.
 
@@ -104,7 +104,7 @@ impl<T: Real, S: AsRef<[T]>> ServoController<T, S> {
     }
 }
 
-/// The [Abry16] law on two servovalves: the bench's complete controller.
+/// The \[Abry16\] law on two servovalves: the bench's complete controller.
 impl<T: Real, S: AsRef<[T]>> Controller<T> for ServoController<T, S> {
     const COMMAND: CommandKind = CommandKind::Servo;
     const TERM_NAMES: &'static [&'static str] = &BACKSTEPPING_TERM_NAMES;

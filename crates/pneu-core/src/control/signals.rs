@@ -3,7 +3,7 @@
 //! ([`Command`]). SI units, pressures absolute.
 //!
 //! Chambers are named P and N throughout: P is the chamber whose volume grows with `y` (the
-//! rodless chamber `a` of a single-rod cylinder in [Zheng16]), N the other (`b`).
+//! rodless chamber `a` of a single-rod cylinder in \[Zheng16\]), N the other (`b`).
 
 use crate::Real;
 use crate::control::fault::Fault;
@@ -22,7 +22,7 @@ pub struct Measurement<T> {
     pub pressure_n_pa: T,
 }
 
-/// One sample of the position and pneumatic-stiffness references ([Abry16] Sec. V-VI).
+/// One sample of the position and pneumatic-stiffness references (\[Abry16\] Sec. V-VI).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Reference<T> {
     /// Desired position `yd` (m).
@@ -33,13 +33,13 @@ pub struct Reference<T> {
     pub acceleration_m_s2: T,
     /// `jd = d³yd/dt³` (m/s³).
     pub jerk_m_s3: T,
-    /// Desired pneumatic stiffness `Kd` (N/m), > 0, eq. (31) of [Abry16].
+    /// Desired pneumatic stiffness `Kd` (N/m), > 0, eq. (31) of \[Abry16\].
     pub stiffness_n_per_m: T,
     /// `dKd/dt` (N/(m·s)).
     pub stiffness_rate_n_per_m_s: T,
 }
 
-/// A spring command of [Zheng16]: the desired stiffness and equilibrium.
+/// A spring command of \[Zheng16\]: the desired stiffness and equilibrium.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SpringCommand<T> {
     /// Desired stiffness `K` (N/m).

@@ -1,4 +1,4 @@
-//! Closed-loop stiffness and damping tuning of [Abry16] Sec. VII, eq. (36)-(50).
+//! Closed-loop stiffness and damping tuning of \[Abry16\] Sec. VII, eq. (36)-(50).
 //!
 //! The backstepping gains `C1`, `C2` set a closed-loop stiffness `Kcl = M*(C1*C2 + 1)` (36) and
 //! damping `Bcl = M*(C1 + C2)` (39). Erratum A5: the "1" carries units of 1/s², so everything is
@@ -26,7 +26,7 @@ pub struct Tuning<T> {
     c2: T,
 }
 
-/// Linear regulation response to an external force, eq. (49)-(50) of [Abry16]:
+/// Linear regulation response to an external force, eq. (49)-(50) of \[Abry16\]:
 /// `z1/Fext = -1/(M*s² + Bcl*s + Kcl)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClosedLoopResponse<T> {
@@ -39,7 +39,7 @@ pub struct ClosedLoopResponse<T> {
 }
 
 /// The smallest damping `2*sqrt(M*(Kcl - M))` in N·s/m that keeps `C1`, `C2` real, eq. (43) of
-/// [Abry16]. Requires `Kcl > M` (SI). Note erratum A6: this gives a damping ratio just below 1.
+/// \[Abry16\]. Requires `Kcl > M` (SI). Note erratum A6: this gives a damping ratio just below 1.
 ///
 /// ```
 /// use pneu_core::control::min_damping;

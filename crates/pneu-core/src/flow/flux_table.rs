@@ -1,4 +1,4 @@
-//! A precomputed table of the nozzle flow function, the fast path [Zheng16] suggests for the
+//! A precomputed table of the nozzle flow function, the fast path \[Zheng16\] suggests for the
 //! real-time predictor ("a look-up table can be established for the m_2 function").
 //!
 //! The subsonic flow function `g(r) = sqrt(r^(2/c) - r^((c+1)/c))` has an infinite slope at

@@ -1,5 +1,5 @@
-//! Mass flow through valves: the nozzle law of [Zheng16] (21)-(26), the servovalve flow table
-//! of [Abry16] Sec. III-C with its inverse, and the valve model behind the default table.
+//! Mass flow through valves: the nozzle law of \[Zheng16\] (21)-(26), the servovalve flow table
+//! of \[Abry16\] Sec. III-C with its inverse, and the valve model behind the default table.
 
 #[cfg(feature = "std")]
 mod csv;

@@ -1,4 +1,4 @@
-//! Converging-nozzle mass flow, eq. (21)-(26) of [Zheng16] (the ISO 6358-type orifice law).
+//! Converging-nozzle mass flow, eq. (21)-(26) of \[Zheng16\] (the ISO 6358-type orifice law).
 //!
 //! Both valve models of the project (the proportional servovalve and the on/off valve) and the
 //! leakage paths of the simulator use this one function.
@@ -10,9 +10,9 @@ use crate::error::{ParamError, between, bounds, greater, less, plausible, positi
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct NozzleParams<T> {
-    /// Discharge coefficient `Cf` (dimensionless, (0, 1]). Default 0.8 ([Zheng16] Table 1).
+    /// Discharge coefficient `Cf` (dimensionless, (0, 1]). Default 0.8 (\[Zheng16\] Table 1).
     pub discharge_coefficient: T,
-    /// Critical pressure ratio `Cr` (dimensionless, (0, 1)). Default 0.5 ([Zheng16] Table 1;
+    /// Critical pressure ratio `Cr` (dimensionless, (0, 1)). Default 0.5 (\[Zheng16\] Table 1;
     /// the theoretical value `(2/(c+1))^(c/(c-1))` is 0.528, erratum Z4).
     pub critical_ratio: T,
     /// Ratio of specific heats `c` (dimensionless, > 1). Default 1.4.
@@ -95,7 +95,7 @@ impl<T: Real> Nozzle<T> {
     }
 
     /// Mass flux `Psi(Pu, Pd)` in kg/(s·m²) from upstream `pu_pa` to downstream `pd_pa`
-    /// (`pu >= pd > 0`, absolute), eq. (21)-(22) of [Zheng16]:
+    /// (`pu >= pd > 0`, absolute), eq. (21)-(22) of \[Zheng16\]:
     /// - choked, `Pd/Pu <= Cr`: `Psi = Cf*Pu*sqrt(c/(R*T)*(2/(c+1))^((c+1)/(c-1)))`;
     /// - subsonic: `Psi = Cf*Pu*sqrt(2c/(R*T*(c-1)))*sqrt((Pd/Pu)^(2/c) - (Pd/Pu)^((c+1)/c))`.
     #[inline]
@@ -114,7 +114,7 @@ impl<T: Real> Nozzle<T> {
 
     /// Signed mass flow `± A*Psi` in kg/s through `area_m2` between `p1_pa` and `p2_pa`
     /// (absolute): positive from 1 to 2 when `p1 > p2`, negative the other way, zero when equal.
-    /// The four regimes (23)-(26) of [Zheng16] are the two signs times choked/subsonic.
+    /// The four regimes (23)-(26) of \[Zheng16\] are the two signs times choked/subsonic.
     #[inline]
     pub fn mass_flow(&self, area_m2: T, p1_pa: T, p2_pa: T) -> T {
         if p1_pa >= p2_pa { area_m2 * self.flux(p1_pa, p2_pa) } else { -(area_m2 * self.flux(p2_pa, p1_pa)) }

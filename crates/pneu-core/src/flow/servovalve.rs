@@ -1,7 +1,7 @@
 //! A documented steady-state model of a 5/3 proportional servovalve feeding one chamber
 //! (Festo MPYE-5-1/8-HF-like), and the default flow table generated from it.
 //!
-//! The [Abry16] measured table (Sec. III-C, 150+ entries) is not public, so the default table is
+//! The \[Abry16\] measured table (Sec. III-C, 150+ entries) is not public, so the default table is
 //! generated from this model and has the shape of Fig. 3: zero flow in a dead zone around the
 //! 5 V neutral, supply orifice opening above it and exhaust orifice below it, about +25 g/s
 //! into a chamber at 1 bar at 10 V and about -15 g/s out of a chamber at 7 bar at 0 V.
@@ -18,7 +18,7 @@ use crate::flow::table::FlowTable;
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct ServovalveParams<T> {
-    /// Supply pressure (Pa absolute). Default 7e5 ([Abry16] Sec. II).
+    /// Supply pressure (Pa absolute). Default 7e5 (\[Abry16\] Sec. II).
     pub supply_pressure_pa: T,
     /// Exhaust pressure (Pa absolute). Default 1e5.
     pub exhaust_pressure_pa: T,
@@ -36,7 +36,7 @@ pub struct ServovalveParams<T> {
     pub neutral_voltage_v: T,
     /// Voltage from neutral to full opening (V). Default 5 (0-10 V input).
     pub half_span_v: T,
-    /// The nozzle law of the orifices ([Zheng16] (21)-(22)).
+    /// The nozzle law of the orifices (\[Zheng16\] (21)-(22)).
     pub nozzle: NozzleParams<T>,
 }
 
@@ -148,14 +148,14 @@ fn grid<T: Real>(flow: impl Fn(T, T) -> T) -> [T; DEFAULT_TABLE_LEN] {
 }
 
 /// Tabulates `model` on the default grid (1-7 bar × 0-10 V, 273 entries) as a core flow table,
-/// as the bench characterisation of [Abry16] Sec. III-C does on a real valve.
+/// as the bench characterisation of \[Abry16\] Sec. III-C does on a real valve.
 pub fn tabulate<T: Real>(model: &ServovalveModel<T>) -> Result<FlowTable<T, [T; DEFAULT_TABLE_LEN]>, ParamError> {
     let d = grid(|p, u| model.flow(p, u));
     FlowTable::new(DEFAULT_TABLE_PRESSURES, DEFAULT_TABLE_VOLTAGES, d, model.params().neutral_voltage_v)
 }
 
 /// The default flow table: [`ServovalveModel`] with default parameters, tabulated by
-/// [`tabulate`]. Stands in for the unpublished measured table of [Abry16].
+/// [`tabulate`]. Stands in for the unpublished measured table of \[Abry16\].
 pub fn default_table<T: Real>() -> FlowTable<T, [T; DEFAULT_TABLE_LEN]> {
     let five = T::from_f64(5.0);
     let d = match ServovalveModel::new(ServovalveParams::default()) {

@@ -1,4 +1,4 @@
-//! The servovalve flow table and its inverse, [Abry16] Sec. III-C and Fig. 4.
+//! The servovalve flow table and its inverse, \[Abry16\] Sec. III-C and Fig. 4.
 //!
 //! A measured map of mass flow into the chamber (kg/s) over a grid of chamber pressure (Pa
 //! absolute) × control voltage (V). The forward map interpolates bilinearly; the inverse finds

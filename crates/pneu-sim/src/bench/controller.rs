@@ -21,11 +21,11 @@ use crate::plant::valves::Valves;
 #[serde(rename_all = "snake_case")]
 pub enum TableSource {
     /// Measured on the bench's simulated servovalve at steady state, from the atmosphere to the
-    /// bench's supply (13 pressures) × the valve's voltage range (21 voltages), as [Abry16]
+    /// bench's supply (13 pressures) × the valve's voltage range (21 voltages), as \[Abry16\]
     /// Sec. III-C measured its valves. The interpolation error is then realistic.
     #[default]
     Characterised,
-    /// Core's generated default table (the [Abry16] valve at 7 bar).
+    /// Core's generated default table (the \[Abry16\] valve at 7 bar).
     Default,
 }
 
@@ -50,7 +50,7 @@ pub struct ModelOverrides {
     pub polytropic_index: Option<f64>,
 }
 
-/// The [Abry16] backstepping law. Defaults: core's [`BacksteppingParams`].
+/// The \[Abry16\] backstepping law. Defaults: core's [`BacksteppingParams`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BacksteppingSpec {
@@ -76,7 +76,7 @@ pub struct BacksteppingSpec {
     /// `BacksteppingParams::force_gain_budget_per_s`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub force_gain_budget_per_s: Option<f64>,
-    /// Bandwidth (rad/s) of the optional external-force observer (not in [Abry16]).
+    /// Bandwidth (rad/s) of the optional external-force observer (not in \[Abry16\]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub force_observer_rad_s: Option<f64>,
     /// The flow table the servo controller inverts (servovalve benches only; refused with
@@ -161,7 +161,7 @@ impl Default for PvaSpec {
     }
 }
 
-/// The [Zheng16] predictive on/off valve controller. Its spring, nozzle, valve area and
+/// The \[Zheng16\] predictive on/off valve controller. Its spring, nozzle, valve area and
 /// delays come from the bench's cylinder and valves.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -198,7 +198,7 @@ impl Default for PredictiveSpec {
     }
 }
 
-/// The [Zheng16] PID spring on a proportional valve; the voltage map comes from the valve.
+/// The \[Zheng16\] PID spring on a proportional valve; the voltage map comes from the valve.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PidSpringSpec {
@@ -221,13 +221,13 @@ impl Default for PidSpringSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum ControllerSpec {
-    /// [Abry16] backstepping (servovalves: with the table inverse; ideal valves: flows).
+    /// \[Abry16\] backstepping (servovalves: with the table inverse; ideal valves: flows).
     Backstepping(BacksteppingSpec),
     /// Industrial PVA state feedback on servovalves.
     Pva(PvaSpec),
-    /// [Zheng16] predictive switching of on/off valves.
+    /// \[Zheng16\] predictive switching of on/off valves.
     Predictive(PredictiveSpec),
-    /// [Zheng16] PID spring on a proportional valve.
+    /// \[Zheng16\] PID spring on a proportional valve.
     PidSpring(PidSpringSpec),
 }
 
@@ -251,7 +251,7 @@ pub struct Context<'a> {
     /// The controller's model of the symmetric cylinder, derived from the plant (before
     /// overrides); `None` when the cylinder is not symmetric.
     pub model: Result<CylinderParams<f64>, String>,
-    /// The spring model of the cylinder ([Zheng16] (1)-(19)).
+    /// The spring model of the cylinder (\[Zheng16\] (1)-(19)).
     pub spring: SpringParams<f64>,
     /// The plant's validated valves.
     pub valves: &'a Valves,

@@ -24,7 +24,7 @@ pub struct CylinderSpec {
     /// Rod diameter (m); 0 or absent for a rodless piston.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rod_m: Option<f64>,
-    /// The rod goes through both chambers (a symmetric cylinder, as [Abry16]'s). Default
+    /// The rod goes through both chambers (a symmetric cylinder, as \[Abry16\]'s). Default
     /// `false`: a single-rod cylinder whose rod is in chamber N.
     #[serde(default)]
     pub through_rod: bool,
@@ -163,7 +163,7 @@ impl Geometry {
     }
 
     /// The pneumatic stiffness range (N/m) at `y_m` with both chamber pressures in
-    /// `[Patm, Ps]`: [Abry16] (14) generalised to unequal areas,
+    /// `[Patm, Ps]`: \[Abry16\] (14) generalised to unequal areas,
     /// `Kpneu = k*(AP²*pP/VP + AN²*pN/VN)`, with polytropic index `k`.
     pub fn kpneu_range_n_per_m(&self, y_m: f64, supply_pa: f64, atmosphere_pa: f64, k: f64) -> (f64, f64) {
         let (vp, vn) = self.volumes(y_m);

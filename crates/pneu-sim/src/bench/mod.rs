@@ -84,7 +84,7 @@ pub enum PlantModel {
     /// The realistic plant: mass and energy balance per chamber, valve dynamics, end stops.
     #[default]
     Realistic,
-    /// The controller's own model (1)-(5) of [Abry16] as the plant, with ideal flow sources:
+    /// The controller's own model (1)-(5) of \[Abry16\] as the plant, with ideal flow sources:
     /// the sanity bench of erratum A10. Needs `valves = ideal`, a backstepping controller and
     /// no leakage; the model has no end stops.
     ControllerModel,
@@ -235,7 +235,7 @@ impl Bench {
         })
     }
 
-    /// The [Zheng16] spring model of the cylinder.
+    /// The \[Zheng16\] spring model of the cylinder.
     pub fn spring_model(&self, g: &Geometry) -> SpringParams<f64> {
         SpringParams {
             area_a_m2: g.area_p_m2,

@@ -1,5 +1,5 @@
 //! `pneu bench new`: a complete bench for a user's cylinder from its data-sheet numbers. What
-//! the data sheet does not give is scaled from the [Abry16] bench and marked in the
+//! the data sheet does not give is scaled from the \[Abry16\] bench and marked in the
 //! description: friction with the bore, heat exchange with the wall area, dead volumes as
 //! 5 mm of piston travel per chamber. The plant step is the largest that keeps RK4 stable
 //! for the bench's stiffest mode ([`crate::bench::stability`]).
@@ -19,11 +19,11 @@ use crate::plant::valves::{OnOffSpec, ServovalveSpec, ValveSpec};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ValveChoice {
-    /// Two MPYE-class servovalves, [Abry16] backstepping control (through-rod cylinders).
+    /// Two MPYE-class servovalves, \[Abry16\] backstepping control (through-rod cylinders).
     Servovalves,
-    /// Two on/off valves, [Zheng16] predictive spring control.
+    /// Two on/off valves, \[Zheng16\] predictive spring control.
     OnOff,
-    /// One 5/3 proportional valve, the [Zheng16] PID spring.
+    /// One 5/3 proportional valve, the \[Zheng16\] PID spring.
     Proportional,
 }
 
@@ -43,7 +43,7 @@ pub struct NewBench {
     /// The valves (and so the controller).
     pub valve: ValveChoice,
     /// A single-rod cylinder (the rod in chamber N) rather than a through-rod one. The
-    /// [Abry16] law models a symmetric cylinder, so servovalve benches need `false`.
+    /// \[Abry16\] law models a symmetric cylinder, so servovalve benches need `false`.
     pub single_rod: bool,
 }
 

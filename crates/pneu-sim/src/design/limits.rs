@@ -1,11 +1,11 @@
 //! The static limits of a bench: what its cylinder, supply and valves allow whatever the
-//! controller does ([Abry16] Sec. VIII's first two limits).
+//! controller does (\[Abry16\] Sec. VIII's first two limits).
 //!
 //! With the pneumatic force `F = pP*AP - pN*AN - Patm*(AP - AN)` and both chamber pressures in
 //! `[Patm, Ps]`:
 //! - (L1) **force capacity**: `(Ps - Patm)*AP` toward +y, `(Ps - Patm)*AN` toward -y, at
 //!   every position (the areas do not change with it);
-//! - (L2) **reachable Kpneu** at each position: [Abry16] (14) generalised to unequal areas,
+//! - (L2) **reachable Kpneu** at each position: \[Abry16\] (14) generalised to unequal areas,
 //!   `Kpneu = k*(AP²*pP/VP(y) + AN²*pN/VN(y))`, from both chambers at `Patm` to both at `Ps`;
 //! - (L3) **minimum Bcl** for each Kcl, (43): `Bcl >= 2*sqrt(M*(Kcl - M))`;
 //! - (L4) **force rate**: at rest, (2)-(3) give `dpX/dt = k*r*T*qX/VX`, so the fastest force

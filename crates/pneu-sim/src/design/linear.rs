@@ -26,7 +26,7 @@
 //! - **Dry friction is bracketed** (D5). The plant's Coulomb and static friction, and the
 //!   law's compensation of it (44), are relays: a relay's describing-function gain
 //!   `4Fc/(πA)` falls with the velocity amplitude `A`, from the small-signal slope at rest
-//!   (`Fs/v_eps` = 1.2e5 N·s/m on the [Abry16] bench, five times the minimal `Bcl` at
+//!   (`Fs/v_eps` = 1.2e5 N·s/m on the \[Abry16\] bench, five times the minimal `Bcl` at
 //!   5e5 N/m) for `A` below the smoothing velocity, to 0 for large `A`. The loop is therefore
 //!   linearised twice: [`DryFriction::Removed`] (plant and law without dry friction; the
 //!   law's ramp alone would be negative damping that real seals cancel) and

@@ -132,7 +132,7 @@ pub struct DesignMap {
     pub points: Vec<MapPoint>,
     /// The boundary per `Bcl` multiple.
     pub boundaries: Vec<Boundary>,
-    /// The paper's tested tunings (shipped [Abry16] benches only).
+    /// The paper's tested tunings (shipped \[Abry16\] benches only).
     pub tested: Vec<TestedPoint>,
 }
 
@@ -293,7 +293,7 @@ fn probe_run(bench: &Bench, sc: &Scenario, opt: &MapOptions, kcl: f64, bcl: f64)
     })
 }
 
-/// The tunings of the shipped [Abry16] scenarios, for a bench whose name starts `abry16`.
+/// The tunings of the shipped \[Abry16\] scenarios, for a bench whose name starts `abry16`.
 fn tested_points(bench: &Bench) -> Result<Vec<TestedPoint>, SimError> {
     if !bench.name.starts_with("abry16") {
         return Ok(Vec::new());

@@ -1,5 +1,5 @@
 //! What a bench can achieve, before and without a long simulation: the design map of
-//! [Abry16] Sec. VIII and XI.
+//! \[Abry16\] Sec. VIII and XI.
 //! - [`limits`]: force capacity, reachable Kpneu, minimum Bcl, force rate and the largest
 //!   force step (static, from the cylinder, supply and valves);
 //! - [`linear`]: the sampled-data loop linearised about its rest point, its eigenvalues and
@@ -8,7 +8,7 @@
 //!   check each other, the static limits and the measured stiffness error;
 //! - [`sizing`]: the catalogue cylinders and valves that meet a specification, ranked by
 //!   margin, with the limit that binds;
-//! - [`spring`]: the [Zheng16] spring's reachable `(K, xe)` and the stiffness step of one
+//! - [`spring`]: the \[Zheng16\] spring's reachable `(K, xe)` and the stiffness step of one
 //!   valve pulse.
 
 pub mod limits;

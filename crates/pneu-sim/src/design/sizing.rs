@@ -1,12 +1,12 @@
 //! Sizing from a specification: which catalogue cylinders and valves give a moving mass the
-//! largest external force and the `Kcl` range asked for, and which limit binds ([Abry16]
+//! largest external force and the `Kcl` range asked for, and which limit binds (\[Abry16\]
 //! Sec. VIII: force, flow, dynamics).
 //!
 //! For each cylinder bore and valve of the catalogue ([`CATALOGUE`], extensible by a file of
 //! the same shape):
 //! - **stroke**: the shortest standard stroke (at least the one asked for) whose half stroke
 //!   holds 1.25 times the static deflection `Fmax/Kcl_lo` of the softest tuning;
-//! - the bench: `pneu bench new` for that cylinder (through-rod, the [Abry16] law with its
+//! - the bench: `pneu bench new` for that cylinder (through-rod, the \[Abry16\] law with its
 //!   force-gain budget), with the valve's ISO 6358 data turned into orifice areas (S1) and the
 //!   controller's flow limit set to the valve's choked flow;
 //! - three margins, each `achieved/required - 1` (negative: not met):
@@ -16,7 +16,7 @@
 //!   - **dynamics**: the first unstable `Kcl` of the linearised loop against `Kcl_hi`, with dry
 //!     friction at its small-signal slope: the reading a small disturbance at rest sees, and
 //!     the one the nonlinear bench matched or exceeded on the design maps (the reading without
-//!     dry friction flags a mode on the [Abry16] bench that grows by 0.03 % per sample and that
+//!     dry friction flags a mode on the \[Abry16\] bench that grows by 0.03 % per sample and that
 //!     any seal friction damps). Probe runs at both ends of the range (a quarter of `Fmax` as
 //!     a step) must then not oscillate or diverge ([`crate::verdict`]), or the margin is
 //!     negative.
@@ -24,7 +24,7 @@
 //! Candidates are ranked by their smallest margin; that margin's limit is the one that binds.
 //!
 //! (S1) ISO 6358 gives the choked flow `qm = C*ρ0*p1*sqrt(T0/T1)` (`ρ0` = 1.185 kg/m³ and
-//! `T0` = 293.15 K, its reference air). The nozzle law ([Zheng16] (21)-(26)) gives
+//! `T0` = 293.15 K, its reference air). The nozzle law (\[Zheng16\] (21)-(26)) gives
 //! `qm = Cf*A*p1*Ψ*/sqrt(T1)` with `Ψ* = sqrt(γ/r)*(2/(γ+1))^((γ+1)/(2(γ-1)))`. So the
 //! effective area is `Cf*A = C*ρ0*sqrt(T0)/Ψ*` (1.506e-5 m² for C = 3e-8 m³/(s·Pa)), and the
 //! critical ratio `Cr` is `b`.

@@ -1,4 +1,4 @@
-//! The [Zheng16] spring's reach: which stiffness `K` and equilibrium `xe` a cylinder on a
+//! The \[Zheng16\] spring's reach: which stiffness `K` and equilibrium `xe` a cylinder on a
 //! supply can realise with closed chambers, and the smallest stiffness change one valve pulse
 //! makes.
 //!

@@ -1,4 +1,4 @@
-//! One chamber's mass and energy balance (ideal gas, homogeneous, [Abry16] Sec. III-A).
+//! One chamber's mass and energy balance (ideal gas, homogeneous, \[Abry16\] Sec. III-A).
 //!
 //! With mass `m`, temperature `T`, volume `V` and `p = m*r*T/V`:
 //! - `dm/dt = Σ q` (flows positive into the chamber);
@@ -15,7 +15,7 @@ pub enum Thermal {
     Isothermal,
     /// No heat exchange.
     Adiabatic,
-    /// The polytropic law (1) of [Abry16] with index `k`: the temperature moves so that
+    /// The polytropic law (1) of \[Abry16\] with index `k`: the temperature moves so that
     /// `dp/dt = k*r*T_supply/V*Σq - k*p*dV/dt/V`, i.e.
     /// `m*dT/dt = (k*T_supply - T)*Σq - (k - 1)*p*dV/dt/r`.
     Polytropic {

@@ -38,7 +38,7 @@ impl FrictionParams {
 pub enum Friction {
     /// Viscous plus Stribeck, regularised by `tanh` (the realistic seals).
     Stribeck(FrictionParams),
-    /// The control model (5) of [Abry16]: `b*v + Fs*sat(v/vL)`.
+    /// The control model (5) of \[Abry16\]: `b*v + Fs*sat(v/vL)`.
     Model {
         /// Viscous coefficient `b` (N·s/m).
         viscous_n_s_per_m: f64,

@@ -1,5 +1,5 @@
-//! Loads: the force-controlled linear motor of the [Abry16] bench (Tecmotion TB30N) pushing the
-//! moving mass, and the imposed (hand-moved) piston motion of [Zheng16], whose trajectory the
+//! Loads: the force-controlled linear motor of the \[Abry16\] bench (Tecmotion TB30N) pushing the
+//! moving mass, and the imposed (hand-moved) piston motion of \[Zheng16\], whose trajectory the
 //! scenario gives.
 
 use serde::{Deserialize, Serialize};
@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MotorParams {
-    /// Electric time constant (s). Default 8e-3 ([Abry16] Table II).
+    /// Electric time constant (s). Default 8e-3 (\[Abry16\] Table II).
     pub time_constant_s: f64,
     /// Largest force magnitude (N). Default 4500 (TB30N peak force).
     pub max_force_n: f64,
@@ -42,14 +42,14 @@ pub enum LoadKind {
     /// A mass pushed by a force-controlled motor (positive force toward `-y`, erratum A8);
     /// the scenario's force profile is its command.
     Motor {
-        /// Electric time constant (s). Default 8e-3 ([Abry16] Table II).
+        /// Electric time constant (s). Default 8e-3 (\[Abry16\] Table II).
         #[serde(default = "default_tau")]
         time_constant_s: f64,
         /// Largest force magnitude (N). Default 4500 (TB30N peak force).
         #[serde(default = "default_fmax")]
         max_force_n: f64,
     },
-    /// The piston follows the scenario's imposed motion (a hand, [Zheng16] Sec. 4); the
+    /// The piston follows the scenario's imposed motion (a hand, \[Zheng16\] Sec. 4); the
     /// pneumatic force is what is measured.
     Imposed,
 }

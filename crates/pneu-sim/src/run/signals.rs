@@ -60,7 +60,7 @@ pub const VALVE_MASS_N: &str = "valve_mass_n_kg";
 pub const SUPPLY_AIR: &str = "supply_air_kg";
 /// Controller terms that metrics read when the controller has them.
 pub mod terms {
-    /// The force error `z3` of the [Abry16] law (N).
+    /// The force error `z3` of the \[Abry16\] law (N).
     pub const Z3: &str = "z3_n";
     /// The active flow `qmA` (kg/s).
     pub const QM_A: &str = "qm_a_kg_s";

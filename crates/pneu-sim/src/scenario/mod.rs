@@ -1,6 +1,6 @@
 //! A scenario: the experiment run on a bench, as data (TOML, unknown fields refused). It holds
 //! the position reference or the imposed motion, the tuning schedule, the external force, the
-//! stiffness reference, the [Zheng16] spring commands, injected faults, a duration, and the
+//! stiffness reference, the \[Zheng16\] spring commands, injected faults, a duration, and the
 //! windows where metrics are measured, with the paper's values where a paper gives them.
 //! [`check`] tests it against a bench before a run.
 
@@ -48,7 +48,7 @@ pub struct ForceStep {
     pub ramp_s: f64,
 }
 
-/// A [Zheng16] spring command from `time_s` on.
+/// A \[Zheng16\] spring command from `time_s` on.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CommandStep {
@@ -108,7 +108,7 @@ pub struct Scenario {
     /// External force schedule (motor benches).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub force: Vec<ForceStep>,
-    /// [Zheng16] spring commands; before the first one the valves stay shut.
+    /// \[Zheng16\] spring commands; before the first one the valves stay shut.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub spring: Vec<CommandStep>,
     /// Imposed piston motion (benches whose load is `imposed`).

@@ -39,7 +39,7 @@ pub enum PositionProfile {
         start_s: f64,
     },
     /// `y = centre - A*cos(2π f (t - start))` from `start_s`, resting at `centre - A` before
-    /// (a hand moving the piston back and forth from rest, [Zheng16] Sec. 4).
+    /// (a hand moving the piston back and forth from rest, \[Zheng16\] Sec. 4).
     Reciprocate {
         /// Centre (m).
         centre_m: f64,

@@ -1,6 +1,6 @@
 //! Ideal flow sources: each chamber receives the commanded mass flow (sanity benches, erratum
 //! A10), at once or through a first-order lag `tau*dq/dt = q_cmd - q` that stands for the
-//! valve dynamics a control model neglects ([Abry16] Sec. VIII's third limit).
+//! valve dynamics a control model neglects (\[Abry16\] Sec. VIII's third limit).
 
 use pneu_core::control::Command;
 

@@ -34,7 +34,7 @@ pub struct Supply {
 }
 
 impl Supply {
-    /// The nozzle law ([Zheng16] (21)-(26)) of an orifice with discharge coefficient `cf`
+    /// The nozzle law (\[Zheng16\] (21)-(26)) of an orifice with discharge coefficient `cf`
     /// and critical ratio `cr` on this gas, upstream temperature the supply's.
     pub fn nozzle(&self, cf: f64, cr: f64) -> NozzleParams<f64> {
         NozzleParams {
@@ -60,11 +60,11 @@ pub struct ValveFlows {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum ValveSpec {
-    /// One proportional servovalve per chamber ([Abry16]).
+    /// One proportional servovalve per chamber (\[Abry16\]).
     Servovalves(ServovalveSpec),
-    /// One three-position on/off valve per chamber ([Zheng16]).
+    /// One three-position on/off valve per chamber (\[Zheng16\]).
     OnOff(OnOffSpec),
-    /// One 5/3 proportional valve driving both chambers in opposition ([Zheng16] PID
+    /// One 5/3 proportional valve driving both chambers in opposition (\[Zheng16\] PID
     /// baseline): spool `x` feeds P with `x` and N with `-x`.
     Proportional(ServovalveSpec),
     /// Ideal flow sources: the commanded mass flows, exactly (sanity benches), or through a

@@ -1,4 +1,4 @@
-//! The three-position closed-centre on/off valve of the plant ([Zheng16], SMC VQ1300K-like):
+//! The three-position closed-centre on/off valve of the plant (\[Zheng16\], SMC VQ1300K-like):
 //! a dead time before the valve moves, then a first-order opening or closing. The dead time is
 //! applied to the command stream as a whole number of controller periods
 //! ([`super::CommandDelay`]).
@@ -20,9 +20,9 @@ pub struct OnOffSpec {
     pub delay_s: f64,
     /// Time constant of the opening and closing once it starts (s). Default 1e-3.
     pub opening_time_s: f64,
-    /// Discharge coefficient `Cf`, (0, 1]. Default 0.8 ([Zheng16] Table 1).
+    /// Discharge coefficient `Cf`, (0, 1]. Default 0.8 (\[Zheng16\] Table 1).
     pub discharge_coefficient: f64,
-    /// Critical pressure ratio `Cr`, (0, 1). Default 0.5 ([Zheng16] Table 1).
+    /// Critical pressure ratio `Cr`, (0, 1). Default 0.5 (\[Zheng16\] Table 1).
     pub critical_ratio: f64,
 }
 

@@ -1,4 +1,4 @@
-//! The single 5/3 proportional valve of the plant ([Zheng16] PID baseline, Festo MPYE-class):
+//! The single 5/3 proportional valve of the plant (\[Zheng16\] PID baseline, Festo MPYE-class):
 //! one spool, the servovalve's orifice model on each side, P fed with spool position `x` and
 //! N with `-x`. Its state is the one spool (`x`, `x'`).
 

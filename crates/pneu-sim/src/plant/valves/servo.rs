@@ -1,7 +1,7 @@
-//! The proportional servovalve of the plant ([Abry16] Sec. II, Festo MPYE-class): core's
+//! The proportional servovalve of the plant (\[Abry16\] Sec. II, Festo MPYE-class): core's
 //! steady-state orifice model [`ServovalveModel`] (the model the default flow table is
 //! generated from) behind second-order spool dynamics, with leakage. Flows go through core's
-//! nozzle law ([Zheng16] (21)-(26)) evaluated through its flow-function table ([`FluxTable`],
+//! nozzle law (\[Zheng16\] (21)-(26)) evaluated through its flow-function table ([`FluxTable`],
 //! 5e-6 of the choked flux from the exact law, 4× cheaper).
 
 use pneu_core::ParamError;
@@ -84,7 +84,7 @@ pub struct ServovalvePlantParams {
     /// Steady-state orifice model (areas, overlap, voltage map, nozzle law).
     pub model: ServovalveParams<f64>,
     /// Spool natural frequency (Hz). Default 100: the MPYE is about ten times faster than
-    /// the roughly 100 ms pressure response ([Abry16] Sec. II).
+    /// the roughly 100 ms pressure response (\[Abry16\] Sec. II).
     pub natural_frequency_hz: f64,
     /// Spool damping ratio. Default 0.7.
     pub damping_ratio: f64,
