@@ -142,7 +142,7 @@ def _design(args: argparse.Namespace) -> int:
             factors = [float(f) for f in args.bcl_factors.split(",")] if args.bcl_factors else None
             kcl = None
             if args.kcl:
-                lo, hi = (float(x) for x in args.kcl.split(".."))
+                lo, hi = args.kcl
                 n = args.points
                 kcl = [lo * (hi / lo) ** (i / (n - 1)) for i in range(n)]
             r = design(b, kcl_n_per_m=kcl, bcl_factors=factors, probe_force_n=args.probe_force)
@@ -163,10 +163,9 @@ def _design(args: argparse.Namespace) -> int:
 def _size(args: argparse.Namespace) -> int:
     from pneu.sizing import size
 
-    lo, hi = (float(x) for x in args.kcl.split(".."))
     bcl = "min" if args.bcl == "min" else args.bcl.rstrip("x")
     try:
-        r = size(mass_kg=args.mass, max_force_n=args.max_force, kcl_n_per_m=(lo, hi), supply_pa=args.supply,
+        r = size(mass_kg=args.mass, max_force_n=args.max_force, kcl_n_per_m=args.kcl, supply_pa=args.supply,
                  bcl=bcl, force_step_n=args.step, stroke_m=args.stroke, catalogue=args.catalogue)
     except (ValueError, OSError) as e:
         print(f"pneu size: {e}", file=sys.stderr)
@@ -183,11 +182,12 @@ def _bcl_factor(s: str) -> str:
     return s
 
 
-def _kcl_range(s: str) -> str:
-    lo, hi = (float(x) for x in s.split(".."))  # argparse turns a ValueError into a usage error
+def _kcl_range(s: str) -> tuple[float, float]:
+    """``FROM..TO`` as ``(lo, hi)``; argparse turns the ValueError into a usage error."""
+    lo, hi = (float(x) for x in s.split(".."))
     if not (0 < lo < hi):
         raise ValueError(s)
-    return s
+    return lo, hi
 
 
 def _bench(args: argparse.Namespace) -> int:

@@ -24,6 +24,7 @@ use serde::Serialize;
 use crate::SimError;
 use crate::bench::Bench;
 use crate::bench::controller::ControllerSpec;
+use crate::integrate::{System, rk4_step};
 
 /// (L2) at one position.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -128,21 +129,34 @@ pub(crate) fn controller_max_flow(c: &ControllerSpec) -> f64 {
 /// is integrated by RK4 at `1e-3/ωn` over `30/ωn` (`ωn = sqrt(Kcl/M)`), which resolves the
 /// peak to better than 1e-6 (the rate is smooth and its peak is at `t = 0+` or one extremum).
 pub fn force_rate_per_newton(mass_kg: f64, viscous_n_s_per_m: f64, kcl_n_per_m: f64, bcl_n_s_per_m: f64) -> f64 {
-    let (m, b, k, c) = (mass_kg, viscous_n_s_per_m, kcl_n_per_m, bcl_n_s_per_m);
-    let wn = (k / m).sqrt();
-    let h = 1e-3 / wn;
-    let acc = |y: f64, v: f64| (-1.0 - c * v - k * y) / m;
-    let rate = |y: f64, v: f64| (k * v + (c - b) * acc(y, v)).abs();
-    let (mut y, mut v) = (0.0_f64, 0.0_f64);
-    let mut peak = rate(y, v);
-    for _ in 0..30_000 {
-        let (k1y, k1v) = (v, acc(y, v));
-        let (k2y, k2v) = (v + 0.5 * h * k1v, acc(y + 0.5 * h * k1y, v + 0.5 * h * k1v));
-        let (k3y, k3v) = (v + 0.5 * h * k2v, acc(y + 0.5 * h * k2y, v + 0.5 * h * k2v));
-        let (k4y, k4v) = (v + h * k3v, acc(y + h * k3y, v + h * k3v));
-        y += h / 6.0 * (k1y + 2.0 * k2y + 2.0 * k3y + k4y);
-        v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
-        peak = peak.max(rate(y, v));
+    let l = ClosedLoop { m: mass_kg, k: kcl_n_per_m, c: bcl_n_s_per_m };
+    let h = 1e-3 / (kcl_n_per_m / mass_kg).sqrt();
+    let rate = |x: &[f64; 2]| (l.k * x[1] + (l.c - viscous_n_s_per_m) * l.acceleration(x)).abs();
+    let mut x = [0.0_f64; 2];
+    let mut peak = rate(&x);
+    for i in 0..30_000 {
+        rk4_step(&l, f64::from(i) * h, &mut x, h);
+        peak = peak.max(rate(&x));
     }
     peak
+}
+
+/// The closed loop's answer to a unit external-force step, `M*a + Bcl*v + Kcl*y = -1`, as a
+/// system `[y, v]` for the simulator's RK4.
+struct ClosedLoop {
+    m: f64,
+    k: f64,
+    c: f64,
+}
+
+impl ClosedLoop {
+    fn acceleration(&self, x: &[f64; 2]) -> f64 {
+        (-1.0 - self.c * x[1] - self.k * x[0]) / self.m
+    }
+}
+
+impl System<2> for ClosedLoop {
+    fn derivatives(&self, _t_s: f64, x: &[f64; 2], dx: &mut [f64; 2]) {
+        *dx = [x[1], self.acceleration(x)];
+    }
 }

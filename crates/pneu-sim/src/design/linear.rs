@@ -218,7 +218,6 @@ struct Sampled<P, C, const N: usize> {
     x: [f64; N],
     ctl_len: usize,
     delay_len: usize,
-    names: Vec<String>,
 }
 
 impl<P: SimPlant<N>, C: Controller<f64> + Clone, const N: usize> Sampled<P, C, N> {
@@ -235,19 +234,6 @@ impl<P: SimPlant<N>, C: Controller<f64> + Clone, const N: usize> Sampled<P, C, N
         let ctl_len = ctl.state(&mut []).unwrap_or(0);
         let delay = CommandDelay::new(plant.dead_time_s(), ts, plant.idle_command());
         let delay_len = delay.pending().count();
-        let mut names: Vec<String> = plant.state_names().iter().map(|s| format!("plant.{s}")).collect();
-        names.extend(
-            ["previous_position_m", "filtered_velocity_m_s", "delayed_position_m", "delayed_velocity_m_s"]
-                .iter()
-                .chain(&["delayed_pressure_p_pa", "delayed_pressure_n_pa"])
-                .map(|s| format!("sensors.{s}")),
-        );
-        names.extend((0..ctl_len).map(|i| format!("controller.state_{i}")));
-        for k in 0..delay_len {
-            for c in kind.column_names().iter().chain(["unused"].iter()).take(2) {
-                names.push(format!("dead_time.{k}.{c}"));
-            }
-        }
         let y0 = e.opt.position_m;
         let refs = References {
             motion: Reference { position_m: y0, stiffness_n_per_m: e.kd0, ..Reference::default() },
@@ -264,10 +250,31 @@ impl<P: SimPlant<N>, C: Controller<f64> + Clone, const N: usize> Sampled<P, C, N
             x,
             ctl_len,
             delay_len,
-            names,
             plant,
             ctl,
         })
+    }
+
+    /// Names of the flat state's components, in [`Sampled::pack`]'s order (for messages
+    /// and the result; built once, not on every evaluation of the map).
+    fn names(&self) -> Vec<String> {
+        let mut names: Vec<String> = self.plant.state_names().iter().map(|s| format!("plant.{s}")).collect();
+        let sensors = [
+            "previous_position_m",
+            "filtered_velocity_m_s",
+            "delayed_position_m",
+            "delayed_velocity_m_s",
+            "delayed_pressure_p_pa",
+            "delayed_pressure_n_pa",
+        ];
+        names.extend(sensors.iter().map(|s| format!("sensors.{s}")));
+        names.extend((0..self.ctl_len).map(|i| format!("controller.state_{i}")));
+        for k in 0..self.delay_len {
+            for c in self.kind.column_names().iter().chain(["unused"].iter()).take(2) {
+                names.push(format!("dead_time.{k}.{c}"));
+            }
+        }
+        names
     }
 
     fn len(&self) -> usize {
@@ -403,7 +410,8 @@ impl<P: SimPlant<N>, C: Controller<f64> + Clone, const N: usize> Sampled<P, C, N
             let (r, c) = (keep[i % keep.len()], keep[i / keep.len()]);
             return Err(SimError::Mismatch(format!(
                 "the linearisation is not finite: d {} / d {} (the loop is not smooth at its rest point)",
-                self.names[r], self.names[c]
+                self.names()[r],
+                self.names()[c]
             )));
         }
         let ev = jr.complex_eigenvalues();
@@ -430,7 +438,10 @@ impl<P: SimPlant<N>, C: Controller<f64> + Clone, const N: usize> Sampled<P, C, N
             bcl_n_s_per_m: bcl,
             spectral_radius: modes.first().map_or(0.0, |m| m.magnitude),
             modes,
-            states: keep.iter().map(|&i| self.names[i].clone()).collect(),
+            states: {
+                let names = self.names();
+                keep.iter().map(|&i| names[i].clone()).collect()
+            },
             fixed_point_residual: residual,
         })
     }

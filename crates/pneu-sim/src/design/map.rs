@@ -23,14 +23,11 @@ use serde::Serialize;
 
 use super::limits::{StaticLimits, static_limits};
 use super::linear::{DryFriction, LinearOptions, Linearisation, linearise};
+use super::probe::{PROBE_STEP_S, Probe};
 use crate::SimError;
 use crate::bench::Bench;
-use crate::run::{RunOptions, run};
-use crate::scenario::{ForceStep, Scenario};
-use crate::verdict::{Verdict, noise_floor_m, oscillation};
+use crate::verdict::{Verdict, noise_floor_m};
 
-/// When the probe's force step arrives (s): the loop has settled from its start by then.
-pub const PROBE_STEP_S: f64 = 0.5;
 /// Bisections of the simulated boundary between two grid points: 5 narrow a 26 % grid step
 /// to under 1 %.
 pub const SIM_BISECTIONS: usize = 5;
@@ -162,8 +159,8 @@ pub fn design_map(bench: &Bench, opt: &MapOptions) -> Result<DesignMap, SimError
     };
     let removed = lin(DryFriction::Removed, &tunings)?;
     let small = lin(DryFriction::SmallSignal, &tunings)?;
-    let probe = probe_scenario(opt)?;
-    let sims = crate::sweep::sweep(&grid, opt.threads, |&(k, b, _)| probe_run(bench, &probe, opt, k, b));
+    let probe = Probe::new(opt.probe_force_n, opt.probe_s)?;
+    let sims = crate::sweep::sweep(&grid, opt.threads, |&(k, b, _)| probe.run(bench, k, b));
     let mut points = Vec::with_capacity(grid.len());
     for (i, (&(k, b, f), s)) in grid.iter().zip(sims).enumerate() {
         let s = s?;
@@ -209,7 +206,7 @@ pub fn design_map(bench: &Bench, opt: &MapOptions) -> Result<DesignMap, SimError
                 let (mut lo, mut hi) = (row[i - 1].kcl_n_per_m, row[i].kcl_n_per_m);
                 for _ in 0..SIM_BISECTIONS {
                     let mid = (lo * hi).sqrt();
-                    let p = probe_run(bench, &probe, opt, mid, f * limits.min_bcl_n_s_per_m(mid))?;
+                    let p = probe.run(bench, mid, f * limits.min_bcl_n_s_per_m(mid))?;
                     if unstable(p.verdict) { hi = mid } else { lo = mid }
                 }
                 Some((lo * hi).sqrt())
@@ -236,61 +233,6 @@ pub fn design_map(bench: &Bench, opt: &MapOptions) -> Result<DesignMap, SimError
 /// The frequency (Hz) of the largest oscillatory mode; 0 if every mode is real.
 fn dominant_oscillation_hz(l: &Linearisation) -> f64 {
     l.modes.iter().find(|m| m.im.abs() > 0.0).map_or(0.0, |m| m.frequency_hz)
-}
-
-fn probe_scenario(opt: &MapOptions) -> Result<Scenario, SimError> {
-    let text = format!(
-        "name = \"design_probe\"\ndescription = \"design-map probe: hold, then an external-force step\"\nduration_s = {:?}\n",
-        opt.probe_s
-    );
-    let mut sc = Scenario::from_toml(&text, std::path::Path::new("<design probe>"))?;
-    sc.force = vec![
-        ForceStep { time_s: 0.0, force_n: 0.0, ramp_s: 0.0 },
-        ForceStep { time_s: PROBE_STEP_S, force_n: opt.probe_force_n, ramp_s: 0.0 },
-    ];
-    Ok(sc)
-}
-
-#[derive(Debug, Clone)]
-struct Probe {
-    verdict: Verdict,
-    amplitude_m: f64,
-    flow_limit_fraction: f64,
-    dkcl_pct: f64,
-}
-
-fn probe_run(bench: &Bench, sc: &Scenario, opt: &MapOptions, kcl: f64, bcl: f64) -> Result<Probe, SimError> {
-    let ro = RunOptions { allow_infeasible: true, tuning: Some((kcl, Some(bcl))), ..RunOptions::default() };
-    let r = match run(bench, sc, &ro) {
-        Ok(r) => r,
-        // a plant driven non-finite has diverged
-        Err(SimError::NonFinite { .. }) => {
-            return Ok(Probe {
-                verdict: Verdict::Diverged,
-                amplitude_m: f64::NAN,
-                flow_limit_fraction: f64::NAN,
-                dkcl_pct: f64::NAN,
-            });
-        }
-        Err(e) => return Err(e),
-    };
-    let o = oscillation(&r.trace, bench)?
-        .ok_or_else(|| SimError::Mismatch("the design probe left no window for a verdict".into()))?;
-    let t = &r.trace.time_s;
-    let y = r.trace.col(crate::run::signals::POSITION)?;
-    let mean_in = |a: f64, b: f64| {
-        let (i, j) = (t.partition_point(|&x| x < a), t.partition_point(|&x| x < b));
-        y[i..j.max(i + 1).min(y.len())].iter().sum::<f64>() / (j.max(i + 1).min(y.len()) - i) as f64
-    };
-    let dy = (mean_in(opt.probe_s - 1.0, opt.probe_s) - mean_in(PROBE_STEP_S - 0.2, PROBE_STEP_S)).abs();
-    let dkcl_pct =
-        if o.verdict == Verdict::Settled { 100.0 * (kcl - opt.probe_force_n.abs() / dy) / kcl } else { f64::NAN };
-    Ok(Probe {
-        verdict: o.verdict,
-        amplitude_m: o.position_amplitude_m,
-        flow_limit_fraction: o.flow_limit_fraction,
-        dkcl_pct,
-    })
 }
 
 /// The tunings of the shipped \[Abry16\] scenarios, for a bench whose name starts `abry16`.

@@ -6,6 +6,7 @@
 //!   stability margin per `(Kcl, Bcl)`;
 //! - [`map`]: the design map over a `(Kcl, Bcl)` grid, linear and simulated boundaries that
 //!   check each other, the static limits and the measured stiffness error;
+//! - [`probe`]: the short nonlinear run both use to confirm a tuning;
 //! - [`sizing`]: the catalogue cylinders and valves that meet a specification, ranked by
 //!   margin, with the limit that binds;
 //! - [`spring`]: the \[Zheng16\] spring's reachable `(K, xe)` and the stiffness step of one
@@ -14,5 +15,6 @@
 pub mod limits;
 pub mod linear;
 pub mod map;
+pub mod probe;
 pub mod sizing;
 pub mod spring;

@@ -33,14 +33,14 @@ use serde::{Deserialize, Serialize};
 
 use super::limits::static_limits;
 use super::linear::{DryFriction, LinearOptions, linearise};
+use super::probe::Probe;
 use crate::SimError;
 use crate::bench::controller::ControllerSpec;
 use crate::bench::new::{NewBench, ValveChoice};
 use crate::bench::{Bench, parse};
 use crate::plant::valves::{ServovalveSpec, ValveSpec};
-use crate::run::{RunOptions, run};
-use crate::scenario::{ForceStep, Scenario};
-use crate::verdict::{Verdict, oscillation};
+use crate::verdict::Verdict;
+use pneu_core::flow::Nozzle;
 
 /// The shipped catalogue (`catalogue/sizing.toml`).
 pub const CATALOGUE: &str = include_str!("../../catalogue/sizing.toml");
@@ -225,11 +225,15 @@ pub fn candidate_bench(spec: &Spec, cyl: &CylinderEntry, stroke_m: f64, valve: &
     }
     .bench()?;
     b.name = format!("size_{:.0}mm_{}", 1e3 * cyl.bore_m, valve.name.split_whitespace().nth(1).unwrap_or("valve"));
-    let g = &b.gas;
-    let (gamma, r) = (g.heat_capacity_ratio, g.gas_constant_j_kg_k);
-    let psi = (gamma / r).sqrt() * (2.0 / (gamma + 1.0)).powf((gamma + 1.0) / (2.0 * (gamma - 1.0)));
+    // (S1) through the nozzle law itself: its choked flux from the supply per m² of orifice
     let cf = 0.8;
-    let area = valve.sonic_conductance_m3_s_pa * ISO6358_DENSITY_KG_M3 * ISO6358_TEMPERATURE_K.sqrt() / psi / cf;
+    let nozzle = Nozzle::new(b.supply().nozzle(cf, valve.critical_ratio)).map_err(crate::error::within("valves"))?;
+    let ps = spec.supply_pa;
+    let choked = valve.sonic_conductance_m3_s_pa
+        * ISO6358_DENSITY_KG_M3
+        * ps
+        * (ISO6358_TEMPERATURE_K / b.supply.temperature_k).sqrt();
+    let area = choked / nozzle.flux(ps, 0.0);
     b.valves = ValveSpec::Servovalves(ServovalveSpec {
         supply_area_m2: area,
         exhaust_area_m2: valve.exhaust_ratio * area,
@@ -240,7 +244,6 @@ pub fn candidate_bench(spec: &Spec, cyl: &CylinderEntry, stroke_m: f64, valve: &
         ..ServovalveSpec::default()
     });
     // the controller's flow limit: the valve's choked flow from the supply
-    let choked = cf * area * spec.supply_pa * psi / b.supply.temperature_k.sqrt();
     if let ControllerSpec::Backstepping(s) = &mut b.controller {
         s.max_flow_kg_s = choked;
         s.kcl_n_per_m = spec.kcl_n_per_m.0;
@@ -256,21 +259,6 @@ fn stroke_for(spec: &Spec, cyl: &CylinderEntry) -> Option<f64> {
     let deflection = spec.max_force_n / spec.kcl_n_per_m.0;
     let need = spec.stroke_m.unwrap_or(0.0).max(2.0 * 1.25 * deflection);
     cyl.strokes_m.iter().copied().filter(|s| *s >= need).reduce(f64::min)
-}
-
-fn probe_settles(b: &Bench, spec: &Spec, kcl: f64, bcl: f64) -> Result<Verdict, SimError> {
-    let text = "name = \"size_probe\"\nduration_s = 3.5\n";
-    let mut sc = Scenario::from_toml(text, std::path::Path::new("<size probe>"))?;
-    sc.force = vec![
-        ForceStep { time_s: 0.0, force_n: 0.0, ramp_s: 0.0 },
-        ForceStep { time_s: 0.5, force_n: 0.25 * spec.max_force_n, ramp_s: 0.0 },
-    ];
-    let ro = RunOptions { allow_infeasible: true, tuning: Some((kcl, Some(bcl))), ..RunOptions::default() };
-    match run(b, &sc, &ro) {
-        Ok(r) => Ok(oscillation(&r.trace, b)?.map_or(Verdict::Settling, |o| o.verdict)),
-        Err(SimError::NonFinite { .. }) => Ok(Verdict::Diverged),
-        Err(e) => Err(e),
-    }
 }
 
 /// Checks one cylinder and valve against `spec`.
@@ -316,7 +304,8 @@ pub fn check_candidate(spec: &Spec, cyl: &CylinderEntry, valve: &ValveEntry) -> 
         }
     };
     c.dynamics_margin = c.unstable_from_kcl_n_per_m.map_or(29.0, |k| k / khi - 1.0);
-    c.verdicts = vec![probe_settles(&b, spec, klo, bcl(klo))?, probe_settles(&b, spec, khi, bcl(khi))?];
+    let probe = Probe::new(0.25 * spec.max_force_n, 3.5)?;
+    c.verdicts = vec![probe.run(&b, klo, bcl(klo))?.verdict, probe.run(&b, khi, bcl(khi))?.verdict];
     if c.verdicts.iter().any(|v| matches!(v, Verdict::LimitCycle | Verdict::Diverged)) {
         c.dynamics_margin = c.dynamics_margin.min(-0.01);
     }
