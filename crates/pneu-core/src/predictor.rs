@@ -40,6 +40,20 @@ impl ValvePosition {
             ValvePosition::Exhaust => -1,
         }
     }
+
+    /// The position of a log code (the inverse of [`ValvePosition::code`]); `None` for any
+    /// other number.
+    pub fn from_code(code: f64) -> Option<Self> {
+        if code == 0.0 {
+            Some(ValvePosition::Closed)
+        } else if code == 1.0 {
+            Some(ValvePosition::Supply)
+        } else if code == -1.0 {
+            Some(ValvePosition::Exhaust)
+        } else {
+            None
+        }
+    }
 }
 
 /// The most RK4 steps one prediction may take (8 are enough for 1e-4 relative accuracy; see

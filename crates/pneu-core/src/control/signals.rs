@@ -161,6 +161,24 @@ impl CommandKind {
             CommandKind::Flows => Some(Command::Flows { qm_p_kg_s: a, qm_n_kg_s: b }),
         }
     }
+
+    /// The command of this kind with `values` in the order of [`Command::values`], on/off
+    /// positions as their codes -1/0/+1: the inverse of `values` for every kind (a recorded
+    /// or planned command). `None` for a value that is not finite or not a valve code.
+    pub fn from_values<T: Real>(self, values: [T; 2]) -> Option<Command<T>> {
+        let [a, b] = values;
+        let n = self.column_names().len();
+        if !a.is_finite() || (n == 2 && !b.is_finite()) {
+            return None;
+        }
+        match self {
+            CommandKind::OnOff => Some(Command::OnOff {
+                p: crate::predictor::ValvePosition::from_code(a.to_f64())?,
+                n: crate::predictor::ValvePosition::from_code(b.to_f64())?,
+            }),
+            k => k.continuous(values),
+        }
+    }
 }
 
 /// A controller's command for one sample, with its fault flags. When `fault` is set the
