@@ -213,6 +213,7 @@ where
     let mut terms = vec![0.0; C::TERM_NAMES.len()];
     let mut tuned: Option<(u64, u64)> = None;
     let faults = faults::Faults::new(&sc.faults);
+    let mut open = false;
     for k in 0..n {
         let t = k as f64 * ts;
         // real-time retuning, at the sample nearest each step
@@ -248,8 +249,17 @@ where
         let [y, v, pp, pn] = plant.sense(&x);
         let mut m = sensors.sample(y, v, pp, pn, ts);
         faults.sensors(t, &mut m);
+        let window = sc.open_loop_at(t);
+        if open && window.is_none() {
+            ctl.reset();
+        }
+        open = window.is_some();
         let out = ctl.step(&m, &refs, &mut terms);
-        let mut cmd = out.command;
+        // the command sent: the controller's, or the open-loop window's (checked beforehand)
+        let sent = window
+            .and_then(|w| C::COMMAND.from_values([w.command[0], w.command.get(1).copied().unwrap_or(0.0)]))
+            .unwrap_or(out.command);
+        let mut cmd = sent;
         faults.valves(t, &mut cmd);
         let held = delay.push(cmd);
         if k % env.record_every == 0 {
@@ -289,7 +299,7 @@ where
             let (h0, rest) = row.split_at_mut(head.len());
             h0.copy_from_slice(&head);
             let (c0, rest) = rest.split_at_mut(n_cmd);
-            c0.copy_from_slice(&out.command.values()[..n_cmd]);
+            c0.copy_from_slice(&sent.values()[..n_cmd]);
             let (t0, t1) = rest.split_at_mut(terms.len());
             t0.copy_from_slice(&terms);
             t1.copy_from_slice(&tail);

@@ -51,6 +51,34 @@ pub fn check(sc: &Scenario, bench: &Bench, g: &Geometry, allow_infeasible: bool)
             "scenario: every time, force, stiffness and tuning value must be finite (ramps >= 0)".into(),
         ));
     }
+    let kind = bench.valves.kind();
+    let width = kind.column_names().len();
+    for (i, w) in sc.open_loop.iter().enumerate() {
+        let at = |m: String| mismatch(format!("scenario open_loop[{i}]: {m}"));
+        if !(w.start_s >= 0.0 && w.start_s.is_finite() && w.duration_s > 0.0 && w.duration_s.is_finite()) {
+            return Err(at(format!("start_s = {} must be >= 0 and duration_s = {} > 0", w.start_s, w.duration_s)));
+        }
+        // (1 ns of rounding allowed: a window may start where the last one ends)
+        if i > 0 && !(w.start_s >= sc.open_loop[i - 1].start_s + sc.open_loop[i - 1].duration_s - 1e-9) {
+            return Err(at(format!("starts before open_loop[{}] ends", i - 1)));
+        }
+        if w.command.len() != width {
+            return Err(at(format!(
+                "command has {} values; the bench's {} valves take {width} ({})",
+                w.command.len(),
+                bench.valves.name(),
+                kind.column_names().join(", ")
+            )));
+        }
+        let v = [w.command[0], w.command.get(1).copied().unwrap_or(0.0)];
+        if kind.from_values(v).is_none() {
+            return Err(at(format!(
+                "command {:?} is not a {} command (finite values; on/off codes -1, 0 or 1)",
+                w.command,
+                kind.name()
+            )));
+        }
+    }
     let motor = matches!(bench.load, LoadKind::Motor { .. });
     match (motor, &sc.motion) {
         (true, Some(_)) => {

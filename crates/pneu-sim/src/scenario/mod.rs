@@ -60,6 +60,24 @@ pub struct CommandStep {
     pub equilibrium_m: f64,
 }
 
+/// An open-loop window: from `start_s` for `duration_s` the valves receive `command` in place
+/// of the controller's (identification experiments: valve steps, closed-valve compression).
+/// The controller keeps stepping on the measurements, and is reset when the window ends, so
+/// that its integrators do not carry what they wound up while it was not in charge.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OpenLoop {
+    /// Start (s).
+    pub start_s: f64,
+    /// Duration (s), > 0.
+    pub duration_s: f64,
+    /// The command, in the order and units of the valves' command columns: servovalves
+    /// `[voltage_p_v, voltage_n_v]`, the proportional valve `[voltage_v]`, on/off valves
+    /// `[valve_p, valve_n]` as codes (1 supply, 0 closed, -1 exhaust), ideal sources
+    /// `[qm_p_kg_s, qm_n_kg_s]`.
+    pub command: Vec<f64>,
+}
+
 /// A closed-loop stiffness measurement (52)-(53): the mean position error in `loaded_s` minus
 /// that in `base_s`, under the force difference between the two windows; transient peaks over
 /// `transient_s`. `Kcl` and `Kpneu` are read from the run.
@@ -114,6 +132,9 @@ pub struct Scenario {
     /// Imposed piston motion (benches whose load is `imposed`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub motion: Option<PositionProfile>,
+    /// Open-loop windows, in time order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub open_loop: Vec<OpenLoop>,
     /// Injected faults.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub faults: Vec<FaultEvent>,
@@ -180,6 +201,13 @@ impl Scenario {
             return Some((k, b));
         }
         Some((s.kcl_n_per_m, s.bcl_n_s_per_m))
+    }
+
+    /// The open-loop window `t_s` falls in, if any.
+    pub fn open_loop_at(&self, t_s: f64) -> Option<&OpenLoop> {
+        let i = self.open_loop.partition_point(|w| w.start_s <= t_s);
+        let w = self.open_loop.get(i.checked_sub(1)?)?;
+        (t_s < w.start_s + w.duration_s).then_some(w)
     }
 
     /// The spring command in force at `t_s`, if any.
