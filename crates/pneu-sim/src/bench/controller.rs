@@ -16,8 +16,10 @@ use crate::SimError;
 use crate::error::within;
 use crate::plant::valves::Valves;
 
-/// Where a servo controller's flow table comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+/// Where a servo controller's flow table comes from: `table = "characterised"`, `"default"`,
+/// or `{ csv = "measured.csv" }` (a file in the `pneu table` format, relative to the bench
+/// file; `pneu table fit` writes one from a measured characterisation).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum TableSource {
     /// Measured on the bench's simulated servovalve at steady state, from the atmosphere to the
@@ -27,6 +29,9 @@ pub enum TableSource {
     Characterised,
     /// Core's generated default table (the \[Abry16\] valve at 7 bar).
     Default,
+    /// A table file (`pressure_pa,voltage_v,mass_flow_kg_s`); the controller's neutral
+    /// voltage is the valve's.
+    Csv(String),
 }
 
 /// What the controller believes differently from the plant (each field `None`: as the plant).
@@ -51,7 +56,7 @@ pub struct ModelOverrides {
 }
 
 /// The \[Abry16\] backstepping law. Defaults: core's [`BacksteppingParams`].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BacksteppingSpec {
     /// Initial closed-loop stiffness `Kcl` (N/m), (36); a scenario's tuning schedule may
@@ -108,7 +113,7 @@ impl Default for BacksteppingSpec {
 }
 
 /// The industrial PVA baseline. Gains from pole placement at `bandwidth_rad_s` unless given.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PvaSpec {
     /// Triple closed-loop pole `w` (rad/s) of the gain design (P4). Default 40.
@@ -218,7 +223,7 @@ impl Default for PidSpringSpec {
 }
 
 /// The controller of a bench.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum ControllerSpec {
     /// \[Abry16\] backstepping (servovalves: with the table inverse; ideal valves: flows).
@@ -284,10 +289,20 @@ pub fn valve_name(v: &Valves) -> &'static str {
     }
 }
 
-fn table(src: Option<TableSource>, valves: &Valves) -> Result<FlowTable<f64, Vec<f64>>, SimError> {
-    match (src.unwrap_or_default(), valves) {
+fn table(src: &Option<TableSource>, valves: &Valves) -> Result<FlowTable<f64, Vec<f64>>, SimError> {
+    match (src.clone().unwrap_or_default(), valves) {
         (TableSource::Characterised, Valves::Servo(v)) => crate::characterise::characterise(v),
         (TableSource::Default, _) => Ok(default_table::<f64>().to_owned_table()),
+        (TableSource::Csv(path), Valves::Servo(v)) => {
+            let p = std::path::Path::new(&path);
+            let text = crate::bench::read_text(p)?;
+            let u0 = v.model().params().neutral_voltage_v;
+            FlowTable::from_csv(&text, u0).map_err(|e| SimError::Parse {
+                path: p.into(),
+                line: None,
+                message: e.to_string(),
+            })
+        }
         _ => Err(SimError::Mismatch("a characterised flow table needs servovalves".into())),
     }
 }
@@ -357,7 +372,7 @@ impl ControllerSpec {
                     law.set_tuning_min_damping(s.kcl_n_per_m).map_err(&ctl)?;
                 }
                 match ctx.valves {
-                    Valves::Servo(_) => Ok(Built::Servo(ServoController::new(law, table(s.table, ctx.valves)?))),
+                    Valves::Servo(_) => Ok(Built::Servo(ServoController::new(law, table(&s.table, ctx.valves)?))),
                     Valves::Ideal(_) if s.table.is_some() => Err(SimError::Mismatch(
                         "controller backstepping: a flow table is used only with servovalves; remove `table` for ideal valves".into(),
                     )),
@@ -379,7 +394,7 @@ impl ControllerSpec {
                 p.max_velocity_m_s = s.max_velocity_m_s;
                 crate::check::positive("bandwidth_rad_s", s.bandwidth_rad_s).map_err(&ctl)?;
                 match ctx.valves {
-                    Valves::Servo(_) => Ok(Built::Pva(Pva::new(p, table(s.table, ctx.valves)?).map_err(&ctl)?)),
+                    Valves::Servo(_) => Ok(Built::Pva(Pva::new(p, table(&s.table, ctx.valves)?).map_err(&ctl)?)),
                     v => Err(mismatch("pva", "servovalves", v)),
                 }
             }

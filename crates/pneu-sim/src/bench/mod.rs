@@ -11,6 +11,7 @@
 pub mod controller;
 pub mod cylinder;
 pub mod new;
+pub mod paths;
 pub mod stability;
 pub mod summary;
 
@@ -329,9 +330,26 @@ impl Bench {
     /// labels errors and anchors a relative `extends`. An invalid value is reported with the
     /// file and the line that sets it.
     pub fn from_toml(text: &str, path: &Path) -> Result<Self, SimError> {
-        let b = Self::from_toml_within(text, path, 0)?;
+        let mut b = Self::from_toml_within(text, path, 0)?;
+        b.anchor_files(path.parent().unwrap_or(Path::new("")));
         b.instantiate().map_err(|e| e.located(path, text))?;
         Ok(b)
+    }
+
+    /// Makes the files a bench names (a flow table's CSV) relative to `dir`, the bench file's
+    /// folder, unless they are absolute.
+    fn anchor_files(&mut self, dir: &Path) {
+        let table = match &mut self.controller {
+            ControllerSpec::Backstepping(s) => &mut s.table,
+            ControllerSpec::Pva(s) => &mut s.table,
+            _ => return,
+        };
+        if let Some(TableSource::Csv(f)) = table {
+            let p = Path::new(f.as_str());
+            if p.is_relative() && !dir.as_os_str().is_empty() {
+                *f = dir.join(p).to_string_lossy().into_owned();
+            }
+        }
     }
 
     /// Most benches a chain of `extends` may pass through (a file that extends itself ends
