@@ -79,7 +79,7 @@ impl SimPlant<MODEL_STATE_LEN> for ModelPlant {
 
     fn derivatives(
         &self,
-        _t: f64,
+        t_s: f64,
         x: &[f64; MODEL_STATE_LEN],
         cmd: &Command<f64>,
         load: LoadDrive<'_>,
@@ -87,6 +87,7 @@ impl SimPlant<MODEL_STATE_LEN> for ModelPlant {
     ) {
         let f = match load {
             LoadDrive::Force(f) => f,
+            LoadDrive::Applied(f) => f.force_at(t_s).0,
             LoadDrive::Motion(_) => 0.0,
         };
         self.rates(x, self.flows(x, cmd), f, dx);

@@ -34,6 +34,12 @@ pub trait MotionSource {
     fn motion_at(&self, t_s: f64) -> (f64, f64, f64);
 }
 
+/// A recorded load force (N, positive toward `-y`): its value and rate at a time.
+pub trait ForceSource {
+    /// Force (N) and its rate (N/s) at `t_s`.
+    fn force_at(&self, t_s: f64) -> (f64, f64);
+}
+
 /// What moves the piston besides the air, as a bench describes it (`kind = "motor"` or
 /// `"imposed"`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -79,4 +85,7 @@ pub enum LoadDrive<'a> {
     Force(f64),
     /// The imposed motion.
     Motion(&'a dyn MotionSource),
+    /// A force applied to the piston as recorded, without the motor's lag (a replay of a
+    /// log whose load force was measured).
+    Applied(&'a dyn ForceSource),
 }

@@ -419,26 +419,32 @@ impl SimPlant<STATE_LEN> for Plant {
         dx[ix::VALVE..ix::VALVE + 4].copy_from_slice(&ds);
         // mechanics
         let fpneu = self.force(pp, pn);
+        let h = c.half_stroke_m;
+        let pen = if y > h {
+            y - h
+        } else if y < -h {
+            y + h
+        } else {
+            0.0
+        };
+        let stop = if pen != 0.0 {
+            let f = -c.end_stop_stiffness_n_per_m * pen - c.end_stop_damping_n_s_per_m * v;
+            // contact pushes only (no sticking to the stop)
+            if f * pen < 0.0 { f } else { 0.0 }
+        } else {
+            0.0
+        };
         match (self.p.load.motor(), load) {
             (Some(m), LoadDrive::Force(command_n)) => {
                 dx[ix::F_MOTOR] = m.force_rate(x[ix::F_MOTOR], command_n);
-                let h = c.half_stroke_m;
-                let pen = if y > h {
-                    y - h
-                } else if y < -h {
-                    y + h
-                } else {
-                    0.0
-                };
-                let stop = if pen != 0.0 {
-                    let f = -c.end_stop_stiffness_n_per_m * pen - c.end_stop_damping_n_s_per_m * v;
-                    // contact pushes only (no sticking to the stop)
-                    if f * pen < 0.0 { f } else { 0.0 }
-                } else {
-                    0.0
-                };
                 dx[ix::Y] = v;
                 dx[ix::V] = (fpneu - self.p.friction.force(v) - x[ix::F_MOTOR] + stop) / c.moving_mass_kg;
+            }
+            (_, LoadDrive::Applied(src)) => {
+                let (f, rate) = src.force_at(t_s);
+                dx[ix::F_MOTOR] = rate;
+                dx[ix::Y] = v;
+                dx[ix::V] = (fpneu - self.p.friction.force(v) - f + stop) / c.moving_mass_kg;
             }
             (_, LoadDrive::Motion(m)) => {
                 let (_, vi, ai) = m.motion_at(t_s);
