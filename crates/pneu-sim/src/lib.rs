@@ -24,6 +24,7 @@ pub mod characterise;
 pub mod check;
 pub mod design;
 mod error;
+pub mod identify;
 pub mod integrate;
 pub mod metrics;
 pub mod model_plant;

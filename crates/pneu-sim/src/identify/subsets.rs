@@ -1,0 +1,159 @@
+//! The parameter groups an identification can free, each as bench paths
+//! ([`Bench::value`](crate::bench::Bench::value)) with a start value and physical bounds.
+//!
+//! | group | parameters |
+//! | --- | --- |
+//! | `friction` | viscous, Coulomb, static, Stribeck velocity (or the model law's three) |
+//! | `dead_volumes` | the chambers' dead volumes (one shared value on a symmetric cylinder, whose \[Abry16\] model needs them equal) |
+//! | `thermal` | the heat-transfer coefficient `hA`, or the polytropic index |
+//! | `valve` | servovalve: supply and exhaust areas (its gain), overlap, spool bandwidth; on/off: area |
+//! | `leakage` | the valve's leakage area |
+//! | `switching` | on/off valve: dead time and opening time |
+//! | `nozzle` | the valves' discharge coefficient |
+
+use crate::SimError;
+use crate::bench::Bench;
+use crate::plant::chamber::Thermal;
+use crate::plant::friction::Friction;
+use crate::plant::valves::ValveSpec;
+
+/// The group names, in the order of the table above.
+pub const SUBSETS: [&str; 7] = ["friction", "dead_volumes", "thermal", "valve", "leakage", "switching", "nozzle"];
+
+/// One fitted parameter: a value written to one or more bench paths.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitParameter {
+    /// Its name in reports (the first path).
+    pub name: String,
+    /// The bench paths that take its value (two for a shared dead volume).
+    pub paths: Vec<String>,
+    /// The bench's value (SI).
+    pub start: f64,
+    /// Lower physical bound (SI).
+    pub lower: f64,
+    /// Upper physical bound (SI).
+    pub upper: f64,
+}
+
+fn par(paths: &[&str], start: f64, lower: f64, upper: f64) -> FitParameter {
+    FitParameter {
+        name: paths[0].to_string(),
+        paths: paths.iter().map(|p| p.to_string()).collect(),
+        start,
+        lower,
+        upper,
+    }
+}
+
+fn refuse(group: &str, why: String) -> SimError {
+    SimError::Mismatch(format!("fit group {group}: {why}"))
+}
+
+/// The parameters of `group` on `bench`; a group the bench has no such parameters for is an
+/// error saying why.
+pub fn subset(bench: &Bench, group: &str) -> Result<Vec<FitParameter>, SimError> {
+    let inf = f64::INFINITY;
+    Ok(match group {
+        "friction" => match bench.friction {
+            Friction::Stribeck(f) => vec![
+                par(&["friction.viscous_n_s_per_m"], f.viscous_n_s_per_m, 0.0, inf),
+                par(&["friction.coulomb_n"], f.coulomb_n, 0.0, inf),
+                par(&["friction.static_n"], f.static_n, 0.0, inf),
+                par(&["friction.stribeck_velocity_m_s"], f.stribeck_velocity_m_s, 1e-5, 1.0),
+            ],
+            Friction::Model { viscous_n_s_per_m, dry_friction_n, friction_velocity_m_s } => vec![
+                par(&["friction.viscous_n_s_per_m"], viscous_n_s_per_m, 0.0, inf),
+                par(&["friction.dry_friction_n"], dry_friction_n, 0.0, inf),
+                par(&["friction.friction_velocity_m_s"], friction_velocity_m_s, 1e-6, 1.0),
+            ],
+        },
+        "dead_volumes" => {
+            let c = &bench.cylinder;
+            let g = c.geometry()?;
+            let symmetric = g.area_p_m2 == g.area_n_m2 && g.dead_volume_p_m3 == g.dead_volume_n_m3;
+            let (kp, kn, sp, sn) = match (c.dead_volume_p_m3, c.dead_length_p_m) {
+                (Some(_), _) | (None, None) => {
+                    ("cylinder.dead_volume_p_m3", "cylinder.dead_volume_n_m3", g.dead_volume_p_m3, g.dead_volume_n_m3)
+                }
+                (None, Some(_)) => {
+                    ("cylinder.dead_length_p_m", "cylinder.dead_length_n_m", g.dead_length_p_m, g.dead_length_n_m)
+                }
+            };
+            if bench.value(kp).is_err() || bench.value(kn).is_err() {
+                return Err(refuse(group, format!("the bench file must state {kp} and {kn} to fit them")));
+            }
+            if symmetric {
+                vec![par(&[kp, kn], sp, 1e-9, inf)]
+            } else {
+                vec![par(&[kp], sp, 1e-9, inf), par(&[kn], sn, 1e-9, inf)]
+            }
+        }
+        "thermal" => match bench.thermal {
+            Thermal::Convective { heat_transfer_w_k } => {
+                vec![par(&["thermal.heat_transfer_w_k"], heat_transfer_w_k, 0.0, inf)]
+            }
+            Thermal::Polytropic { index } => {
+                vec![par(&["thermal.index"], index, 1.0, bench.gas.heat_capacity_ratio)]
+            }
+            _ => {
+                return Err(refuse(
+                    group,
+                    "the bench's thermal law has no parameter; set [thermal] kind = \"convective\" or \"polytropic\""
+                        .into(),
+                ));
+            }
+        },
+        "valve" => match bench.valves {
+            ValveSpec::Servovalves(v) | ValveSpec::Proportional(v) => vec![
+                par(&["valves.supply_area_m2"], v.supply_area_m2, 1e-9, 1e-2),
+                par(&["valves.exhaust_area_m2"], v.exhaust_area_m2, 1e-9, 1e-2),
+                par(&["valves.overlap"], v.overlap, 0.0, 0.9),
+                // (RK4 holds the spool for ω·h below 2.8: kept below 1.9)
+                par(&["valves.natural_frequency_hz"], v.natural_frequency_hz, 1.0, 0.3 / bench.plant_step_s),
+            ],
+            ValveSpec::OnOff(v) => vec![par(&["valves.area_m2"], v.area_m2, 1e-9, 1e-2)],
+            ValveSpec::Ideal { .. } => return Err(refuse(group, "ideal flow sources have no valve parameters".into())),
+        },
+        "leakage" => match bench.valves {
+            ValveSpec::Servovalves(v) | ValveSpec::Proportional(v) => {
+                vec![par(&["valves.leakage_area_m2"], v.leakage_area_m2, 0.0, 1e-4)]
+            }
+            _ => return Err(refuse(group, "only servovalves and proportional valves have a leakage area".into())),
+        },
+        "switching" => match bench.valves {
+            ValveSpec::OnOff(v) => vec![
+                par(&["valves.delay_s"], v.delay_s, 0.0, 1.0),
+                // (RK4 holds the opening's first-order lag for h/τ below 2.8: kept below 0.5)
+                par(&["valves.opening_time_s"], v.opening_time_s, 2.0 * bench.plant_step_s, 1.0),
+            ],
+            _ => return Err(refuse(group, "switching delay and opening time are the on/off valve's".into())),
+        },
+        "nozzle" => match bench.valves {
+            ValveSpec::Servovalves(v) | ValveSpec::Proportional(v) => {
+                vec![par(&["valves.discharge_coefficient"], v.discharge_coefficient, 0.05, 1.0)]
+            }
+            ValveSpec::OnOff(v) => vec![par(&["valves.discharge_coefficient"], v.discharge_coefficient, 0.05, 1.0)],
+            ValveSpec::Ideal { .. } => return Err(refuse(group, "ideal flow sources have no nozzle".into())),
+        },
+        other => {
+            return Err(SimError::Unknown {
+                kind: "fit group",
+                name: other.to_string(),
+                known: SUBSETS.iter().map(|s| s.to_string()).collect(),
+            });
+        }
+    })
+}
+
+/// The parameters of several groups, in order, each once.
+pub fn subsets(bench: &Bench, groups: &[&str]) -> Result<Vec<FitParameter>, SimError> {
+    let mut out: Vec<FitParameter> = Vec::new();
+    for g in groups {
+        for p in subset(bench, g)? {
+            if !out.iter().any(|o| o.name == p.name) {
+                out.push(p);
+            }
+        }
+    }
+    Ok(out)
+}
