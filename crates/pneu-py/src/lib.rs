@@ -5,6 +5,7 @@
 mod control;
 mod error;
 mod flow;
+mod identify;
 mod params;
 mod sim;
 mod tuning;
@@ -19,6 +20,7 @@ fn _pneu(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sim::register(m)?;
     control::register(m)?;
     flow::register(m)?;
+    identify::register(m)?;
     m.add_function(wrap_pyfunction!(params::default_params, m)?)?;
     Ok(())
 }

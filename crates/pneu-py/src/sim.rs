@@ -52,6 +52,14 @@ impl PyTrace {
     }
 }
 
+impl PyTrace {
+    /// The trace as an identification log (its measured signals, commands and force).
+    pub fn log(&self, py: Python<'_>) -> PyResult<pneu_sim::identify::log::Log> {
+        let names: Vec<&str> = self.signals.iter().map(|s| s.name).collect();
+        self.with_columns(py, |t, c| pneu_sim::identify::log::Log::from_columns(t, &names, c))
+    }
+}
+
 #[pymethods]
 impl PyTrace {
     /// Signal names in column order (without `time_s`).
@@ -90,11 +98,11 @@ fn json_err(e: serde_json::Error) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
-fn to_json<T: serde::Serialize>(v: &T) -> PyResult<String> {
+pub(crate) fn to_json<T: serde::Serialize>(v: &T) -> PyResult<String> {
     serde_json::to_string(v).map_err(json_err)
 }
 
-fn bench_of(json: &str) -> PyResult<Bench> {
+pub(crate) fn bench_of(json: &str) -> PyResult<Bench> {
     serde_json::from_str(json).map_err(|e| PyValueError::new_err(format!("bench: {e}")))
 }
 

@@ -1,0 +1,512 @@
+"""Identification: from a recorded log of an actuator to a bench that predicts it.
+
+``pneu.identify(log, bench, fit=["friction", "valve"])`` fits the chosen parameter groups of a
+bench to a recorded log (position, chamber pressures, valve commands and, where there is one,
+the load force), with SciPy's ``least_squares`` (trust-region reflective, inside each
+parameter's physical bounds) driving pneu's simulator. Two stages:
+
+1. **friction** from the force balance along the recorded motion
+   (``pneu_sim::identify::friction``): ``M*a = Fp - Fext - Ff(v)`` with ``v``, ``a`` from a
+   Savitzky-Golay fit of the position, fitted where the piston moves;
+2. **everything else** (dead volumes, heat exchange, valve gain, overlap and bandwidth,
+   leakage, switching times, discharge coefficient) by minimising the *replay* error: the
+   bench's plant driven open loop by the recorded valve commands and load, in segments that
+   restart from the measured states (``pneu_sim::identify::replay``), against the recorded
+   position and pressures; friction is held at the first stage's values.
+
+Why two stages: an open-loop piston amplifies the noise of the states each replay segment
+starts from through its stick-slip dynamics, and that error depends on the friction
+parameters. Fitted by the replay, the viscous coefficient and the Stribeck velocity came out
+4-20 % off on the [Abry16] bench's excitation; by the force balance, within 3 %. The other
+parameters act on the pressures, which the replay predicts to the sensor noise.
+
+Why ``least_squares`` on the simulator: the weighted residuals are smooth in every fitted
+parameter, so Gauss-Newton converges in a few Jacobians, and the Jacobian gives the
+intervals. Each evaluation is one run of pneu's simulator (a 40 s log in about 30 ms); the
+Jacobian's columns run in parallel on ``threads`` threads in Rust.
+
+The statistics, from the Jacobian ``J`` at the solution:
+- residuals are weighted twice: first by the bench's sensor noise, then each signal scaled to
+  unit RMS at the first solution (how well the replay predicts a signal sets its weight);
+- the covariance is cluster-robust ("sandwich"), ``A⁻¹ (Σ_g J_gᵀ r_g r_gᵀ J_g) A⁻¹`` with
+  ``A = JᵀJ``, over the replay's free-running segments (the force balance's 0.2 s blocks):
+  residuals within a segment share the error of its start, across signals too, while
+  segments are nearly independent. A plain ``s² A⁻¹`` would take correlated residuals for
+  independent ones and give intervals several times too narrow;
+- a systematic term: each stage is fitted a second time with its method's setting changed
+  (the friction filter 10 -> 14 ms; the replay segment doubled), and the difference is added
+  in quadrature as one more standard deviation;
+- 95 % intervals ``value ± 1.96 σ``;
+- a parameter is *not identifiable from this log* when its interval is wider than ±50 % of
+  its value, or its correlation with another fitted parameter of the same stage exceeds 0.99
+  in magnitude, or the log does not depend on it. Such a parameter keeps the bench's value in
+  the fitted bench, and the report says so.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence, Union
+
+import numpy as np
+
+from pneu import _pneu
+from pneu.files import Bench, PathLike, as_bench
+
+#: the fit groups (``pneu_sim::identify::subsets``)
+GROUPS: tuple[str, ...] = tuple(_pneu.fit_groups())
+
+#: a relative 95 % half-width above which a parameter is reported not identifiable
+MAX_RELATIVE_CI = 0.5
+#: a correlation magnitude above which both parameters are reported not identifiable
+MAX_CORRELATION = 0.99
+#: the force balance's filter half-widths (s): the fit's, and the check's
+FRICTION_WINDOW_S = (0.010, 0.014)
+#: parameters that act in whole controller periods (scanned, not differentiated)
+QUANTISED = frozenset({"valves.delay_s"})
+
+
+def _groups(fit: Union[str, Sequence[str]]) -> list[str]:
+    g = [s.strip() for s in fit.split(",")] if isinstance(fit, str) else [str(s) for s in fit]
+    g = [s for s in g if s]
+    if not g:
+        raise ValueError(f"fit: name at least one group of {', '.join(GROUPS)}")
+    return g
+
+
+def plan(bench: Union[Bench, PathLike], fit: Union[str, Sequence[str]]) -> str:
+    """The excitation scenario (TOML text) for the fit groups on ``bench``: valve pulses at
+    three mean pressures, slow-to-fast moves, closed-valve compression, as the groups need
+    (``pneu identify plan``). Run it on the hardware, log it, and identify from the log."""
+    return str(_pneu.identify_plan(as_bench(bench)._json(), _groups(fit)))
+
+
+@dataclass
+class Parameter:
+    """One fitted parameter (SI): the bench's value, the fitted one and its 95 % interval."""
+
+    name: str
+    paths: list[str]
+    start: float
+    value: float
+    ci_low: float
+    ci_high: float
+    identifiable: bool
+    reason: str = ""
+
+    @property
+    def written(self) -> float:
+        """The value in the fitted bench: the fitted one, or the start when not identifiable."""
+        return self.value if self.identifiable else self.start
+
+
+@dataclass
+class Identification:
+    """The result of :func:`identify` (SI throughout)."""
+
+    parameters: list[Parameter]
+    #: correlation matrix of the fitted parameters, in the order of ``parameters``
+    correlation: np.ndarray
+    #: per compared signal, ``(rms, peak)`` of the replay error with the bench's values
+    before: dict[str, tuple[float, float]]
+    #: the same with the fitted values
+    after: dict[str, tuple[float, float]]
+    #: the fitted bench as complete TOML (non-identifiable parameters kept at the bench's value)
+    bench_toml: str
+    #: warnings: non-identifiable parameters, log issues, a fit that stopped early
+    warnings: list[str]
+    #: what was wrong in the log (the first 50) and how many issues in all
+    log_issues: list[str]
+    log_issue_count: int
+    #: the fit's own record: evaluations, cost before and after, SciPy's message, seconds
+    fit: dict[str, Any] = field(default_factory=dict)
+    _replays: dict[str, Any] = field(default_factory=dict, repr=False)
+
+    @property
+    def bench(self) -> Bench:
+        """The fitted bench."""
+        return Bench.from_toml(self.bench_toml, "fitted.toml")
+
+    def value(self, name: str) -> float:
+        """A fitted parameter's value by name (its first bench path)."""
+        for p in self.parameters:
+            if p.name == name or name in p.paths:
+                return p.value
+        raise KeyError(f"no fitted parameter {name!r}; fitted: {[p.name for p in self.parameters]}")
+
+    def table(self) -> str:
+        """The report as Markdown: parameters, replay errors, correlations, warnings."""
+        lines = [
+            "| parameter | bench | fitted | 95 % interval | identifiable |",
+            "| --- | ---: | ---: | --- | --- |",
+        ]
+        for p in self.parameters:
+            ok = "yes" if p.identifiable else f"**no**: {p.reason}"
+            lines.append(f"| {p.name} | {p.start:.4g} | {p.value:.4g} | [{p.ci_low:.4g}, {p.ci_high:.4g}] | {ok} |")
+        lines += ["", "| replay error | before (RMS / peak) | after (RMS / peak) |", "| --- | ---: | ---: |"]
+        for s in self.before:
+            b, a = self.before[s], self.after[s]
+            lines.append(f"| {s} | {_fmt(s, b[0])} / {_fmt(s, b[1])} | {_fmt(s, a[0])} / {_fmt(s, a[1])} |")
+        n = len(self.parameters)
+        if n > 1:
+            lines += ["", "Correlations above 0.8 in magnitude:", ""]
+            pairs = [
+                f"- {self.parameters[i].name} / {self.parameters[j].name}: {self.correlation[i, j]:+.3f}"
+                for i in range(n)
+                for j in range(i + 1, n)
+                if abs(self.correlation[i, j]) > 0.8
+            ]
+            lines += pairs or ["- none"]
+        if self.warnings:
+            lines += ["", "Warnings:", ""] + [f"- {w}" for w in self.warnings]
+        return "\n".join(lines) + "\n"
+
+    def to_dict(self) -> dict[str, Any]:
+        """The report as plain data (what ``report.json`` holds)."""
+        return {
+            "parameters": [p.__dict__ | {"written": p.written} for p in self.parameters],
+            "correlation": self.correlation.tolist(),
+            "replay_error_before": self.before,
+            "replay_error_after": self.after,
+            "warnings": self.warnings,
+            "log_issues": self.log_issues,
+            "log_issue_count": self.log_issue_count,
+            "fit": self.fit,
+        }
+
+    def write(self, out: PathLike) -> list[Path]:
+        """Writes ``fitted.toml``, ``report.md``, ``report.json`` and ``replay.png`` (the
+        before/after replay; needs matplotlib) into the folder ``out``; returns the paths."""
+        d = Path(out)
+        d.mkdir(parents=True, exist_ok=True)
+        paths = [d / "fitted.toml", d / "report.md", d / "report.json"]
+        _pneu.write_text(os.fspath(paths[0]), self.bench_toml)
+        _pneu.write_text(os.fspath(paths[1]), self.table())
+        _pneu.write_text(os.fspath(paths[2]), json.dumps(self.to_dict(), indent=1, default=float) + "\n")
+        from pneu import plot
+
+        paths.append(plot.replay(self._replays["before"], self._replays["after"], d / "replay.png"))
+        return paths
+
+    def __repr__(self) -> str:
+        fitted = ", ".join(f"{p.name}={p.value:.4g}" + ("" if p.identifiable else " (n.i.)") for p in self.parameters)
+        return f"Identification({fitted})"
+
+
+def _fmt(signal: str, v: float) -> str:
+    if signal.endswith("_m"):
+        return f"{v * 1e6:.1f} µm"
+    if signal.endswith("_pa"):
+        return f"{v:.0f} Pa"
+    return f"{v:.4g}"
+
+
+class _Problem:
+    """A least-squares problem: scaled parameters ``x = value / scale`` to the residuals of a
+    provider (a ``Replayer`` or a ``ForceBalance``), with other bench numbers held at
+    ``fixed``."""
+
+    def __init__(self, provider: Any, params: list[dict[str, Any]], threads: int,
+                 fixed: tuple[list[str], list[float]] = ([], [])) -> None:
+        self.rp = provider
+        self.params = params
+        self.threads = threads
+        self.paths = list(fixed[0]) + [p for q in params for p in q["paths"]]
+        self.fixed = list(fixed[1])
+        self.scale = np.array([abs(q["start"]) if q["start"] != 0 else max(q["lower"], 1e-9) for q in params])
+        self.nfev = 0
+        self.size = 0
+
+    def values(self, x: np.ndarray) -> list[float]:
+        v = x * self.scale
+        return self.fixed + [float(v[i]) for i, q in enumerate(self.params) for _ in q["paths"]]
+
+    def residuals(self, x: np.ndarray) -> np.ndarray:
+        self.nfev += 1
+        try:
+            r = np.asarray(self.rp.residuals(self.paths, self.values(x)))
+        except _pneu.SimulationError:
+            # a trial point where the plant cannot be integrated: a cost the step is refused on
+            r = np.full(self.size, 1e6) if self.size else np.full(1, 1e6)
+        self.size = len(r)
+        return r
+
+    def jacobian(self, x: np.ndarray, hi: np.ndarray, r0: np.ndarray) -> np.ndarray:
+        """Forward differences (0.1 % of each scaled value, stepping inward at a bound), the
+        columns on the threads at once."""
+        h = 1e-3 * np.maximum(np.abs(x), 1e-2)
+        step = np.where(x + h <= hi, h, -h)
+        rows = np.array([self.values(x + step[i] * np.eye(len(x))[i]) for i in range(len(x))])
+        self.nfev += len(x)
+        try:
+            rs = np.asarray(self.rp.residuals_many(self.paths, rows, self.threads))
+        except _pneu.SimulationError:
+            rs = np.array([self.residuals(x + step[i] * np.eye(len(x))[i]) for i in range(len(x))])
+        return ((rs - r0[None, :]) / step[:, None]).T
+
+
+@dataclass
+class _Fit:
+    values: np.ndarray
+    sd: np.ndarray
+    corr: np.ndarray
+    zero: np.ndarray
+    success: bool
+    message: str
+    nfev: int
+    cost: tuple[float, float]
+    clusters: int
+    #: ``½‖r‖²`` at the solution with the sensor-noise weights alone (comparable between fits
+    #: of one log)
+    raw_cost: float = 0.0
+
+
+def _fit(provider: Any, params: list[dict[str, Any]], threads: int, max_jacobians: int,
+         fixed: tuple[list[str], list[float]] = ([], []), passes: int = 2) -> _Fit:
+    """Weighted least squares of ``params`` on ``provider``, with the statistics of the
+    module's docstring."""
+    from scipy.optimize import least_squares
+
+    prob = _Problem(provider, params, threads, fixed)
+    n = len(params)
+    lo = np.array([q["lower"] for q in params]) / prob.scale
+    hi = np.array([q["upper"] if q["upper"] < 1e300 else np.inf for q in params]) / prob.scale
+    x0 = np.ones(n)
+    x0 = np.minimum(np.maximum(x0, lo + 1e-6 * np.maximum(np.abs(lo), 1e-6)), np.where(np.isfinite(hi), hi * (1 - 1e-6), np.inf))
+    cache: dict[bytes, np.ndarray] = {}
+
+    def fun(x: np.ndarray) -> np.ndarray:
+        k = x.tobytes()
+        if k not in cache:
+            cache.clear()
+            cache[k] = prob.residuals(x)
+        return cache[k]
+
+    r0 = fun(x0)
+    names = [w[0] for w in provider.weights()]
+    per = len(r0) // max(len(names), 1)
+    # two passes: first with the sensor-noise weights, then with each signal's residual
+    # scaled to unit RMS (the replay's own error sets how much each signal can be trusted)
+    weight = np.ones(len(r0))
+    sol = None
+    for _ in range(passes):
+        w = weight.copy()
+        sol = least_squares(
+            lambda x: fun(x) * w,
+            sol.x if sol is not None else x0,
+            jac=lambda x: prob.jacobian(x, hi, fun(x)) * w[:, None],
+            bounds=(lo, hi),
+            method="trf",
+            x_scale="jac",
+            max_nfev=max_jacobians,
+            ftol=1e-8,
+            xtol=1e-8,
+            gtol=1e-10,
+        )
+        rr = fun(sol.x)
+        for i in range(len(names)):
+            blk = rr[i * per:(i + 1) * per]
+            rms = float(np.sqrt(np.mean(blk[blk != 0.0] ** 2))) if np.any(blk != 0.0) else 1.0
+            weight[i * per:(i + 1) * per] = 1.0 / max(rms, 1e-12)
+    assert sol is not None
+    x = sol.x
+    r = fun(x) * weight
+    jac = prob.jacobian(x, hi, fun(x)) * weight[:, None]
+    zero = np.linalg.norm(jac, axis=0) == 0.0
+    a_inv = np.linalg.pinv(jac.T @ jac)
+    # cluster-robust ("sandwich") covariance over the provider's segments (replay segments,
+    # or force-balance blocks): errors within one share a cause, across signals too;
+    # different ones are nearly independent
+    seg = np.tile(np.asarray(provider.segments(), dtype=np.int64), len(names))
+    g = np.zeros((int(seg.max()) + 1, n))
+    np.add.at(g, seg, jac * r[:, None])
+    ng = int(np.count_nonzero(np.any(g != 0.0, axis=1)))
+    cov = a_inv @ (g.T @ g * (ng / max(ng - 1, 1))) @ a_inv
+    sd = np.sqrt(np.maximum(np.diag(cov), 0.0)) * prob.scale
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s_ = np.sqrt(np.maximum(np.diag(cov), 0.0))
+        corr = np.nan_to_num(cov / np.outer(s_, s_), nan=0.0)
+    np.fill_diagonal(corr, 1.0)
+    w0 = r0 * weight
+    raw = fun(x)
+    return _Fit(x * prob.scale, sd, corr, zero, bool(sol.success), str(sol.message), prob.nfev,
+                (float(0.5 * w0 @ w0), float(0.5 * r @ r)), ng, float(0.5 * raw @ raw))
+
+
+def _scan_delay(rp: Any, q: dict[str, Any], smooth: list[dict[str, Any]], fixed: tuple[list[str], list[float]],
+                threads: int, period: float, max_jacobians: int) -> tuple[float, list[tuple[float, float]]]:
+    """The dead time, in whole controller periods from 0 to three times the bench's value (at
+    most 60 candidates), that gives the least replay cost: scanned with the other parameters
+    at the bench's values, then again around the best after fitting them."""
+    top = max(3.0 * q["start"], 10 * period)
+    step = max(1, int(np.ceil(top / period / 60)))
+    cands = [k * period for k in range(0, int(top / period) + 1, step)]
+    paths = fixed[0] + list(q["paths"]) + [p for s in smooth for p in s["paths"]]
+
+    def costs(ds: list[float], others: list[float]) -> list[float]:
+        rows = np.array([fixed[1] + [d] * len(q["paths"]) + others for d in ds])
+        rs = np.asarray(rp.residuals_many(paths, rows, threads))
+        return [float(0.5 * r @ r) for r in rs]
+
+    starts = [float(s["start"]) for s in smooth for _ in s["paths"]]
+    c = costs(cands, starts)
+    best = cands[int(np.argmin(c))]
+    sweep = list(zip(cands, c))
+    if smooth:
+        # the profile: around the best, the others refitted at each candidate
+        near = [best + k * period for k in range(-2, 3) if best + k * period >= 0]
+        prof = []
+        for d in near:
+            f = _fit(rp, smooth, threads, max(4, max_jacobians // 5), (fixed[0] + list(q["paths"]), fixed[1] + [d] * len(q["paths"])),
+                     passes=1)
+            prof.append(f.raw_cost)
+        best = near[int(np.argmin(prof))]
+        sweep += list(zip(near, prof))
+    return best, sweep
+
+
+def identify(
+    log: Any,
+    bench: Union[Bench, PathLike],
+    fit: Union[str, Sequence[str]] = ("friction",),
+    *,
+    columns: dict[str, str] | None = None,
+    segment_s: float = 0.2,
+    drive: str | None = None,
+    threads: int | None = None,
+    max_jacobians: int = 25,
+    systematic: bool = True,
+    out: PathLike | None = None,
+) -> Identification:
+    """Fit the parameter groups ``fit`` (names of :data:`GROUPS`, or ``"friction,valve"``) of
+    ``bench`` to a recorded ``log``.
+
+    ``log`` is a CSV or MCAP path, or a :class:`pneu.SimResult` (a synthetic log: its measured
+    signals are used). ``columns`` maps the log's column names to pneu's, with units:
+    ``{"t": "time_s:ms", "x": "position_m:mm", "p1": "pressure_p_pa:bar_g", "u1": "voltage_p_v"}``.
+    ``segment_s`` is the free-running replay segment; ``drive`` ``"force"`` or ``"motion"``
+    (default from the bench's load). ``systematic`` fits each stage a second time with its
+    method's setting changed and counts the difference in the intervals. With ``out`` the fitted bench, the report and the
+    before/after figure are written there (:meth:`Identification.write`).
+    """
+    try:
+        import scipy  # noqa: F401
+    except ImportError as e:  # pragma: no cover - exercised without scipy only
+        raise ImportError("pneu.identify needs SciPy: pip install 'pneu[identify]'") from e
+    import time as _time
+
+    b = as_bench(bench)
+    groups = _groups(fit)
+    params = json.loads(_pneu.fit_parameters(b._json(), groups))
+    cols = sorted((columns or {}).items())
+    if isinstance(log, (str, os.PathLike)):
+        rp = _pneu.Replayer(b._json(), path=os.fspath(log), columns=cols, segment_s=segment_s, drive=drive)
+    elif hasattr(log, "trace"):
+        rp = _pneu.Replayer(b._json(), trace=log.trace, columns=cols, segment_s=segment_s, drive=drive)
+    else:
+        raise TypeError(f"log: give a CSV or MCAP path or a pneu.SimResult, not {type(log).__name__}")
+    threads = threads or max(1, min(len(params), os.cpu_count() or 1))
+    start = _time.perf_counter()
+
+    def replayer(seg: float) -> Any:
+        if isinstance(log, (str, os.PathLike)):
+            return _pneu.Replayer(b._json(), path=os.fspath(log), columns=cols, segment_s=seg, drive=drive)
+        return _pneu.Replayer(b._json(), trace=log.trace, columns=cols, segment_s=seg, drive=drive)
+
+    # friction from the force balance, the rest from the replay with that friction; each
+    # fit again with its method's setting changed (filter window, segment length), the
+    # difference counting as a systematic uncertainty
+    fric = [q for q in params if q["paths"][0].startswith("friction.")]
+    rest = [q for q in params if not q["paths"][0].startswith("friction.")]
+    stages: list[tuple[list[dict[str, Any]], _Fit, np.ndarray]] = []
+    fixed: tuple[list[str], list[float]] = ([], [])
+    if fric:
+        ff = _fit(rp.force_balance(FRICTION_WINDOW_S[0]), fric, threads, max_jacobians)
+        sys_f = np.zeros(len(fric))
+        if systematic:
+            sys_f = np.abs(_fit(rp.force_balance(FRICTION_WINDOW_S[1]), fric, threads, max_jacobians).values - ff.values)
+        stages.append((fric, ff, sys_f))
+        fixed = ([p for q in fric for p in q["paths"]], [float(v) for q, v in zip(fric, ff.values) for _ in q["paths"]])
+    # a dead time acts in whole controller periods: it is found by a scan, not a gradient
+    delay = [q for q in rest if q["paths"][0] in QUANTISED]
+    smooth = [q for q in rest if q["paths"][0] not in QUANTISED]
+    if delay:
+        period = float(rp.period_s())
+        d, sweep = _scan_delay(rp, delay[0], smooth, fixed, threads, period, max_jacobians)
+        fixed = (fixed[0] + list(delay[0]["paths"]), fixed[1] + [d] * len(delay[0]["paths"]))
+        scan_info = {"parameter": delay[0]["name"], "period_s": period, "costs": sweep}
+    if smooth:
+        fr = _fit(rp, smooth, threads, max_jacobians, fixed)
+        sys_r = np.zeros(len(smooth))
+        if systematic:
+            sys_r = np.abs(_fit(replayer(2 * segment_s), smooth, threads, max_jacobians, fixed).values - fr.values)
+        stages.append((smooth, fr, sys_r))
+    seconds = _time.perf_counter() - start
+    out_params: list[Parameter] = []
+    warnings: list[str] = []
+    n = len(params)
+    corr = np.eye(n)
+    i0 = 0
+    for qs, f, sys_ in stages:
+        k = len(qs)
+        corr[i0:i0 + k, i0:i0 + k] = f.corr
+        for i, q in enumerate(qs):
+            v, s = float(f.values[i]), float(1.96 * math.hypot(f.sd[i], sys_[i]))
+            reasons = []
+            if f.zero[i]:
+                reasons.append("the log does not depend on it")
+            elif not (s <= MAX_RELATIVE_CI * abs(v)):
+                reasons.append(f"95 % interval ±{100 * s / max(abs(v), 1e-300):.0f} % of its value")
+            partners = [qs[j]["name"] for j in range(k) if j != i and abs(f.corr[i, j]) > MAX_CORRELATION]
+            if partners:
+                reasons.append(f"correlated above {MAX_CORRELATION} with {', '.join(partners)}")
+            why = "; ".join(reasons)
+            if reasons:
+                warnings.append(f"{q['name']} is not identifiable from this log ({why}); the fitted bench keeps {q['start']:.4g}")
+            out_params.append(Parameter(q["name"], list(q["paths"]), float(q["start"]), v, v - s, v + s, not reasons, why))
+        if not f.success:
+            warnings.append(f"the fit of {', '.join(q['name'] for q in qs)} stopped before converging: {f.message}")
+        i0 += k
+    if delay:
+        q = delay[0]
+        d = fixed[1][fixed[0].index(q["paths"][0])]
+        # resolved to one controller period; the scan's costs are in the report
+        out_params.append(Parameter(q["name"], list(q["paths"]), float(q["start"]), d, d - period / 2, d + period / 2, True,
+                                    ""))
+    paths = [p for q in out_params for p in q.paths]
+    written = [float(p.written) for p in out_params for _ in p.paths]
+    before = rp.run(paths, [float(p.start) for p in out_params for _ in p.paths])
+    after = rp.run(paths, written)
+    issues, count = rp.issues()
+    if count:
+        warnings.append(f"the log has {count} issue(s): see log_issues")
+    ident = Identification(
+        parameters=out_params,
+        correlation=corr,
+        before={k: tuple(v) for k, v in before["errors"].items()},
+        after={k: tuple(v) for k, v in after["errors"].items()},
+        bench_toml=rp.bench_toml(paths, written),
+        warnings=warnings,
+        log_issues=list(issues),
+        log_issue_count=int(count),
+        fit={
+            "groups": groups,
+            "stages": [{"parameters": [q["name"] for q in qs], "method": "force balance" if qs is fric else "replay",
+                        "evaluations": f.nfev, "cost_before": f.cost[0], "cost_after": f.cost[1],
+                        "message": f.message, "clusters": f.clusters,
+                        "statistical_sd": f.sd.tolist(), "systematic_sd": sys_.tolist()} for qs, f, sys_ in stages],
+            "seconds": seconds,
+            "samples": rp.samples()[0],
+            "drive": rp.drive(),
+            "segment_s": segment_s,
+            "delay_scan": scan_info if delay else None,
+        },
+        _replays={"before": before, "after": after},
+    )
+    if out is not None:
+        ident.write(out)
+    return ident
