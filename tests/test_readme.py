@@ -106,3 +106,27 @@ def test_spring_reach_section_gives_the_output_the_readme_shows(tmp_path):
     r = _pneu(blocks[0][1].strip(), tmp_path)
     assert r.returncode == 0, r.stderr
     assert r.stdout == blocks[1][1], f"README shows\n{blocks[1][1]}\nthe command prints\n{r.stdout}"
+
+
+def test_identification_section_gives_the_output_the_readme_shows(tmp_path, capsys):
+    pytest.importorskip("scipy")
+    pytest.importorskip("matplotlib")
+    blocks = _blocks("Identifying your actuator from its logs")
+    assert [b[0] for b in blocks] == ["toml", "sh", "text", "python", "text"]
+    (tmp_path / "real.toml").write_text(blocks[0][1])
+    printed = ""
+    for cmd in blocks[1][1].strip().splitlines():
+        r = _pneu(cmd, tmp_path)
+        assert r.returncode == 0, r.stderr
+        printed += r.stdout
+    assert printed == blocks[2][1], f"README shows\n{blocks[2][1]}\nthe commands print\n{printed}"
+    for f in ("fitted.toml", "report.md", "report.json", "replay.png"):
+        assert (tmp_path / "fitted" / f).exists()
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    capsys.readouterr()
+    try:
+        exec(compile(blocks[3][1], "README identification", "exec"), {})
+    finally:
+        os.chdir(cwd)
+    assert capsys.readouterr().out == blocks[4][1]

@@ -27,6 +27,7 @@ from pneu.control import Backstepping, PidSpring, PredictiveController, Predicto
 from pneu import params
 from pneu.design import DesignMap, SpringRegion, design, spring
 from pneu.sizing import Sizing, size
+from pneu.identify import Identification, Replay, TableFit, fit_table, identify, replay
 from pneu.files import Bench, Scenario
 from pneu.results import ScenarioReport, SimResult, SpringMetrics, StiffnessMeasure, reproduce, simulate, sweep_kcl
 from pneu.tuning import regulation_tf
@@ -41,6 +42,12 @@ __all__ = [
     "SpringRegion",
     "Sizing",
     "size",
+    "Identification",
+    "TableFit",
+    "fit_table",
+    "identify",
+    "Replay",
+    "replay",
     "bench_names",
     "scenario_toml",
     "shipped_scenario_names",

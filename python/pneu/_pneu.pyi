@@ -1,7 +1,7 @@
 """Type stubs of the compiled extension ``pneu._pneu``."""
 
 import os
-from typing import Self, final
+from typing import Any, Self, final
 
 import numpy
 import numpy.typing
@@ -264,3 +264,74 @@ def at_transform(v0_m3: float, vp_m3: float, vn_m3: float, qm_p_kg_s: float, qm_
 
 def at_inverse(v0_m3: float, vp_m3: float, vn_m3: float, qm_a_kg_s: float, qm_t_kg_s: float) -> tuple[float, float]:
     """``(qmP, qmN)``, [Abry16] (32)."""
+
+@final
+class Replayer:
+    """A log resampled to a bench's controller period, ready to replay on variants of the
+    bench (``pneu_sim::identify::replay``); what :func:`pneu.identify` fits with."""
+
+    def __new__(
+        cls,
+        bench_json: str,
+        path: str | os.PathLike[str] | None = None,
+        trace: Trace | None = None,
+        columns: list[tuple[str, str]] | None = None,
+        segment_s: float = 0.5,
+        drive: str | None = None,
+        velocity_window_s: float = 0.004,
+    ) -> Self: ...
+    def issues(self) -> tuple[list[str], int]:
+        """What was wrong in the log (the first 50), and how many issues there were."""
+    def weights(self) -> list[tuple[str, float]]:
+        """The compared signals and their residual scales (SI)."""
+    def drive(self) -> str:
+        """``"force"`` or ``"motion"``."""
+    def segments(self) -> "numpy.typing.NDArray[numpy.uint32]":
+        """The free-running segment of each sample."""
+    def period_s(self) -> float:
+        """The resampled log's period (s): the bench's controller period."""
+    def samples(self) -> tuple[int, int]:
+        """Samples, and valid ones."""
+    def residuals(self, paths: list[str], values: list[float]) -> "numpy.typing.NDArray[numpy.float64]":
+        """Weighted residuals with the bench numbers at ``paths`` set to ``values``."""
+    def residuals_many(
+        self, paths: list[str], values: "numpy.typing.NDArray[numpy.float64]", threads: int
+    ) -> "numpy.typing.NDArray[numpy.float64]":
+        """Residuals for each row of ``values``, on ``threads`` threads."""
+    def run(self, paths: list[str], values: list[float]) -> dict[str, Any]:
+        """The replay: ``time_s``, ``valid``, ``recorded``, ``simulated``, ``errors``."""
+    def force_balance(self, half_window_s: float = 0.01) -> ForceBalance:
+        """The log's friction force balance (``pneu_sim::identify::friction``)."""
+    def bench_toml(self, paths: list[str], values: list[float]) -> str:
+        """The bench with the numbers set, validated, as TOML."""
+
+@final
+class ForceBalance:
+    """A log's friction force balance, with the fitting interface of :class:`Replayer`."""
+
+    def weights(self) -> list[tuple[str, float]]: ...
+    def segments(self) -> "numpy.typing.NDArray[numpy.uint32]": ...
+    def data(self) -> tuple["numpy.typing.NDArray[numpy.float64]", "numpy.typing.NDArray[numpy.float64]"]:
+        """``(velocity_m_s, friction_n)`` of the used samples."""
+    def min_speed_m_s(self) -> float: ...
+    def residuals(self, paths: list[str], values: list[float]) -> "numpy.typing.NDArray[numpy.float64]": ...
+    def residuals_many(
+        self, paths: list[str], values: "numpy.typing.NDArray[numpy.float64]", threads: int
+    ) -> "numpy.typing.NDArray[numpy.float64]": ...
+
+def fit_parameters(bench_json: str, groups: list[str]) -> str:
+    """The fit groups' parameters on a bench, as JSON."""
+
+def identify_plan(bench_json: str, groups: list[str]) -> str:
+    """The excitation scenario for the fit groups, as TOML."""
+
+def fit_groups() -> list[str]:
+    """The fit groups' names."""
+
+def fit_flow_table(
+    path: str | os.PathLike[str],
+    columns: list[tuple[str, str]] | None = None,
+    neutral_voltage_v: float = 5.0,
+    atmosphere_pa: float = 101325.0,
+) -> tuple[FlowTable, str]:
+    """A measured characterisation projected onto a valid flow table, and the report (JSON)."""

@@ -174,6 +174,49 @@ def _size(args: argparse.Namespace) -> int:
     return 0
 
 
+def _columns(pairs: list[str] | None, cmd: str) -> dict[str, str]:
+    """``["t=time_s:ms", "x=position_m:mm"]`` as a mapping; a pair without ``=`` is a usage error."""
+    out: dict[str, str] = {}
+    for p in pairs or []:
+        name, sep, target = p.rpartition("=")
+        if not sep or not name:
+            raise ValueError(f"--column {p!r}: give YOUR_NAME=signal[:unit], e.g. 'x [mm]=position_m:mm'")
+        out[name] = target
+    return out
+
+
+def _identify(args: argparse.Namespace) -> int:
+    from pneu.files import Bench
+    from pneu.identify import identify, plan
+
+    what = args.args
+    try:
+        b = Bench.load(args.bench)
+        if what[0] == "plan":
+            if len(what) != 2:
+                print("pneu identify plan: give the scenario file to write: pneu identify plan --bench B --fit G OUT.toml",
+                      file=sys.stderr)
+                return 2
+            return _write("identify plan", what[1], plan(b, args.fit))
+        if len(what) != 1:
+            print("pneu identify: give one log (CSV or MCAP), or 'plan OUT.toml'", file=sys.stderr)
+            return 2
+        r = identify(what[0], b, args.fit, columns=_columns(args.column, "identify"), segment_s=args.segment,
+                     out=None)
+        print(r.table())
+        if not _have_matplotlib("identify"):
+            return 2
+        wrote = r.write(args.out)
+    except (ValueError, OSError, ImportError) as e:
+        print(f"pneu identify: {e}", file=sys.stderr)
+        return 2
+    except _pneu.SimulationError as e:
+        print(f"pneu identify: the replay failed: {e}", file=sys.stderr)
+        return 2
+    print(f"wrote {', '.join(str(w) for w in wrote)}")
+    return 0
+
+
 def _bcl_factor(s: str) -> str:
     if s != "min":
         f = float(s.rstrip("x"))  # argparse turns a ValueError into a usage error
@@ -243,6 +286,19 @@ def _write(cmd: str, path: str, text: str) -> int:
 def _table(args: argparse.Namespace) -> int:
     if args.action == "default":
         return _write("table default", args.file, _pneu.FlowTable.default().to_csv())
+    if args.action == "fit":
+        from pneu.identify import fit_table
+
+        if not args.out:
+            print("pneu table fit: give the table file to write: pneu table fit MEASURED.csv OUT.csv", file=sys.stderr)
+            return 2
+        try:
+            f = fit_table(args.file, _columns(args.column, "table fit"), neutral_voltage_v=args.neutral)
+        except (OSError, ValueError) as e:
+            print(f"pneu table fit: {e}", file=sys.stderr)
+            return 2
+        print(f"{args.file}: {f.summary()}")
+        return _write("table fit", args.out, f.table.to_csv())
     try:
         t = _pneu.FlowTable.from_csv(Path(args.file).read_text(), args.neutral)
     except (OSError, ValueError) as e:
@@ -326,18 +382,42 @@ def main(argv: list[str] | None = None) -> int:
     x.add_argument("--single-rod", action="store_true", help="a single-rod cylinder (spring controllers only)")
     x.add_argument("file", help="the bench file to write")
     b.set_defaults(func=_bench)
+    i = sub.add_parser("identify", help="fit a bench to a recorded log (CSV or MCAP), or write the excitation plan that makes one",
+                       description="pneu identify LOG --bench B --fit friction,valve [--out DIR]: fit the groups to the log and "
+                                   "write the fitted bench, the report and the before/after replay figure. "
+                                   "pneu identify plan --bench B --fit GROUPS OUT.toml: write the scenario that excites them.")
+    i.add_argument("args", nargs="+", metavar="LOG | plan OUT.toml", help="a log (CSV or MCAP), or 'plan' and the scenario to write")
+    i.add_argument("--bench", required=True, help="the bench to start from: a shipped bench or a bench .toml")
+    i.add_argument("--fit", required=True,
+                   help="comma-separated groups: " + ", ".join(_pneu.fit_groups()))
+    i.add_argument("--out", default="pneu-identify", help="folder for fitted.toml, report.md, report.json, replay.png")
+    i.add_argument("--column", action="append", metavar="NAME=SIGNAL[:UNIT]",
+                   help="map a log column to a pneu signal, e.g. 'x [mm]=position_m:mm' or 'p1=pressure_p_pa:bar_g' (repeat)")
+    i.add_argument("--segment", type=float, default=0.2, help="replay segment (s), default 0.2")
+    i.set_defaults(func=_identify)
     sc = sub.add_parser("scenario", help="show or export a shipped scenario")
     sc.add_argument("action", choices=["show", "export"])
     sc.add_argument("name", help=", ".join(_pneu.shipped_scenario_names()))
     sc.add_argument("file", nargs="?", help="output file for export (default NAME.toml)")
     sc.set_defaults(func=_scenario)
     tb = sub.add_parser("table", help="inspect, validate or convert a flow-table CSV (pressure_pa,voltage_v,mass_flow_kg_s)")
-    tb.add_argument("action", choices=["show", "convert", "default"], help="show: validate and summarise; convert: rewrite normalised; default: write the default table")
+    tb.add_argument("action", choices=["show", "convert", "default", "fit"],
+                    help="show: validate and summarise; convert: rewrite normalised; default: write the default table; "
+                         "fit: project a measured characterisation (any column order and delimiter) onto a valid table")
     tb.add_argument("file")
     tb.add_argument("out", nargs="?")
     tb.add_argument("--neutral", type=float, default=5.0, help="neutral voltage (V), default 5")
+    tb.add_argument("--column", action="append", metavar="NAME=COLUMN[:UNIT]",
+                    help="with fit: map your column to pressure_pa, voltage_v or mass_flow_kg_s, e.g. 'p [bar]=pressure_pa:bar'")
     tb.set_defaults(func=_table)
-    args = p.parse_args(argv)
+    # `pneu identify plan --bench B --fit G OUT.toml`: argparse does not take a positional
+    # after the options for a variable-length one, so identify's trailing positionals are
+    # collected here
+    args, extra = p.parse_known_args(argv)
+    if extra and (getattr(args, "func", None) is not _identify or any(x.startswith("-") for x in extra)):
+        p.error(f"unrecognized arguments: {' '.join(extra)}")
+    if extra:
+        args.args += extra
     return int(args.func(args))
 
 

@@ -70,6 +70,68 @@ FRICTION_WINDOW_S = (0.010, 0.014)
 QUANTISED = frozenset({"valves.delay_s"})
 
 
+@dataclass(frozen=True)
+class TableFit:
+    """A measured characterisation projected onto a valid flow table (:func:`fit_table`)."""
+
+    #: the valid table
+    table: Any
+    #: measurements read, cells, cells moved, largest and RMS move (kg/s), and per cell
+    #: ``[pressure_pa, voltage_v, measured_kg_s, projected_kg_s]``
+    report: dict[str, Any]
+
+    def summary(self) -> str:
+        """One paragraph: what was read and how far the projection moved it."""
+        r = self.report
+        p, u, _ = self.table.arrays()
+        return (f"{r['measurements']} measurements -> {len(p)} pressures x {len(u)} voltages; "
+                f"{r['moved_cells']} of {r['cells']} cells moved to make every row monotone in voltage, "
+                f"by at most {1e3 * r['max_move_kg_s']:.3f} g/s (RMS {1e3 * r['rms_move_kg_s']:.3f} g/s)")
+
+
+def fit_table(path: PathLike, columns: dict[str, str] | None = None, *, neutral_voltage_v: float = 5.0,
+              atmosphere_pa: float = 101_325.0) -> TableFit:
+    """Project a measured valve characterisation (CSV: pressure, voltage, mass flow per row,
+    any column order, ``,`` ``;`` or tab) onto the nearest flow table monotone in voltage
+    (isotonic regression per pressure row; ``pneu table fit``). ``columns`` maps your names to
+    ``"pressure_pa[:unit]"``, ``"voltage_v"``, ``"mass_flow_kg_s[:unit]"`` (units such as
+    ``bar``, ``bar_g``, ``kPa``, ``g_s``); gauge pressures add ``atmosphere_pa``. Data too sparse
+    or too contradictory to project is refused with ``ValueError`` naming the rows."""
+    table, report = _pneu.fit_flow_table(os.fspath(path), sorted((columns or {}).items()), neutral_voltage_v,
+                                         atmosphere_pa)
+    return TableFit(table, json.loads(report))
+
+
+@dataclass(frozen=True)
+class Replay:
+    """A log replayed on a bench (:func:`replay`): per compared signal the recorded and the
+    simulated values, and ``errors[signal] = (rms, peak)`` (SI)."""
+
+    time_s: np.ndarray
+    recorded: dict[str, np.ndarray]
+    simulated: dict[str, np.ndarray]
+    errors: dict[str, tuple[float, float]]
+
+
+def _replayer(log: Any, bench: Bench, columns: dict[str, str] | None, segment_s: float, drive: str | None) -> Any:
+    cols = sorted((columns or {}).items())
+    if isinstance(log, (str, os.PathLike)):
+        return _pneu.Replayer(bench._json(), path=os.fspath(log), columns=cols, segment_s=segment_s, drive=drive)
+    if hasattr(log, "trace"):
+        return _pneu.Replayer(bench._json(), trace=log.trace, columns=cols, segment_s=segment_s, drive=drive)
+    raise TypeError(f"log: give a CSV or MCAP path or a pneu.SimResult, not {type(log).__name__}")
+
+
+def replay(log: Any, bench: Union[Bench, PathLike], *, columns: dict[str, str] | None = None, segment_s: float = 0.2,
+           drive: str | None = None) -> Replay:
+    """Replay a recorded ``log`` (a CSV or MCAP path, or a :class:`pneu.SimResult`) on
+    ``bench``: its plant driven open loop by the log's valve commands and load, in segments of
+    ``segment_s`` restarted from the measured states, against the recorded position and
+    pressures. How well a bench predicts a log it was not fitted to."""
+    d = _replayer(log, as_bench(bench), columns, segment_s, drive).run([], [])
+    return Replay(d["time_s"], dict(d["recorded"]), dict(d["simulated"]), {k: tuple(v) for k, v in d["errors"].items()})
+
+
 def _groups(fit: Union[str, Sequence[str]]) -> list[str]:
     g = [s.strip() for s in fit.split(",")] if isinstance(fit, str) else [str(s) for s in fit]
     g = [s for s in g if s]
@@ -337,6 +399,17 @@ def _fit(provider: Any, params: list[dict[str, Any]], threads: int, max_jacobian
                 (float(0.5 * w0 @ w0), float(0.5 * r @ r)), ng, float(0.5 * raw @ raw))
 
 
+def _named(text: str, start: Bench, groups: list[str], log: Any) -> str:
+    """The fitted bench's TOML, named and described as what it is."""
+    fb = Bench.from_toml(text, "fitted.toml")
+    name = start["name"] if "name" in start._data else "bench"
+    src = os.fspath(log) if isinstance(log, (str, os.PathLike)) else "a pneu run"
+    fb.name = f"{name}_fitted"
+    fb.description = (f"{name} with {', '.join(groups)} fitted by pneu identify to {src} "
+                      f"(report.md beside this file gives the intervals).")
+    return fb.to_toml()
+
+
 def _scan_delay(rp: Any, q: dict[str, Any], smooth: list[dict[str, Any]], fixed: tuple[list[str], list[float]],
                 threads: int, period: float, max_jacobians: int) -> tuple[float, list[tuple[float, float]]]:
     """The dead time, in whole controller periods from 0 to three times the bench's value (at
@@ -402,20 +475,12 @@ def identify(
     b = as_bench(bench)
     groups = _groups(fit)
     params = json.loads(_pneu.fit_parameters(b._json(), groups))
-    cols = sorted((columns or {}).items())
-    if isinstance(log, (str, os.PathLike)):
-        rp = _pneu.Replayer(b._json(), path=os.fspath(log), columns=cols, segment_s=segment_s, drive=drive)
-    elif hasattr(log, "trace"):
-        rp = _pneu.Replayer(b._json(), trace=log.trace, columns=cols, segment_s=segment_s, drive=drive)
-    else:
-        raise TypeError(f"log: give a CSV or MCAP path or a pneu.SimResult, not {type(log).__name__}")
+    rp = _replayer(log, b, columns, segment_s, drive)
     threads = threads or max(1, min(len(params), os.cpu_count() or 1))
     start = _time.perf_counter()
 
     def replayer(seg: float) -> Any:
-        if isinstance(log, (str, os.PathLike)):
-            return _pneu.Replayer(b._json(), path=os.fspath(log), columns=cols, segment_s=seg, drive=drive)
-        return _pneu.Replayer(b._json(), trace=log.trace, columns=cols, segment_s=seg, drive=drive)
+        return _replayer(log, b, columns, seg, drive)
 
     # friction from the force balance, the rest from the replay with that friction; each
     # fit again with its method's setting changed (filter window, segment length), the
@@ -489,7 +554,7 @@ def identify(
         correlation=corr,
         before={k: tuple(v) for k, v in before["errors"].items()},
         after={k: tuple(v) for k, v in after["errors"].items()},
-        bench_toml=rp.bench_toml(paths, written),
+        bench_toml=_named(rp.bench_toml(paths, written), b, groups, log),
         warnings=warnings,
         log_issues=list(issues),
         log_issue_count=int(count),
@@ -510,3 +575,7 @@ def identify(
     if out is not None:
         ident.write(out)
     return ident
+
+
+#: ``pneu.identify.plan(...)`` reads like ``pneu identify plan``
+identify.plan = plan  # type: ignore[attr-defined]

@@ -218,8 +218,8 @@ def replay(before: Mapping[str, Any], after: Mapping[str, Any], out: Path) -> Pa
         top.plot(t, k * a, color="tab:blue", lw=0.8, label="replay, fitted")
         top.set_ylabel(f"{label} [{unit}]")
         ek, eu = (1e6, "µm") if s.endswith("_m") else (1e-3, "kPa")
-        err.plot(t, ek * (b - rec), color="tab:red", lw=0.6, label="error before")
         err.plot(t, ek * (a - rec), color="tab:blue", lw=0.6, label="error after")
+        err.plot(t, ek * (b - rec), color="tab:red", lw=0.6, alpha=0.7, label="error before")
         err.set_ylabel(f"error [{eu}]")
         if i == 0:
             top.legend(loc="upper left", fontsize=8, ncol=3, framealpha=0.8)

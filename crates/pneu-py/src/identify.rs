@@ -154,7 +154,7 @@ impl PyReplayer {
     }
 
     /// The friction force balance of the log (`pneu_sim::identify::friction`).
-    #[pyo3(signature = (half_window_s = pneu_sim::identify::friction::HALF_WINDOW_S))]
+    #[pyo3(signature = (half_window_s = 0.01))] // pneu_sim::identify::friction::HALF_WINDOW_S
     fn force_balance(&self, half_window_s: f64) -> PyResult<PyForceBalance> {
         Ok(PyForceBalance { inner: self.inner.force_balance(half_window_s).map_err(error::sim)? })
     }
@@ -249,6 +249,30 @@ fn identify_plan(bench_json: &str, groups: Vec<String>) -> PyResult<String> {
     Ok(pneu_sim::identify::plan::plan(&b, &g).map_err(error::sim)?.to_toml())
 }
 
+/// A measured valve characterisation (`path`, CSV) projected onto a valid flow table:
+/// `(FlowTable, report_json)`; the report has `measurements`, `max_move_kg_s`,
+/// `rms_move_kg_s`, `moved_cells` and per cell `moves` `[p, u, measured, projected]`.
+#[pyfunction]
+#[pyo3(signature = (path, columns = None, neutral_voltage_v = 5.0, atmosphere_pa = 101_325.0))]
+fn fit_flow_table(
+    path: std::path::PathBuf,
+    columns: Option<Vec<(String, String)>>,
+    neutral_voltage_v: f64,
+    atmosphere_pa: f64,
+) -> PyResult<(crate::flow::PyFlowTable, String)> {
+    let text = std::fs::read_to_string(&path).map_err(|e| error::io(format!("{}: {e}", path.display())))?;
+    let cols = columns.unwrap_or_default();
+    let c: Vec<(&str, &str)> = cols.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
+    let pr = pneu_sim::identify::flow_fit::fit_flow_table(&text, &path, &c, neutral_voltage_v, atmosphere_pa)
+        .map_err(error::sim)?;
+    let report = serde_json::json!({
+        "measurements": pr.measurements, "max_move_kg_s": pr.max_move_kg_s, "rms_move_kg_s": pr.rms_move_kg_s,
+        "moved_cells": pr.moved_cells, "cells": pr.moves.len(),
+        "moves": pr.moves.iter().map(|m| [m.0, m.1, m.2, m.3]).collect::<Vec<_>>(),
+    });
+    Ok((crate::flow::PyFlowTable(pr.table), report.to_string()))
+}
+
 /// The fit groups' names.
 #[pyfunction]
 fn fit_groups() -> Vec<&'static str> {
@@ -261,5 +285,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fit_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(identify_plan, m)?)?;
     m.add_function(wrap_pyfunction!(fit_groups, m)?)?;
+    m.add_function(wrap_pyfunction!(fit_flow_table, m)?)?;
     Ok(())
 }

@@ -9,6 +9,8 @@
 //! - [`run`](mod@run): the one sampled-data loop that runs any core [`Controller`](pneu_core::control::Controller)
 //!   on the realistic plant ([`plant`]: energy balance with heat exchange, valve dynamics,
 //!   friction, end stops, leakage, noisy sensors) or on the controller's own model;
+//! - [`identify`]: from a recorded log to a bench that predicts it (logs, replay, friction
+//!   force balance, fit groups, excitation plans, measured flow tables);
 //! - [`catalogue`]: the papers' benches and scenarios as shipped TOML files, and
 //!   [`reproduce`] their tables; [`metrics`] and typed [`report`]s; MCAP/CSV [`record`]s.
 //!

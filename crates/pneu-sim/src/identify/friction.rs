@@ -6,7 +6,7 @@
 //! cubic fit through the recorded position over ±`half_window_s` (default
 //! [`HALF_WINDOW_S`]); `Fp - Fext` is smoothed
 //! by the same filter, so both sides of the balance see the same delay-free smoothing. The
-//! friction law of the bench ([`Friction::force`]) is then fitted to
+//! friction law of the bench ([`Friction::force`](crate::plant::friction::Friction::force)) is then fitted to
 //! `Ff = Fp - Fext - M*a` at every valid sample whose whole filter window moves one way
 //! faster than the larger of 1 mm/s and five times the velocity estimate's noise: near rest
 //! the regularised law is a steep function of a velocity the log cannot resolve, and a

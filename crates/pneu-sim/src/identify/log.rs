@@ -46,7 +46,7 @@ pub(crate) fn unit_factor(unit: &str) -> Option<(f64, bool)> {
     })
 }
 
-/// Units [`unit_factor`] knows, for messages.
+/// The units a column may be in (converted to SI when read), for messages.
 pub const UNITS: &str = "s ms us ns; m mm um; m_s mm_s; Pa kPa MPa bar psi (absolute), Pa_g kPa_g bar_g psi_g (gauge); N kN; V mV; kg_s g_s; code";
 
 /// The signals a log may carry, by their pneu names.

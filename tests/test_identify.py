@@ -1,0 +1,216 @@
+"""Identification (issue 14): recovery of known parameters from synthetic logs, prediction of a
+held-out scenario, the on/off valve's timing, non-identifiable parameters, measured flow
+tables, and the whole path from files on the command line."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import pneu
+from pneu import _pneu
+from pneu.cli import main
+from pneu.identify import identify, plan
+
+GROUPS = ["friction", "dead_volumes", "thermal", "valve"]
+
+
+def _perturbed(bench: pneu.Bench, groups: list[str], factor: float) -> tuple[pneu.Bench, dict[str, float]]:
+    """``bench`` with every parameter of ``groups`` times ``factor``, and the true values."""
+    true = pneu.Bench.from_toml(bench.to_toml())
+    truth = {}
+    for q in json.loads(_pneu.fit_parameters(bench._json(), groups)):
+        for p in q["paths"]:
+            section, key = p.split(".")
+            true[section][key] = q["start"] * factor
+        truth[q["name"]] = q["start"] * factor
+    return true, truth
+
+
+@pytest.fixture(scope="module")
+def abry16_fit():
+    """Every parameter of four groups of the realistic [Abry16] bench +30 % in the "real"
+    actuator; its excitation plan recorded with the bench's sensor noise; identified from the
+    nominal bench."""
+    b0 = pneu.Bench.load("abry16_realistic")
+    true, truth = _perturbed(b0, GROUPS, 1.3)
+    log = pneu.simulate(pneu.Scenario.from_toml(plan(b0, GROUPS), "plan.toml"), true)
+    return b0, true, truth, identify(log, b0, GROUPS)
+
+
+def test_recovery_of_friction_dead_volume_heat_transfer_and_valve(abry16_fit):
+    b0, _, truth, ident = abry16_fit
+    # the issue's tolerances: friction and dead volumes 5 %, heat transfer 15 %, spool
+    # bandwidth 10 %; the valve's gain and overlap have no stated bound and are held to 5 %.
+    # Measured over sensor seeds 1-2: within 1.8 % everywhere
+    tol = {"friction": 0.05, "cylinder": 0.05, "thermal": 0.15, "valves.natural_frequency_hz": 0.10, "valves": 0.05}
+    for p in ident.parameters:
+        t = truth[p.name]
+        bound = tol.get(p.name, tol[p.name.split(".")[0]])
+        assert abs(p.value / t - 1) < bound, (p.name, p.value, t)
+        # every true value inside its reported 95 % interval
+        assert p.ci_low <= t <= p.ci_high, (p.name, p.ci_low, t, p.ci_high)
+        assert p.identifiable, p
+    assert not [w for w in ident.warnings if "identifiable" in w]
+    # the replay error fell to near the sensor noise (2 µm, 300 Pa; segment starts add to it)
+    assert ident.after["position_m"][0] < 0.5 * ident.before["position_m"][0]
+    assert ident.after["pressure_p_pa"][0] < 800.0 < ident.before["pressure_p_pa"][0]
+    # the fitted bench is a valid bench with the fitted numbers in it
+    fitted = ident.bench
+    assert fitted.friction.coulomb_n == pytest.approx(ident.value("friction.coulomb_n"), rel=1e-12)
+    assert fitted.cylinder.dead_volume_n_m3 == fitted.cylinder.dead_volume_p_m3
+
+
+def test_the_fitted_bench_predicts_a_held_out_scenario_better(abry16_fit):
+    # test 5's sine, never seen by the fit, recorded on the "real" actuator: its replay on
+    # the fitted bench is closer than on the bench the fit started from (the README's table)
+    b0, true, _, ident = abry16_fit
+    held = pneu.simulate("abry16_test5", true)
+    rp = _pneu.Replayer(b0._json(), trace=held.trace, segment_s=0.2)
+    before = rp.run([], [])["errors"]
+    rp_fit = _pneu.Replayer(ident.bench._json(), trace=held.trace, segment_s=0.2)
+    after = rp_fit.run([], [])["errors"]
+    for s in ("position_m", "pressure_p_pa", "pressure_n_pa"):
+        assert after[s][0] < 0.7 * before[s][0], (s, before[s], after[s])
+
+
+def test_zheng16_valve_delay_and_opening_time_are_recovered():
+    # an on/off valve 30 % slower to start and to open than the bench says; its pulses logged
+    # under the imposed (still) hand. The issue's bound: 10 %
+    b0 = pneu.Bench.load("zheng16_onoff")
+    true, truth = _perturbed(b0, ["switching"], 1.3)
+    log = pneu.simulate(pneu.Scenario.from_toml(plan(b0, ["switching"]), "plan.toml"), true)
+    ident = identify(log, b0, ["switching"])
+    for p in ident.parameters:
+        assert abs(p.value / truth[p.name] - 1) < 0.10, (p.name, p.value, truth[p.name])
+        assert p.ci_low <= truth[p.name] <= p.ci_high, p
+    # the dead time is found in whole controller periods by a scan, and the scan is reported
+    scan = ident.fit["delay_scan"]
+    assert scan["period_s"] == pytest.approx(5e-4) and len(scan["costs"]) > 10
+
+
+def test_a_parameter_the_log_cannot_separate_is_flagged_not_fitted():
+    # the piston held still while the controller fills and empties the chambers: pressure
+    # then moves with k/V only, so the dead volume and the polytropic index trade off exactly
+    b = pneu.Bench.load("abry16_realistic")
+    b.thermal = {"kind": "polytropic", "index": 1.2}
+    sc = pneu.Scenario.from_toml(
+        'name = "hold"\nduration_s = 6.0\n'
+        "stiffness = [[0.0, 1.5e5], [1.0, 1.5e5], [1.5, 4e5], [3.0, 4e5], [3.5, 2.5e5]]\n", "hold.toml")
+    true = pneu.Bench.from_toml(b.to_toml())
+    true.thermal.index = 1.3
+    true.cylinder.dead_volume_p_m3 *= 1.3
+    true.cylinder.dead_volume_n_m3 *= 1.3
+    log = pneu.simulate(sc, true)
+    assert np.ptp(log["position_m"]) < 5e-5  # no motion to speak of
+    ident = identify(log, b, ["dead_volumes", "thermal"])
+    assert all(not p.identifiable for p in ident.parameters), ident.parameters
+    assert all("correlated" in p.reason for p in ident.parameters)
+    # not silently fitted: the fitted bench keeps the bench's values, and says why
+    fitted = ident.bench
+    assert fitted.thermal.index == 1.2 and fitted.cylinder.dead_volume_p_m3 == b.cylinder.dead_volume_p_m3
+    assert sum("not identifiable" in w for w in ident.warnings) == 2
+    assert "**no**" in ident.table()
+
+
+def test_identify_from_a_user_csv_with_its_own_names_and_units(tmp_path, capsys):
+    # a log as a data logger writes it: own names, ms, mm, gauge bar, semicolons, another
+    # column order, one repeated row and one broken cell
+    b0 = pneu.Bench.load("abry16_realistic")
+    true, truth = _perturbed(b0, ["friction"], 1.3)
+    r = pneu.simulate(pneu.Scenario.from_toml(plan(b0, ["friction"]), "plan.toml"), true)
+    cols = {"t [ms]": 1e3 * r.time_s, "x [mm]": 1e3 * r["meas_position_m"],
+            "pA [bar g]": (r["meas_pressure_p_pa"] - 1e5) / 1e5, "pB [bar g]": (r["meas_pressure_n_pa"] - 1e5) / 1e5,
+            "uA [V]": r["voltage_p_v"], "uB [V]": r["voltage_n_v"], "F [N]": r["external_force_n"]}
+    names = ["uB [V]", "x [mm]", "t [ms]", "pA [bar g]", "F [N]", "pB [bar g]", "uA [V]"]
+    lines = [";".join(names)]
+    for k in range(len(r.time_s)):
+        lines.append(";".join(repr(float(cols[n][k])) for n in names))
+    lines.insert(101, lines[100])  # a repeated row: its time does not increase
+    cells = lines[2000].split(";")
+    cells[1] = "err"
+    lines[2000] = ";".join(cells)
+    (tmp_path / "log.csv").write_text("\n".join(lines) + "\n")
+    maps = ["t [ms]=time_s:ms", "x [mm]=position_m:mm", "pA [bar g]=pressure_p_pa:bar_g", "pB [bar g]=pressure_n_pa:bar_g",
+            "uA [V]=voltage_p_v", "uB [V]=voltage_n_v", "F [N]=external_force_n"]
+    args = ["identify", str(tmp_path / "log.csv"), "--bench", "abry16_realistic", "--fit", "friction", "--out", str(tmp_path / "out")]
+    for m in maps:
+        args += ["--column", m]
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "friction.coulomb_n" in out and "wrote" in out
+    rep = json.loads((tmp_path / "out" / "report.json").read_text())
+    # nothing dropped silently: both bad rows are in the report with their lines
+    issues = "\n".join(rep["log_issues"])
+    assert "log.csv:102" in issues and "does not increase" in issues
+    assert "log.csv:2001" in issues and "position_m" in issues
+    fitted = pneu.Bench.load(tmp_path / "out" / "fitted.toml")
+    # the gauge bar (atmosphere 1e5 Pa on this bench... the log's 1 atm is 101325 Pa) costs
+    # nothing here: friction comes from the pressure difference
+    assert fitted.friction.coulomb_n == pytest.approx(truth["friction.coulomb_n"], rel=0.05)
+    assert (tmp_path / "out" / "replay.png").stat().st_size > 10_000
+
+
+def test_identify_plan_cli_writes_a_scenario_that_runs(tmp_path, capsys):
+    out = tmp_path / "plan.toml"
+    assert main(["identify", "plan", "--bench", "abry16_realistic", "--fit", "thermal,dead_volumes", str(out)]) == 0
+    assert f"wrote {out}" in capsys.readouterr().out
+    sc = pneu.Scenario.load(out)
+    assert sc.open_loop and sc.force  # pulses, and the closed-valve compression's force steps
+    r = pneu.simulate(sc, "abry16_realistic")
+    assert len(r) > 1000
+    # unknown group: a clear error, rc 2
+    assert main(["identify", "plan", "--bench", "abry16_realistic", "--fit", "frction", str(out)]) == 2
+    assert "frction" in capsys.readouterr().err
+
+
+def _measured(tmp_path, noise: float) -> tuple:
+    b = pneu.Bench.load("abry16_realistic")
+    clean = pneu.FlowTable.default()
+    p, u, q = clean.arrays()
+    rng = np.random.default_rng(3)
+    rows = ["V,kPa,g/s"]
+    full = np.max(np.abs(q))
+    for i, pi in enumerate(p):
+        for j, uj in enumerate(u):
+            # a flow meter's noise: a fraction of its full scale (it breaks monotony where the
+            # flow is flat, in the spool's dead band)
+            rows.append(f"{uj},{pi / 1e3},{(q[i * len(u) + j] + noise * full * rng.uniform(-1, 1)) * 1e3}")
+    path = tmp_path / "measured.csv"
+    path.write_text("\n".join(rows) + "\n")
+    return b, clean, path
+
+
+def test_table_fit_projects_a_noisy_characterisation(tmp_path, capsys):
+    _, clean, path = _measured(tmp_path, 0.03)
+    cols = ["V=voltage_v", "kPa=pressure_pa:kpa", "g/s=mass_flow_kg_s:g_s"]
+    args = ["table", "fit", str(path), str(tmp_path / "t.csv")]
+    for c in cols:
+        args += ["--column", c]
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "cells moved" in out and f"wrote {tmp_path / 't.csv'}" in out
+    t = pneu.FlowTable.from_csv((tmp_path / "t.csv").read_text())
+    p, u, q = t.arrays()
+    q = q.reshape(len(p), len(u))
+    assert np.all(np.diff(q, axis=1) >= 0)  # valid: monotone in voltage on every row
+    # within the noise of the clean table everywhere
+    qc = clean.arrays()[2].reshape(len(p), len(u))
+    assert np.max(np.abs(q - qc)) <= 0.03 * np.max(np.abs(qc))
+    f = pneu.fit_table(path, dict(c.split("=") for c in cols))
+    assert f.report["moved_cells"] > 0 and f.report["measurements"] == len(p) * len(u)
+
+
+def test_table_fit_refuses_sparse_data_naming_the_rows(tmp_path, capsys):
+    _, _, path = _measured(tmp_path, 0.0)
+    lines = path.read_text().splitlines()
+    # drop every voltage but three of the 300 kPa row
+    kept = [l for l in lines if not (l.split(",")[1:2] == ["300.0"] and float(l.split(",")[0]) > 2.0)]
+    path.write_text("\n".join(kept) + "\n")
+    cols = ["--column", "V=voltage_v", "--column", "kPa=pressure_pa:kpa", "--column", "g/s=mass_flow_kg_s:g_s"]
+    rc = main(["table", "fit", str(path), str(tmp_path / "t.csv"), *cols])
+    err = capsys.readouterr().err
+    assert rc == 2 and "too sparse" in err and "300000 Pa" in err, err
+    assert not (tmp_path / "t.csv").exists()
