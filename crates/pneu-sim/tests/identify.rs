@@ -207,3 +207,25 @@ fn a_bench_names_its_table_file_relative_to_itself() {
     let e = Bench::load(&dir.join("bad.toml")).unwrap_err().to_string();
     assert!(e.contains("none.csv"), "{e}");
 }
+
+#[test]
+fn a_corrupt_mcap_is_an_error_not_a_panic() {
+    // a record claiming u64::MAX bytes overflowed the mcap crate's reader (fuzz target
+    // identify_logs); truncations and a missing magic are errors too
+    let mut bytes = b"\x89MCAP0\r\n".to_vec();
+    bytes.push(0x01);
+    bytes.extend_from_slice(&u64::MAX.to_le_bytes());
+    bytes.extend_from_slice(b"xx");
+    let p = std::path::Path::new("bad.mcap");
+    let e = Log::from_mcap_bytes(&bytes, p, &ColumnMap::identity(), 1e5).unwrap_err().to_string();
+    assert!(e.contains("bad.mcap") && e.contains("claims"), "{e}");
+    for bad in [&bytes[..5], &b"not an mcap file"[..]] {
+        assert!(Log::from_mcap_bytes(bad, p, &ColumnMap::identity(), 1e5).is_err());
+    }
+    // a good file cut anywhere never panics
+    let r = run(&bench("abry16_realistic"), &scenario("abry16_test2"), &RunOptions::default()).unwrap();
+    let good = pneu_sim::record::mcap::to_mcap(&r.trace).unwrap();
+    for cut in (0..good.len()).step_by(good.len() / 97 + 1) {
+        let _ = Log::from_mcap_bytes(&good[..cut], p, &ColumnMap::identity(), 1e5);
+    }
+}

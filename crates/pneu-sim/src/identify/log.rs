@@ -337,7 +337,19 @@ impl Log {
     /// Reads an MCAP log: every JSON channel's numeric fields, each on its channel's log
     /// times. A field maps by its name, or by `/topic.field` (which wins). pneu's own MCAP
     /// (`/measurement`, `/command`, `/state`, ...) reads with the identity map.
+    ///
+    /// A malformed file is an error, never a panic: every record's length is checked against
+    /// the bytes there are (in chunks too) before the `mcap` crate reads it, because its
+    /// reader (0.26) overflows on a corrupt length (found by the `identify_logs` fuzz
+    /// target); any other failure of that reader is caught as well.
     pub fn from_mcap_bytes(bytes: &[u8], path: &Path, map: &ColumnMap, atmosphere_pa: f64) -> Result<Log, SimError> {
+        let perr = |message: String| SimError::Parse { path: path.into(), line: None, message };
+        check_mcap_records(bytes).map_err(|m| perr(format!("not a readable MCAP file: {m}")))?;
+        std::panic::catch_unwind(|| Self::mcap_unguarded(bytes, path, map, atmosphere_pa))
+            .unwrap_or_else(|_| Err(perr("not a readable MCAP file (its reader failed on a corrupt record)".into())))
+    }
+
+    fn mcap_unguarded(bytes: &[u8], path: &Path, map: &ColumnMap, atmosphere_pa: f64) -> Result<Log, SimError> {
         let perr = |message: String| SimError::Parse { path: path.into(), line: None, message };
         let stream = || mcap::MessageStream::new(bytes).map_err(|e| perr(format!("not a readable MCAP file: {e}")));
         // first pass: which fields exist (a `meas_` twin hides the true signal)
@@ -519,6 +531,60 @@ impl Log {
         }
         Ok(Samples { period_s, time_s, signals, valid })
     }
+}
+
+/// MCAP's magic, at both ends of a file.
+const MCAP_MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
+
+fn le_u64(b: &[u8], at: usize) -> Option<u64> {
+    Some(u64::from_le_bytes(b.get(at..at + 8)?.try_into().ok()?))
+}
+
+/// Checks that every record (opcode, u64 length, body) of `b` fits in `b`, from `start`.
+fn check_record_lengths(b: &[u8], start: usize, in_chunk: bool) -> Result<(), String> {
+    let mut i = start;
+    while i < b.len() {
+        if !in_chunk && b.len() - i == 8 && &b[i..] == MCAP_MAGIC {
+            return Ok(());
+        }
+        let len = le_u64(b, i + 1).ok_or_else(|| format!("truncated record header at byte {i}"))?;
+        let rest = (b.len() - i - 9) as u64;
+        if len > rest {
+            return Err(format!("the record at byte {i} claims {len} bytes; {rest} remain"));
+        }
+        let body = &b[i + 9..i + 9 + len as usize];
+        if b[i] == 0x06 {
+            // chunk: start, end, uncompressed size (u64 each), crc (u32), compression
+            // (u32-prefixed string), records (u64-prefixed)
+            let clen = body.get(28..32).map(|x| u32::from_le_bytes([x[0], x[1], x[2], x[3]]) as usize);
+            let clen = clen.ok_or_else(|| format!("truncated chunk at byte {i}"))?;
+            let at = 32usize
+                .checked_add(clen)
+                .filter(|a| *a <= body.len())
+                .ok_or_else(|| format!("truncated chunk at byte {i}"))?;
+            let rlen = le_u64(body, at).ok_or_else(|| format!("truncated chunk at byte {i}"))?;
+            if rlen > (body.len() - at - 8) as u64 {
+                return Err(format!(
+                    "the chunk at byte {i} claims {rlen} bytes of records; it has {}",
+                    body.len() - at - 8
+                ));
+            }
+            if clen == 0 {
+                check_record_lengths(&body[at + 8..at + 8 + rlen as usize], 0, true)
+                    .map_err(|e| format!("in the chunk at byte {i}: {e}"))?;
+            }
+        }
+        i += 9 + len as usize;
+    }
+    Ok(())
+}
+
+/// Checks an MCAP file's magic and record lengths.
+fn check_mcap_records(b: &[u8]) -> Result<(), String> {
+    if b.len() < 8 || &b[..8] != MCAP_MAGIC {
+        return Err("it does not start with the MCAP magic".into());
+    }
+    check_record_lengths(b, 8, false)
 }
 
 fn median_step(t: &[f64]) -> f64 {
