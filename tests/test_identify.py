@@ -63,7 +63,7 @@ def test_recovery_of_friction_dead_volume_heat_transfer_and_valve(abry16_fit):
     assert fitted.cylinder.dead_volume_n_m3 == fitted.cylinder.dead_volume_p_m3
 
 
-def test_the_fitted_bench_predicts_a_held_out_scenario_better(abry16_fit):
+def test_the_fitted_bench_predicts_a_held_out_scenario_better(abry16_fit, tmp_path):
     # test 5's sine, never seen by the fit, recorded on the "real" actuator: its replay on
     # the fitted bench is closer than on the bench the fit started from (the README's table)
     b0, true, _, ident = abry16_fit
@@ -74,6 +74,11 @@ def test_the_fitted_bench_predicts_a_held_out_scenario_better(abry16_fit):
     after = rp_fit.run([], [])["errors"]
     for s in ("position_m", "pressure_p_pa", "pressure_n_pa"):
         assert after[s][0] < 0.7 * before[s][0], (s, before[s], after[s])
+    # the public face of the same replay, and its figure
+    r = pneu.replay(held, ident.bench)
+    assert r.errors["position_m"] == pytest.approx(after["position_m"])
+    pytest.importorskip("matplotlib")
+    assert r.plot(tmp_path / "held.png").stat().st_size > 10_000
 
 
 def test_zheng16_valve_delay_and_opening_time_are_recovered():
@@ -214,3 +219,34 @@ def test_table_fit_refuses_sparse_data_naming_the_rows(tmp_path, capsys):
     err = capsys.readouterr().err
     assert rc == 2 and "too sparse" in err and "300000 Pa" in err, err
     assert not (tmp_path / "t.csv").exists()
+
+
+def test_valve_leakage_and_discharge_coefficient_are_recovered():
+    # leakage 30 % up; the discharge coefficient 30 % down (up would pass 1, beyond what an
+    # orifice can do). Measured: -3.5 % and -0.2 %, each inside its interval; bound 5 %
+    b0 = pneu.Bench.load("abry16_realistic")
+    true = pneu.Bench.from_toml(b0.to_toml())
+    true.valves.leakage_area_m2 *= 1.3
+    true.valves.discharge_coefficient *= 0.7
+    truth = {"valves.leakage_area_m2": true.valves.leakage_area_m2,
+             "valves.discharge_coefficient": true.valves.discharge_coefficient}
+    log = pneu.simulate(pneu.Scenario.from_toml(plan(b0, ["leakage", "nozzle"]), "plan.toml"), true)
+    ident = identify(log, b0, "leakage,nozzle")
+    for p in ident.parameters:
+        assert abs(p.value / truth[p.name] - 1) < 0.05, (p.name, p.value, truth[p.name])
+        assert p.ci_low <= truth[p.name] <= p.ci_high, p
+
+
+def test_identify_refuses_what_it_cannot_do_with_clear_errors(tmp_path):
+    b = pneu.Bench.load("abry16_realistic")
+    with pytest.raises(ValueError, match="fit group.*switching.*on/off"):
+        identify(pneu.simulate("abry16_test2"), b, ["switching"])
+    with pytest.raises(ValueError, match="frction.*friction"):
+        identify(pneu.simulate("abry16_test2"), b, ["frction"])
+    (tmp_path / "log.csv").write_text("time_s,position_m\n0,0\n0.002,0\n")
+    with pytest.raises(ValueError, match="no pressure_p_pa"):
+        identify(tmp_path / "log.csv", b, ["friction"])
+    with pytest.raises(OSError):
+        identify(tmp_path / "missing.csv", b, ["friction"])
+    with pytest.raises(TypeError, match="CSV or MCAP path"):
+        identify(42, b, ["friction"])

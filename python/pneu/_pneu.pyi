@@ -286,6 +286,8 @@ class Replayer:
         """The compared signals and their residual scales (SI)."""
     def drive(self) -> str:
         """``"force"`` or ``"motion"``."""
+    def has_force(self) -> bool:
+        """``True`` when the log has the load force."""
     def segments(self) -> "numpy.typing.NDArray[numpy.uint32]":
         """The free-running segment of each sample."""
     def period_s(self) -> float:

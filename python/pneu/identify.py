@@ -112,6 +112,14 @@ class Replay:
     simulated: dict[str, np.ndarray]
     errors: dict[str, tuple[float, float]]
 
+    def plot(self, path: PathLike) -> Path:
+        """The recorded and replayed signals overlaid, with the error below each (PNG; needs
+        matplotlib)."""
+        from pneu import plot
+
+        return plot.replay({"time_s": self.time_s, "recorded": self.recorded, "simulated": self.simulated}, None,
+                           Path(path))
+
 
 def _replayer(log: Any, bench: Bench, columns: dict[str, str] | None, segment_s: float, drive: str | None) -> Any:
     cols = sorted((columns or {}).items())
@@ -547,6 +555,8 @@ def identify(
     before = rp.run(paths, [float(p.start) for p in out_params for _ in p.paths])
     after = rp.run(paths, written)
     issues, count = rp.issues()
+    if rp.drive() == "force" and not rp.has_force():
+        warnings.append("the log has no external_force_n: the replay and the force balance take the load force as 0")
     if count:
         warnings.append(f"the log has {count} issue(s): see log_issues")
     ident = Identification(

@@ -200,9 +200,9 @@ def spring_region(r: Any, out: Path) -> Path:
     return _save(fig, f"Spring region: {r.bench}", out / f"design_{r.bench}.png")
 
 
-def replay(before: Mapping[str, Any], after: Mapping[str, Any], out: Path) -> Path:
-    """The recorded log against its replay with the bench's values (before) and the fitted
-    ones (after): one panel per compared signal, the error below each."""
+def replay(before: Mapping[str, Any], after: Mapping[str, Any] | None, out: Path) -> Path:
+    """The recorded log against its replay: with the bench's values (``before``) and, when
+    given, the fitted ones (``after``); one panel per compared signal, the error below each."""
     plt = _plt()
     t = before["time_s"]
     names = list(before["recorded"])
@@ -211,18 +211,24 @@ def replay(before: Mapping[str, Any], after: Mapping[str, Any], out: Path) -> Pa
     for i, s in enumerate(names):
         k, unit = (1e3, "mm") if s.endswith("_m") else (1e-5, "bar")
         label = s.replace("_m", "").replace("_pa", "").replace("_", " ")
-        rec, b, a = before["recorded"][s], before["simulated"][s], after["simulated"][s]
+        rec, b = before["recorded"][s], before["simulated"][s]
         top, err = ax[2 * i], ax[2 * i + 1]
-        top.plot(t, k * rec, color="0.2", lw=1.0, label="recorded")
-        top.plot(t, k * b, color="tab:red", lw=0.8, alpha=0.8, label="replay, bench values")
-        top.plot(t, k * a, color="tab:blue", lw=0.8, label="replay, fitted")
-        top.set_ylabel(f"{label} [{unit}]")
         ek, eu = (1e6, "µm") if s.endswith("_m") else (1e-3, "kPa")
-        err.plot(t, ek * (a - rec), color="tab:blue", lw=0.6, label="error after")
-        err.plot(t, ek * (b - rec), color="tab:red", lw=0.6, alpha=0.7, label="error before")
+        top.plot(t, k * rec, color="0.2", lw=1.0, label="recorded")
+        if after is None:
+            top.plot(t, k * b, color="tab:blue", lw=0.8, label="replay")
+            err.plot(t, ek * (b - rec), color="tab:blue", lw=0.6, label="error")
+        else:
+            a = after["simulated"][s]
+            top.plot(t, k * b, color="tab:red", lw=0.8, alpha=0.8, label="replay, bench values")
+            top.plot(t, k * a, color="tab:blue", lw=0.8, label="replay, fitted")
+            err.plot(t, ek * (a - rec), color="tab:blue", lw=0.6, label="error after")
+            err.plot(t, ek * (b - rec), color="tab:red", lw=0.6, alpha=0.7, label="error before")
+        top.set_ylabel(f"{label} [{unit}]")
         err.set_ylabel(f"error [{eu}]")
         if i == 0:
             top.legend(loc="upper left", fontsize=8, ncol=3, framealpha=0.8)
             err.legend(loc="upper left", fontsize=8, ncol=2, framealpha=0.8)
     ax[-1].set_xlabel("time [s]")
-    return _save(fig, "Replay of the log: bench values against fitted values", out)
+    title = "Replay of the log" + (": bench values against fitted values" if after is not None else "")
+    return _save(fig, title, out)

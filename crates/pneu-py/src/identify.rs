@@ -76,6 +76,11 @@ impl PyReplayer {
         n.iter().copied().zip(s.iter().copied()).collect()
     }
 
+    /// `true` when the log has the load force.
+    fn has_force(&self) -> bool {
+        self.inner.has_force()
+    }
+
     /// `"force"` or `"motion"`.
     fn drive(&self) -> &'static str {
         match self.inner.drive() {

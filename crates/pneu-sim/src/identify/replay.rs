@@ -291,6 +291,12 @@ impl Replayer {
         super::friction::ForceBalance::new(&self.bench, &self.samples, half_window_s)
     }
 
+    /// `true` when the log has the load force (`external_force_n`); without it a force
+    /// drive takes it as 0.
+    pub fn has_force(&self) -> bool {
+        self.force.is_some()
+    }
+
     /// The drive in use.
     pub fn drive(&self) -> Drive {
         self.drive
