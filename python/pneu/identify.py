@@ -477,7 +477,7 @@ def identify(
     try:
         import scipy  # noqa: F401
     except ImportError as e:  # pragma: no cover - exercised without scipy only
-        raise ImportError("pneu.identify needs SciPy: pip install 'pneu[identify]'") from e
+        raise ImportError("pneu.identify needs SciPy: pip install scipy (the package's identify extra has it)") from e
     import time as _time
 
     b = as_bench(bench)
