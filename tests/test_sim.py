@@ -59,6 +59,39 @@ def test_mcap_reads_back_with_the_official_reader(tmp_path):
     assert n == len(tr)
 
 
+def test_mcap_has_metadata_units_and_messages_that_fit_their_schemas(tmp_path):
+    # issue 16: zstd chunks, a metadata record (version, bench and scenario TOML, units), and
+    # every message valid against its channel's JSON schema
+    from pneu.cli import main
+
+    assert main(["run", "abry16_test2", "--mcap", str(tmp_path / "t2.mcap")]) == 0
+    with open(tmp_path / "t2.mcap", "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        assert {c.compression for c in summary.chunk_indexes} == {"zstd"}
+        meta = {m.name: m.metadata for m in reader.iter_metadata()}
+        assert meta["pneu"]["pneu_version"] == pneu.__version__
+        assert pneu.Bench.from_toml(meta["pneu"]["bench"]).name == "abry16_realistic"
+        assert pneu.Scenario.from_toml(meta["pneu"]["scenario"]).name == "abry16_test2"
+        units = json.loads(meta["pneu"]["units"])
+        assert units["position_m"] == "m" and units["pressure_p_pa"] == "Pa" and units["valve_flow_p_kg_s"] == "kg/s"
+        schemas = {}
+        n = 0
+        for schema, channel, message in reader.iter_messages():
+            if schema.id not in schemas:
+                schemas[schema.id] = json.loads(schema.data)
+                for name, prop in schemas[schema.id]["properties"].items():
+                    assert prop["type"] == ["number", "null"]
+                    assert prop["description"] == (f"{name} [{units[name]}]" if units[name] else name)
+            props = schemas[schema.id]["properties"]
+            m = json.loads(message.data)
+            # valid against the schema: exactly its properties, each a number or null
+            assert set(m) == set(props), (channel.topic, set(m) ^ set(props))
+            assert all(v is None or isinstance(v, (int, float)) for v in m.values())
+            n += 1
+    assert n > 1000
+
+
 def test_invalid_input_raises_clear_errors():
     with pytest.raises(ValueError, match="unknown reproduce entry"):
         pneu.run_scenario("abry16_test7")

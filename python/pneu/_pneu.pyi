@@ -69,10 +69,14 @@ class Trace:
     def arrays(self) -> dict[str, "numpy.typing.NDArray[numpy.float64]"]:
         """``{"time_s": ..., name: ...}`` as float64 arrays."""
     def __len__(self) -> int: ...
-    def save_mcap(self, path: str | os.PathLike[str]) -> None:
-        """Write as MCAP (JSON messages, one channel per group, ns times), atomically."""
+    def save_mcap(self, path: str | os.PathLike[str], metadata: dict[str, str] | None = None) -> None:
+        """Write as MCAP (JSON messages, one channel per group, ns times, zstd chunks, a
+        ``pneu`` metadata record with the version, the units and ``metadata``), atomically."""
     def save_csv(self, path: str | os.PathLike[str]) -> None:
         """Write as CSV, atomically."""
+
+def unit_of(name: str) -> str:
+    """The unit a signal name's suffix declares (``position_m`` -> ``m``), or ``""``."""
 
 def scenario_names() -> list[str]:
     """The ``pneu reproduce`` entries (the papers' tables): ``abry16_test1`` ... ``abry16_test6``,

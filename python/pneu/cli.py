@@ -77,8 +77,12 @@ def _reproduce(args: argparse.Namespace) -> int:
         summary[name] = s
         print(render(name, s))
         print()
+        benches = {r["label"]: r["bench"]["name"] for r in s["runs"]}
         for label, tr in traces:
-            tr.save_mcap(out / "mcap" / f"{label}.mcap")
+            meta = {"scenario": _pneu.scenario_toml(s["scenario"]["name"]), "entry": name}
+            if label in benches:
+                meta["bench"] = _pneu.bench_toml(benches[label])
+            tr.save_mcap(out / "mcap" / f"{label}.mcap", meta)
             if plots:
                 _plot(label, tr, out)
         if plots and name == "abry16_test6":
@@ -110,18 +114,20 @@ def _run(args: argparse.Namespace) -> int:
         print(f"pneu run: {e}", file=sys.stderr)
         return 2
     print(render_run(r.report))
+    b_used = bench if bench is not None else Bench.load(_pneu.default_bench(args.scenario) or "")
+    meta = {"scenario": sc.to_toml(), "bench": b_used.to_toml()}
     try:
         if args.out:
             out = Path(args.out)
             out.mkdir(parents=True, exist_ok=True)
             _write_json(out / "report.json", r.report)
-            r.save_mcap(str(out / f"{r.label}.mcap"))
+            r.save_mcap(str(out / f"{r.label}.mcap"), meta)
             r.save_csv(str(out / f"{r.label}.csv"))
             if _have_matplotlib("run"):
                 _plot(r.label, r.trace, out)
             print(f"wrote {out / 'report.json'} and the run's MCAP, CSV and figure in {out}")
         if args.mcap:
-            r.save_mcap(args.mcap)
+            r.save_mcap(args.mcap, meta)
         if args.csv:
             r.save_csv(args.csv)
     except OSError as e:

@@ -17,19 +17,10 @@ if TYPE_CHECKING:
 
 PathLike = Union[str, "os.PathLike[str]"]
 
-_UNITS = {
-    "_m_s2": "m/s²", "_m_s3": "m/s³", "_m_s": "m/s", "_n_per_m_s": "N/(m·s)", "_n_per_m": "N/m",
-    "_n_s_per_m": "N·s/m", "_n_s": "N·s", "_kg_s": "kg/s", "_kg": "kg", "_pa": "Pa", "_k": "K",
-    "_n": "N", "_m": "m", "_v": "V", "_s": "s",
-}
-
-
 def unit_of(name: str) -> str:
-    """The unit a signal name's suffix declares (``position_m`` -> ``m``), or ``""``."""
-    for suffix in sorted(_UNITS, key=len, reverse=True):
-        if name.endswith(suffix):
-            return _UNITS[suffix]
-    return ""
+    """The unit a signal name's suffix declares (``position_m`` -> ``m``), or ``""``
+    (``pneu_sim::record::trace::unit_of``, which the MCAP schemas use too)."""
+    return str(_pneu.unit_of(name))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -86,9 +77,10 @@ class SimResult:
         ax[-1].set_xlabel("t [s]")
         return ax
 
-    def save_mcap(self, path: str) -> None:
-        """Write the run as MCAP (atomically)."""
-        self.trace.save_mcap(path)
+    def save_mcap(self, path: str, metadata: dict[str, str] | None = None) -> None:
+        """Write the run as MCAP (atomically, zstd chunks); ``metadata`` (e.g. the bench and
+        scenario as TOML) goes into its ``pneu`` metadata record beside the version and units."""
+        self.trace.save_mcap(path, metadata)
 
     def save_csv(self, path: str) -> None:
         """Write the run as CSV (atomically)."""

@@ -82,10 +82,18 @@ impl PyTrace {
     fn __len__(&self, py: Python<'_>) -> usize {
         self.time.bind(py).len()
     }
-    /// Writes the trace as MCAP (atomically).
-    fn save_mcap(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
+    /// Writes the trace as MCAP (atomically), `metadata` (e.g. `bench`, `scenario` TOML)
+    /// added to its `pneu` metadata record.
+    #[pyo3(signature = (path, metadata = None))]
+    fn save_mcap(
+        &self,
+        py: Python<'_>,
+        path: std::path::PathBuf,
+        metadata: Option<std::collections::BTreeMap<String, String>>,
+    ) -> PyResult<()> {
         let signals = &self.signals;
-        self.with_columns(py, |t, c| save_columns_mcap(t, signals, c, &path))?.map_err(error::io)
+        let meta = metadata.unwrap_or_default();
+        self.with_columns(py, |t, c| save_columns_mcap(t, signals, c, &meta, &path))?.map_err(error::io)
     }
     /// Writes the trace as CSV (atomically).
     fn save_csv(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
@@ -108,6 +116,12 @@ pub(crate) fn bench_of(json: &str) -> PyResult<Bench> {
 
 fn scenario_of(json: &str) -> PyResult<Scenario> {
     serde_json::from_str(json).map_err(|e| PyValueError::new_err(format!("scenario: {e}")))
+}
+
+/// The unit a signal name's suffix declares (`position_m` -> `m`), or `""`.
+#[pyfunction]
+fn unit_of(name: &str) -> &'static str {
+    pneu_sim::record::trace::unit_of(name)
 }
 
 /// Names of the `pneu reproduce` entries (the papers' tables), in report order.
@@ -295,6 +309,7 @@ fn size(py: Python<'_>, spec_json: &str, catalogue: Option<&str>) -> PyResult<St
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyTrace>()?;
     m.add_function(wrap_pyfunction!(scenario_names, m)?)?;
+    m.add_function(wrap_pyfunction!(unit_of, m)?)?;
     m.add_function(wrap_pyfunction!(bench_names, m)?)?;
     m.add_function(wrap_pyfunction!(shipped_scenario_names, m)?)?;
     m.add_function(wrap_pyfunction!(run_scenario, m)?)?;

@@ -1,12 +1,26 @@
 //! MCAP export of a [`Trace`] for Foxglove: one channel per signal group (`/state`,
 //! `/measurement`, `/reference`, `/command`, `/controller`, ...), JSON messages with a JSON
-//! schema, nanosecond log times. Foxglove's Plot panel shows e.g. `/state.position_m`.
+//! schema whose properties carry each signal's unit in their description, nanosecond log
+//! times, zstd-compressed chunks (no message indexes), and a `pneu` metadata record (the pneu version, every
+//! signal's unit as JSON, and what the caller adds: the bench and scenario as TOML).
+//! Foxglove's Plot panel shows e.g. `/state.position_m`.
 
 use std::collections::BTreeMap;
 use std::io::Cursor;
 use std::path::Path;
 
 use super::{Signal, Trace, write_atomic};
+
+/// The zstd level of the chunks. Measured on `pneu reproduce`'s logs (300 MB of JSON
+/// uncompressed): the crate's defaults (level 3, message indexes) give 72 MB; level 9 with
+/// 4 MiB chunks 68 MB; without the message indexes 46 MB, in the same 9 s.
+const ZSTD_LEVEL: u32 = 9;
+/// Chunk size (bytes before compression): 4 MiB, larger than the crate's default so that
+/// the compressor sees more of each channel's repeats.
+const CHUNK_BYTES: u64 = 4 << 20;
+// No message indexes: they are optional in MCAP (readers find messages through the chunk
+// indexes, which stay), they are not compressed, and at 16 bytes a message they were half of
+// the compressed file.
 
 /// An MCAP write failure.
 #[derive(Debug)]
@@ -24,14 +38,20 @@ fn err(e: impl std::fmt::Display) -> McapError {
     McapError(e.to_string())
 }
 
-/// Serialises `trace` to MCAP bytes.
+/// Serialises `trace` to MCAP bytes (metadata: the version and units only).
 pub fn to_mcap(trace: &Trace) -> Result<Vec<u8>, McapError> {
     let cols: Vec<&[f64]> = trace.columns();
-    columns_to_mcap(&trace.time_s, trace.signals(), &cols)
+    columns_to_mcap(&trace.time_s, trace.signals(), &cols, &BTreeMap::new())
 }
 
-/// Serialises columns (one per signal, each as long as `time_s`) to MCAP bytes.
-pub fn columns_to_mcap(time_s: &[f64], signals: &[Signal], columns: &[&[f64]]) -> Result<Vec<u8>, McapError> {
+/// Serialises columns (one per signal, each as long as `time_s`) to MCAP bytes, with
+/// `metadata` (e.g. `bench`, `scenario` as TOML) added to the `pneu` metadata record.
+pub fn columns_to_mcap(
+    time_s: &[f64],
+    signals: &[Signal],
+    columns: &[&[f64]],
+    metadata: &BTreeMap<String, String>,
+) -> Result<Vec<u8>, McapError> {
     if columns.len() != signals.len() || columns.iter().any(|c| c.len() != time_s.len()) {
         return Err(McapError("every signal column must be as long as time_s".into()));
     }
@@ -41,14 +61,26 @@ pub fn columns_to_mcap(time_s: &[f64], signals: &[Signal], columns: &[&[f64]]) -
             groups.push(s.group);
         }
     }
-    let mut w = mcap::Writer::new(Cursor::new(Vec::new())).map_err(err)?;
+    let mut w = mcap::WriteOptions::new()
+        .compression_level(ZSTD_LEVEL)
+        .chunk_size(Some(CHUNK_BYTES))
+        .emit_message_indexes(false)
+        .create(Cursor::new(Vec::new()))
+        .map_err(err)?;
     let mut channels = Vec::new();
     for g in &groups {
         let idx: Vec<usize> = (0..signals.len()).filter(|&i| signals[i].group == *g).collect();
         let names: Vec<&str> = idx.iter().map(|&i| signals[i].name).collect();
         let mut props = serde_json::Map::new();
-        for n in &names {
-            props.insert((*n).to_string(), serde_json::json!({ "type": "number" }));
+        for &i in &idx {
+            let s = signals[i];
+            let unit = s.unit();
+            let description = if unit.is_empty() { s.name.to_string() } else { format!("{} [{unit}]", s.name) };
+            // null: a value that was not finite
+            props.insert(
+                s.name.to_string(),
+                serde_json::json!({ "type": ["number", "null"], "description": description }),
+            );
         }
         let schema = serde_json::json!({ "type": "object", "title": format!("pneu.{g}"), "properties": props });
         let sid = w.add_schema(&format!("pneu.{g}"), "jsonschema", schema.to_string().as_bytes()).map_err(err)?;
@@ -56,6 +88,12 @@ pub fn columns_to_mcap(time_s: &[f64], signals: &[Signal], columns: &[&[f64]]) -
         let cols: Vec<&[f64]> = idx.iter().map(|&i| columns[i]).collect();
         channels.push((cid, names, cols));
     }
+    let mut meta = metadata.clone();
+    meta.insert("pneu_version".into(), env!("CARGO_PKG_VERSION").into());
+    let units: serde_json::Map<String, serde_json::Value> =
+        signals.iter().map(|s| (s.name.to_string(), serde_json::Value::from(s.unit()))).collect();
+    meta.insert("units".into(), serde_json::Value::Object(units).to_string());
+    w.write_metadata(&mcap::records::Metadata { name: "pneu".into(), metadata: meta }).map_err(err)?;
     let mut buf = String::new();
     for (i, t) in time_s.iter().enumerate() {
         let ns = (t * 1e9).round().max(0.0) as u64;
@@ -91,7 +129,13 @@ pub fn save_mcap(trace: &Trace, path: &Path) -> Result<(), McapError> {
 }
 
 /// Writes columns as MCAP to `path`, atomically (see [`columns_to_mcap`]).
-pub fn save_columns_mcap(time_s: &[f64], signals: &[Signal], columns: &[&[f64]], path: &Path) -> Result<(), McapError> {
-    let bytes = columns_to_mcap(time_s, signals, columns)?;
+pub fn save_columns_mcap(
+    time_s: &[f64],
+    signals: &[Signal],
+    columns: &[&[f64]],
+    metadata: &BTreeMap<String, String>,
+    path: &Path,
+) -> Result<(), McapError> {
+    let bytes = columns_to_mcap(time_s, signals, columns, metadata)?;
     write_atomic(path, |out| out.write_all(&bytes)).map_err(err)
 }

@@ -10,6 +10,39 @@ pub struct Signal {
     pub group: &'static str,
 }
 
+/// Unit suffixes of signal names and their units, longest suffix first where one ends
+/// another (`_n_per_m` before `_m`).
+const UNITS: [(&str, &str); 15] = [
+    ("_n_per_m_s", "N/(m·s)"),
+    ("_n_s_per_m", "N·s/m"),
+    ("_n_per_m", "N/m"),
+    ("_m_s2", "m/s²"),
+    ("_m_s3", "m/s³"),
+    ("_kg_s", "kg/s"),
+    ("_m_s", "m/s"),
+    ("_n_s", "N·s"),
+    ("_kg", "kg"),
+    ("_pa", "Pa"),
+    ("_k", "K"),
+    ("_n", "N"),
+    ("_m", "m"),
+    ("_v", "V"),
+    ("_s", "s"),
+];
+
+/// The unit a signal name's suffix declares (`position_m` -> `m`, `pressure_p_pa` -> `Pa`),
+/// or `""` for a code or a ratio (`valve_p`, `valve_command`).
+pub fn unit_of(name: &str) -> &'static str {
+    UNITS.iter().find(|(suffix, _)| name.ends_with(suffix)).map_or("", |(_, u)| u)
+}
+
+impl Signal {
+    /// Its unit (see [`unit_of`]).
+    pub fn unit(&self) -> &'static str {
+        unit_of(self.name)
+    }
+}
+
 /// Recorded columns of a run. All columns have the same length as `time_s`.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Trace {
@@ -75,5 +108,28 @@ impl Trace {
     /// Takes the columns out (for zero-copy hand-over to Python).
     pub fn into_columns(self) -> (Vec<f64>, Vec<Signal>, Vec<Vec<f64>>) {
         (self.time_s, self.signals, self.columns)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn units_follow_the_name_suffixes() {
+        use super::unit_of;
+        for (n, u) in [
+            ("position_m", "m"),
+            ("velocity_m_s", "m/s"),
+            ("kcl_n_per_m", "N/m"),
+            ("bcl_n_s_per_m", "N·s/m"),
+            ("pressure_p_pa", "Pa"),
+            ("qm_a_kg_s", "kg/s"),
+            ("supply_air_kg", "kg"),
+            ("temperature_p_k", "K"),
+            ("z3_n", "N"),
+            ("voltage_p_v", "V"),
+            ("valve_p", ""),
+        ] {
+            assert_eq!(unit_of(n), u, "{n}");
+        }
     }
 }
