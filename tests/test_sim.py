@@ -108,8 +108,15 @@ def test_cli_reproduce_writes_summary_figures_and_logs(tmp_path):
     )
     assert r.returncode == 0, r.stderr
     assert "Table IV" in r.stdout and "exp. 2" in r.stdout
-    s = json.loads((out / "summary.json").read_text())
+    top = json.loads((out / "summary.json").read_text())
+    # one versioned layout: format, version, time, then one report per entry, each with its
+    # scenario's and benches' names and content hashes
+    assert top["format"] == "pneu-summary/1" and top["pneu_version"] == pneu.__version__
+    assert top["created_utc"].endswith("+00:00")
+    s = top["entries"]
     assert set(s) == {"abry16_test2", "zheng16_exp2"}
+    for e in s.values():
+        assert len(e["scenario"]["hash"]) == 16 and all(len(r["bench"]["hash"]) == 16 for r in e["runs"])
     for row in s["abry16_test2"]["runs"][0]["stiffness"]:
         assert {"fext_n", "dkcl_pct", "paper_dkcl_pct", "z3_peak_pct_of_fext", "kcl_n_per_m", "kclm_n_per_m"} <= set(row)
         assert abs(row["dkcl_pct"]) <= 10.0  # the paper's claim
@@ -118,6 +125,12 @@ def test_cli_reproduce_writes_summary_figures_and_logs(tmp_path):
     assert max(max(e) for e in z["target_mass_error_pct"]) < 5.0  # delay-aware within 5 %
     assert (out / "abry16_test2.png").stat().st_size > 10_000
     assert (out / "mcap" / "zheng16_exp2_paper_horizon.mcap").exists()
+    # decimated logs: --log-rate 100 keeps every 5th row of a 500 Hz run
+    r = subprocess.run([sys.executable, "-m", "pneu.cli", "run", "abry16_test2", "--log-rate", "100",
+                        "--csv", str(tmp_path / "t.csv")], capture_output=True, text=True, check=False)
+    assert r.returncode == 0, r.stderr
+    rows = (tmp_path / "t.csv").read_text().splitlines()
+    assert len(rows) - 1 == len(pneu.simulate("abry16_test2")) // 5 and rows[2].startswith("0.01,")
     bad = subprocess.run([sys.executable, "-m", "pneu.cli", "reproduce", "--only", "nope", "--out", str(out)],
                          capture_output=True, text=True, check=False)
     assert bad.returncode == 2

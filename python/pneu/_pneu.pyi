@@ -69,10 +69,11 @@ class Trace:
     def arrays(self) -> dict[str, "numpy.typing.NDArray[numpy.float64]"]:
         """``{"time_s": ..., name: ...}`` as float64 arrays."""
     def __len__(self) -> int: ...
-    def save_mcap(self, path: str | os.PathLike[str], metadata: dict[str, str] | None = None) -> None:
+    def save_mcap(self, path: str | os.PathLike[str], metadata: dict[str, str] | None = None, every: int = 1) -> None:
         """Write as MCAP (JSON messages, one channel per group, ns times, zstd chunks, a
-        ``pneu`` metadata record with the version, the units and ``metadata``), atomically."""
-    def save_csv(self, path: str | os.PathLike[str]) -> None:
+        ``pneu`` metadata record with the version, the units and ``metadata``), every
+        ``every``-th row, atomically."""
+    def save_csv(self, path: str | os.PathLike[str], every: int = 1) -> None:
         """Write as CSV, atomically."""
 
 def unit_of(name: str) -> str:

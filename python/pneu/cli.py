@@ -52,6 +52,21 @@ def _have_matplotlib(cmd: str) -> bool:
     return True
 
 
+def _every(trace: _pneu.Trace, log_rate_hz: float | None) -> int:
+    """The decimation that gives about ``log_rate_hz`` rows per second (1: every sample)."""
+    t = trace.arrays()["time_s"]
+    if not log_rate_hz or len(t) < 2:
+        return 1
+    return max(1, round(1.0 / ((t[1] - t[0]) * log_rate_hz)))
+
+
+def _log_rate(s: str) -> float:
+    v = float(s)  # argparse turns a ValueError into a usage error
+    if not v > 0:
+        raise ValueError(s)
+    return v
+
+
 def _write_json(path: Path, data: object) -> None:
     _pneu.write_text(path, json.dumps(data, indent=2, allow_nan=False, default=str))
 
@@ -82,14 +97,21 @@ def _reproduce(args: argparse.Namespace) -> int:
             meta = {"scenario": _pneu.scenario_toml(s["scenario"]["name"]), "entry": name}
             if label in benches:
                 meta["bench"] = _pneu.bench_toml(benches[label])
-            tr.save_mcap(out / "mcap" / f"{label}.mcap", meta)
+            tr.save_mcap(out / "mcap" / f"{label}.mcap", meta, _every(tr, args.log_rate))
             if plots:
                 _plot(label, tr, out)
         if plots and name == "abry16_test6":
             from pneu import plot
 
             plot.fig16(s["runs"][0]["stiffness"], out)
-    _write_json(out / "summary.json", summary)
+    import datetime
+
+    _write_json(out / "summary.json", {
+        "format": "pneu-summary/1",
+        "pneu_version": _pneu.__version__,
+        "created_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "entries": summary,
+    })
     print(f"wrote {out / 'summary.json'}, MCAP logs in {out / 'mcap'}" + (", PNG figures" if plots else ""))
     return 0
 
@@ -121,15 +143,16 @@ def _run(args: argparse.Namespace) -> int:
             out = Path(args.out)
             out.mkdir(parents=True, exist_ok=True)
             _write_json(out / "report.json", r.report)
-            r.save_mcap(str(out / f"{r.label}.mcap"), meta)
-            r.save_csv(str(out / f"{r.label}.csv"))
+            every = _every(r.trace, args.log_rate)
+            r.save_mcap(str(out / f"{r.label}.mcap"), meta, every)
+            r.save_csv(str(out / f"{r.label}.csv"), every)
             if _have_matplotlib("run"):
                 _plot(r.label, r.trace, out)
             print(f"wrote {out / 'report.json'} and the run's MCAP, CSV and figure in {out}")
         if args.mcap:
-            r.save_mcap(args.mcap, meta)
+            r.save_mcap(args.mcap, meta, _every(r.trace, args.log_rate))
         if args.csv:
-            r.save_csv(args.csv)
+            r.save_csv(args.csv, _every(r.trace, args.log_rate))
     except OSError as e:
         print(f"pneu run: {e}", file=sys.stderr)
         return 2
@@ -336,6 +359,7 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--out", default="pneu-out", help="output folder (default pneu-out)")
     r.add_argument("--only", default="", help="comma-separated scenario names")
     r.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    r.add_argument("--log-rate", type=_log_rate, help="rows per second in the MCAP logs (default: every sample)")
     r.set_defaults(func=_reproduce)
     u = sub.add_parser("run", help="run a scenario (shipped name or .toml) on a bench (shipped name or .toml)")
     u.add_argument("scenario", help="a shipped scenario (pneu scenario show NAME) or a scenario .toml")
@@ -346,6 +370,7 @@ def main(argv: list[str] | None = None) -> int:
     u.add_argument("--out", help="folder for report.json, the MCAP and CSV logs and the figure")
     u.add_argument("--mcap", help="write the trace as MCAP")
     u.add_argument("--csv", help="write the trace as CSV")
+    u.add_argument("--log-rate", type=_log_rate, help="rows per second in the MCAP and CSV logs (default: every sample)")
     u.set_defaults(func=_run)
     d = sub.add_parser("design", help="the design map: which (Kcl, Bcl) a bench holds, linear and simulated; "
                                       "for a spring bench its reachable (K, xe)")

@@ -77,14 +77,15 @@ class SimResult:
         ax[-1].set_xlabel("t [s]")
         return ax
 
-    def save_mcap(self, path: str, metadata: dict[str, str] | None = None) -> None:
+    def save_mcap(self, path: str, metadata: dict[str, str] | None = None, every: int = 1) -> None:
         """Write the run as MCAP (atomically, zstd chunks); ``metadata`` (e.g. the bench and
-        scenario as TOML) goes into its ``pneu`` metadata record beside the version and units."""
-        self.trace.save_mcap(path, metadata)
+        scenario as TOML) goes into its ``pneu`` metadata record beside the version and units;
+        ``every`` keeps every n-th sample."""
+        self.trace.save_mcap(path, metadata, every)
 
-    def save_csv(self, path: str) -> None:
-        """Write the run as CSV (atomically)."""
-        self.trace.save_csv(path)
+    def save_csv(self, path: str, every: int = 1) -> None:
+        """Write the run as CSV (atomically), every ``every``-th sample."""
+        self.trace.save_csv(path, every)
 
 
 def simulate(

@@ -50,6 +50,19 @@ impl PyTrace {
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok(f(t, &slices))
     }
+
+    /// Runs `f` over every `every`-th row of the columns (all of them for 0 or 1).
+    fn with_rows<R>(&self, py: Python<'_>, every: usize, f: impl FnOnce(&[f64], &[&[f64]]) -> R) -> PyResult<R> {
+        if every <= 1 {
+            return self.with_columns(py, f);
+        }
+        self.with_columns(py, |t, c| {
+            let pick = |x: &[f64]| x.iter().step_by(every).copied().collect::<Vec<f64>>();
+            let (tt, cc): (Vec<f64>, Vec<Vec<f64>>) = (pick(t), c.iter().map(|x| pick(x)).collect());
+            let refs: Vec<&[f64]> = cc.iter().map(Vec::as_slice).collect();
+            f(&tt, &refs)
+        })
+    }
 }
 
 impl PyTrace {
@@ -84,21 +97,24 @@ impl PyTrace {
     }
     /// Writes the trace as MCAP (atomically), `metadata` (e.g. `bench`, `scenario` TOML)
     /// added to its `pneu` metadata record.
-    #[pyo3(signature = (path, metadata = None))]
+    /// `every` keeps every n-th row (decimated logs).
+    #[pyo3(signature = (path, metadata = None, every = 1))]
     fn save_mcap(
         &self,
         py: Python<'_>,
         path: std::path::PathBuf,
         metadata: Option<std::collections::BTreeMap<String, String>>,
+        every: usize,
     ) -> PyResult<()> {
         let signals = &self.signals;
         let meta = metadata.unwrap_or_default();
-        self.with_columns(py, |t, c| save_columns_mcap(t, signals, c, &meta, &path))?.map_err(error::io)
+        self.with_rows(py, every, |t, c| save_columns_mcap(t, signals, c, &meta, &path))?.map_err(error::io)
     }
-    /// Writes the trace as CSV (atomically).
-    fn save_csv(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
+    /// Writes the trace as CSV (atomically), every `every`-th row.
+    #[pyo3(signature = (path, every = 1))]
+    fn save_csv(&self, py: Python<'_>, path: std::path::PathBuf, every: usize) -> PyResult<()> {
         let signals = &self.signals;
-        self.with_columns(py, |t, c| save_columns_csv(t, signals, c, &path))?.map_err(error::io)
+        self.with_rows(py, every, |t, c| save_columns_csv(t, signals, c, &path))?.map_err(error::io)
     }
 }
 
