@@ -250,3 +250,31 @@ def test_identify_refuses_what_it_cannot_do_with_clear_errors(tmp_path):
         identify(tmp_path / "missing.csv", b, ["friction"])
     with pytest.raises(TypeError, match="CSV or MCAP path"):
         identify(42, b, ["friction"])
+
+
+def test_a_table_in_any_column_order_and_delimiter_reads_and_says_what_it_matched(tmp_path, capsys):
+    t = pneu.FlowTable.default()
+    p, u, q = t.arrays()
+    rows = ["mass_flow_kg_s;pressure_pa;voltage_v"]
+    for i, pi in enumerate(p):
+        for j, uj in enumerate(u):
+            rows.append(f"{float(q[i * len(u) + j])!r};{float(pi)!r};{float(uj)!r}")
+    (tmp_path / "t.csv").write_text("\n".join(rows) + "\n")
+    back = pneu.read_table(tmp_path / "t.csv")
+    assert back.to_csv() == t.to_csv()
+    # own names, mapped: the CLI says which column became what
+    (tmp_path / "m.csv").write_text("\n".join(rows).replace("mass_flow_kg_s;pressure_pa;voltage_v", "q;p;u") + "\n")
+    assert main(["table", "show", str(tmp_path / "m.csv"), "--column", "q=mass_flow_kg_s", "--column", "p=pressure_pa",
+                 "--column", "u=voltage_v"]) == 0
+    out = capsys.readouterr().out
+    assert "pressure_pa <- 'p'" in out and "valid flow table, 13 pressures x 21 voltages" in out
+    # a decreasing row is refused with its line, pointing at table fit
+    bad = rows[:]
+    k = 1 + 3 * len(u) + 15  # the 4th pressure, 16th voltage
+    cells = bad[k].split(";")
+    cells[0] = "-1.0"
+    bad[k] = ";".join(cells)
+    (tmp_path / "bad.csv").write_text("\n".join(bad) + "\n")
+    assert main(["table", "show", str(tmp_path / "bad.csv")]) == 2
+    err = capsys.readouterr().err
+    assert f"bad.csv:{k + 1}" in err and "pneu table fit" in err, err

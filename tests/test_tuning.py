@@ -63,4 +63,4 @@ def test_cli_table_show_convert_and_errors(tmp_path):
     bad = tmp_path / "bad.csv"
     bad.write_text("pressure_pa,voltage_v,mass_flow_kg_s\n1e5,0,0\n1e5,oops,0\n")
     r = run("show", bad)
-    assert r.returncode == 2 and "line 3" in r.stderr and "voltage_v" in r.stderr
+    assert r.returncode == 2 and f"{bad}:3" in r.stderr and "voltage_v" in r.stderr

@@ -27,7 +27,8 @@ from pneu.control import Backstepping, PidSpring, PredictiveController, Predicto
 from pneu import params
 from pneu.design import DesignMap, SpringRegion, design, spring
 from pneu.sizing import Sizing, size
-from pneu.identify import Identification, Replay, TableFit, fit_table, identify, replay
+from pneu.identify import Identification, Replay, identify, replay
+from pneu.flow_table import TableFit, fit_table, read_table
 from pneu.files import Bench, Scenario
 from pneu.results import ScenarioReport, SimResult, SpringMetrics, StiffnessMeasure, reproduce, simulate, sweep_kcl
 from pneu.tuning import regulation_tf
@@ -45,6 +46,7 @@ __all__ = [
     "Identification",
     "TableFit",
     "fit_table",
+    "read_table",
     "identify",
     "Replay",
     "replay",

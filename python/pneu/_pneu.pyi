@@ -342,3 +342,12 @@ def fit_flow_table(
     atmosphere_pa: float = 101325.0,
 ) -> tuple[FlowTable, str]:
     """A measured characterisation projected onto a valid flow table, and the report (JSON)."""
+
+def read_flow_table(
+    path: str | os.PathLike[str],
+    columns: list[tuple[str, str]] | None = None,
+    neutral_voltage_v: float = 5.0,
+    atmosphere_pa: float = 101325.0,
+) -> tuple[FlowTable, list[str]]:
+    """A flow-table CSV in any column order and delimiter, validated as it is, and the file's
+    columns it matched (pressure, voltage, mass flow)."""

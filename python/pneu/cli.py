@@ -316,7 +316,7 @@ def _table(args: argparse.Namespace) -> int:
     if args.action == "default":
         return _write("table default", args.file, _pneu.FlowTable.default().to_csv())
     if args.action == "fit":
-        from pneu.identify import fit_table
+        from pneu.flow_table import fit_table
 
         if not args.out:
             print("pneu table fit: give the table file to write: pneu table fit MEASURED.csv OUT.csv", file=sys.stderr)
@@ -328,11 +328,17 @@ def _table(args: argparse.Namespace) -> int:
             return 2
         print(f"{args.file}: {f.summary()}")
         return _write("table fit", args.out, f.table.to_csv())
+    from pneu.flow_table import read_table_matched
+
     try:
-        t = _pneu.FlowTable.from_csv(Path(args.file).read_text(), args.neutral)
+        t, matched = read_table_matched(args.file, _columns(args.column, "table"), neutral_voltage_v=args.neutral)
     except (OSError, ValueError) as e:
-        print(f"pneu table: {args.file}: {e}", file=sys.stderr)
+        # (the error names the file, with its line where there is one)
+        print(f"pneu table: {e}", file=sys.stderr)
         return 2
+    took = ", ".join(f"{q} <- {m!r}" for q, m in zip(("pressure_pa", "voltage_v", "mass_flow_kg_s"), matched) if m != q)
+    if took:
+        print(f"{args.file}: read {took}")
     if args.action == "convert":
         if not args.out:
             print("pneu table convert: give an output file", file=sys.stderr)
@@ -439,7 +445,8 @@ def main(argv: list[str] | None = None) -> int:
     tb.add_argument("out", nargs="?")
     tb.add_argument("--neutral", type=float, default=5.0, help="neutral voltage (V), default 5")
     tb.add_argument("--column", action="append", metavar="NAME=COLUMN[:UNIT]",
-                    help="with fit: map your column to pressure_pa, voltage_v or mass_flow_kg_s, e.g. 'p [bar]=pressure_pa:bar'")
+                    help="map your column to pressure_pa, voltage_v or mass_flow_kg_s, e.g. 'p [bar]=pressure_pa:bar' "
+                         "(columns already so named are found in any order and delimiter)")
     tb.set_defaults(func=_table)
     # `pneu identify plan --bench B --fit G OUT.toml`: argparse does not take a positional
     # after the options for a variable-length one, so identify's trailing positionals are

@@ -71,38 +71,6 @@ QUANTISED = frozenset({"valves.delay_s"})
 
 
 @dataclass(frozen=True)
-class TableFit:
-    """A measured characterisation projected onto a valid flow table (:func:`fit_table`)."""
-
-    #: the valid table
-    table: Any
-    #: measurements read, cells, cells moved, largest and RMS move (kg/s), and per cell
-    #: ``[pressure_pa, voltage_v, measured_kg_s, projected_kg_s]``
-    report: dict[str, Any]
-
-    def summary(self) -> str:
-        """One paragraph: what was read and how far the projection moved it."""
-        r = self.report
-        p, u, _ = self.table.arrays()
-        return (f"{r['measurements']} measurements -> {len(p)} pressures x {len(u)} voltages; "
-                f"{r['moved_cells']} of {r['cells']} cells moved to make every row monotone in voltage, "
-                f"by at most {1e3 * r['max_move_kg_s']:.3f} g/s (RMS {1e3 * r['rms_move_kg_s']:.3f} g/s)")
-
-
-def fit_table(path: PathLike, columns: dict[str, str] | None = None, *, neutral_voltage_v: float = 5.0,
-              atmosphere_pa: float = 101_325.0) -> TableFit:
-    """Project a measured valve characterisation (CSV: pressure, voltage, mass flow per row,
-    any column order, ``,`` ``;`` or tab) onto the nearest flow table monotone in voltage
-    (isotonic regression per pressure row; ``pneu table fit``). ``columns`` maps your names to
-    ``"pressure_pa[:unit]"``, ``"voltage_v"``, ``"mass_flow_kg_s[:unit]"`` (units such as
-    ``bar``, ``bar_g``, ``kPa``, ``g_s``); gauge pressures add ``atmosphere_pa``. Data too sparse
-    or too contradictory to project is refused with ``ValueError`` naming the rows."""
-    table, report = _pneu.fit_flow_table(os.fspath(path), sorted((columns or {}).items()), neutral_voltage_v,
-                                         atmosphere_pa)
-    return TableFit(table, json.loads(report))
-
-
-@dataclass(frozen=True)
 class Replay:
     """A log replayed on a bench (:func:`replay`): per compared signal the recorded and the
     simulated values, and ``errors[signal] = (rms, peak)`` (SI)."""

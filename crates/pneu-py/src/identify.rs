@@ -278,6 +278,24 @@ fn fit_flow_table(
     Ok((crate::flow::PyFlowTable(pr.table), report.to_string()))
 }
 
+/// A flow-table CSV in any column order and delimiter (`path`), validated as it is:
+/// `(FlowTable, [file column of the pressure, the voltage, the mass flow])`.
+#[pyfunction]
+#[pyo3(signature = (path, columns = None, neutral_voltage_v = 5.0, atmosphere_pa = 101_325.0))]
+fn read_flow_table(
+    path: std::path::PathBuf,
+    columns: Option<Vec<(String, String)>>,
+    neutral_voltage_v: f64,
+    atmosphere_pa: f64,
+) -> PyResult<(crate::flow::PyFlowTable, [String; 3])> {
+    let text = std::fs::read_to_string(&path).map_err(|e| error::io(format!("{}: {e}", path.display())))?;
+    let cols = columns.unwrap_or_default();
+    let c: Vec<(&str, &str)> = cols.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
+    let (t, m) = pneu_sim::identify::flow_fit::read_flow_table(&text, &path, &c, neutral_voltage_v, atmosphere_pa)
+        .map_err(error::sim)?;
+    Ok((crate::flow::PyFlowTable(t), m.matched))
+}
+
 /// The fit groups' names.
 #[pyfunction]
 fn fit_groups() -> Vec<&'static str> {
@@ -291,5 +309,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(identify_plan, m)?)?;
     m.add_function(wrap_pyfunction!(fit_groups, m)?)?;
     m.add_function(wrap_pyfunction!(fit_flow_table, m)?)?;
+    m.add_function(wrap_pyfunction!(read_flow_table, m)?)?;
     Ok(())
 }

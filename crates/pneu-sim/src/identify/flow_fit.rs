@@ -71,16 +71,36 @@ pub fn isotonic(y: &[f64], w: &[f64]) -> Vec<f64> {
     blocks.iter().flat_map(|&(m, _, n)| std::iter::repeat_n(m, n)).collect()
 }
 
+/// A characterisation as read: the grid, each cell's mean flow and measurement count.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Measured {
+    /// Pressures (Pa absolute), increasing.
+    pub pressures_pa: Vec<f64>,
+    /// Voltages (V), increasing.
+    pub voltages_v: Vec<f64>,
+    /// Mean mass flow (kg/s) of each cell, row-major `[pressure][voltage]`.
+    pub flows_kg_s: Vec<f64>,
+    /// Measurements per cell, row-major.
+    pub counts: Vec<f64>,
+    /// The file line of each cell's first measurement, row-major.
+    pub lines: Vec<usize>,
+    /// Measurements read (rows of the file).
+    pub measurements: usize,
+    /// Which of the file's columns became which quantity, in the order pressure, voltage,
+    /// mass flow.
+    pub matched: [String; 3],
+}
+
 /// Reads a measured characterisation (text of `path`) with the user's column names mapped by
-/// `columns` (`(user name, "pressure_pa:bar")`, ...; gauge units add `atmosphere_pa`), and
-/// projects it.
-pub fn fit_flow_table(
+/// `columns` (`(user name, "pressure_pa:bar")`, ...; gauge units add `atmosphere_pa`):
+/// any column order, `,` `;` or tab. Every pressure row must have every voltage (at least
+/// [`MIN_VOLTAGES`]); a sparse row is an error naming it.
+pub fn read_characterisation(
     text: &str,
     path: &Path,
     columns: &[(&str, &str)],
-    neutral_voltage_v: f64,
     atmosphere_pa: f64,
-) -> Result<Projection, SimError> {
+) -> Result<Measured, SimError> {
     let mut map: BTreeMap<String, (usize, f64, bool)> = BTreeMap::new();
     for (user, target) in columns {
         let (sig, unit) = target.split_once(':').unwrap_or((target, ""));
@@ -169,19 +189,79 @@ pub fn fit_flow_table(
             sparse.join("; ")
         )));
     }
-    let mut flows = Vec::with_capacity(ps.len() * us.len());
-    let mut moves = Vec::with_capacity(ps.len() * us.len());
-    let mut contradictions = Vec::new();
+    let (mut flows, mut counts, mut lines_of) = (Vec::new(), Vec::new(), Vec::new());
     for &p in &ps {
-        let (mut y, mut w) = (Vec::with_capacity(us.len()), Vec::with_capacity(us.len()));
-        let mut first_line = Vec::with_capacity(us.len());
         for &u in &us {
             let (s, n, line) = cells[&(p.to_bits(), u.to_bits())];
-            y.push(s / n);
-            w.push(n);
-            first_line.push(line);
+            flows.push(s / n);
+            counts.push(n);
+            lines_of.push(line);
         }
-        let fit = isotonic(&y, &w);
+    }
+    let name_of = |c: usize| idx[c].map_or(String::new(), |(j, ..)| names[j].to_string());
+    Ok(Measured {
+        pressures_pa: ps,
+        voltages_v: us,
+        flows_kg_s: flows,
+        counts,
+        lines: lines_of,
+        measurements: n_meas,
+        matched: [name_of(0), name_of(1), name_of(2)],
+    })
+}
+
+/// A measured characterisation read as it is ([`read_characterisation`]) and validated as a
+/// flow table, without projection: a row that falls with the voltage is an error naming it
+/// (`pneu table fit` projects such data).
+pub fn read_flow_table(
+    text: &str,
+    path: &Path,
+    columns: &[(&str, &str)],
+    neutral_voltage_v: f64,
+    atmosphere_pa: f64,
+) -> Result<(FlowTable<f64, Vec<f64>>, Measured), SimError> {
+    let m = read_characterisation(text, path, columns, atmosphere_pa)?;
+    let nu = m.voltages_v.len();
+    for (i, row) in m.flows_kg_s.chunks(nu).enumerate() {
+        if let Some(j) = (1..nu).find(|&j| row[j] < row[j - 1]) {
+            return Err(perr(
+                path,
+                m.lines[i * nu + j],
+                format!(
+                    "the flow at {} Pa falls from {} V to {} V; a table must not decrease with the voltage \
+                     (pneu table fit projects measured data onto the nearest one that does not)",
+                    m.pressures_pa[i],
+                    m.voltages_v[j - 1],
+                    m.voltages_v[j]
+                ),
+            ));
+        }
+    }
+    let t = FlowTable::from_axes(&m.pressures_pa, &m.voltages_v, &m.flows_kg_s, neutral_voltage_v)
+        .map_err(SimError::Param)?;
+    Ok((t, m))
+}
+
+/// Reads a measured characterisation ([`read_characterisation`]) and projects it onto the
+/// nearest valid table.
+pub fn fit_flow_table(
+    text: &str,
+    path: &Path,
+    columns: &[(&str, &str)],
+    neutral_voltage_v: f64,
+    atmosphere_pa: f64,
+) -> Result<Projection, SimError> {
+    let m = read_characterisation(text, path, columns, atmosphere_pa)?;
+    let (ps, us) = (&m.pressures_pa, &m.voltages_v);
+    let nu = us.len();
+    let mut flows = Vec::with_capacity(ps.len() * nu);
+    let mut moves = Vec::with_capacity(ps.len() * nu);
+    let mut contradictions = Vec::new();
+    for (i, &p) in ps.iter().enumerate() {
+        let y = &m.flows_kg_s[i * nu..(i + 1) * nu];
+        let w = &m.counts[i * nu..(i + 1) * nu];
+        let first_line = &m.lines[i * nu..(i + 1) * nu];
+        let fit = isotonic(y, w);
         let span = y.iter().fold(f64::NEG_INFINITY, |a, b| a.max(*b)) - y.iter().fold(f64::INFINITY, |a, b| a.min(*b));
         let worst = (0..y.len()).max_by(|&a, &b| (fit[a] - y[a]).abs().total_cmp(&(fit[b] - y[b]).abs())).unwrap_or(0);
         if span > 0.0 && (fit[worst] - y[worst]).abs() > MAX_MOVE_FRACTION * span {
@@ -205,11 +285,11 @@ pub fn fit_flow_table(
             contradictions.join("; ")
         )));
     }
-    let table = FlowTable::from_axes(&ps, &us, &flows, neutral_voltage_v).map_err(SimError::Param)?;
+    let table = FlowTable::from_axes(ps, us, &flows, neutral_voltage_v).map_err(SimError::Param)?;
     let d: Vec<f64> = moves.iter().map(|m| (m.3 - m.2).abs()).collect();
     Ok(Projection {
         table,
-        measurements: n_meas,
+        measurements: m.measurements,
         max_move_kg_s: d.iter().fold(0.0, |a, b| a.max(*b)),
         rms_move_kg_s: (d.iter().map(|x| x * x).sum::<f64>() / d.len().max(1) as f64).sqrt(),
         moved_cells: d.iter().filter(|x| **x > 0.0).count(),
