@@ -58,15 +58,27 @@ pub fn plan(bench: &Bench, groups: &[&str]) -> Result<Scenario, SimError> {
     let compression = wants(&["thermal", "dead_volumes"]) && !imposed;
     let mut sc = Scenario {
         name: format!("identify_{}", groups.join("_")),
-        description: format!(
-            "Excitation for identifying {} on {} (written by pneu identify plan): {}{}{}{}",
-            groups.join(", "),
-            if bench.name.is_empty() { "the bench" } else { &bench.name },
-            if pulses { "open-loop valve pulses at three mean pressures; " } else { "" },
-            if moves { "minimum-jerk moves from slow to fast; " } else { "" },
-            if compression { "closed-valve compression under force steps; " } else { "" },
-            if imposed { "a reciprocating hand motion with the valves closed." } else { "" }
-        ),
+        description: {
+            let mut parts = Vec::new();
+            if pulses {
+                parts.push("open-loop valve pulses at three mean pressures");
+            }
+            if moves {
+                parts.push("minimum-jerk moves from slow to fast");
+            }
+            if compression {
+                parts.push("closed-valve compression under force steps");
+            }
+            if imposed {
+                parts.push("a reciprocating hand motion with the valves closed");
+            }
+            format!(
+                "Excitation for identifying {} on {} (written by pneu identify plan): {}.",
+                groups.join(", "),
+                if bench.name.is_empty() { "the bench" } else { &bench.name },
+                parts.join("; ")
+            )
+        },
         duration_s: 0.0,
         position: PositionProfile::default(),
         tuning: vec![],
@@ -150,11 +162,16 @@ pub fn plan(bench: &Bench, groups: &[&str]) -> Result<Scenario, SimError> {
     Ok(rounded(sc))
 }
 
-/// Every time of the plan to the microsecond (the file reads `7.63`, not `7.630000000000001`).
+/// Every time of the plan to the microsecond, positions to the micrometre, stiffnesses to
+/// 1 N/m (the file reads `7.63`, not `7.630000000000001`).
 fn rounded(mut sc: Scenario) -> Scenario {
     let r = |x: &mut f64| *x = (*x * 1e6).round() / 1e6;
     r(&mut sc.duration_s);
-    sc.stiffness.iter_mut().for_each(|p| r(&mut p.0));
+    sc.stiffness.iter_mut().for_each(|p| {
+        r(&mut p.0);
+        // stiffness to 1 N/m, positions to 1 µm: the file reads as a person would write it
+        p.1 = p.1.round();
+    });
     sc.force.iter_mut().for_each(|f| r(&mut f.time_s));
     for w in &mut sc.open_loop {
         r(&mut w.start_s);
@@ -164,6 +181,7 @@ fn rounded(mut sc: Scenario) -> Scenario {
         for m in moves {
             r(&mut m.start_s);
             r(&mut m.duration_s);
+            r(&mut m.to_m);
         }
     }
     if let Some(PositionProfile::Reciprocate { start_s, .. }) = &mut sc.motion {
