@@ -307,8 +307,9 @@ def _fit(provider: Any, params: list[dict[str, Any]], threads: int, max_jacobian
          fixed: tuple[list[str], list[float]] = ([], []), passes: int = 2) -> _Fit:
     """Weighted least squares of ``params`` on ``provider``, with the statistics of the
     module's docstring."""
-    from scipy.optimize import least_squares
+    from pneu._optional import require
 
+    least_squares = require("scipy.optimize", "pneu.identify").least_squares
     prob = _Problem(provider, params, threads, fixed)
     n = len(params)
     lo = np.array([q["lower"] for q in params]) / prob.scale
@@ -442,10 +443,9 @@ def identify(
     method's setting changed and counts the difference in the intervals. With ``out`` the fitted bench, the report and the
     before/after figure are written there (:meth:`Identification.write`).
     """
-    try:
-        import scipy  # noqa: F401
-    except ImportError as e:  # pragma: no cover - exercised without scipy only
-        raise ImportError("pneu.identify needs SciPy: pip install scipy (the package's identify extra has it)") from e
+    from pneu._optional import require
+
+    require("scipy.optimize", "pneu.identify")
     import time as _time
 
     b = as_bench(bench)

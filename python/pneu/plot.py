@@ -9,12 +9,10 @@ import numpy as np
 
 
 def _plt() -> Any:
-    import matplotlib
+    from pneu._optional import require
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    require("matplotlib", "pneu's figures").use("Agg")
+    return require("matplotlib.pyplot", "pneu's figures")
 
 
 def _save(fig: Any, title: str, path: Path) -> Path:

@@ -54,14 +54,18 @@ class SimResult:
         return len(self.time_s)
 
     def to_pandas(self) -> Any:
-        """A ``pandas.DataFrame`` indexed by ``time_s`` (needs pandas)."""
-        import pandas as pd
+        """A ``pandas.DataFrame`` indexed by ``time_s`` (needs the ``pandas`` extra)."""
+        from pneu._optional import require
+
+        pd: Any = require("pandas", "SimResult.to_pandas")
 
         return pd.DataFrame({s.name: self._arrays[s.name] for s in self.signals}, index=pd.Index(self.time_s, name="time_s"))
 
     def plot(self, names: list[str] | None = None, ax: Any = None) -> Any:
-        """Plot signals against time, one axis per unit (needs matplotlib); returns the axes."""
-        import matplotlib.pyplot as plt
+        """Plot signals against time, one axis per unit (needs the ``plot`` extra); returns the axes."""
+        from pneu._optional import require
+
+        plt: Any = require("matplotlib.pyplot", "SimResult.plot")
 
         names = names or ["position_m"]
         units = sorted({unit_of(n) for n in names})

@@ -12,8 +12,10 @@ __all__ = ["Tuning", "min_damping", "regulation_tf"]
 
 def regulation_tf(kcl_n_per_m: float, bcl_n_s_per_m: float | None = None, mass_kg: float = 125.0) -> Any:
     """``z1/Fext = -1/(M s² + Bcl s + Kcl)`` (m/N), eq. (49), validated by (43); needs
-    ``pip install control``."""
-    import control
+    the ``control`` extra (python-control)."""
+    from pneu._optional import require
+
+    control: Any = require("control", "regulation_tf")
 
     t = Tuning(mass_kg, kcl_n_per_m, bcl_n_s_per_m)
     return control.tf([-1.0], [mass_kg, t.bcl_n_s_per_m, t.kcl_n_per_m])
