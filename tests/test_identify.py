@@ -278,3 +278,17 @@ def test_a_table_in_any_column_order_and_delimiter_reads_and_says_what_it_matche
     assert main(["table", "show", str(tmp_path / "bad.csv")]) == 2
     err = capsys.readouterr().err
     assert f"bad.csv:{k + 1}" in err and "pneu table fit" in err, err
+
+
+def test_output_paths_are_checked_before_the_work_starts(tmp_path, capsys):
+    # a log path that does not exist is not reached: the unwritable output fails first
+    (tmp_path / "f.txt").write_text("")
+    rc = main(["identify", str(tmp_path / "none.csv"), "--bench", "abry16_realistic", "--fit", "friction",
+               "--out", str(tmp_path / "f.txt" / "sub")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "cannot create the folder" in err and "f.txt" in err
+    assert main(["identify", "plan", "--bench", "abry16_realistic", "--fit", "friction", str(tmp_path / "no" / "p.toml")]) == 2
+    assert "no folder" in capsys.readouterr().err
+    assert main(["run", "abry16_test1", "--csv", str(tmp_path / "no" / "x.csv")]) == 2
+    captured = capsys.readouterr()
+    assert "no folder" in captured.err and "Kcl" not in captured.out  # refused before the run

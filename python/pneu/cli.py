@@ -67,6 +67,27 @@ def _log_rate(s: str) -> float:
     return v
 
 
+def _writable(cmd: str, files: list[str | None], folders: list[str | None] = []) -> bool:
+    """Checks output paths before a run: each file's folder exists and the file is not a
+    folder; each folder can be created. Prints a one-line error naming the path if not."""
+    for f in filter(None, files):
+        p = Path(f)
+        parent = p.parent if str(p.parent) else Path(".")
+        if p.is_dir():
+            print(f"pneu {cmd}: cannot write {f}: it is a folder", file=sys.stderr)
+            return False
+        if not parent.is_dir():
+            print(f"pneu {cmd}: cannot write {f}: no folder {parent}", file=sys.stderr)
+            return False
+    for d in filter(None, folders):
+        try:
+            Path(d).mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            print(f"pneu {cmd}: cannot create the folder {d}: {e}", file=sys.stderr)
+            return False
+    return True
+
+
 def _write_json(path: Path, data: object) -> None:
     _pneu.write_text(path, json.dumps(data, indent=2, allow_nan=False, default=str))
 
@@ -120,6 +141,9 @@ def _run(args: argparse.Namespace) -> int:
     from pneu.files import Bench, Scenario
     from pneu.results import simulate
 
+    # the output paths first: a path that cannot be written fails before the run, not after
+    if not _writable("run", [args.csv, args.mcap], [args.out]):
+        return 2
     try:
         sc = Scenario.load(args.scenario)
         bench = Bench.load(args.bench) if args.bench else None
@@ -219,6 +243,10 @@ def _identify(args: argparse.Namespace) -> int:
     from pneu.identify import identify, plan
 
     what = args.args
+    if what[0] != "plan" and not _writable("identify", [], [args.out]):
+        return 2
+    if what[0] == "plan" and len(what) == 2 and not _writable("identify plan", [what[1]]):
+        return 2
     try:
         b = Bench.load(args.bench)
         if what[0] == "plan":
