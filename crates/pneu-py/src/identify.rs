@@ -13,6 +13,19 @@ use pneu_sim::identify::subsets::subsets;
 use crate::error;
 use crate::sim::{PyTrace, bench_of, to_json};
 
+/// The rows of a 2-D array, owned (the threads of a Jacobian take them).
+fn rows_of(values: &PyReadonlyArray2<'_, f64>) -> Vec<Vec<f64>> {
+    values.as_array().rows().into_iter().map(|r| r.to_vec()).collect()
+}
+
+/// Equal-length residual vectors as one array, a row each.
+fn stack<'py>(py: Python<'py>, rows: Vec<Vec<f64>>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let (m, n) = (rows.len(), rows.first().map_or(0, Vec::len));
+    numpy::ndarray::Array2::from_shape_vec((m, n), rows.into_iter().flatten().collect())
+        .map(|a| a.into_pyarray(py))
+        .map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
 /// A log ready to replay on variants of one bench (`pneu_sim::identify::replay::Replayer`).
 #[pyclass(name = "Replayer", frozen, module = "pneu._pneu")]
 pub struct PyReplayer {
@@ -127,14 +140,9 @@ impl PyReplayer {
         threads: usize,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let p: Vec<&str> = paths.iter().map(String::as_str).collect();
-        let rows: Vec<Vec<f64>> = values.as_array().rows().into_iter().map(|r| r.to_vec()).collect();
+        let rows = rows_of(&values);
         let out = py.detach(|| self.inner.residuals_many(&p, &rows, threads));
-        let out: Vec<Vec<f64>> = out.into_iter().collect::<Result<_, _>>().map_err(error::sim)?;
-        let n = out.first().map_or(0, Vec::len);
-        let flat: Vec<f64> = out.into_iter().flatten().collect();
-        numpy::ndarray::Array2::from_shape_vec((rows.len(), n), flat)
-            .map(|a| a.into_pyarray(py))
-            .map_err(|e| PyValueError::new_err(e.to_string()))
+        stack(py, out.into_iter().collect::<Result<_, _>>().map_err(error::sim)?)
     }
 
     /// The replay with the numbers at `paths` set to `values`: `{"time_s", "valid",
@@ -219,13 +227,8 @@ impl PyForceBalance {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let _ = threads;
         let p: Vec<&str> = paths.iter().map(String::as_str).collect();
-        let rows: Vec<Vec<f64>> = values.as_array().rows().into_iter().map(|r| r.to_vec()).collect();
-        let out: Vec<Vec<f64>> =
-            rows.iter().map(|r| self.inner.residuals(&p, r)).collect::<Result<_, _>>().map_err(error::sim)?;
-        let n = out.first().map_or(0, Vec::len);
-        numpy::ndarray::Array2::from_shape_vec((rows.len(), n), out.into_iter().flatten().collect())
-            .map(|a| a.into_pyarray(py))
-            .map_err(|e| PyValueError::new_err(e.to_string()))
+        let out = rows_of(&values).iter().map(|r| self.inner.residuals(&p, r)).collect::<Result<_, _>>();
+        stack(py, out.map_err(error::sim)?)
     }
 }
 

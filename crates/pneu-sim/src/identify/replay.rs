@@ -113,23 +113,26 @@ struct Recorded<'a> {
     a: &'a [f64],
 }
 
+impl Recorded<'_> {
+    /// The sample index at or before `t_s`, the next one, and the fraction between them.
+    fn at(&self, t_s: f64) -> (usize, usize, f64) {
+        let u = ((t_s - self.t0) / self.ts).max(0.0);
+        let k = (u.floor() as usize).min(self.y.len() - 1);
+        (k, (k + 1).min(self.y.len() - 1), (u - k as f64).clamp(0.0, 1.0))
+    }
+}
+
 impl ForceSource for Recorded<'_> {
     /// The recorded force, linear between samples, and its slope.
     fn force_at(&self, t_s: f64) -> (f64, f64) {
-        let u = ((t_s - self.t0) / self.ts).max(0.0);
-        let k = (u.floor() as usize).min(self.y.len() - 1);
-        let k1 = (k + 1).min(self.y.len() - 1);
-        let f = (u - k as f64).clamp(0.0, 1.0);
+        let (k, k1, f) = self.at(t_s);
         (self.y[k] + (self.y[k1] - self.y[k]) * f, (self.y[k1] - self.y[k]) / self.ts)
     }
 }
 
 impl MotionSource for Recorded<'_> {
     fn motion_at(&self, t_s: f64) -> (f64, f64, f64) {
-        let u = ((t_s - self.t0) / self.ts).max(0.0);
-        let k = (u.floor() as usize).min(self.y.len() - 1);
-        let k1 = (k + 1).min(self.y.len() - 1);
-        let f = (u - k as f64).clamp(0.0, 1.0);
+        let (k, k1, f) = self.at(t_s);
         let lerp = |s: &[f64]| s[k] + (s[k1] - s[k]) * f;
         (lerp(self.y), lerp(self.v), self.a[k])
     }
