@@ -13,7 +13,7 @@ from pneu.params import BacksteppingParams, PredictiveParams
 
 def test_backstepping_step_and_faults():
     c = pneu.Backstepping()
-    o = c.step(0.0, 0.0, 4e5, 4e5, kd_n_per_m=3e5)
+    o = c.step(0.0, 0.0, 4e5, 4e5, ref_stiffness_n_per_m=3e5)
     assert o.fault_bits == 0 and abs(o.z3_n) < 1e-9  # at rest on target with equal pressures
     bad = c.step(float("nan"), 0.0, 4e5, 4e5)
     assert bad.fault_bits & 1 and bad.qm_p_kg_s == 0.0 and bad.qm_n_kg_s == 0.0  # safe command
@@ -89,12 +89,42 @@ def test_parity_python_stepped_controller_reproduces_the_rust_runner():
     c2 = pneu.Backstepping()
     c2.set_tuning(5e5)
     z = np.zeros(n)
-    out = c2.step_many(a["meas_position_m"][:n].copy(), a["meas_velocity_m_s"][:n].copy(),
-                       a["meas_pressure_p_pa"][:n].copy(), a["meas_pressure_n_pa"][:n].copy(),
-                       a["ref_position_m"][:n].copy(), z, z, z, a["ref_stiffness_n_per_m"][:n].copy(), z)
+    out = c2.step_many(a["meas_position_m"][:n], a["meas_velocity_m_s"][:n],
+                       a["meas_pressure_p_pa"][:n], a["meas_pressure_n_pa"][:n],
+                       a["ref_position_m"][:n], z, z, z, a["ref_stiffness_n_per_m"][:n], z)
     assert np.array_equal(out["qm_p_kg_s"], a["qm_p_kg_s"][:n])
-    with pytest.raises(ValueError, match="length"):
+    # named as the trace columns, the reference derivatives defaulted as in step: the same
+    c3 = pneu.Backstepping()
+    c3.set_tuning(5e5)
+    named = c3.step_many(position_m=a["meas_position_m"][:n], velocity_m_s=a["meas_velocity_m_s"][:n],
+                         pressure_p_pa=a["meas_pressure_p_pa"][:n], pressure_n_pa=a["meas_pressure_n_pa"][:n],
+                         ref_position_m=a["ref_position_m"][:n], ref_stiffness_n_per_m=a["ref_stiffness_n_per_m"][:n])
+    assert np.array_equal(named["qm_p_kg_s"], a["qm_p_kg_s"][:n])
+    with pytest.raises(ValueError, match="ref_stiffness_rate_n_per_m_s has 3"):
         c2.step_many(z, z, z, z, z, z, z, z, z, np.zeros(3))
+
+
+def test_step_many_defaults_are_step_defaults():
+    import inspect
+
+    # step's defaults are in its Rust signature, step_many's in Python: held equal here
+    step = inspect.signature(pneu._pneu.Backstepping.step).parameters
+    many = inspect.signature(pneu.Backstepping.step_many).parameters
+    assert list(step) == list(many)
+    assert all(step[k].default == many[k].default for k in step)
+    assert "ref_stiffness_n_per_m" in step and step["ref_stiffness_n_per_m"].default == 3e5
+
+
+def test_fault_flags_are_named_in_python_and_rust():
+    assert [(f.name, f.value) for f in pneu.Fault] == pneu._pneu.fault_flags()
+    o = pneu.Backstepping().step(float("nan"), 0.0, 4e5, -1.0)
+    f = pneu.Fault(o.fault_bits)
+    assert f == pneu.Fault.NON_FINITE_MEASUREMENT | pneu.Fault.PRESSURE_OUT_OF_RANGE
+    assert pneu.Fault.NON_FINITE_MEASUREMENT in f
+    # the output's repr names the flags (Rust's Debug of Fault)
+    assert repr(o).startswith("BacksteppingOutput(qm_p_kg_s=0.0, ") and "voltage_p_v=nan" in repr(o)
+    assert repr(o).endswith("saturated=False, fault=Fault(NON_FINITE_MEASUREMENT | PRESSURE_OUT_OF_RANGE))")
+    assert "fault=Fault(NONE)" in repr(pneu.Backstepping().step(0.0, 0.0, 4e5, 4e5))
 
 
 def test_zheng16_models_from_python():

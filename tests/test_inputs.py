@@ -12,16 +12,18 @@ def _args(n=5, dtype=np.float64):
     return [z] * 10
 
 
-def test_step_many_rejects_wrong_dtype_shape_and_length():
+def test_step_many_takes_array_likes_and_rejects_wrong_shape_and_length():
     c = pneu.Backstepping()
-    with pytest.raises(TypeError):
-        c.step_many(*_args(dtype=np.int64))
+    # integers and lists are array-likes: converted to float64, the same result as floats
+    ints = c.step_many(*_args(dtype=np.int64))
+    floats = pneu.Backstepping().step_many(*[list(map(float, a)) for a in _args()])
+    assert all(np.array_equal(ints[k], floats[k], equal_nan=True) for k in floats)
     two_d = np.zeros((3, 2))
-    with pytest.raises(TypeError):
+    with pytest.raises(ValueError, match="position_m must be one-dimensional"):
         c.step_many(two_d, *_args(3)[1:])
-    with pytest.raises(ValueError, match="length"):
+    with pytest.raises(ValueError, match="length of position_m"):
         c.step_many(np.zeros(4), *_args(5)[1:])
-    with pytest.raises(TypeError):
+    with pytest.raises(ValueError, match="could not convert"):
         c.step_many("not an array", *_args()[1:])
 
 

@@ -20,7 +20,7 @@ def test_version_and_licence_files():
 
 @pytest.mark.parametrize("module, call, extra", [
     ("pandas", lambda: pneu.simulate("abry16_test2").to_pandas(), "pandas"),
-    ("control", lambda: pneu.regulation_tf(5e5), "control"),
+    ("control", lambda: pneu.regulation_tf(125.0, 5e5), "control"),
     ("scipy", lambda: pneu.identify(pneu.simulate("abry16_test2"), "abry16_realistic", "friction"), "identify"),
     ("matplotlib", lambda: pneu.simulate("abry16_test2").plot(), "plot"),
 ])

@@ -16,6 +16,8 @@ def test_sim_result_labels_units_pandas_and_plot(tmp_path):
     pd = pytest.importorskip("pandas")
     df = r.to_pandas()
     assert isinstance(df, pd.DataFrame) and df.index.name == "time_s" and len(df) == len(r)
+    assert df.attrs["units"]["pressure_p_pa"] == "Pa" and df.attrs["units"]["time_s"] == "s"
+    assert set(df.attrs["units"]) == {"time_s", *df.columns}
     pytest.importorskip("matplotlib")
     import matplotlib
 
@@ -26,15 +28,47 @@ def test_sim_result_labels_units_pandas_and_plot(tmp_path):
     assert (tmp_path / "r.csv").read_text().startswith("time_s,")
 
 
+def test_sim_result_is_python_control_like_pickles_and_iterates():
+    import pickle
+
+    r = pneu.simulate("abry16_test2")
+    assert r.time is r.time_s and r.time[1] - r.time[0] == pytest.approx(2e-3)
+    assert r.output_labels == ["meas_position_m", "meas_velocity_m_s", "meas_pressure_p_pa", "meas_pressure_n_pa"]
+    assert r.outputs.shape == (4, len(r)) and np.array_equal(r.outputs[0], r["meas_position_m"])
+    assert r.state_labels[:2] == ["position_m", "velocity_m_s"] and r.states.shape == (8, len(r))
+    assert r.input_labels == ["voltage_p_v", "voltage_n_v"] and r.inputs.shape == (2, len(r))
+    # DataFrame habits: len is samples, iteration gives the names (time first), dict() works
+    names = list(r)
+    assert names[0] == "time_s" and names[1:] == [s.name for s in r.signals]
+    assert list(dict(r.items())) == names and len(r) == 7500  # 15 s at 2 ms
+    with pytest.raises(TypeError, match="by signal name"):
+        r[0]  # type: ignore[index]
+    with pytest.raises(KeyError, match="no signal 'position_mm'"):
+        r["position_mm"]
+    assert repr(r).startswith("<SimResult 'abry16_test2': 7500 samples, t = 0 .. 14.998 s; 42 signals (state 8, ")
+    back = pickle.loads(pickle.dumps(r))
+    assert back.label == r.label and back.report == r.report and list(back) == names
+    assert all(np.array_equal(back[n], r[n], equal_nan=True) for n in names)
+    assert [(s.name, s.group) for s in back.signals] == [(s.name, s.group) for s in r.signals]
+    with pytest.raises(ValueError, match="position_mm"):
+        pneu.Trace.from_columns([0.0], [("position_mm", [1.0])])
+    with pytest.raises(ValueError, match="has 2 rows, time_s has 1"):
+        pneu.Trace.from_columns([0.0], [("position_m", [1.0, 2.0])])
+
+
 def test_regulation_transfer_function_is_eq_49():
     control = pytest.importorskip("control")
-    g = pneu.regulation_tf(5e5, mass_kg=125.0)
+    g = pneu.regulation_tf(125.0, 5e5)
+    assert isinstance(g, control.TransferFunction)
+    assert g.input_labels == ["fext_n"] and g.output_labels == ["z1_m"]
     # static gain -1/Kcl, eq. (50)
     assert control.dcgain(g) == pytest.approx(-1 / 5e5, rel=1e-12)
     wn, zeta, _ = control.damp(g, doprint=False)
     assert wn[0] == pytest.approx((5e5 / 125.0) ** 0.5, rel=1e-9)
     with pytest.raises(ValueError, match="bcl_n_s_per_m"):
-        pneu.regulation_tf(1e5, 6.8e3)
+        pneu.regulation_tf(125.0, 1e5, 6.8e3)
+    with pytest.raises(TypeError):
+        pneu.regulation_tf(5e5)  # type: ignore[call-arg]  # no silent default mass
 
 
 def test_sweep_runs_in_parallel_in_input_order():

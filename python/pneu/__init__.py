@@ -23,6 +23,7 @@ from pneu._pneu import (
     scenario_toml,
     shipped_scenario_names,
 )
+from pneu.faults import Fault
 from pneu.control import Backstepping, PidSpring, PredictiveController, Predictor, Spring
 from pneu import params
 from pneu.design import DesignMap, SpringRegion, design, spring
@@ -35,6 +36,7 @@ from pneu.tuning import regulation_tf
 
 __all__ = [
     "Backstepping",
+    "Fault",
     "Bench",
     "DesignMap",
     "Scenario",

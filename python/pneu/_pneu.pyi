@@ -69,6 +69,9 @@ class Trace:
     def arrays(self) -> dict[str, "numpy.typing.NDArray[numpy.float64]"]:
         """``{"time_s": ..., name: ...}`` as float64 arrays."""
     def __len__(self) -> int: ...
+    @staticmethod
+    def from_columns(time_s: list[float], columns: list[tuple[str, list[float]]]) -> Trace:
+        """A trace from named columns read back (a pickle); each name a signal pneu records."""
     def save_mcap(self, path: str | os.PathLike[str], metadata: dict[str, str] | None = None, every: int = 1) -> None:
         """Write as MCAP (JSON messages, one channel per group, ns times, zstd chunks, a
         ``pneu`` metadata record with the version, the units and ``metadata``), every
@@ -195,6 +198,9 @@ class BacksteppingOutput:
     voltage_p_v: float
     voltage_n_v: float
 
+def fault_flags() -> list[tuple[str, int]]:
+    """Every fault flag of pneu-core as ``(name, bit)``, in bit order."""
+
 @final
 class FlowTable:
     """Servovalve flow table (kg/s over absolute Pa × V), [Abry16] Sec. III-C, validated."""
@@ -217,9 +223,9 @@ class Backstepping:
     """[Abry16] controller (16)-(32) from ``pneu.params.BacksteppingParams`` JSON; see ``pneu.Backstepping``."""
 
     def __new__(cls, params_json: str, table: FlowTable | None = None) -> Self: ...
-    def step(self, y_m: float, v_m_s: float, p_p_pa: float, p_n_pa: float, yd_m: float = 0.0, vd_m_s: float = 0.0, ad_m_s2: float = 0.0, jd_m_s3: float = 0.0, kd_n_per_m: float = 3e5, dkd_n_per_m_s: float = 0.0) -> BacksteppingOutput:
+    def step(self, position_m: float, velocity_m_s: float, pressure_p_pa: float, pressure_n_pa: float, ref_position_m: float = 0.0, ref_velocity_m_s: float = 0.0, ref_acceleration_m_s2: float = 0.0, ref_jerk_m_s3: float = 0.0, ref_stiffness_n_per_m: float = 3e5, ref_stiffness_rate_n_per_m_s: float = 0.0) -> BacksteppingOutput:
         """One sample (SI, absolute Pa); bad measurements give the safe command and ``fault_bits``."""
-    def step_many(self, y_m: "numpy.typing.NDArray[numpy.float64]", v_m_s: "numpy.typing.NDArray[numpy.float64]", p_p_pa: "numpy.typing.NDArray[numpy.float64]", p_n_pa: "numpy.typing.NDArray[numpy.float64]", yd_m: "numpy.typing.NDArray[numpy.float64]", vd_m_s: "numpy.typing.NDArray[numpy.float64]", ad_m_s2: "numpy.typing.NDArray[numpy.float64]", jd_m_s3: "numpy.typing.NDArray[numpy.float64]", kd_n_per_m: "numpy.typing.NDArray[numpy.float64]", dkd_n_per_m_s: "numpy.typing.NDArray[numpy.float64]") -> dict[str, "numpy.typing.NDArray[numpy.float64]"]:
+    def step_many(self, position_m: "numpy.typing.NDArray[numpy.float64]", velocity_m_s: "numpy.typing.NDArray[numpy.float64]", pressure_p_pa: "numpy.typing.NDArray[numpy.float64]", pressure_n_pa: "numpy.typing.NDArray[numpy.float64]", ref_position_m: "numpy.typing.NDArray[numpy.float64]", ref_velocity_m_s: "numpy.typing.NDArray[numpy.float64]", ref_acceleration_m_s2: "numpy.typing.NDArray[numpy.float64]", ref_jerk_m_s3: "numpy.typing.NDArray[numpy.float64]", ref_stiffness_n_per_m: "numpy.typing.NDArray[numpy.float64]", ref_stiffness_rate_n_per_m_s: "numpy.typing.NDArray[numpy.float64]") -> dict[str, "numpy.typing.NDArray[numpy.float64]"]:
         """A whole log in one call (GIL released)."""
     def set_tuning(self, kcl_n_per_m: float, bcl_n_s_per_m: float | None = None) -> None:
         """Change ``(Kcl, Bcl)`` between samples, validated by (43)."""
@@ -235,7 +241,7 @@ class PredictiveController:
     """[Zheng16] predictive on/off valve controller."""
 
     def __new__(cls, params_json: str) -> Self: ...
-    def update(self, x_m: float, v_m_s: float, pa_pa: float, pb_pa: float, k_n_per_m: float, xe_m: float) -> tuple[int, int, int]:
+    def update(self, position_m: float, velocity_m_s: float, pressure_p_pa: float, pressure_n_pa: float, spring_stiffness_n_per_m: float, spring_equilibrium_m: float) -> tuple[int, int, int]:
         """``(valve_a, valve_b, fault_bits)``, valves 1 supply, 0 closed, -1 exhaust."""
     def target_masses_kg(self) -> tuple[float, float]: ...
 
@@ -243,7 +249,7 @@ class PidSpring:
     """[Zheng16] PID force-loop spring."""
 
     def __new__(cls, params_json: str) -> Self: ...
-    def step(self, x_m: float, v_m_s: float, pa_pa: float, pb_pa: float, k_n_per_m: float, xe_m: float) -> tuple[float, float, float, float, int]:
+    def step(self, position_m: float, velocity_m_s: float, pressure_p_pa: float, pressure_n_pa: float, spring_stiffness_n_per_m: float, spring_equilibrium_m: float) -> tuple[float, float, float, float, int]:
         """``(command, voltage_v, desired_force_n, force_n, fault_bits)``."""
 
 class Predictor:

@@ -8,6 +8,9 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+import numpy.typing as npt
+
 from pneu import _pneu
 from pneu.params import (
     BacksteppingParams,
@@ -25,6 +28,33 @@ class Backstepping(_pneu.Backstepping):
 
     def __new__(cls, params: Any = None, table: _pneu.FlowTable | None = None) -> "Backstepping":
         return super().__new__(cls, to_json(params if params is not None else BacksteppingParams()), table)
+
+    def step_many(  # type: ignore[override]
+        self,
+        position_m: npt.ArrayLike,
+        velocity_m_s: npt.ArrayLike,
+        pressure_p_pa: npt.ArrayLike,
+        pressure_n_pa: npt.ArrayLike,
+        ref_position_m: npt.ArrayLike = 0.0,
+        ref_velocity_m_s: npt.ArrayLike = 0.0,
+        ref_acceleration_m_s2: npt.ArrayLike = 0.0,
+        ref_jerk_m_s3: npt.ArrayLike = 0.0,
+        ref_stiffness_n_per_m: npt.ArrayLike = 3e5,
+        ref_stiffness_rate_n_per_m_s: npt.ArrayLike = 0.0,
+    ) -> dict[str, npt.NDArray[np.float64]]:
+        """:meth:`step` over a whole log in one call (the GIL released): array-likes of one
+        length (lists, arrays, a scalar broadcast), named and defaulted as in :meth:`step`
+        and as the trace columns are named (``position_m``, ``ref_stiffness_n_per_m``).
+        Returns ``{term: array}`` for the law's terms (``qm_p_kg_s`` ... ``fault_bits``) and
+        the voltages (NaN without a flow table)."""
+        args = [position_m, velocity_m_s, pressure_p_pa, pressure_n_pa, ref_position_m, ref_velocity_m_s,
+                ref_acceleration_m_s2, ref_jerk_m_s3, ref_stiffness_n_per_m, ref_stiffness_rate_n_per_m_s]
+        arrays = [np.asarray(a, dtype=np.float64) for a in args]
+        n = arrays[0].shape
+        if len(n) != 1:
+            raise ValueError(f"position_m must be one-dimensional, got shape {n}")
+        cols = [np.ascontiguousarray(np.broadcast_to(a, n)) if a.ndim == 0 else np.ascontiguousarray(a) for a in arrays]
+        return super().step_many(*cols)  # type: ignore[no-any-return]
 
 
 class PredictiveController(_pneu.PredictiveController):

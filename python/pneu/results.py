@@ -6,7 +6,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
-from typing import TYPE_CHECKING, Any, Union
+from typing import TYPE_CHECKING, Any, Iterator, Union
 
 import numpy as np
 
@@ -33,7 +33,20 @@ class Signal:
 
 
 class SimResult:
-    """A simulation run: ``time_s``, named signals as float64 arrays, labels with units."""
+    """A simulation run, in the habits of python-control's ``TimeResponseData`` and of a
+    pandas ``DataFrame``.
+
+    - ``time`` (alias ``time_s``): the sample times (s), one row per controller sample.
+    - ``run["position_m"]``: any signal as a float64 array; ``signals`` lists them with unit
+      and group; every name ends in its unit (``_m``, ``_pa`` absolute, ``_n_per_m``, ...).
+    - ``outputs``/``output_labels``: what the controller measured (``meas_*``);
+      ``states``/``state_labels``: the plant's state (position, velocity, pressures,
+      temperatures, forces); ``inputs``/``input_labels``: the commands sent to the valves.
+      Each is a ``(signals, samples)`` array, as in python-control.
+    - ``len(run)`` is the number of samples and ``iter(run)`` gives the signal names, as for
+      a DataFrame; ``keys()``/``items()`` as for a dict.
+    - ``to_pandas()``, ``plot()``, ``save_mcap()``, ``save_csv()``; it pickles.
+    """
 
     def __init__(self, trace: _pneu.Trace, label: str = "") -> None:
         self.trace = trace
@@ -44,22 +57,99 @@ class SimResult:
         #: the run's report (metrics of its windows, notes, bench and scenario hashes)
         self.report: dict[str, Any] = {}
 
-    def __getitem__(self, name: str) -> np.ndarray:
-        return self._arrays[name]
+    # python-control's names
+    @property
+    def time(self) -> np.ndarray:
+        """Sample times (s)."""
+        return self.time_s
 
-    def __contains__(self, name: str) -> bool:
+    def _group(self, group: str) -> list[str]:
+        return [s.name for s in self.signals if s.group == group]
+
+    @property
+    def output_labels(self) -> list[str]:
+        """Names of the measured signals (what the controller saw)."""
+        return self._group("measurement")
+
+    @property
+    def outputs(self) -> np.ndarray:
+        """The measured signals, ``(len(output_labels), len(run))``."""
+        return np.array([self._arrays[n] for n in self.output_labels])
+
+    @property
+    def state_labels(self) -> list[str]:
+        """Names of the plant's state signals."""
+        return self._group("state")
+
+    @property
+    def states(self) -> np.ndarray:
+        """The plant's state signals, ``(len(state_labels), len(run))``."""
+        return np.array([self._arrays[n] for n in self.state_labels])
+
+    @property
+    def input_labels(self) -> list[str]:
+        """Names of the command signals (valve voltages or positions)."""
+        return self._group("command")
+
+    @property
+    def inputs(self) -> np.ndarray:
+        """The commands sent, ``(len(input_labels), len(run))``."""
+        return np.array([self._arrays[n] for n in self.input_labels])
+
+    def units(self) -> dict[str, str]:
+        """``{signal name: unit}``, ``time_s`` included."""
+        return {"time_s": "s", **{s.name: s.unit for s in self.signals}}
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if not isinstance(name, str):
+            raise TypeError(f"index a SimResult by signal name (one of run.keys()), not {type(name).__name__}; "
+                            "for sample i use run[name][i]")
+        try:
+            return self._arrays[name]
+        except KeyError:
+            raise KeyError(f"no signal {name!r} in this run; it has {', '.join(self.keys())}") from None
+
+    def __contains__(self, name: object) -> bool:
         return name in self._arrays
 
     def __len__(self) -> int:
         return len(self.time_s)
 
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.keys())
+
+    def keys(self) -> list[str]:
+        """Signal names, ``time_s`` first."""
+        return ["time_s", *(s.name for s in self.signals)]
+
+    def items(self) -> Iterator[tuple[str, np.ndarray]]:
+        """``(name, array)`` pairs, ``time_s`` first."""
+        return ((n, self._arrays[n]) for n in self.keys())
+
+    def __repr__(self) -> str:
+        n = len(self)
+        span = f", t = {self.time_s[0]:g} .. {self.time_s[-1]:g} s" if n else ""
+        groups: dict[str, int] = {}
+        for s in self.signals:
+            groups[s.group] = groups.get(s.group, 0) + 1
+        g = ", ".join(f"{k} {v}" for k, v in groups.items())
+        return f"<SimResult {self.label!r}: {n} samples{span}; {len(self.signals)} signals ({g})>"
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        cols = [(s.name, self._arrays[s.name]) for s in self.signals]
+        return (_restore, (self.label, self.report, self.time_s, cols))
+
     def to_pandas(self) -> Any:
-        """A ``pandas.DataFrame`` indexed by ``time_s`` (needs the ``pandas`` extra)."""
+        """A ``pandas.DataFrame`` indexed by ``time_s``, one column per signal; the units are
+        in ``df.attrs["units"]`` (``{column: unit}``). Needs the ``pandas`` extra."""
         from pneu._optional import require
 
         pd: Any = require("pandas", "SimResult.to_pandas")
 
-        return pd.DataFrame({s.name: self._arrays[s.name] for s in self.signals}, index=pd.Index(self.time_s, name="time_s"))
+        df = pd.DataFrame({s.name: self._arrays[s.name] for s in self.signals}, index=pd.Index(self.time_s, name="time_s"))
+        df.attrs["units"] = self.units()
+        df.attrs["label"] = self.label
+        return df
 
     def plot(self, names: list[str] | None = None, ax: Any = None) -> Any:
         """Plot signals against time, one axis per unit (needs the ``plot`` extra); returns the axes."""
@@ -75,21 +165,30 @@ class SimResult:
         for a, u in zip(ax, units):
             for n in names:
                 if unit_of(n) == u:
-                    a.plot(self.time_s, self._arrays[n], label=n)
-            a.set_ylabel(f"[{u}]")
-            a.legend(loc="upper right")
+                    a.plot(self.time_s, self[n], label=n)
+            a.set_ylabel(f"[{u}]" if u else "[-]")
+            a.legend(loc="best")
         ax[-1].set_xlabel("t [s]")
+        if self.label:
+            ax[0].set_title(self.label)
         return ax
 
-    def save_mcap(self, path: str, metadata: dict[str, str] | None = None, every: int = 1) -> None:
+    def save_mcap(self, path: PathLike, metadata: dict[str, str] | None = None, every: int = 1) -> None:
         """Write the run as MCAP (atomically, zstd chunks); ``metadata`` (e.g. the bench and
         scenario as TOML) goes into its ``pneu`` metadata record beside the version and units;
         ``every`` keeps every n-th sample."""
-        self.trace.save_mcap(path, metadata, every)
+        self.trace.save_mcap(os.fspath(path), metadata, every)
 
-    def save_csv(self, path: str, every: int = 1) -> None:
+    def save_csv(self, path: PathLike, every: int = 1) -> None:
         """Write the run as CSV (atomically), every ``every``-th sample."""
-        self.trace.save_csv(path, every)
+        self.trace.save_csv(os.fspath(path), every)
+
+
+def _restore(label: str, report: dict[str, Any], time_s: np.ndarray, cols: list[tuple[str, np.ndarray]]) -> SimResult:
+    """Unpickles a :class:`SimResult` (a Rust trace rebuilt from its columns)."""
+    r = SimResult(_pneu.Trace.from_columns(time_s.tolist(), [(n, c.tolist()) for n, c in cols]), label)
+    r.report = report
+    return r
 
 
 def simulate(

@@ -60,6 +60,43 @@ impl PyBacksteppingOutput {
     }
 }
 
+/// A float as Python prints it (`nan`, `inf`, shortest round-trip digits).
+fn py_float(x: f64) -> String {
+    match x {
+        x if x.is_nan() => "nan".into(),
+        x if x.is_infinite() => (if x > 0.0 { "inf" } else { "-inf" }).into(),
+        x => format!("{x:?}"),
+    }
+}
+
+#[pymethods]
+impl PyBacksteppingOutput {
+    fn __repr__(&self) -> String {
+        let f = |x: f64| py_float(x);
+        format!(
+            "BacksteppingOutput(qm_p_kg_s={}, qm_n_kg_s={}, qm_a_kg_s={}, qm_t_kg_s={}, z1_m={}, z3_n={}, \
+             kpneu_n_per_m={}, voltage_p_v={}, voltage_n_v={}, saturated={}, fault={:?})",
+            f(self.qm_p_kg_s),
+            f(self.qm_n_kg_s),
+            f(self.qm_a_kg_s),
+            f(self.qm_t_kg_s),
+            f(self.z1_m),
+            f(self.z3_n),
+            f(self.kpneu_n_per_m),
+            f(self.voltage_p_v),
+            f(self.voltage_n_v),
+            if self.saturated { "True" } else { "False" },
+            pneu_core::control::Fault::from_bits(self.fault_bits)
+        )
+    }
+}
+
+/// `[(name, bit), ...]`: every fault flag of pneu-core, in bit order.
+#[pyfunction]
+fn fault_flags() -> Vec<(&'static str, u8)> {
+    pneu_core::control::Fault::FLAGS.iter().map(|(n, f)| (*n, f.bits())).collect()
+}
+
 enum Law {
     Flows(Backstepping<f64>),
     Servo(ServoController<f64, Vec<f64>>),
@@ -111,62 +148,86 @@ impl PyBackstepping {
     }
 
     /// One sample (SI, absolute Pa). Never raises on bad measurements: see `fault_bits`.
-    #[pyo3(signature = (y_m, v_m_s, p_p_pa, p_n_pa, yd_m=0.0, vd_m_s=0.0, ad_m_s2=0.0, jd_m_s3=0.0, kd_n_per_m=3e5, dkd_n_per_m_s=0.0))]
+    #[pyo3(signature = (position_m, velocity_m_s, pressure_p_pa, pressure_n_pa, ref_position_m=0.0, ref_velocity_m_s=0.0, ref_acceleration_m_s2=0.0, ref_jerk_m_s3=0.0, ref_stiffness_n_per_m=3e5, ref_stiffness_rate_n_per_m_s=0.0))]
     #[allow(clippy::too_many_arguments)]
     fn step(
         &mut self,
-        y_m: f64,
-        v_m_s: f64,
-        p_p_pa: f64,
-        p_n_pa: f64,
-        yd_m: f64,
-        vd_m_s: f64,
-        ad_m_s2: f64,
-        jd_m_s3: f64,
-        kd_n_per_m: f64,
-        dkd_n_per_m_s: f64,
+        position_m: f64,
+        velocity_m_s: f64,
+        pressure_p_pa: f64,
+        pressure_n_pa: f64,
+        ref_position_m: f64,
+        ref_velocity_m_s: f64,
+        ref_acceleration_m_s2: f64,
+        ref_jerk_m_s3: f64,
+        ref_stiffness_n_per_m: f64,
+        ref_stiffness_rate_n_per_m_s: f64,
     ) -> PyBacksteppingOutput {
         let r = Reference {
-            position_m: yd_m,
-            velocity_m_s: vd_m_s,
-            acceleration_m_s2: ad_m_s2,
-            jerk_m_s3: jd_m_s3,
-            stiffness_n_per_m: kd_n_per_m,
-            stiffness_rate_n_per_m_s: dkd_n_per_m_s,
+            position_m: ref_position_m,
+            velocity_m_s: ref_velocity_m_s,
+            acceleration_m_s2: ref_acceleration_m_s2,
+            jerk_m_s3: ref_jerk_m_s3,
+            stiffness_n_per_m: ref_stiffness_n_per_m,
+            stiffness_rate_n_per_m_s: ref_stiffness_rate_n_per_m_s,
         };
-        let (o, u) = self.step_raw(&meas(y_m, v_m_s, p_p_pa, p_n_pa), &r);
+        let (o, u) = self.step_raw(&meas(position_m, velocity_m_s, pressure_p_pa, pressure_n_pa), &r);
         PyBacksteppingOutput::new(&o, u)
     }
 
     /// Runs a whole log through the controller: arrays of equal length in, a dict of arrays
     /// out (`qm_p_kg_s`, `qm_n_kg_s`, `qm_a_kg_s`, `qm_t_kg_s`, `z1_m` ... `voltage_n_v`,
     /// `fault_bits`). Releases the GIL.
-    #[pyo3(signature = (y_m, v_m_s, p_p_pa, p_n_pa, yd_m, vd_m_s, ad_m_s2, jd_m_s3, kd_n_per_m, dkd_n_per_m_s))]
+    #[pyo3(signature = (position_m, velocity_m_s, pressure_p_pa, pressure_n_pa, ref_position_m, ref_velocity_m_s, ref_acceleration_m_s2, ref_jerk_m_s3, ref_stiffness_n_per_m, ref_stiffness_rate_n_per_m_s))]
     #[allow(clippy::too_many_arguments)]
     fn step_many<'py>(
         &mut self,
         py: Python<'py>,
-        y_m: PyReadonlyArray1<'py, f64>,
-        v_m_s: PyReadonlyArray1<'py, f64>,
-        p_p_pa: PyReadonlyArray1<'py, f64>,
-        p_n_pa: PyReadonlyArray1<'py, f64>,
-        yd_m: PyReadonlyArray1<'py, f64>,
-        vd_m_s: PyReadonlyArray1<'py, f64>,
-        ad_m_s2: PyReadonlyArray1<'py, f64>,
-        jd_m_s3: PyReadonlyArray1<'py, f64>,
-        kd_n_per_m: PyReadonlyArray1<'py, f64>,
-        dkd_n_per_m_s: PyReadonlyArray1<'py, f64>,
+        position_m: PyReadonlyArray1<'py, f64>,
+        velocity_m_s: PyReadonlyArray1<'py, f64>,
+        pressure_p_pa: PyReadonlyArray1<'py, f64>,
+        pressure_n_pa: PyReadonlyArray1<'py, f64>,
+        ref_position_m: PyReadonlyArray1<'py, f64>,
+        ref_velocity_m_s: PyReadonlyArray1<'py, f64>,
+        ref_acceleration_m_s2: PyReadonlyArray1<'py, f64>,
+        ref_jerk_m_s3: PyReadonlyArray1<'py, f64>,
+        ref_stiffness_n_per_m: PyReadonlyArray1<'py, f64>,
+        ref_stiffness_rate_n_per_m_s: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let cols = [&y_m, &v_m_s, &p_p_pa, &p_n_pa, &yd_m, &vd_m_s, &ad_m_s2, &jd_m_s3, &kd_n_per_m, &dkd_n_per_m_s];
+        let cols = [
+            &position_m,
+            &velocity_m_s,
+            &pressure_p_pa,
+            &pressure_n_pa,
+            &ref_position_m,
+            &ref_velocity_m_s,
+            &ref_acceleration_m_s2,
+            &ref_jerk_m_s3,
+            &ref_stiffness_n_per_m,
+            &ref_stiffness_rate_n_per_m_s,
+        ];
         let slices: Vec<&[f64]> = cols
             .iter()
             .map(|a| a.as_slice())
             .collect::<Result<_, _>>()
             .map_err(|e| PyValueError::new_err(format!("arrays must be contiguous float64: {e}")))?;
         let n = slices[0].len();
+        const ARGS: [&str; 10] = [
+            "position_m",
+            "velocity_m_s",
+            "pressure_p_pa",
+            "pressure_n_pa",
+            "ref_position_m",
+            "ref_velocity_m_s",
+            "ref_acceleration_m_s2",
+            "ref_jerk_m_s3",
+            "ref_stiffness_n_per_m",
+            "ref_stiffness_rate_n_per_m_s",
+        ];
         if let Some(bad) = slices.iter().position(|s| s.len() != n) {
             return Err(PyValueError::new_err(format!(
-                "all arrays must have length {n}; argument {bad} has {}",
+                "all arrays must have the length of position_m ({n}); {} has {}",
+                ARGS[bad],
                 slices[bad].len()
             )));
         }
@@ -242,9 +303,20 @@ impl PyPredictive {
 
     /// One control period: returns `(valve_a, valve_b, fault_bits)` with valves coded
     /// 1 = supply, 0 = closed, -1 = exhaust.
-    fn update(&mut self, x_m: f64, v_m_s: f64, pa_pa: f64, pb_pa: f64, k_n_per_m: f64, xe_m: f64) -> (i8, i8, u8) {
-        let m = Measurement { position_m: x_m, velocity_m_s: v_m_s, pressure_p_pa: pa_pa, pressure_n_pa: pb_pa };
-        let o = self.0.update(&m, &SpringCommand { stiffness_n_per_m: k_n_per_m, equilibrium_m: xe_m });
+    fn update(
+        &mut self,
+        position_m: f64,
+        velocity_m_s: f64,
+        pressure_p_pa: f64,
+        pressure_n_pa: f64,
+        spring_stiffness_n_per_m: f64,
+        spring_equilibrium_m: f64,
+    ) -> (i8, i8, u8) {
+        let m = Measurement { position_m, velocity_m_s, pressure_p_pa, pressure_n_pa };
+        let o = self.0.update(
+            &m,
+            &SpringCommand { stiffness_n_per_m: spring_stiffness_n_per_m, equilibrium_m: spring_equilibrium_m },
+        );
         (o.a.valve.code(), o.b.valve.code(), o.fault.bits())
     }
 
@@ -270,15 +342,18 @@ impl PyPidSpring {
     /// One sample: `(command, voltage_v, desired_force_n, force_n, fault_bits)`.
     fn step(
         &mut self,
-        x_m: f64,
-        v_m_s: f64,
-        pa_pa: f64,
-        pb_pa: f64,
-        k_n_per_m: f64,
-        xe_m: f64,
+        position_m: f64,
+        velocity_m_s: f64,
+        pressure_p_pa: f64,
+        pressure_n_pa: f64,
+        spring_stiffness_n_per_m: f64,
+        spring_equilibrium_m: f64,
     ) -> (f64, f64, f64, f64, u8) {
-        let m = Measurement { position_m: x_m, velocity_m_s: v_m_s, pressure_p_pa: pa_pa, pressure_n_pa: pb_pa };
-        let o = self.0.step(&m, &SpringCommand { stiffness_n_per_m: k_n_per_m, equilibrium_m: xe_m });
+        let m = Measurement { position_m, velocity_m_s, pressure_p_pa, pressure_n_pa };
+        let o = self.0.step(
+            &m,
+            &SpringCommand { stiffness_n_per_m: spring_stiffness_n_per_m, equilibrium_m: spring_equilibrium_m },
+        );
         (o.command, o.voltage_v, o.desired_force_n, o.force_n, o.fault.bits())
     }
 }
@@ -288,5 +363,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyBackstepping>()?;
     m.add_class::<PyPredictive>()?;
     m.add_class::<PyPidSpring>()?;
+    m.add_function(wrap_pyfunction!(fault_flags, m)?)?;
     Ok(())
 }

@@ -75,6 +75,13 @@ impl PyTrace {
 
 #[pymethods]
 impl PyTrace {
+    /// A trace from `time_s` and named columns read back (a pickle); each name must be a
+    /// signal pneu records, each column as long as `time_s` (`ValueError` otherwise).
+    #[staticmethod]
+    fn from_columns(py: Python<'_>, time_s: Vec<f64>, columns: Vec<(String, Vec<f64>)>) -> PyResult<Self> {
+        let t = Trace::from_columns(time_s, columns).map_err(error::sim)?;
+        Ok(PyTrace::new(py, t))
+    }
     /// Signal names in column order (without `time_s`).
     fn names(&self) -> Vec<&'static str> {
         self.signals.iter().map(|s| s.name).collect()

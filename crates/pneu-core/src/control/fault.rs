@@ -11,7 +11,16 @@
 /// assert!(f.contains(Fault::POSITION_OUT_OF_RANGE));
 /// assert!(f.is_fault() && !Fault::NONE.is_fault());
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
+///
+/// `{:?}` names the flags:
+///
+/// ```
+/// use pneu_core::control::Fault;
+/// let f = Fault::NON_FINITE_MEASUREMENT | Fault::POSITION_OUT_OF_RANGE;
+/// assert_eq!(format!("{f:?}"), "Fault(NON_FINITE_MEASUREMENT | POSITION_OUT_OF_RANGE)");
+/// assert_eq!(format!("{:?}", Fault::NONE), "Fault(NONE)");
+/// ```
+#[derive(Clone, Copy, PartialEq, Eq, Default, Hash)]
 pub struct Fault(u8);
 
 impl Fault {
@@ -30,6 +39,17 @@ impl Fault {
     /// The law computed a non-finite term from inputs that passed every check: a backstop
     /// (issue 19, R10); the parameters' plausible ranges keep it from happening.
     pub const NON_FINITE_OUTPUT: Fault = Fault(32);
+
+    /// Every flag with its name, in bit order (Python's `pneu.Fault` has the same members;
+    /// a test holds them equal).
+    pub const FLAGS: [(&'static str, Fault); 6] = [
+        ("NON_FINITE_MEASUREMENT", Fault::NON_FINITE_MEASUREMENT),
+        ("PRESSURE_OUT_OF_RANGE", Fault::PRESSURE_OUT_OF_RANGE),
+        ("POSITION_OUT_OF_RANGE", Fault::POSITION_OUT_OF_RANGE),
+        ("INVALID_REFERENCE", Fault::INVALID_REFERENCE),
+        ("VELOCITY_OUT_OF_RANGE", Fault::VELOCITY_OUT_OF_RANGE),
+        ("NON_FINITE_OUTPUT", Fault::NON_FINITE_OUTPUT),
+    ];
 
     /// The raw bits (for logging).
     #[inline]
@@ -50,6 +70,23 @@ impl Fault {
     #[inline]
     pub const fn contains(self, other: Fault) -> bool {
         self.0 & other.0 == other.0
+    }
+}
+
+impl core::fmt::Debug for Fault {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str("Fault(")?;
+        if !self.is_fault() {
+            f.write_str("NONE")?;
+        }
+        let mut sep = "";
+        for (name, flag) in Fault::FLAGS {
+            if self.contains(flag) {
+                write!(f, "{sep}{name}")?;
+                sep = " | ";
+            }
+        }
+        f.write_str(")")
     }
 }
 

@@ -105,6 +105,30 @@ impl Trace {
         self.columns.iter().map(Vec::as_slice).collect()
     }
 
+    /// A trace from named columns read back (a pickle, a file): every name must be a signal
+    /// a run records ([`crate::run::signals::known`]) and every column as long as `time_s`.
+    pub fn from_columns(time_s: Vec<f64>, columns: Vec<(String, Vec<f64>)>) -> Result<Trace, crate::SimError> {
+        let mut signals = Vec::with_capacity(columns.len());
+        let mut cols = Vec::with_capacity(columns.len());
+        for (name, c) in columns {
+            let s = crate::run::signals::known(&name).ok_or_else(|| crate::SimError::Unknown {
+                kind: "signal",
+                name: name.clone(),
+                known: vec!["the columns pneu records (SimResult.signals)".into()],
+            })?;
+            if c.len() != time_s.len() {
+                return Err(crate::SimError::Mismatch(format!(
+                    "trace column {name:?} has {} rows, time_s has {}",
+                    c.len(),
+                    time_s.len()
+                )));
+            }
+            signals.push(s);
+            cols.push(c);
+        }
+        Ok(Trace { time_s, signals, columns: cols })
+    }
+
     /// Takes the columns out (for zero-copy hand-over to Python).
     pub fn into_columns(self) -> (Vec<f64>, Vec<Signal>, Vec<Vec<f64>>) {
         (self.time_s, self.signals, self.columns)

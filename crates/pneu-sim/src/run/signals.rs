@@ -118,3 +118,39 @@ pub fn columns(kind: CommandKind, terms: &'static [&'static str]) -> Vec<Signal>
     v.extend(TAIL.iter().map(|&(name, group)| Signal { name, group }));
     v
 }
+
+/// Every signal a run can record, with its group: the fixed columns, every command kind's
+/// columns and every controller's terms. A name is in at most one place, so a signal read
+/// back from a file or a pickle gets the same group it was written with.
+pub fn known(name: &str) -> Option<Signal> {
+    use pneu_core::control::{Controller, PidSpring, PredictiveController, Pva, ServoController};
+    let fixed = HEAD.iter().chain(TAIL.iter()).map(|&(name, group)| Signal { name, group });
+    let kinds = [CommandKind::Servo, CommandKind::OnOff, CommandKind::Proportional, CommandKind::Flows];
+    let commands =
+        kinds.into_iter().flat_map(|k| k.column_names().iter()).map(|&name| Signal { name, group: "command" });
+    let terms: [&[&str]; 4] = [
+        <ServoController<f64, [f64; 0]> as Controller<f64>>::TERM_NAMES,
+        <PredictiveController<f64> as Controller<f64>>::TERM_NAMES,
+        <PidSpring<f64> as Controller<f64>>::TERM_NAMES,
+        <Pva<f64, [f64; 0]> as Controller<f64>>::TERM_NAMES,
+    ];
+    let terms = terms.into_iter().flatten().map(|&name| Signal { name, group: "controller" });
+    fixed.chain(commands).chain(terms).find(|s| s.name == name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_column_of_every_command_kind_is_known_with_its_group() {
+        let kinds = [CommandKind::Servo, CommandKind::OnOff, CommandKind::Proportional, CommandKind::Flows];
+        for k in kinds {
+            for s in columns(k, pneu_core::control::BACKSTEPPING_TERM_NAMES.as_slice()) {
+                assert_eq!(known(s.name), Some(s), "{}", s.name);
+            }
+        }
+        assert_eq!(known("event_p").map(|s| s.group), Some("controller"));
+        assert_eq!(known("no_such_signal_m"), None);
+    }
+}
