@@ -1,5 +1,6 @@
 """The simulator from Python: scenario runs, traces, MCAP logs read by the official reader, CLI."""
 
+import importlib.util
 import json
 import subprocess
 import sys
@@ -123,7 +124,11 @@ def test_cli_reproduce_writes_summary_figures_and_logs(tmp_path):
     z = s["zheng16_exp2"]["runs"][0]["spring"]
     assert z["valve_cycles"] == [2, 2]  # one cycle per chamber per command
     assert max(max(e) for e in z["target_mass_error_pct"]) < 5.0  # delay-aware within 5 %
-    assert (out / "abry16_test2.png").stat().st_size > 10_000
+    if importlib.util.find_spec("matplotlib"):
+        figs = sorted(p.name for p in (out / "figures").iterdir())
+        assert figs == ["abry16_fig09.png", "abry16_fig10.png", "zheng16_exp2_valves.png", "zheng16_fig09.png",
+                        "zheng16_fig10.png"], figs
+        assert all((out / "figures" / f).stat().st_size > 10_000 for f in figs)
     assert (out / "mcap" / "zheng16_exp2_paper_horizon.mcap").exists()
     # decimated logs: --log-rate 100 keeps every 5th row of a 500 Hz run
     r = subprocess.run([sys.executable, "-m", "pneu.cli", "run", "abry16_test2", "--log-rate", "100",

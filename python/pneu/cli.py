@@ -36,11 +36,9 @@ def _number_or_min(s: str) -> str:
 
 
 def _plot(label: str, trace: _pneu.Trace, out: Path) -> Path:
-    from pneu import plot
+    from pneu import figures
 
-    arrays = trace.arrays()
-    spring = "spring_force_n" in arrays and "kcl_n_per_m" in arrays and label.startswith("zheng16")
-    return (plot.zheng16 if spring or "valve_p" in arrays or "voltage_v" in arrays else plot.abry16)(label, arrays, out)
+    return figures.run_overview(label, trace.arrays(), out)
 
 
 def _have_matplotlib(cmd: str) -> bool:
@@ -119,12 +117,10 @@ def _reproduce(args: argparse.Namespace) -> int:
             if label in benches:
                 meta["bench"] = _pneu.bench_toml(benches[label])
             tr.save_mcap(out / "mcap" / f"{label}.mcap", meta, _every(tr, args.log_rate))
-            if plots:
-                _plot(label, tr, out)
-        if plots and name == "abry16_test6":
-            from pneu import plot
+        if plots:
+            from pneu import figures
 
-            plot.fig16(s["runs"][0]["stiffness"], out)
+            figures.for_entry(name, {label: tr.arrays() for label, tr in traces}, s, out / "figures")
     import datetime
 
     _write_json(out / "summary.json", {
@@ -133,7 +129,7 @@ def _reproduce(args: argparse.Namespace) -> int:
         "created_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         "entries": summary,
     })
-    print(f"wrote {out / 'summary.json'}, MCAP logs in {out / 'mcap'}" + (", PNG figures" if plots else ""))
+    print(f"wrote {out / 'summary.json'}, MCAP logs in {out / 'mcap'}" + (f", the papers' figures in {out / 'figures'}" if plots else ""))
     return 0
 
 
