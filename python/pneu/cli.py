@@ -41,6 +41,26 @@ def _plot(label: str, trace: _pneu.Trace, out: Path) -> Path:
     return figures.run_overview(label, trace.arrays(), out)
 
 
+def _progress(items: list[str], desc: str) -> Any:
+    """A tqdm progress bar over ``items`` on stderr when it is a terminal and tqdm is
+    installed (the ``plot`` extra); the plain list otherwise."""
+    if not sys.stderr.isatty():
+        return items
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return items
+    return tqdm(items, desc=desc, unit="table", leave=False)
+
+
+def _print(bar: Any, text: str) -> None:
+    """Prints to stdout without breaking a progress bar."""
+    if hasattr(bar, "write"):
+        bar.write(text, file=sys.stdout)
+    else:
+        print(text)
+
+
 def _have_matplotlib(cmd: str) -> bool:
     try:
         import matplotlib  # noqa: F401
@@ -105,12 +125,14 @@ def _reproduce(args: argparse.Namespace) -> int:
         return 2
     plots = not args.no_plots and _have_matplotlib("reproduce")
     summary: dict[str, object] = {}
-    for name in only:
+    bar = _progress(only, "pneu reproduce")
+    for name in bar:
+        if hasattr(bar, "set_postfix_str"):
+            bar.set_postfix_str(name)
         text, traces = _pneu.run_scenario(name)
         s = json.loads(text)
         summary[name] = s
-        print(render(name, s))
-        print()
+        _print(bar, render(name, s) + "\n")
         benches = {r["label"]: r["bench"]["name"] for r in s["runs"]}
         for label, tr in traces:
             meta = {"scenario": _pneu.scenario_toml(s["scenario"]["name"]), "entry": name}
@@ -289,6 +311,8 @@ def _kcl_range(s: str) -> tuple[float, float]:
 def _bench(args: argparse.Namespace) -> int:
     from pneu.files import Bench
 
+    if args.action == "list":
+        return _list("bench")
     try:
         if args.action == "new":
             b = Bench.new(bore_m=args.bore, rod_m=args.rod, stroke_m=args.stroke, mass_kg=args.mass,
@@ -309,6 +333,11 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def _scenario(args: argparse.Namespace) -> int:
+    if args.action == "list":
+        return _list("scenario")
+    if not args.name:
+        print(f"pneu scenario {args.action}: give a scenario name, one of: {_names('scenario')}", file=sys.stderr)
+        return 2
     try:
         text = _pneu.scenario_toml(args.name)
     except ValueError as e:
@@ -375,6 +404,29 @@ def _table(args: argparse.Namespace) -> int:
     return 0
 
 
+def _names(kind: str) -> str:
+    """The shipped names of ``kind`` (bench, scenario, entry) for help texts."""
+    names = {"bench": _pneu.bench_names, "scenario": _pneu.shipped_scenario_names, "entry": _pneu.scenario_names}[kind]()
+    return ", ".join(names)
+
+
+def _list(kind: str) -> int:
+    """``pneu bench list`` / ``pneu scenario list``: each shipped name and the first sentence
+    of its description."""
+    import textwrap
+
+    from pneu.files import Bench, Scenario
+
+    cls = Bench if kind == "bench" else Scenario
+    names = _pneu.bench_names() if kind == "bench" else _pneu.shipped_scenario_names()
+    width = max(len(n) for n in names)
+    for n in names:
+        d = " ".join(str(cls.load(n)._data.get("description", "")).split())
+        first = d.split(": ")[0] if ": " in d[:100] else textwrap.shorten(d, 100, placeholder=" ...")
+        print(f"{n:<{width}}  {first}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``pneu`` console script; returns the exit code."""
     p = argparse.ArgumentParser(prog="pneu", description="pneu: electro-pneumatic actuator toolkit")
@@ -387,13 +439,14 @@ def main(argv: list[str] | None = None) -> int:
     t.set_defaults(func=_tune)
     r = sub.add_parser("reproduce", help="run every paper scenario; print the tables; write plots, MCAP, summary.json")
     r.add_argument("--out", default="pneu-out", help="output folder (default pneu-out)")
-    r.add_argument("--only", default="", help="comma-separated scenario names")
+    r.add_argument("--only", default="", help="comma-separated entries, of: " + _names("entry"))
     r.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     r.add_argument("--log-rate", type=_log_rate, help="rows per second in the MCAP logs (default: every sample)")
     r.set_defaults(func=_reproduce)
     u = sub.add_parser("run", help="run a scenario (shipped name or .toml) on a bench (shipped name or .toml)")
-    u.add_argument("scenario", help="a shipped scenario (pneu scenario show NAME) or a scenario .toml")
-    u.add_argument("--bench", help="a shipped bench or a bench .toml (default: the paper's bench of a shipped scenario)")
+    u.add_argument("scenario", help="a shipped scenario (" + _names("scenario") + ") or a scenario .toml")
+    u.add_argument("--bench", help="a shipped bench (" + _names("bench") + ") or a bench .toml "
+                                   "(default: the paper's bench of a shipped scenario)")
     u.add_argument("--kcl", type=float, help="closed-loop stiffness Kcl (N/m) for the whole run, replacing the scenario's schedule")
     u.add_argument("--bcl", type=_number_or_min, help="closed-loop damping Bcl (N*s/m) or 'min' (default), with --kcl")
     u.add_argument("--allow-infeasible", action="store_true", help="run a scenario beyond the bench's force, stiffness or stroke")
@@ -405,7 +458,7 @@ def main(argv: list[str] | None = None) -> int:
     d = sub.add_parser("design", help="the design map: which (Kcl, Bcl) a bench holds, linear and simulated; "
                                       "for a spring bench its reachable (K, xe)")
     d.add_argument("bench", nargs="?", default="abry16_realistic",
-                   help="a shipped bench (" + ", ".join(_pneu.bench_names()) + ") or a bench .toml "
+                   help="a shipped bench (" + _names("bench") + ") or a bench .toml "
                         "(default abry16_realistic); a spring bench (zheng16_*) gives its (K, xe) region")
     d.add_argument("--out", default="pneu-design", help="folder for design_BENCH.json and .png (default pneu-design)")
     d.add_argument("--kcl", type=_kcl_range, help="Kcl range FROM..TO (N/m), log-spaced (default 3e4..8e6)")
@@ -424,14 +477,15 @@ def main(argv: list[str] | None = None) -> int:
     z.add_argument("--catalogue", help="a TOML file of more cylinders and valves (the shape of the shipped sizing.toml)")
     z.add_argument("--top", type=int, default=10, help="candidates to list (default 10)")
     z.set_defaults(func=_size)
-    b = sub.add_parser("bench", help="show, export, create or check a bench")
+    b = sub.add_parser("bench", help="list, show, export, create or check a bench")
     bsub = b.add_subparsers(dest="action", required=True)
+    bsub.add_parser("list", help="the shipped benches, each with its description")
     for act, hlp in [("show", "print a bench as TOML"), ("export", "write a bench as TOML")]:
         x = bsub.add_parser(act, help=hlp)
-        x.add_argument("name", help="a shipped bench (" + ", ".join(_pneu.bench_names()) + ") or a .toml")
+        x.add_argument("name", help="a shipped bench (" + _names("bench") + ") or a .toml")
         x.add_argument("file", nargs="?", help="output file for export (default NAME.toml)")
     x = bsub.add_parser("check", help="validate a bench and print what it derives")
-    x.add_argument("name", help="a shipped bench or a bench .toml")
+    x.add_argument("name", help="a shipped bench (" + _names("bench") + ") or a bench .toml")
     x = bsub.add_parser("new", help="write a complete bench TOML for your cylinder (SI units, absolute Pa)")
     x.add_argument("--bore", type=float, required=True, help="bore diameter (m)")
     x.add_argument("--rod", type=float, required=True, help="rod diameter (m)")
@@ -448,7 +502,7 @@ def main(argv: list[str] | None = None) -> int:
                                    "write the fitted bench, the report and the before/after replay figure. "
                                    "pneu identify plan --bench B --fit GROUPS OUT.toml: write the scenario that excites them.")
     i.add_argument("args", nargs="+", metavar="LOG | plan OUT.toml", help="a log (CSV or MCAP), or 'plan' and the scenario to write")
-    i.add_argument("--bench", required=True, help="the bench to start from: a shipped bench or a bench .toml")
+    i.add_argument("--bench", required=True, help="the bench to start from: a shipped bench (" + _names("bench") + ") or a bench .toml")
     i.add_argument("--fit", required=True,
                    help="comma-separated groups: " + ", ".join(_pneu.fit_groups()))
     i.add_argument("--out", default="pneu-identify", help="folder for fitted.toml, report.md, report.json, replay.png")
@@ -456,9 +510,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="map a log column to a pneu signal, e.g. 'x [mm]=position_m:mm' or 'p1=pressure_p_pa:bar_g' (repeat)")
     i.add_argument("--segment", type=float, default=0.2, help="replay segment (s), default 0.2")
     i.set_defaults(func=_identify)
-    sc = sub.add_parser("scenario", help="show or export a shipped scenario")
-    sc.add_argument("action", choices=["show", "export"])
-    sc.add_argument("name", help=", ".join(_pneu.shipped_scenario_names()))
+    sc = sub.add_parser("scenario", help="list, show or export a shipped scenario")
+    sc.add_argument("action", choices=["list", "show", "export"])
+    sc.add_argument("name", nargs="?", help="a shipped scenario: " + _names("scenario"))
     sc.add_argument("file", nargs="?", help="output file for export (default NAME.toml)")
     sc.set_defaults(func=_scenario)
     tb = sub.add_parser("table", help="inspect, validate or convert a flow-table CSV (pressure_pa,voltage_v,mass_flow_kg_s)")
