@@ -130,3 +130,49 @@ def test_identification_section_gives_the_output_the_readme_shows(tmp_path, caps
     finally:
         os.chdir(cwd)
     assert capsys.readouterr().out == blocks[4][1]
+
+
+def test_results_tables_are_what_pneu_reproduce_prints(tmp_path):
+    # the README shows the main job's output: the tables, character for character
+    blocks = _blocks("The papers' results beside ours")
+    assert [b[0] for b in blocks] == ["text"]
+    r = _pneu(f"pneu reproduce --no-plots --out {tmp_path / 'out'}", tmp_path)
+    assert r.returncode == 0, r.stderr
+    tables = r.stdout[: r.stdout.rindex("\nwrote ")]
+    assert tables == blocks[0][1].rstrip("\n") + "\n", "README tables differ from `pneu reproduce`; paste its output"
+
+
+def test_quick_start_tune_block_is_what_pneu_tune_prints(tmp_path):
+    text = [b for lang, b in _blocks("Quick start") if lang == "text"]
+    assert len(text) == 1
+    cmd, *shown = text[0].splitlines()
+    assert cmd.startswith("$ pneu tune ")
+    r = _pneu(cmd[2:], tmp_path)
+    assert r.returncode == 0 and r.stdout.splitlines() == shown
+
+
+# every README section with examples, and the test that runs them (the Rust quick start is a
+# doctest of pneu-core: crates/pneu-core/src/lib.rs, ReadmeDoctests; Set-up is what .ci/run
+# and scripts/test run; Layout is a listing)
+COVERED = {
+    "Set-up": "CI",
+    "The papers' results beside ours": test_results_tables_are_what_pneu_reproduce_prints,
+    "Your own actuator, from files": test_walk_through_gives_the_output_the_readme_shows,
+    "What your actuator can hold: the design map": test_design_map_section_gives_the_output_the_readme_shows,
+    "Sizing from a specification": test_sizing_section_gives_the_output_the_readme_shows,
+    "The spring's reach ([Zheng16])": test_spring_reach_section_gives_the_output_the_readme_shows,
+    "Identifying your actuator from its logs": test_identification_section_gives_the_output_the_readme_shows,
+    "Quick start": test_python_quick_start_runs,
+    "Layout": "listing",
+}
+
+
+def test_every_readme_example_is_run_by_a_test():
+    sections = re.findall(r"^## (.+)$", README, flags=re.M)
+    with_blocks = {s for s in sections if _blocks(s)}
+    assert with_blocks == set(COVERED), with_blocks ^ set(COVERED)
+    # the Rust block is the doctest's, the set-up commands are .ci/run's
+    assert [lang for lang, _ in _blocks("Quick start")] == ["rust", "python", "text"]
+    setup = [b.strip() for _, b in _blocks("Set-up")]
+    ci = (Path(__file__).resolve().parents[1] / ".ci" / "run").read_text()
+    assert setup[1] == "./scripts/test" and "./scripts/test" in ci

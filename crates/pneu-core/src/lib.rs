@@ -55,3 +55,8 @@ pub mod transform;
 pub use cylinder::{Cylinder, CylinderParams, StrictFeedbackConstants};
 pub use error::ParamError;
 pub use real::Real;
+
+/// The repository README's Rust examples, compiled and run as doctests (`cargo test --doc`).
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
