@@ -100,3 +100,30 @@ def test_reliability_regression_r10_parameters_have_plausible_ranges():
         pneu.Backstepping(dc.replace(bp, bcl_n_s_per_m=1e308))
     # the defaults and the papers' values stay inside every range
     pneu.Predictor(pp), pneu.PidSpring(ps), pneu.Backstepping(bp)
+
+
+def test_readers_take_a_path_or_an_open_file(tmp_path):
+    import io
+
+    pneu.Bench.load("abry16_ideal").save(tmp_path / "b.toml")
+    pneu.Scenario.load("abry16_test2").save(tmp_path / "s.toml")
+    (tmp_path / "t.csv").write_text(pneu.FlowTable.default().to_csv())
+    with open(tmp_path / "b.toml") as f:
+        assert pneu.Bench.load(f).to_toml() == pneu.Bench.load(tmp_path / "b.toml").to_toml()
+    with open(tmp_path / "s.toml", "rb") as f:
+        assert pneu.Scenario.load(f)["duration_s"] == 15.0
+    want = pneu.read_table(tmp_path / "t.csv").arrays()
+    for src in (open(tmp_path / "t.csv"), io.StringIO((tmp_path / "t.csv").read_text())):
+        with src:
+            got = pneu.read_table(src).arrays()
+        assert all(np.array_equal(a, b) for a, b in zip(got, want))
+    # an error in a stream names the line, and the stream rather than a temporary file
+    with pytest.raises(ValueError, match=r"^<stream>:2: voltage_v: not a number"):
+        pneu.read_table(io.StringIO("pressure_pa,voltage_v,mass_flow_kg_s\n1e5,x,0\n"))
+    # a log as an open MCAP or CSV stream replays as its path does
+    run = pneu.simulate("zheng16_exp1")
+    run.save_mcap(tmp_path / "z.mcap")
+    by_path = pneu.replay(tmp_path / "z.mcap", "zheng16_onoff")
+    with open(tmp_path / "z.mcap", "rb") as f:
+        by_stream = pneu.replay(io.BytesIO(f.read()), "zheng16_onoff")
+    assert np.array_equal(by_path.simulated["pressure_p_pa"], by_stream.simulated["pressure_p_pa"])

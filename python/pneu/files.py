@@ -6,14 +6,51 @@ fields are refused, naming the field) whenever it is written out or run. SI unit
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import tempfile
 from pathlib import Path
-from typing import Any, Union
+from typing import Any, Iterator, Union
 
 from pneu import _pneu
 
 PathLike = Union[str, "os.PathLike[str]"]
+
+
+def is_file_object(x: Any) -> bool:
+    """``True`` for an open file or stream (anything with ``read``)."""
+    return hasattr(x, "read") and not isinstance(x, (str, bytes, os.PathLike))
+
+
+def _read_text(f: Any, default_name: str) -> tuple[str, str]:
+    """An open file's text and its name (for error messages and relative paths)."""
+    data = f.read()
+    name = getattr(f, "name", default_name)
+    return (data.decode() if isinstance(data, bytes) else str(data)), (name if isinstance(name, str) else default_name)
+
+
+@contextlib.contextmanager
+def as_path(source: Any, suffix: str = "") -> Iterator[str]:
+    """A path for a reader that takes paths: ``source`` itself when it is a path; the file's
+    own path for a file opened from disk; otherwise (a ``StringIO``, a ``BytesIO``, a socket) its
+    content in a temporary file, whose name errors then show as ``<stream>``."""
+    if not is_file_object(source):
+        yield os.fspath(source)
+        return
+    name = getattr(source, "name", None)
+    if isinstance(name, str) and os.path.isfile(name):
+        yield name
+        return
+    data = source.read()
+    with tempfile.TemporaryDirectory(prefix="pneu-") as d:
+        path = os.path.join(d, "stream" + suffix)
+        with open(path, "wb") as f:
+            f.write(data.encode() if isinstance(data, str) else data)
+        try:
+            yield path
+        except ValueError as e:
+            raise ValueError(str(e).replace(path, "<stream>")) from None
 
 
 class Section:
@@ -75,8 +112,11 @@ class Bench(_Document):
     """A bench: one actuator, its supply, valves, load, sensors and controller."""
 
     @classmethod
-    def load(cls, name_or_path: PathLike) -> "Bench":
-        """A shipped bench by name (``pneu.bench_names()``) or a bench file."""
+    def load(cls, name_or_path: Union[PathLike, Any]) -> "Bench":
+        """A shipped bench by name (``pneu.bench_names()``), a bench file's path, or an open
+        file (its ``extends`` then resolves beside the file, or the working directory)."""
+        if is_file_object(name_or_path):
+            return cls.from_toml(*_read_text(name_or_path, "<bench>"))
         return cls._from_json(_pneu.load_bench(os.fspath(name_or_path)))
 
     @classmethod
@@ -108,8 +148,11 @@ class Scenario(_Document):
     """A scenario: the experiment run on a bench."""
 
     @classmethod
-    def load(cls, name_or_path: PathLike) -> "Scenario":
-        """A shipped scenario by name (``pneu.shipped_scenario_names()``) or a scenario file."""
+    def load(cls, name_or_path: Union[PathLike, Any]) -> "Scenario":
+        """A shipped scenario by name (``pneu.shipped_scenario_names()``), a scenario file's
+        path, or an open file."""
+        if is_file_object(name_or_path):
+            return cls.from_toml(*_read_text(name_or_path, "<scenario>"))
         return cls._from_json(_pneu.load_scenario(os.fspath(name_or_path)))
 
     @classmethod
@@ -122,11 +165,11 @@ class Scenario(_Document):
         return _pneu.scenario_to_toml(self._json())
 
 
-def as_bench(b: Union[Bench, PathLike]) -> Bench:
-    """A bench given as an object, a shipped name or a path."""
+def as_bench(b: Union[Bench, PathLike, Any]) -> Bench:
+    """A bench given as an object, a shipped name, a path or an open file."""
     return b if isinstance(b, Bench) else Bench.load(b)
 
 
-def as_scenario(s: Union[Scenario, PathLike]) -> Scenario:
-    """A scenario given as an object, a shipped name or a path."""
+def as_scenario(s: Union[Scenario, PathLike, Any]) -> Scenario:
+    """A scenario given as an object, a shipped name, a path or an open file."""
     return s if isinstance(s, Scenario) else Scenario.load(s)

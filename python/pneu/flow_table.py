@@ -10,12 +10,13 @@ from dataclasses import dataclass
 from typing import Any
 
 from pneu import _pneu
-from pneu.files import PathLike
+from pneu.files import PathLike, as_path
 
 
-def read_table(path: PathLike, columns: dict[str, str] | None = None, *, neutral_voltage_v: float = 5.0,
+def read_table(path: Any, columns: dict[str, str] | None = None, *, neutral_voltage_v: float = 5.0,
                atmosphere_pa: float = 101_325.0) -> Any:
-    """A flow table (pressure, voltage, mass flow per row) from a CSV file in any column order,
+    """A flow table (pressure, voltage, mass flow per row) from a CSV file (a path or an open
+    file) in any column order,
     separated by ``,`` ``;`` or tabs, validated as it is: a row that falls with the voltage is a
     ``ValueError`` naming its line (:func:`fit_table` projects such data). ``columns`` maps your
     names to ``"pressure_pa[:unit]"``, ``"voltage_v"``, ``"mass_flow_kg_s[:unit]"``
@@ -23,12 +24,12 @@ def read_table(path: PathLike, columns: dict[str, str] | None = None, *, neutral
     return read_table_matched(path, columns, neutral_voltage_v=neutral_voltage_v, atmosphere_pa=atmosphere_pa)[0]
 
 
-def read_table_matched(path: PathLike, columns: dict[str, str] | None = None, *, neutral_voltage_v: float = 5.0,
+def read_table_matched(path: Any, columns: dict[str, str] | None = None, *, neutral_voltage_v: float = 5.0,
                        atmosphere_pa: float = 101_325.0) -> tuple[Any, list[str]]:
     """:func:`read_table`, and the file's columns it took for the pressure, the voltage and the
     mass flow."""
-    t, matched = _pneu.read_flow_table(os.fspath(path), sorted((columns or {}).items()), neutral_voltage_v,
-                                       atmosphere_pa)
+    with as_path(path, ".csv") as p:
+        t, matched = _pneu.read_flow_table(p, sorted((columns or {}).items()), neutral_voltage_v, atmosphere_pa)
     return t, list(matched)
 
 
@@ -51,7 +52,7 @@ class TableFit:
                 f"by at most {1e3 * r['max_move_kg_s']:.3f} g/s (RMS {1e3 * r['rms_move_kg_s']:.3f} g/s)")
 
 
-def fit_table(path: PathLike, columns: dict[str, str] | None = None, *, neutral_voltage_v: float = 5.0,
+def fit_table(path: Any, columns: dict[str, str] | None = None, *, neutral_voltage_v: float = 5.0,
               atmosphere_pa: float = 101_325.0) -> TableFit:
     """Project a measured valve characterisation (CSV: pressure, voltage, mass flow per row,
     any column order, ``,`` ``;`` or tab) onto the nearest flow table monotone in voltage
@@ -59,6 +60,6 @@ def fit_table(path: PathLike, columns: dict[str, str] | None = None, *, neutral_
     ``"pressure_pa[:unit]"``, ``"voltage_v"``, ``"mass_flow_kg_s[:unit]"`` (units such as
     ``bar``, ``bar_g``, ``kPa``, ``g_s``); gauge pressures add ``atmosphere_pa``. Data too sparse
     or too contradictory to project is refused with ``ValueError`` naming the rows."""
-    table, report = _pneu.fit_flow_table(os.fspath(path), sorted((columns or {}).items()), neutral_voltage_v,
-                                         atmosphere_pa)
+    with as_path(path, ".csv") as p:
+        table, report = _pneu.fit_flow_table(p, sorted((columns or {}).items()), neutral_voltage_v, atmosphere_pa)
     return TableFit(table, json.loads(report))

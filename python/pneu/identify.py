@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import json
 import math
+import io
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -55,7 +56,7 @@ from typing import Any, Sequence, Union
 import numpy as np
 
 from pneu import _pneu
-from pneu.files import Bench, PathLike, as_bench
+from pneu.files import Bench, PathLike, as_bench, as_path, is_file_object
 
 #: the fit groups (``pneu_sim::identify::subsets``)
 GROUPS: tuple[str, ...] = tuple(_pneu.fit_groups())
@@ -95,7 +96,16 @@ def _replayer(log: Any, bench: Bench, columns: dict[str, str] | None, segment_s:
         return _pneu.Replayer(bench._json(), path=os.fspath(log), columns=cols, segment_s=segment_s, drive=drive)
     if hasattr(log, "trace"):
         return _pneu.Replayer(bench._json(), trace=log.trace, columns=cols, segment_s=segment_s, drive=drive)
-    raise TypeError(f"log: give a CSV or MCAP path or a pneu.SimResult, not {type(log).__name__}")
+    if is_file_object(log):
+        data = log.read()
+        data = data.encode() if isinstance(data, str) else data
+        name = getattr(log, "name", "")
+        suffix = ".mcap" if data[:5] == b"\x89MCAP" else ".csv"
+        if isinstance(name, str) and os.path.isfile(name):
+            return _replayer(name, bench, columns, segment_s, drive)
+        with as_path(io.BytesIO(data), suffix) as p:
+            return _pneu.Replayer(bench._json(), path=p, columns=cols, segment_s=segment_s, drive=drive)
+    raise TypeError(f"log: give a CSV or MCAP path, an open file or a pneu.SimResult, not {type(log).__name__}")
 
 
 def replay(log: Any, bench: Union[Bench, PathLike], *, columns: dict[str, str] | None = None, segment_s: float = 0.2,
