@@ -25,6 +25,7 @@ nav:
   - Python API: api.md
 markdown_extensions:
   - admonition
+  - attr_list
   - tables
   - toc:
       permalink: true
