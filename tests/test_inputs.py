@@ -127,3 +127,14 @@ def test_readers_take_a_path_or_an_open_file(tmp_path):
     with open(tmp_path / "z.mcap", "rb") as f:
         by_stream = pneu.replay(io.BytesIO(f.read()), "zheng16_onoff")
     assert np.array_equal(by_path.simulated["pressure_p_pa"], by_stream.simulated["pressure_p_pa"])
+
+
+def test_flow_table_takes_flat_or_grid_flows_and_names_a_wrong_shape():
+    p, u, q = pneu.FlowTable.default().arrays()
+    grid = q.reshape(len(p), len(u))
+    assert np.array_equal(pneu.FlowTable(p, u, grid).arrays()[2], q)
+    assert np.array_equal(pneu.FlowTable(list(p), list(u), grid.tolist()).arrays()[2], q)
+    with pytest.raises(ValueError, match=r"flows_kg_s row 0 has 20 values; each row needs one per voltage \(21\)"):
+        pneu.FlowTable(p, u, grid[:, :-1])
+    with pytest.raises(ValueError, match="flows_kg_s has length 272, expected 273"):
+        pneu.FlowTable(p, u, q[:-1])

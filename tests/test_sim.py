@@ -139,6 +139,7 @@ def test_cli_reproduce_writes_summary_figures_and_logs(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "pneu.cli", "reproduce", "--only", "nope", "--out", str(out)],
                          capture_output=True, text=True, check=False)
     assert bad.returncode == 2
+    assert bad.stderr.startswith('pneu reproduce: unknown entry "nope"; known: abry16_test1, abry16_test2,')
 
 
 def test_trace_arrays_are_not_copies():

@@ -1,7 +1,7 @@
 """Type stubs of the compiled extension ``pneu._pneu``."""
 
 import os
-from typing import Any, Self, final
+from typing import Any, Self, Sequence, final
 
 import numpy
 import numpy.typing
@@ -205,7 +205,8 @@ def fault_flags() -> list[tuple[str, int]]:
 class FlowTable:
     """Servovalve flow table (kg/s over absolute Pa × V), [Abry16] Sec. III-C, validated."""
 
-    def __new__(cls, pressures_pa: list[float], voltages_v: list[float], flows_kg_s: list[float], neutral_voltage_v: float = 5.0) -> Self: ...
+    def __new__(cls, pressures_pa: Sequence[float], voltages_v: Sequence[float], flows_kg_s: Sequence[float] | Sequence[Sequence[float]], neutral_voltage_v: float = 5.0) -> Self:
+        """From axes (Pa absolute, V) and the flows (kg/s), flat row-major or one row per pressure."""
     @staticmethod
     def default() -> FlowTable:
         """The generated MPYE-like table (273 entries, 1-7 bar × 0-10 V)."""

@@ -115,7 +115,8 @@ def _reproduce(args: argparse.Namespace) -> int:
     only = [n.strip() for n in args.only.split(",")] if args.only else names
     unknown = [n for n in only if n not in names]
     if unknown:
-        print(f"pneu reproduce: unknown scenario(s) {unknown}; choose from {names}", file=sys.stderr)
+        quoted = ", ".join(f'"{n}"' for n in unknown)
+        print(f"pneu reproduce: unknown entry {quoted}; known: {', '.join(names)}", file=sys.stderr)
         return 2
     out = Path(args.out)
     try:
@@ -166,7 +167,7 @@ def _run(args: argparse.Namespace) -> int:
         sc = Scenario.load(args.scenario)
         bench = Bench.load(args.bench) if args.bench else None
         if bench is None and _pneu.default_bench(args.scenario) is None:
-            print(f"pneu run: give --bench for scenario {args.scenario!r}", file=sys.stderr)
+            print(f'pneu run: give --bench for scenario "{args.scenario}" (a shipped bench: {_names("bench")})', file=sys.stderr)
             return 2
         bcl = None if args.bcl in (None, "min") else float(args.bcl)
         if args.bcl not in (None, "min") and args.kcl is None:

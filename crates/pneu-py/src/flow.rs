@@ -16,21 +16,37 @@ use crate::params::parse;
 type Arrays3<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 /// A validated servovalve flow table (mass flow over pressure × voltage).
+/// Flows given flat (row-major) or as rows per pressure.
+#[derive(FromPyObject)]
+enum Flows {
+    Flat(Vec<f64>),
+    Grid(Vec<Vec<f64>>),
+}
+
 #[pyclass(name = "FlowTable", frozen, module = "pneu._pneu")]
 pub struct PyFlowTable(pub FlowTable<f64, Vec<f64>>);
 
 #[pymethods]
 impl PyFlowTable {
-    /// From axes and a row-major flow array (`len(p) * len(u)`), validated.
+    /// From axes and the flows (kg/s): a row-major flat array (`len(p) * len(u)`) or a grid
+    /// of `len(p)` rows of `len(u)` voltages; validated.
     #[new]
     #[pyo3(signature = (pressures_pa, voltages_v, flows_kg_s, neutral_voltage_v=5.0))]
-    fn new(
-        pressures_pa: Vec<f64>,
-        voltages_v: Vec<f64>,
-        flows_kg_s: Vec<f64>,
-        neutral_voltage_v: f64,
-    ) -> PyResult<Self> {
-        FlowTable::from_axes(&pressures_pa, &voltages_v, &flows_kg_s, neutral_voltage_v)
+    fn new(pressures_pa: Vec<f64>, voltages_v: Vec<f64>, flows_kg_s: Flows, neutral_voltage_v: f64) -> PyResult<Self> {
+        let flat = match flows_kg_s {
+            Flows::Flat(f) => f,
+            Flows::Grid(rows) => {
+                if let Some(bad) = rows.iter().position(|r| r.len() != voltages_v.len()) {
+                    return Err(PyValueError::new_err(format!(
+                        "flows_kg_s row {bad} has {} values; each row needs one per voltage ({})",
+                        rows[bad].len(),
+                        voltages_v.len()
+                    )));
+                }
+                rows.concat()
+            }
+        };
+        FlowTable::from_axes(&pressures_pa, &voltages_v, &flat, neutral_voltage_v)
             .map(PyFlowTable)
             .map_err(error::param)
     }

@@ -200,6 +200,11 @@ impl<T: Real> FlowTable<T, Vec<T>> {
         flows_kg_s: &[T],
         neutral_voltage_v: T,
     ) -> Result<Self, ParamError> {
+        let cells = pressures_pa.len().saturating_mul(voltages_v.len());
+        if flows_kg_s.len() != cells {
+            // checked here, so that the error counts the flows, not the whole buffer
+            return Err(ParamError::Shape { field: "flows_kg_s", expected: cells, found: flows_kg_s.len() });
+        }
         let mut data = Vec::with_capacity(pressures_pa.len() + voltages_v.len() + flows_kg_s.len());
         data.extend_from_slice(pressures_pa);
         data.extend_from_slice(voltages_v);
