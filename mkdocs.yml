@@ -18,6 +18,7 @@ nav:
       - "[Abry16] servo-pneumatic position and stiffness control": model/abry16.md
       - "[Zheng16] variable-stiffness spring": model/zheng16.md
       - The simulated bench: model/simulator.md
+      - Beyond the papers: model/beyond.md
       - Errata and conventions: model/errata.md
   - File formats: files.md
   - Firmware: firmware.md
