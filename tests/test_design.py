@@ -57,6 +57,15 @@ def test_cli_design_writes_table_json_and_figure(tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 20_000
 
 
+def test_design_reports_progress_as_probe_runs_finish():
+    calls = []
+    pneu.design("abry16_realistic", kcl_n_per_m=[1e5, 5e5], bcl_factors=[1.0], probe_s=3.0,
+                progress=lambda done, total: calls.append((done, total)))
+    # two grid points, then (no boundary inside this range: no bisection) the final call
+    assert calls[:2] == [(1, 7), (2, 7)] and calls[-1] == (7, 7)
+    assert all(d <= t for d, t in calls) and [d for d, _ in calls] == sorted(d for d, _ in calls)
+
+
 def test_design_refuses_what_it_cannot_map(tmp_path):
     with pytest.raises(ValueError, match="no linearisation"):
         pneu.design("zheng16_onoff")  # a switching controller: its map is pneu.spring

@@ -87,7 +87,10 @@ def test_zheng16_valve_delay_and_opening_time_are_recovered():
     b0 = pneu.Bench.load("zheng16_onoff")
     true, truth = _perturbed(b0, ["switching"], 1.3)
     log = pneu.simulate(pneu.Scenario.from_toml(plan(b0, ["switching"]), "plan.toml"), true)
-    ident = identify(log, b0, ["switching"])
+    stages = []
+    ident = identify(log, b0, ["switching"], progress=lambda done, total: stages.append((done, total)))
+    # the dead-time scan, the opening-time fit and its refit, each reported as it finishes
+    assert stages == [(1, 3), (2, 3), (3, 3)]
     for p in ident.parameters:
         assert abs(p.value / truth[p.name] - 1) < 0.10, (p.name, p.value, truth[p.name])
         assert p.ci_low <= truth[p.name] <= p.ci_high, p

@@ -53,6 +53,31 @@ def _progress(items: list[str], desc: str) -> Any:
     return tqdm(items, desc=desc, unit="table", leave=False)
 
 
+class _Counter:
+    """A ``progress(done, total)`` callback drawing a tqdm bar on a terminal (a no-op
+    elsewhere, or without tqdm); ``close()`` when the work is over."""
+
+    def __init__(self, desc: str) -> None:
+        self.bar: Any = None
+        if sys.stderr.isatty():
+            try:
+                from tqdm import tqdm
+
+                self.bar = tqdm(desc=desc, unit="run", leave=False)
+            except ImportError:
+                pass
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.bar is not None:
+            self.bar.total = total
+            self.bar.n = done
+            self.bar.refresh()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
 def _print(bar: Any, text: str) -> None:
     """Prints to stdout without breaking a progress bar."""
     if hasattr(bar, "write"):
@@ -217,7 +242,11 @@ def _design(args: argparse.Namespace) -> int:
                 lo, hi = args.kcl
                 n = args.points
                 kcl = [lo * (hi / lo) ** (i / (n - 1)) for i in range(n)]
-            r = design(b, kcl_n_per_m=kcl, bcl_factors=factors, probe_force_n=args.probe_force)
+            counter = _Counter("pneu design: probe runs")
+            try:
+                r = design(b, kcl_n_per_m=kcl, bcl_factors=factors, probe_force_n=args.probe_force, progress=counter)
+            finally:
+                counter.close()
         print(r.table())
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
@@ -277,8 +306,12 @@ def _identify(args: argparse.Namespace) -> int:
         if len(what) != 1:
             print("pneu identify: give one log (CSV or MCAP), or 'plan OUT.toml'", file=sys.stderr)
             return 2
-        r = identify(what[0], b, args.fit, columns=_columns(args.column, "identify"), segment_s=args.segment,
-                     out=None)
+        counter = _Counter("pneu identify: fit stages")
+        try:
+            r = identify(what[0], b, args.fit, columns=_columns(args.column, "identify"), segment_s=args.segment,
+                         out=None, progress=counter)
+        finally:
+            counter.close()
         print(r.table())
         if not _have_matplotlib("identify"):
             return 2

@@ -11,7 +11,7 @@ import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 from pneu import _pneu
 from pneu.files import Bench
@@ -174,12 +174,14 @@ def design(
     bcl_factors: Sequence[float] | None = None,
     probe_force_n: float | None = None,
     probe_s: float | None = None,
+    progress: Callable[[int, int], Any] | None = None,
 ) -> DesignMap:
     """The design map of ``bench`` (a :class:`Bench`, a shipped name or a ``.toml`` path) over
     ``kcl_n_per_m`` (N/m, increasing; default 25 values from 3e4 to 8e6) and ``bcl_factors``
     (multiples of the (43) minimum; default 1, 1.5, 2, 3). ``probe_force_n`` (default 200 N) is
     the probe's external-force step, ``probe_s`` (default 3.5 s) its length. Raises
-    ``ValueError`` for a bench whose controller has no ``(Kcl, Bcl)`` tuning or linearisation."""
+    ``ValueError`` for a bench whose controller has no ``(Kcl, Bcl)`` tuning or linearisation.
+    ``progress(done, total)`` is called (from worker threads) as the probe runs finish."""
     b = bench if isinstance(bench, Bench) else Bench.load(bench)
     text = _pneu.design_map(
         b._json(),
@@ -187,5 +189,6 @@ def design(
         None if bcl_factors is None else [float(f) for f in bcl_factors],
         probe_force_n,
         probe_s,
+        progress,
     )
     return DesignMap(json.loads(text))

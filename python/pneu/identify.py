@@ -51,7 +51,7 @@ import io
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Sequence, Union
+from typing import Any, Callable, Sequence, Union
 
 import numpy as np
 
@@ -441,6 +441,7 @@ def identify(
     max_jacobians: int = 25,
     systematic: bool = True,
     out: PathLike | None = None,
+    progress: Callable[[int, int], Any] | None = None,
 ) -> Identification:
     """Fit the parameter groups ``fit`` (names of :data:`GROUPS`, or ``"friction,valve"``) of
     ``bench`` to a recorded ``log``.
@@ -451,7 +452,8 @@ def identify(
     ``segment_s`` is the free-running replay segment; ``drive`` ``"force"`` or ``"motion"``
     (default from the bench's load). ``systematic`` fits each stage a second time with its
     method's setting changed and counts the difference in the intervals. With ``out`` the fitted bench, the report and the
-    before/after figure are written there (:meth:`Identification.write`).
+    before/after figure are written there (:meth:`Identification.write`). ``progress(done,
+    total)`` is called as the fit's stages finish (each fit and refit, the dead-time scan).
     """
     from pneu._optional import require
 
@@ -473,28 +475,42 @@ def identify(
     # difference counting as a systematic uncertainty
     fric = [q for q in params if q["paths"][0].startswith("friction.")]
     rest = [q for q in params if not q["paths"][0].startswith("friction.")]
+    # a dead time acts in whole controller periods: it is found by a scan, not a gradient
+    delay = [q for q in rest if q["paths"][0] in QUANTISED]
+    smooth = [q for q in rest if q["paths"][0] not in QUANTISED]
+    total = (1 + systematic) * (bool(fric) + bool(smooth)) + bool(delay)
+    done = 0
+
+    def tick() -> None:
+        nonlocal done
+        done += 1
+        if progress is not None:
+            progress(done, total)
+
     stages: list[tuple[list[dict[str, Any]], _Fit, np.ndarray]] = []
     fixed: tuple[list[str], list[float]] = ([], [])
     if fric:
         ff = _fit(rp.force_balance(FRICTION_WINDOW_S[0]), fric, threads, max_jacobians)
+        tick()
         sys_f = np.zeros(len(fric))
         if systematic:
             sys_f = np.abs(_fit(rp.force_balance(FRICTION_WINDOW_S[1]), fric, threads, max_jacobians).values - ff.values)
+            tick()
         stages.append((fric, ff, sys_f))
         fixed = ([p for q in fric for p in q["paths"]], [float(v) for q, v in zip(fric, ff.values) for _ in q["paths"]])
-    # a dead time acts in whole controller periods: it is found by a scan, not a gradient
-    delay = [q for q in rest if q["paths"][0] in QUANTISED]
-    smooth = [q for q in rest if q["paths"][0] not in QUANTISED]
     if delay:
         period = float(rp.period_s())
         d, sweep = _scan_delay(rp, delay[0], smooth, fixed, threads, period, max_jacobians)
+        tick()
         fixed = (fixed[0] + list(delay[0]["paths"]), fixed[1] + [d] * len(delay[0]["paths"]))
         scan_info = {"parameter": delay[0]["name"], "period_s": period, "costs": sweep}
     if smooth:
         fr = _fit(rp, smooth, threads, max_jacobians, fixed)
+        tick()
         sys_r = np.zeros(len(smooth))
         if systematic:
             sys_r = np.abs(_fit(replayer(2 * segment_s), smooth, threads, max_jacobians, fixed).values - fr.values)
+            tick()
         stages.append((smooth, fr, sys_r))
     seconds = _time.perf_counter() - start
     out_params: list[Parameter] = []

@@ -278,9 +278,11 @@ fn simulate(
 }
 
 /// The design map of a bench (JSON) over `kcl` (N/m) and `bcl_factors` (multiples of the
-/// (43) minimum), with its probe; `None` takes the defaults. Returns the map as JSON.
+/// (43) minimum), with its probe; `None` takes the defaults. `progress(done, total)` is
+/// called as probe runs finish. Returns the map as JSON.
 #[pyfunction]
-#[pyo3(signature = (bench_json, kcl = None, bcl_factors = None, probe_force_n = None, probe_s = None))]
+#[pyo3(signature = (bench_json, kcl = None, bcl_factors = None, probe_force_n = None, probe_s = None, progress = None))]
+#[allow(clippy::too_many_arguments)]
 fn design_map(
     py: Python<'_>,
     bench_json: &str,
@@ -288,6 +290,7 @@ fn design_map(
     bcl_factors: Option<Vec<f64>>,
     probe_force_n: Option<f64>,
     probe_s: Option<f64>,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<String> {
     let b = bench_of(bench_json)?;
     let d = MapOptions::default();
@@ -298,7 +301,15 @@ fn design_map(
         probe_s: probe_s.unwrap_or(d.probe_s),
         threads: None,
     };
-    let map = py.detach(|| pneu_sim::design::map::design_map(&b, &opt)).map_err(error::sim)?;
+    // a progress callback's own errors are not the map's: they are dropped
+    let report = |done: usize, total: usize| {
+        if let Some(cb) = &progress {
+            Python::attach(|py| {
+                let _ = cb.call1(py, (done, total));
+            });
+        }
+    };
+    let map = py.detach(|| pneu_sim::design::map::design_map_with_progress(&b, &opt, &report)).map_err(error::sim)?;
     to_json(&map)
 }
 

@@ -135,6 +135,17 @@ pub struct DesignMap {
 
 /// Computes the design map of `bench` (a controller tuned by `(Kcl, Bcl)`).
 pub fn design_map(bench: &Bench, opt: &MapOptions) -> Result<DesignMap, SimError> {
+    design_map_with_progress(bench, opt, &|_, _| {})
+}
+
+/// [`design_map`], calling `progress(done, total)` from the worker threads as the probe runs
+/// finish (`total` counts the grid and the most bisections the boundaries can take; the last
+/// call is `(total, total)`).
+pub fn design_map_with_progress(
+    bench: &Bench,
+    opt: &MapOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<DesignMap, SimError> {
     if opt.kcl_n_per_m.is_empty() || opt.bcl_factors.iter().any(|f| !(*f >= 1.0 && f.is_finite())) {
         return Err(SimError::Mismatch("a design map needs Kcl values and Bcl factors >= 1".into()));
     }
@@ -160,7 +171,14 @@ pub fn design_map(bench: &Bench, opt: &MapOptions) -> Result<DesignMap, SimError
     let removed = lin(DryFriction::Removed, &tunings)?;
     let small = lin(DryFriction::SmallSignal, &tunings)?;
     let probe = Probe::new(opt.probe_force_n, opt.probe_s)?;
-    let sims = crate::sweep::sweep(&grid, opt.threads, |&(k, b, _)| probe.run(bench, k, b));
+    let total = grid.len() + opt.bcl_factors.len() * SIM_BISECTIONS;
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let tick = || progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, total);
+    let sims = crate::sweep::sweep(&grid, opt.threads, |&(k, b, _)| {
+        let r = probe.run(bench, k, b);
+        tick();
+        r
+    });
     let mut points = Vec::with_capacity(grid.len());
     for (i, (&(k, b, f), s)) in grid.iter().zip(sims).enumerate() {
         let s = s?;
@@ -207,6 +225,7 @@ pub fn design_map(bench: &Bench, opt: &MapOptions) -> Result<DesignMap, SimError
                 for _ in 0..SIM_BISECTIONS {
                     let mid = (lo * hi).sqrt();
                     let p = probe.run(bench, mid, f * limits.min_bcl_n_s_per_m(mid))?;
+                    tick();
                     if unstable(p.verdict) { hi = mid } else { lo = mid }
                 }
                 Some((lo * hi).sqrt())
@@ -219,6 +238,7 @@ pub fn design_map(bench: &Bench, opt: &MapOptions) -> Result<DesignMap, SimError
             simulated_kcl: simulated,
         });
     }
+    progress(total, total);
     Ok(DesignMap {
         bench: bench.name.clone(),
         limits,
