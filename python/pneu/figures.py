@@ -246,7 +246,9 @@ def abry16_fig16(rows: Sequence[Mapping[str, Any]], out: Path) -> Path:
 def _motion(ax: Any, a: Arrays, equilibrium: bool) -> None:
     ax.plot(a["time_s"], 1e3 * a["position_m"], label="x (piston, moved by hand)")
     if equilibrium:
-        ax.step(a["time_s"], 1e3 * a["spring_equilibrium_m"], "k--", where="post", lw=0.8, label="xe (equilibrium)")
+        # the equilibrium once a spring is commanded (before, there is none)
+        xe = np.where(a["spring_stiffness_n_per_m"] > 0, a["spring_equilibrium_m"], np.nan)
+        ax.step(a["time_s"], 1e3 * xe, "k--", where="post", lw=0.8, label="xe (equilibrium)")
     ax.set_ylabel("position [mm]")
     ax.set_xlabel("t [s]")
     _legend(ax)
