@@ -12,7 +12,7 @@ use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio};
 use pneu_core::control::{Backstepping, BacksteppingParams, Measurement, Reference, ServoController};
 use pneu_core::flow::FlowTable;
-use pneu_fw_common::{abry16_closed_loop, zheng16_replay};
+use pneu_fw_common::{abry16_closed_loop, capi_workload, zheng16_replay};
 
 mod data {
     include!(concat!(env!("OUT_DIR"), "/data.rs"));
@@ -169,6 +169,19 @@ fn main() -> ! {
         data::EXPECTED_ZHENG16,
         if ok2 { "MATCH" } else { "MISMATCH" }
     );
-    debug::exit(if ok1 && ok2 { debug::EXIT_SUCCESS } else { debug::EXIT_FAILURE });
+    // 4. the workload the C example repeats through the C interface (crates/pneu-c)
+    let d3 = capi_workload();
+    let mut ok3 = true;
+    for (name, (got, want)) in ["servo", "predictive", "pid spring"].iter().zip(d3.iter().zip(data::EXPECTED_CAPI)) {
+        let m = got.0 == want;
+        ok3 &= m;
+        let _ = writeln!(
+            out,
+            "C-interface workload, {name} (Rust): digest {:016x}, host {want:016x}: {}",
+            got.0,
+            if m { "MATCH" } else { "MISMATCH" }
+        );
+    }
+    debug::exit(if ok1 && ok2 && ok3 { debug::EXIT_SUCCESS } else { debug::EXIT_FAILURE });
     loop {}
 }

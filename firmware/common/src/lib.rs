@@ -145,3 +145,68 @@ pub fn zheng16_replay(seq: &[f32], command_at: usize) -> Digest {
     }
     d
 }
+
+/// Samples of each controller in the C-interface workload.
+pub const CAPI_SAMPLES: usize = 1000;
+
+/// The measurement of sample `k` of the C-interface workload: saw-tooth positions,
+/// velocities and pressures from integer arithmetic only, so that C computes the same floats
+/// (`crates/pneu-c/examples/c/demo.c` builds the same sequence); a NaN position at sample 700
+/// exercises the fault path. `spring` selects the \[Zheng16\] cylinder's pressure range.
+pub fn capi_measurement(k: usize, spring: bool) -> Measurement<f32> {
+    let y = if k == 700 { f32::NAN } else { ((k % 200) as f32 - 100.0) * 1e-5 };
+    let v = ((k % 50) as f32 - 25.0) * 1e-3;
+    let (p0, dp) = if spring { (101_325.0, 500.0) } else { (4e5, 100.0) };
+    Measurement {
+        position_m: y,
+        velocity_m_s: v,
+        pressure_p_pa: p0 + (k % 100) as f32 * dp,
+        pressure_n_pa: p0 + (k % 70) as f32 * dp,
+    }
+}
+
+/// The C-interface workload through pneu-core directly: the \[Abry16\] servo controller
+/// (defaults, default table; position steps of 2 mm every 250 samples, `Kcl` changed to 1e6
+/// N/m with minimal `Bcl` at sample 500), the \[Zheng16\] predictive controller and the PID
+/// spring (both set to 15 N/mm at 5 mm). Digests of every output, in the order the C example
+/// pushes them: `[servo, predictive, pid]`.
+pub fn capi_workload() -> [Digest; 3] {
+    use pneu_core::control::{PidSpring, PidSpringParams};
+    let mut d = [Digest::new(); 3];
+    let (Ok(law), Ok(mut pred), Ok(mut pid)) = (
+        Backstepping::new(BacksteppingParams::<f32>::default()),
+        PredictiveController::new(PredictiveParams::<f32>::default()),
+        PidSpring::new(PidSpringParams::<f32>::default()),
+    ) else {
+        return [Digest(0); 3];
+    };
+    let mut servo = ServoController::new(law, pneu_core::flow::default_table::<f32>());
+    let spring = SpringCommand { stiffness_n_per_m: 15e3, equilibrium_m: 5e-3 };
+    for k in 0..CAPI_SAMPLES {
+        if k == 500 {
+            let _ = servo.law_mut().set_tuning_min_damping(1e6);
+        }
+        let r = Reference {
+            position_m: if (k / 250) % 2 == 1 { 0.002 } else { 0.0 },
+            stiffness_n_per_m: 3e5,
+            ..Reference::default()
+        };
+        let o = servo.step(&capi_measurement(k, false), &r);
+        for x in [o.voltage_p_v, o.voltage_n_v, o.law.flows.qm_p_kg_s, o.law.flows.qm_n_kg_s] {
+            d[0].push_f32(x);
+        }
+        d[0].push(o.law.fault.bits() as u32);
+        let m = capi_measurement(k, true);
+        let p = pred.update(&m, &spring);
+        d[1].push((p.a.valve.code() as i32) as u32);
+        d[1].push((p.b.valve.code() as i32) as u32);
+        d[1].push_f32(p.a.predicted_pressure_pa);
+        d[1].push_f32(p.b.predicted_pressure_pa);
+        d[1].push(p.fault.bits() as u32);
+        let q = pid.step(&m, &spring);
+        d[2].push_f32(q.command);
+        d[2].push_f32(q.voltage_v);
+        d[2].push(q.fault.bits() as u32);
+    }
+    d
+}
