@@ -66,7 +66,8 @@ fn main() {
     let _ = writeln!(src, "pub const EXPECTED_ABRY16: u64 = 0x{:016x};", d_abry.0);
     let _ = writeln!(src, "pub const EXPECTED_ZHENG16: u64 = 0x{:016x};", d_zheng.0);
     let c = capi_workload();
-    let _ = writeln!(src, "pub const EXPECTED_CAPI: [u64; 3] = [0x{:016x}, 0x{:016x}, 0x{:016x}];", c[0].0, c[1].0, c[2].0);
+    let _ =
+        writeln!(src, "pub const EXPECTED_CAPI: [u64; 3] = [0x{:016x}, 0x{:016x}, 0x{:016x}];", c[0].0, c[1].0, c[2].0);
     std::fs::write(out.join("data.rs"), src).expect("data.rs");
     println!("cargo:rerun-if-changed=build.rs");
 }

@@ -32,7 +32,8 @@ fuzz_target!(|input: (u8, Vec<(u8, f64)>, f64)| {
             _ => b.supply.temperature_k = v,
         }
     }
-    let Ok(mut sc) = Scenario::from_toml("name = \"fuzz\"\nduration_s = 0.02\n", std::path::Path::new("fuzz.toml")) else {
+    let Ok(mut sc) = Scenario::from_toml("name = \"fuzz\"\nduration_s = 0.02\n", std::path::Path::new("fuzz.toml"))
+    else {
         return;
     };
     sc.force = vec![ForceStep { time_s: 0.005, force_n: force, ramp_s: 0.0 }];

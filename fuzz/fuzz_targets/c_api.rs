@@ -31,9 +31,18 @@ fuzz_target!(|inp: Input| {
     };
     let c = &mut p.cylinder;
     for (f, s) in [
-        &mut c.area_m2, &mut c.half_volume_m3, &mut c.half_stroke_m, &mut c.mass_kg, &mut c.viscous_n_s_per_m,
-        &mut c.dry_friction_n, &mut c.friction_velocity_m_s, &mut c.polytropic_index, &mut c.gas_constant_j_kg_k,
-        &mut c.temperature_k, &mut c.supply_pressure_pa, &mut c.exhaust_pressure_pa,
+        &mut c.area_m2,
+        &mut c.half_volume_m3,
+        &mut c.half_stroke_m,
+        &mut c.mass_kg,
+        &mut c.viscous_n_s_per_m,
+        &mut c.dry_friction_n,
+        &mut c.friction_velocity_m_s,
+        &mut c.polytropic_index,
+        &mut c.gas_constant_j_kg_k,
+        &mut c.temperature_k,
+        &mut c.supply_pressure_pa,
+        &mut c.exhaust_pressure_pa,
     ]
     .into_iter()
     .zip(inp.scale)
@@ -41,8 +50,15 @@ fuzz_target!(|inp: Input| {
         *f *= s;
     }
     for (f, s) in [
-        &mut p.kcl_n_per_m, &mut p.bcl_n_s_per_m, &mut p.c3_per_s, &mut p.ki_per_s2, &mut p.c4_per_s,
-        &mut p.max_flow_kg_s, &mut p.sample_period_s, &mut p.max_velocity_m_s, &mut p.force_gain_budget_per_s,
+        &mut p.kcl_n_per_m,
+        &mut p.bcl_n_s_per_m,
+        &mut p.c3_per_s,
+        &mut p.ki_per_s2,
+        &mut p.c4_per_s,
+        &mut p.max_flow_kg_s,
+        &mut p.sample_period_s,
+        &mut p.max_velocity_m_s,
+        &mut p.force_gain_budget_per_s,
         &mut p.force_observer_rad_s,
     ]
     .into_iter()
@@ -71,8 +87,12 @@ fuzz_target!(|inp: Input| {
     for (m, r) in inp.steps.iter().take(256) {
         let m = PneuMeasurement { position_m: m[0], velocity_m_s: m[1], pressure_p_pa: m[2], pressure_n_pa: m[3] };
         let r = PneuReference {
-            position_m: r[0], velocity_m_s: r[1], acceleration_m_s2: r[2], jerk_m_s3: r[3],
-            stiffness_n_per_m: r[4], stiffness_rate_n_per_m_s: r[5],
+            position_m: r[0],
+            velocity_m_s: r[1],
+            acceleration_m_s2: r[2],
+            jerk_m_s3: r[3],
+            stiffness_n_per_m: r[4],
+            stiffness_rate_n_per_m_s: r[5],
         };
         let mut o = PneuServoOutput::default();
         let s = unsafe { pneu_servo_step(&mut servo, &m, &r, &mut o) };

@@ -44,10 +44,23 @@ fuzz_target!(|input: (u8, Vec<(u8, f64)>, Vec<([f64; 4], [f64; 3])>)| {
             let c = &mut p.cylinder;
             apply(
                 &mut [
-                    &mut c.area_m2, &mut c.half_volume_m3, &mut c.half_stroke_m, &mut c.mass_kg, &mut c.viscous_n_s_per_m,
-                    &mut c.dry_friction_n, &mut c.polytropic_index, &mut c.gas_constant_j_kg_k, &mut c.temperature_k,
-                    &mut c.supply_pressure_pa, &mut p.kcl_n_per_m, &mut p.bcl_n_s_per_m, &mut p.c3_per_s, &mut p.ki_per_s2,
-                    &mut p.c4_per_s, &mut p.max_flow_kg_s, &mut p.sample_period_s,
+                    &mut c.area_m2,
+                    &mut c.half_volume_m3,
+                    &mut c.half_stroke_m,
+                    &mut c.mass_kg,
+                    &mut c.viscous_n_s_per_m,
+                    &mut c.dry_friction_n,
+                    &mut c.polytropic_index,
+                    &mut c.gas_constant_j_kg_k,
+                    &mut c.temperature_k,
+                    &mut c.supply_pressure_pa,
+                    &mut p.kcl_n_per_m,
+                    &mut p.bcl_n_s_per_m,
+                    &mut p.c3_per_s,
+                    &mut p.ki_per_s2,
+                    &mut p.c4_per_s,
+                    &mut p.max_flow_kg_s,
+                    &mut p.sample_period_s,
                 ],
                 &edits,
             );
@@ -60,9 +73,18 @@ fuzz_target!(|input: (u8, Vec<(u8, f64)>, Vec<([f64; 4], [f64; 3])>)| {
             let c = &mut p.cylinder;
             apply(
                 &mut [
-                    &mut c.area_m2, &mut c.half_volume_m3, &mut c.mass_kg, &mut c.supply_pressure_pa, &mut p.kp_n_per_m_s,
-                    &mut p.kv_n_per_m, &mut p.ka_n_s_per_m, &mut p.acceleration_filter_hz, &mut p.mean_pressure_rate_per_s,
-                    &mut p.max_flow_kg_s, &mut p.sample_period_s, &mut p.max_velocity_m_s,
+                    &mut c.area_m2,
+                    &mut c.half_volume_m3,
+                    &mut c.mass_kg,
+                    &mut c.supply_pressure_pa,
+                    &mut p.kp_n_per_m_s,
+                    &mut p.kv_n_per_m,
+                    &mut p.ka_n_s_per_m,
+                    &mut p.acceleration_filter_hz,
+                    &mut p.mean_pressure_rate_per_s,
+                    &mut p.max_flow_kg_s,
+                    &mut p.sample_period_s,
+                    &mut p.max_velocity_m_s,
                 ],
                 &edits,
             );
@@ -75,10 +97,20 @@ fuzz_target!(|input: (u8, Vec<(u8, f64)>, Vec<([f64; 4], [f64; 3])>)| {
             let s = &mut p.spring;
             apply(
                 &mut [
-                    &mut s.area_a_m2, &mut s.area_b_m2, &mut s.stroke_m, &mut s.dead_length_a_m, &mut s.supply_pressure_pa,
-                    &mut s.gas_constant_j_kg_k, &mut s.temperature_k, &mut p.nozzle.heat_capacity_ratio,
-                    &mut p.nozzle.discharge_coefficient, &mut p.control_period_s, &mut p.open_delay_s,
-                    &mut p.opening_time_s, &mut p.mass_deadband, &mut p.max_velocity_m_s,
+                    &mut s.area_a_m2,
+                    &mut s.area_b_m2,
+                    &mut s.stroke_m,
+                    &mut s.dead_length_a_m,
+                    &mut s.supply_pressure_pa,
+                    &mut s.gas_constant_j_kg_k,
+                    &mut s.temperature_k,
+                    &mut p.nozzle.heat_capacity_ratio,
+                    &mut p.nozzle.discharge_coefficient,
+                    &mut p.control_period_s,
+                    &mut p.open_delay_s,
+                    &mut p.opening_time_s,
+                    &mut p.mass_deadband,
+                    &mut p.max_velocity_m_s,
                 ],
                 &edits,
             );
@@ -91,9 +123,19 @@ fuzz_target!(|input: (u8, Vec<(u8, f64)>, Vec<([f64; 4], [f64; 3])>)| {
             let s = &mut p.spring;
             apply(
                 &mut [
-                    &mut s.area_a_m2, &mut s.area_b_m2, &mut s.stroke_m, &mut s.supply_pressure_pa, &mut p.pid.kp,
-                    &mut p.pid.ki, &mut p.pid.kd, &mut p.pid.derivative_filter_s, &mut p.pid.sample_period_s,
-                    &mut p.damping_n_s_per_m, &mut p.neutral_voltage_v, &mut p.half_span_v, &mut p.max_velocity_m_s,
+                    &mut s.area_a_m2,
+                    &mut s.area_b_m2,
+                    &mut s.stroke_m,
+                    &mut s.supply_pressure_pa,
+                    &mut p.pid.kp,
+                    &mut p.pid.ki,
+                    &mut p.pid.kd,
+                    &mut p.pid.derivative_filter_s,
+                    &mut p.pid.sample_period_s,
+                    &mut p.damping_n_s_per_m,
+                    &mut p.neutral_voltage_v,
+                    &mut p.half_span_v,
+                    &mut p.max_velocity_m_s,
                 ],
                 &edits,
             );

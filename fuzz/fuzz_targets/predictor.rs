@@ -13,7 +13,8 @@ fuzz_target!(|input: (f64, f64, f64, u8, f64)| {
         _ => ValvePosition::Exhaust,
     };
     let out = p.predict(p0, v, vdot, pos, h);
-    let physical = (1e4..1e7).contains(&p0) && (1e-7..1e-2).contains(&v) && vdot.abs() < 1e-3 && (0.0..0.1).contains(&h);
+    let physical =
+        (1e4..1e7).contains(&p0) && (1e-7..1e-2).contains(&v) && vdot.abs() < 1e-3 && (0.0..0.1).contains(&h);
     if physical {
         assert!(out.is_finite() && out > 0.0, "{out} from {input:?}");
     }
