@@ -61,6 +61,14 @@ fn main() {
     };
     let _ = writeln!(src, "pub const NP: usize = {np};\npub const NU: usize = {nu};");
     arr("TABLE", &table, &mut src);
+    src.push_str("pub use self::TABLE as TABLE_F32;\n");
+    let t64 = pneu_core::flow::default_table::<f64>();
+    let table64: Vec<f64> = [t64.pressures_pa(), t64.voltages_v(), t64.flows_kg_s()].concat();
+    let _ = write!(src, "pub static TABLE_F64: [f64; {}] = [", table64.len());
+    for x in &table64 {
+        let _ = write!(src, "f64::from_bits(0x{:016x}),", x.to_bits());
+    }
+    src.push_str("];\n");
     arr("SEQ", &seq, &mut src);
     let _ = writeln!(src, "pub const COMMAND_AT: usize = {command_at};");
     let _ = writeln!(src, "pub const EXPECTED_ABRY16: u64 = 0x{:016x};", d_abry.0);

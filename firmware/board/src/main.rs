@@ -14,9 +14,11 @@ use pneu_core::control::{Backstepping, BacksteppingParams, Measurement, Referenc
 use pneu_core::flow::FlowTable;
 use pneu_fw_common::{abry16_closed_loop, capi_workload, zheng16_replay};
 
+#[allow(dead_code, unused_imports)] // the probes use the other tables
 mod data {
     include!(concat!(env!("OUT_DIR"), "/data.rs"));
 }
+mod timing;
 
 #[panic_handler]
 fn panic(info: &core::panic::PanicInfo) -> ! {
@@ -64,6 +66,105 @@ fn step_once(
     s.step(m, r)
 }
 
+/// Runs `f` with its frames in a freshly painted stack region; returns the bytes it used.
+#[inline(never)]
+fn stack_of(f: &mut dyn FnMut()) -> usize {
+    let top = paint();
+    f();
+    used(top)
+}
+
+/// One controller at one precision: instructions per step (mean, max) over its workload and
+/// the stack of its steps.
+struct Cost {
+    steps: timing::Stats,
+    stack: usize,
+}
+
+fn t<T: pneu_core::Real>(x: f32) -> T {
+    T::from_f64(x as f64)
+}
+
+fn meas<T: pneu_core::Real>(m: &Measurement<f32>) -> Measurement<T> {
+    Measurement {
+        position_m: t(m.position_m),
+        velocity_m_s: t(m.velocity_m_s),
+        pressure_p_pa: t(m.pressure_p_pa),
+        pressure_n_pa: t(m.pressure_n_pa),
+    }
+}
+
+/// The [Abry16] servo controller (law + A-T inverse + both table inverses) on the C
+/// interface's measurement sequence.
+#[inline(never)]
+fn servo_cost<T: pneu_core::Real>(timer: &timing::Timer) -> Option<Cost> {
+    let law = Backstepping::new(BacksteppingParams::<T>::default()).ok()?;
+    let mut c = ServoController::new(law, pneu_core::flow::default_table::<T>());
+    let r = Reference { stiffness_n_per_m: t(3e5), ..Reference::default() };
+    let mut steps = timing::Stats::default();
+    for k in 0..pneu_fw_common::CAPI_SAMPLES {
+        let m = meas::<T>(&pneu_fw_common::capi_measurement(k, false));
+        let (o, n) = timer.measure(|| c.step(&m, &r));
+        core::hint::black_box(o);
+        steps.add(n);
+    }
+    let m = meas::<T>(&pneu_fw_common::capi_measurement(3, false));
+    let stack = stack_of(&mut || {
+        for _ in 0..20 {
+            core::hint::black_box(c.step(core::hint::black_box(&m), &r));
+        }
+    });
+    Some(Cost { steps, stack })
+}
+
+/// The [Zheng16] predictive controller on the recorded sequence through the charge (its worst
+/// steps are the predictions while the valves are open).
+#[inline(never)]
+fn predictive_cost<T: pneu_core::Real>(timer: &timing::Timer) -> Option<Cost> {
+    use pneu_core::control::{PredictiveController, PredictiveParams, SpringCommand};
+    let p = PredictiveParams::<T> { control_period_s: t(0.5e-3), opening_time_s: t(1e-3), ..PredictiveParams::default() };
+    let mut c = PredictiveController::new(p).ok()?;
+    let cmd = SpringCommand { stiffness_n_per_m: t(15e3), equilibrium_m: t(5e-3) };
+    let mut steps = timing::Stats::default();
+    for s in data::SEQ.chunks_exact(4).skip(data::COMMAND_AT) {
+        let m = meas::<T>(&Measurement { position_m: s[0], velocity_m_s: s[1], pressure_p_pa: s[2], pressure_n_pa: s[3] });
+        let (o, n) = timer.measure(|| c.update(&m, &cmd));
+        core::hint::black_box(o);
+        steps.add(n);
+    }
+    c.reset();
+    let s = &data::SEQ[4 * data::COMMAND_AT..4 * data::COMMAND_AT + 4];
+    let m = meas::<T>(&Measurement { position_m: s[0], velocity_m_s: s[1], pressure_p_pa: s[2], pressure_n_pa: s[3] });
+    let stack = stack_of(&mut || {
+        for _ in 0..20 {
+            core::hint::black_box(c.update(core::hint::black_box(&m), &cmd));
+        }
+    });
+    Some(Cost { steps, stack })
+}
+
+/// The [Zheng16] PID spring on the C interface's measurement sequence.
+#[inline(never)]
+fn pid_cost<T: pneu_core::Real>(timer: &timing::Timer) -> Option<Cost> {
+    use pneu_core::control::{PidSpring, PidSpringParams, SpringCommand};
+    let mut c = PidSpring::new(PidSpringParams::<T>::default()).ok()?;
+    let cmd = SpringCommand { stiffness_n_per_m: t(15e3), equilibrium_m: t(5e-3) };
+    let mut steps = timing::Stats::default();
+    for k in 0..pneu_fw_common::CAPI_SAMPLES {
+        let m = meas::<T>(&pneu_fw_common::capi_measurement(k, true));
+        let (o, n) = timer.measure(|| c.step(&m, &cmd));
+        core::hint::black_box(o);
+        steps.add(n);
+    }
+    let m = meas::<T>(&pneu_fw_common::capi_measurement(3, true));
+    let stack = stack_of(&mut || {
+        for _ in 0..20 {
+            core::hint::black_box(c.step(core::hint::black_box(&m), &cmd));
+        }
+    });
+    Some(Cost { steps, stack })
+}
+
 #[entry]
 fn main() -> ! {
     let mut out = match hio::hstdout() {
@@ -104,50 +205,52 @@ fn main() -> ! {
     let stack = used(top);
     let _ = writeln!(out, "stack per step: {stack} bytes (painted region {PAINT_BYTES}; {acc:.3})");
 
-    // 2. the [Abry16] closed loop, timing each step with SysTick (QEMU -icount: exact)
-    #[allow(unused_mut)] // only counted on the Cortex-M4F board
-    let mut ticks_total: u64 = 0;
-    #[allow(unused_mut)]
-    let mut ticks_max: u32 = 0;
-    #[cfg(feature = "board-mps2-an386")]
-    let mut syst = {
-        let mut cp = cortex_m::Peripherals::take().map(|p| p.SYST);
-        if let Some(s) = cp.as_mut() {
-            s.set_clock_source(cortex_m::peripheral::syst::SystClkSource::Core);
-            s.set_reload(0x00FF_FFFF);
-            s.clear_current();
-            s.enable_counter();
+    // 2. every controller at both precisions: instructions per step and stack
+    let timer = cortex_m::Peripherals::take().and_then(|p| timing::Timer::start(p.SYST));
+    if let Some(timer) = &timer {
+        let m = timer.milli_instructions_per_tick();
+        let _ = writeln!(out, "SysTick: {}.{:03} instructions per tick on this board", m / 1000, m % 1000);
+        let costs: [(&str, &str, Option<Cost>); 6] = [
+            ("servo", "f32", servo_cost::<f32>(timer)),
+            ("servo", "f64", servo_cost::<f64>(timer)),
+            ("predictive", "f32", predictive_cost::<f32>(timer)),
+            ("predictive", "f64", predictive_cost::<f64>(timer)),
+            ("pid_spring", "f32", pid_cost::<f32>(timer)),
+            ("pid_spring", "f64", pid_cost::<f64>(timer)),
+        ];
+        for (name, prec, c) in costs {
+            match c {
+                Some(c) => {
+                    let _ = writeln!(
+                        out,
+                        "controller {name} {prec}: instructions per step mean {} max {}, stack {} bytes",
+                        c.steps.mean(),
+                        c.steps.max(),
+                        c.stack
+                    );
+                }
+                None => {
+                    let _ = writeln!(out, "FAIL: controller {name} {prec} could not be built");
+                }
+            }
         }
-        cp
-    };
-    let d1 = abry16_closed_loop(table, |s, m, r| {
-        #[cfg(feature = "board-mps2-an386")]
-        {
-            let t0 = cortex_m::peripheral::SYST::get_current();
-            let o = s.step(m, r);
-            let t1 = cortex_m::peripheral::SYST::get_current();
-            let dt = t0.wrapping_sub(t1) & 0x00FF_FFFF;
-            ticks_total += dt as u64;
-            ticks_max = ticks_max.max(dt);
-            let _ = &mut syst;
+    } else {
+        let _ = writeln!(out, "SysTick does not run on this board model: no instruction counts");
+    }
+
+    // 3. the [Abry16] closed loop, each step timed
+    let mut steps = timing::Stats::default();
+    let d1 = abry16_closed_loop(table, |s, m, r| match &timer {
+        Some(tm) => {
+            let (o, n) = tm.measure(|| s.step(m, r));
+            steps.add(n);
             o
         }
-        #[cfg(not(feature = "board-mps2-an386"))]
-        {
-            s.step(m, r)
-        }
+        None => s.step(m, r),
     });
     let n = pneu_fw_common::ABRY16_SAMPLES as u64;
-    if ticks_total > 0 {
-        // mps2-an386 runs SysTick on its 25 MHz CPU clock; with -icount shift=0 one
-        // instruction takes 1 ns, so one tick is 40 instructions
-        let _ = writeln!(
-            out,
-            "instructions per step: mean {} max {} ({} SysTick ticks x 40 over {n} steps)",
-            ticks_total * 40 / n,
-            ticks_max as u64 * 40,
-            ticks_total
-        );
+    if timer.is_some() {
+        let _ = writeln!(out, "instructions per step: mean {} max {} (closed loop, {n} steps)", steps.mean(), steps.max());
     }
     let ok1 = d1.0 == data::EXPECTED_ABRY16;
     let _ = writeln!(
@@ -158,7 +261,7 @@ fn main() -> ! {
         if ok1 { "MATCH" } else { "MISMATCH" }
     );
 
-    // 3. the [Zheng16] predictive controller on the recorded sequence
+    // 4. the [Zheng16] predictive controller on the recorded sequence
     let d2 = zheng16_replay(&data::SEQ, data::COMMAND_AT);
     let ok2 = d2.0 == data::EXPECTED_ZHENG16;
     let _ = writeln!(
@@ -169,7 +272,7 @@ fn main() -> ! {
         data::EXPECTED_ZHENG16,
         if ok2 { "MATCH" } else { "MISMATCH" }
     );
-    // 4. the workload the C example repeats through the C interface (crates/pneu-c)
+    // 5. the workload the C example repeats through the C interface (crates/pneu-c)
     let d3 = capi_workload();
     let mut ok3 = true;
     for (name, (got, want)) in ["servo", "predictive", "pid spring"].iter().zip(d3.iter().zip(data::EXPECTED_CAPI)) {

@@ -1,0 +1,26 @@
+//! Size probe: the pid_spring controller in f32 (see `probes.rs`).
+#![no_std]
+#![no_main]
+
+use cortex_m_rt::entry;
+use cortex_m_semihosting::debug;
+
+#[allow(dead_code, unused_imports)] // only a table is used here
+mod data {
+    include!(concat!(env!("OUT_DIR"), "/data.rs"));
+}
+#[path = "../probes.rs"]
+mod probes;
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    debug::exit(debug::EXIT_FAILURE);
+    loop {}
+}
+
+#[entry]
+fn main() -> ! {
+    let ok = probes::pid_spring::<f32>();
+    debug::exit(if ok { debug::EXIT_SUCCESS } else { debug::EXIT_FAILURE });
+    loop {}
+}
