@@ -316,3 +316,21 @@ fn force_observer_adds_the_fext_flow_and_leaves_fd_alone() {
     assert!(with.step(&meas(f64::NAN, 0.0, pp, pn), &r).fault.is_fault());
     assert_eq!(with.observer().unwrap().estimate(), before);
 }
+
+#[test]
+fn params_rebuild_the_same_law() {
+    use pneu_core::control::{Backstepping, BacksteppingParams};
+    let p = BacksteppingParams::<f64> {
+        force_gain_budget_per_s: Some(400.0),
+        force_observer_rad_s: Some(300.0),
+        ..Default::default()
+    };
+    let mut a = Backstepping::new(p).unwrap();
+    a.set_tuning_min_damping(1e6).unwrap();
+    let q = a.params();
+    assert_eq!(q.kcl_n_per_m, 1e6);
+    assert_eq!(q.force_observer_rad_s, Some(300.0));
+    assert_eq!(BacksteppingParams { kcl_n_per_m: p.kcl_n_per_m, bcl_n_s_per_m: p.bcl_n_s_per_m, ..q }, p);
+    let b = Backstepping::new(q).unwrap();
+    assert_eq!(a.force_gains(), b.force_gains());
+}

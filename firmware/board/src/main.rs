@@ -122,12 +122,14 @@ fn servo_cost<T: pneu_core::Real>(timer: &timing::Timer) -> Option<Cost> {
 #[inline(never)]
 fn predictive_cost<T: pneu_core::Real>(timer: &timing::Timer) -> Option<Cost> {
     use pneu_core::control::{PredictiveController, PredictiveParams, SpringCommand};
-    let p = PredictiveParams::<T> { control_period_s: t(0.5e-3), opening_time_s: t(1e-3), ..PredictiveParams::default() };
+    let p =
+        PredictiveParams::<T> { control_period_s: t(0.5e-3), opening_time_s: t(1e-3), ..PredictiveParams::default() };
     let mut c = PredictiveController::new(p).ok()?;
     let cmd = SpringCommand { stiffness_n_per_m: t(15e3), equilibrium_m: t(5e-3) };
     let mut steps = timing::Stats::default();
     for s in data::SEQ.chunks_exact(4).skip(data::COMMAND_AT) {
-        let m = meas::<T>(&Measurement { position_m: s[0], velocity_m_s: s[1], pressure_p_pa: s[2], pressure_n_pa: s[3] });
+        let m =
+            meas::<T>(&Measurement { position_m: s[0], velocity_m_s: s[1], pressure_p_pa: s[2], pressure_n_pa: s[3] });
         let (o, n) = timer.measure(|| c.update(&m, &cmd));
         core::hint::black_box(o);
         steps.add(n);
@@ -250,7 +252,8 @@ fn main() -> ! {
     });
     let n = pneu_fw_common::ABRY16_SAMPLES as u64;
     if timer.is_some() {
-        let _ = writeln!(out, "instructions per step: mean {} max {} (closed loop, {n} steps)", steps.mean(), steps.max());
+        let _ =
+            writeln!(out, "instructions per step: mean {} max {} (closed loop, {n} steps)", steps.mean(), steps.max());
     }
     let ok1 = d1.0 == data::EXPECTED_ABRY16;
     let _ = writeln!(

@@ -30,7 +30,9 @@ fn input<T: Real>(_k: usize) -> Measurement<T> {
 
 /// The [Abry16] servo controller with its table (the table is `data`: np, nu, floats).
 pub fn servo<T: Real>(np: usize, nu: usize, data: &'static [T]) -> bool {
-    let (Ok(table), Ok(law)) = (FlowTable::new(np, nu, data, T::from_f64(5.0)), Backstepping::new(BacksteppingParams::<T>::default())) else {
+    let (Ok(table), Ok(law)) =
+        (FlowTable::new(np, nu, data, T::from_f64(5.0)), Backstepping::new(BacksteppingParams::<T>::default()))
+    else {
         return false;
     };
     let mut c = ServoController::new(law, table);

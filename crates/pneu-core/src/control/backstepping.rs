@@ -261,6 +261,24 @@ impl<T: Real> Backstepping<T> {
         self
     }
 
+    /// The parameters this law was built from, with the current tuning `(Kcl, Bcl)`: what
+    /// rebuilds the same law elsewhere (another precision, a firmware).
+    pub fn params(&self) -> BacksteppingParams<T> {
+        BacksteppingParams {
+            cylinder: *self.cyl.params(),
+            kcl_n_per_m: self.tuning.kcl_n_per_m(),
+            bcl_n_s_per_m: self.tuning.bcl_n_s_per_m(),
+            c3_per_s: self.c3,
+            ki_per_s2: self.ki,
+            c4_per_s: self.c4,
+            max_flow_kg_s: self.qmax,
+            sample_period_s: self.ts,
+            max_velocity_m_s: self.vmax,
+            force_gain_budget_per_s: self.budget,
+            force_observer_rad_s: self.observer.as_ref().map(|o| o.bandwidth_rad_s()),
+        }
+    }
+
     /// The `(C3, Ki)` in use (after the optional force-gain budget).
     pub fn force_gains(&self) -> (T, T) {
         (self.c3_eff, self.ki_eff)
