@@ -396,10 +396,9 @@ int32_t pneu_predictive_init(PneuPredictive *ctl,
                              const PneuPredictiveParams *params,
                              PneuError *err);
 
-// Sets the artificial spring: stiffness `K` (N/m) and equilibrium `xe` (m). The next
-// `pneu_predictive_step` computes its air masses and opens the valves; a target the cylinder
-// cannot hold shows as a fault of the step, not here. Negative or non-finite values are
-// refused with `PNEU_INVALID_PARAMETER`.
+// Sets the artificial spring: stiffness `K` (N/m, finite, >= 0) and equilibrium `xe` (m).
+// The next `pneu_predictive_step` computes its air masses and opens the valves; a target the
+// cylinder cannot hold shows as a fault of the step, not here.
 //
 // # Safety
 // `ctl` and `err` are null or valid.

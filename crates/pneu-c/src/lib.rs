@@ -26,6 +26,7 @@ pub mod params;
 pub mod pid_spring;
 pub mod predictive;
 pub mod servo;
+mod spring;
 mod storage;
 
 pub use error::*;

@@ -419,28 +419,6 @@ impl From<&PidSpringParams<f32>> for PneuPidSpringParams {
     }
 }
 
-/// A spring command `(K, xe)` as `set_tuning` takes it: `K` finite and `>= 0` (N/m), `xe`
-/// finite (m).
-pub(crate) fn check_spring(stiffness_n_per_m: f32, equilibrium_m: f32) -> Result<(), pneu_core::ParamError> {
-    use pneu_core::ParamError;
-    if !stiffness_n_per_m.is_finite() {
-        return Err(ParamError::NotFinite { field: "stiffness_n_per_m" });
-    }
-    if stiffness_n_per_m < 0.0 {
-        return Err(ParamError::TooSmall {
-            field: "stiffness_n_per_m",
-            value: f64::from(stiffness_n_per_m),
-            bound: 0.0,
-            inclusive: true,
-            rule: "",
-        });
-    }
-    if !equilibrium_m.is_finite() {
-        return Err(ParamError::NotFinite { field: "equilibrium_m" });
-    }
-    Ok(())
-}
-
 /// Fills `*out` with pneu-core's defaults: the \[Abry16\] bench at 500 Hz. Nothing is written
 /// when `out` is null.
 ///

@@ -1,12 +1,12 @@
 //! The \[Zheng16\] PID force-loop spring on one proportional valve (Sec. 4) from C, `f32`, in
 //! a caller-owned [`PneuPidSpring`].
 
-use pneu_core::control::{PidSpring, PidSpringParams, SpringCommand};
+use pneu_core::control::{PidSpring, PidSpringParams};
 
 use crate::PneuMeasurement;
-use crate::error::{PNEU_NOT_INITIALISED, PNEU_NULL_POINTER, PNEU_OK, PneuError, ok, report, report_param};
+use crate::error::{PNEU_NULL_POINTER, PNEU_OK, PneuError};
 use crate::params::PneuPidSpringParams;
-use crate::storage;
+use crate::{spring, storage};
 
 /// 8-byte words of a [`PneuPidSpring`].
 pub const PNEU_PID_SPRING_WORDS: usize = 32;
@@ -35,13 +35,18 @@ pub struct PneuPidSpringOutput {
     pub fault: u32,
 }
 
-struct Pid {
-    c: PidSpring<f32>,
-    command: SpringCommand<f32>,
-}
-
 const KIND: u8 = b'i';
-const _: () = assert!(core::mem::size_of::<storage::Slot<Pid>>() <= PNEU_PID_SPRING_WORDS * 8);
+type Slot = storage::Slot<spring::WithSpring<PidSpring<f32>>>;
+const _: () = assert!(core::mem::size_of::<Slot>() <= PNEU_PID_SPRING_WORDS * 8);
+
+fn slot(ctl: *mut PneuPidSpring) -> *mut u64 {
+    if ctl.is_null() {
+        core::ptr::null_mut()
+    } else {
+        // SAFETY: non-null: the caller's struct
+        unsafe { (*ctl).opaque.as_mut_ptr() }
+    }
+}
 
 /// Sets up `*ctl` from `*params`; the spring is unset (zero stiffness) until
 /// `pneu_pid_spring_set_tuning`. Returns `PNEU_OK` or an error code with the message in
@@ -55,22 +60,10 @@ pub unsafe extern "C" fn pneu_pid_spring_init(
     params: *const PneuPidSpringParams,
     err: *mut PneuError,
 ) -> i32 {
-    if ctl.is_null() || params.is_null() {
-        return report(err, PNEU_NULL_POINTER, format_args!("ctl and params must not be null"));
-    }
-    // SAFETY: checked non-null; valid by the C contract
-    let (storage_ptr, p) = unsafe { ((*ctl).opaque.as_mut_ptr(), &*params) };
+    // SAFETY: null or valid (the C contract)
+    let built = unsafe { params.as_ref() }.map(|p| PidSpring::new(PidSpringParams::from(p)));
     // SAFETY: the struct's own storage
-    unsafe { storage::clear(storage_ptr) };
-    match PidSpring::new(PidSpringParams::from(p)) {
-        Ok(c) => {
-            let command = SpringCommand { stiffness_n_per_m: 0.0, equilibrium_m: 0.0 };
-            // SAFETY: sized and aligned for the slot (checked above)
-            unsafe { storage::put(storage_ptr, PNEU_PID_SPRING_WORDS, KIND, Pid { c, command }) };
-            ok(err)
-        }
-        Err(e) => report_param(err, "", &e),
-    }
+    unsafe { spring::init(slot(ctl), PNEU_PID_SPRING_WORDS, KIND, built, err) }
 }
 
 /// Sets the artificial spring: stiffness `K` (N/m, finite, >= 0) and equilibrium `xe` (m).
@@ -84,18 +77,8 @@ pub unsafe extern "C" fn pneu_pid_spring_set_tuning(
     equilibrium_m: f32,
     err: *mut PneuError,
 ) -> i32 {
-    if ctl.is_null() {
-        return report(err, PNEU_NULL_POINTER, format_args!("ctl must not be null"));
-    }
-    // SAFETY: checked non-null; the struct's own storage
-    let Some(s) = (unsafe { storage::get::<Pid>((*ctl).opaque.as_mut_ptr(), KIND) }) else {
-        return report(err, PNEU_NOT_INITIALISED, format_args!("ctl was not initialised by pneu_pid_spring_init"));
-    };
-    if let Err(e) = crate::params::check_spring(stiffness_n_per_m, equilibrium_m) {
-        return report_param(err, "", &e);
-    }
-    s.command = SpringCommand { stiffness_n_per_m, equilibrium_m };
-    ok(err)
+    // SAFETY: the struct's own storage
+    unsafe { spring::set_tuning::<PidSpring<f32>>(slot(ctl), KIND, stiffness_n_per_m, equilibrium_m, err) }
 }
 
 /// One sample. Returns `PNEU_OK`, `PNEU_NULL_POINTER` or `PNEU_NOT_INITIALISED`. Does not
@@ -109,24 +92,22 @@ pub unsafe extern "C" fn pneu_pid_spring_step(
     m: *const PneuMeasurement,
     out: *mut PneuPidSpringOutput,
 ) -> i32 {
-    if ctl.is_null() || m.is_null() || out.is_null() {
-        return PNEU_NULL_POINTER;
-    }
-    // SAFETY: checked non-null; the struct's own storage
-    let Some(s) = (unsafe { storage::get::<Pid>((*ctl).opaque.as_mut_ptr(), KIND) }) else {
-        return PNEU_NOT_INITIALISED;
+    // SAFETY: the struct's own storage
+    let s = match unsafe { spring::get::<PidSpring<f32>>(slot(ctl), KIND) } {
+        Ok(s) => s,
+        Err(code) => return code,
     };
-    // SAFETY: checked non-null
-    let o = s.c.step(&unsafe { &*m }.into(), &s.command);
-    // SAFETY: checked non-null
-    unsafe {
-        *out = PneuPidSpringOutput {
-            command: o.command,
-            voltage_v: o.voltage_v,
-            desired_force_n: o.desired_force_n,
-            force_n: o.force_n,
-            fault: u32::from(o.fault.bits()),
-        }
+    // SAFETY: null or valid (the C contract)
+    let (Some(m), Some(out)) = (unsafe { m.as_ref() }, unsafe { out.as_mut() }) else {
+        return PNEU_NULL_POINTER;
+    };
+    let o = s.c.step(&m.into(), &s.command);
+    *out = PneuPidSpringOutput {
+        command: o.command,
+        voltage_v: o.voltage_v,
+        desired_force_n: o.desired_force_n,
+        force_n: o.force_n,
+        fault: u32::from(o.fault.bits()),
     };
     PNEU_OK
 }
@@ -137,16 +118,6 @@ pub unsafe extern "C" fn pneu_pid_spring_step(
 /// `ctl` is null or valid.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn pneu_pid_spring_reset(ctl: *mut PneuPidSpring) -> i32 {
-    if ctl.is_null() {
-        return PNEU_NULL_POINTER;
-    }
-    // SAFETY: checked non-null; the struct's own storage
-    match unsafe { storage::get::<Pid>((*ctl).opaque.as_mut_ptr(), KIND) } {
-        Some(s) => {
-            s.c.reset();
-            s.command = SpringCommand { stiffness_n_per_m: 0.0, equilibrium_m: 0.0 };
-            PNEU_OK
-        }
-        None => PNEU_NOT_INITIALISED,
-    }
+    // SAFETY: the struct's own storage
+    unsafe { spring::reset::<PidSpring<f32>>(slot(ctl), KIND, |c| c.reset()) }
 }

@@ -1,12 +1,12 @@
 //! The \[Zheng16\] predictive on/off valve controller from C (Sec. 3, Fig. 3, with the
 //! delay-aware horizon of erratum Z8 by default), `f32`, in a caller-owned [`PneuPredictive`].
 
-use pneu_core::control::{PredictiveController, PredictiveParams, SpringCommand};
+use pneu_core::control::{PredictiveController, PredictiveParams};
 
 use crate::PneuMeasurement;
-use crate::error::{PNEU_NOT_INITIALISED, PNEU_NULL_POINTER, PNEU_OK, PneuError, ok, report, report_param};
+use crate::error::{PNEU_NULL_POINTER, PNEU_OK, PneuError};
 use crate::params::PneuPredictiveParams;
-use crate::storage;
+use crate::{spring, storage};
 
 /// 8-byte words of a [`PneuPredictive`].
 pub const PNEU_PREDICTIVE_WORDS: usize = 64;
@@ -40,14 +40,18 @@ pub struct PneuPredictiveOutput {
     pub fault: u32,
 }
 
-/// The controller and the spring it is set to.
-struct Predictive {
-    c: PredictiveController<f32>,
-    command: SpringCommand<f32>,
-}
-
 const KIND: u8 = b'p';
-const _: () = assert!(core::mem::size_of::<storage::Slot<Predictive>>() <= PNEU_PREDICTIVE_WORDS * 8);
+type Slot = storage::Slot<spring::WithSpring<PredictiveController<f32>>>;
+const _: () = assert!(core::mem::size_of::<Slot>() <= PNEU_PREDICTIVE_WORDS * 8);
+
+fn slot(ctl: *mut PneuPredictive) -> *mut u64 {
+    if ctl.is_null() {
+        core::ptr::null_mut()
+    } else {
+        // SAFETY: non-null: the caller's struct
+        unsafe { (*ctl).opaque.as_mut_ptr() }
+    }
+}
 
 /// Sets up `*ctl` from `*params`. The spring is unset (zero stiffness: valves closed) until
 /// `pneu_predictive_set_tuning`. Returns `PNEU_OK`, or an error code with the message in
@@ -61,28 +65,15 @@ pub unsafe extern "C" fn pneu_predictive_init(
     params: *const PneuPredictiveParams,
     err: *mut PneuError,
 ) -> i32 {
-    if ctl.is_null() || params.is_null() {
-        return report(err, PNEU_NULL_POINTER, format_args!("ctl and params must not be null"));
-    }
-    // SAFETY: checked non-null; valid by the C contract
-    let (storage_ptr, p) = unsafe { ((*ctl).opaque.as_mut_ptr(), &*params) };
+    // SAFETY: null or valid (the C contract)
+    let built = unsafe { params.as_ref() }.map(|p| PredictiveController::new(PredictiveParams::from(p)));
     // SAFETY: the struct's own storage
-    unsafe { storage::clear(storage_ptr) };
-    match PredictiveController::new(PredictiveParams::from(p)) {
-        Ok(c) => {
-            let command = SpringCommand { stiffness_n_per_m: 0.0, equilibrium_m: 0.0 };
-            // SAFETY: sized and aligned for the slot (checked above)
-            unsafe { storage::put(storage_ptr, PNEU_PREDICTIVE_WORDS, KIND, Predictive { c, command }) };
-            ok(err)
-        }
-        Err(e) => report_param(err, "", &e),
-    }
+    unsafe { spring::init(slot(ctl), PNEU_PREDICTIVE_WORDS, KIND, built, err) }
 }
 
-/// Sets the artificial spring: stiffness `K` (N/m) and equilibrium `xe` (m). The next
-/// `pneu_predictive_step` computes its air masses and opens the valves; a target the cylinder
-/// cannot hold shows as a fault of the step, not here. Negative or non-finite values are
-/// refused with `PNEU_INVALID_PARAMETER`.
+/// Sets the artificial spring: stiffness `K` (N/m, finite, >= 0) and equilibrium `xe` (m).
+/// The next `pneu_predictive_step` computes its air masses and opens the valves; a target the
+/// cylinder cannot hold shows as a fault of the step, not here.
 ///
 /// # Safety
 /// `ctl` and `err` are null or valid.
@@ -93,18 +84,8 @@ pub unsafe extern "C" fn pneu_predictive_set_tuning(
     equilibrium_m: f32,
     err: *mut PneuError,
 ) -> i32 {
-    if ctl.is_null() {
-        return report(err, PNEU_NULL_POINTER, format_args!("ctl must not be null"));
-    }
-    // SAFETY: checked non-null; the struct's own storage
-    let Some(s) = (unsafe { storage::get::<Predictive>((*ctl).opaque.as_mut_ptr(), KIND) }) else {
-        return report(err, PNEU_NOT_INITIALISED, format_args!("ctl was not initialised by pneu_predictive_init"));
-    };
-    if let Err(e) = crate::params::check_spring(stiffness_n_per_m, equilibrium_m) {
-        return report_param(err, "", &e);
-    }
-    s.command = SpringCommand { stiffness_n_per_m, equilibrium_m };
-    ok(err)
+    // SAFETY: the struct's own storage
+    unsafe { spring::set_tuning::<PredictiveController<f32>>(slot(ctl), KIND, stiffness_n_per_m, equilibrium_m, err) }
 }
 
 /// One control period. Returns `PNEU_OK`, `PNEU_NULL_POINTER` or `PNEU_NOT_INITIALISED`.
@@ -118,26 +99,24 @@ pub unsafe extern "C" fn pneu_predictive_step(
     m: *const PneuMeasurement,
     out: *mut PneuPredictiveOutput,
 ) -> i32 {
-    if ctl.is_null() || m.is_null() || out.is_null() {
-        return PNEU_NULL_POINTER;
-    }
-    // SAFETY: checked non-null; the struct's own storage
-    let Some(s) = (unsafe { storage::get::<Predictive>((*ctl).opaque.as_mut_ptr(), KIND) }) else {
-        return PNEU_NOT_INITIALISED;
+    // SAFETY: the struct's own storage
+    let s = match unsafe { spring::get::<PredictiveController<f32>>(slot(ctl), KIND) } {
+        Ok(s) => s,
+        Err(code) => return code,
     };
-    // SAFETY: checked non-null
-    let o = s.c.update(&unsafe { &*m }.into(), &s.command);
-    // SAFETY: checked non-null
-    unsafe {
-        *out = PneuPredictiveOutput {
-            valve_a: o.a.valve.code(),
-            valve_b: o.b.valve.code(),
-            predicted_pressure_a_pa: o.a.predicted_pressure_pa,
-            predicted_pressure_b_pa: o.b.predicted_pressure_pa,
-            target_mass_a_kg: o.a.target_mass_kg,
-            target_mass_b_kg: o.b.target_mass_kg,
-            fault: u32::from(o.fault.bits()),
-        }
+    // SAFETY: null or valid (the C contract)
+    let (Some(m), Some(out)) = (unsafe { m.as_ref() }, unsafe { out.as_mut() }) else {
+        return PNEU_NULL_POINTER;
+    };
+    let o = s.c.update(&m.into(), &s.command);
+    *out = PneuPredictiveOutput {
+        valve_a: o.a.valve.code(),
+        valve_b: o.b.valve.code(),
+        predicted_pressure_a_pa: o.a.predicted_pressure_pa,
+        predicted_pressure_b_pa: o.b.predicted_pressure_pa,
+        target_mass_a_kg: o.a.target_mass_kg,
+        target_mass_b_kg: o.b.target_mass_kg,
+        fault: u32::from(o.fault.bits()),
     };
     PNEU_OK
 }
@@ -148,16 +127,6 @@ pub unsafe extern "C" fn pneu_predictive_step(
 /// `ctl` is null or valid.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn pneu_predictive_reset(ctl: *mut PneuPredictive) -> i32 {
-    if ctl.is_null() {
-        return PNEU_NULL_POINTER;
-    }
-    // SAFETY: checked non-null; the struct's own storage
-    match unsafe { storage::get::<Predictive>((*ctl).opaque.as_mut_ptr(), KIND) } {
-        Some(s) => {
-            s.c.reset();
-            s.command = SpringCommand { stiffness_n_per_m: 0.0, equilibrium_m: 0.0 };
-            PNEU_OK
-        }
-        None => PNEU_NOT_INITIALISED,
-    }
+    // SAFETY: the struct's own storage
+    unsafe { spring::reset::<PredictiveController<f32>>(slot(ctl), KIND, |c| c.reset()) }
 }

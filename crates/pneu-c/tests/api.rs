@@ -1,0 +1,96 @@
+//! The C interface's contract, called as C would call it: codes and messages on bad input,
+//! nothing usable after a failed init, the safe command on a bad measurement.
+// the C boundary: every call is through raw pointers
+#![allow(unsafe_code)]
+
+use pneu::*;
+
+fn servo_params() -> PneuBacksteppingParams {
+    let mut p = unsafe { core::mem::zeroed::<PneuBacksteppingParams>() };
+    unsafe { pneu_backstepping_params_default(&mut p) };
+    p
+}
+
+fn table() -> (Vec<f32>, usize, usize, f32) {
+    let mut t = vec![0.0f32; PNEU_MAX_TABLE_FLOATS];
+    let (mut np, mut nu, mut neutral) = (0, 0, 0.0);
+    assert_eq!(unsafe { pneu_default_table(t.as_mut_ptr(), t.len(), &mut np, &mut nu, &mut neutral) }, PNEU_OK);
+    (t, np, nu, neutral)
+}
+
+#[test]
+fn servo_init_validates_and_names_the_parameter() {
+    let (t, np, nu, neutral) = table();
+    let mut s = PneuServo { opaque: [0; PNEU_SERVO_WORDS] };
+    let mut err = PneuError::ok();
+    let mut p = servo_params();
+    p.cylinder.half_volume_m3 = 1e-5; // below S*ymax
+    let tp = t.as_ptr();
+    let code = unsafe { pneu_servo_init(&mut s, &p, tp, np, tp.add(np), nu, tp.add(np + nu), neutral, &mut err) };
+    assert_eq!(code, PNEU_INVALID_PARAMETER);
+    assert!(err.text().starts_with("half_volume_m3 = 1e-05 must be > 0.00018095"), "{}", err.text());
+    // not usable after the failure
+    let m = PneuMeasurement { position_m: 0.0, velocity_m_s: 0.0, pressure_p_pa: 4e5, pressure_n_pa: 4e5 };
+    let mut o = PneuServoOutput::default();
+    assert_eq!(unsafe { pneu_servo_step(&mut s, &m, &PneuReference::default(), &mut o) }, PNEU_NOT_INITIALISED);
+    // a table too large, a null pointer
+    let code = unsafe { pneu_servo_init(&mut s, &servo_params(), tp, 30, tp, 30, tp, neutral, &mut err) };
+    assert_eq!(code, PNEU_TABLE_TOO_LARGE);
+    assert!(err.text().contains("PNEU_MAX_TABLE_FLOATS = 512"));
+    let code = unsafe { pneu_servo_init(&mut s, core::ptr::null(), tp, np, tp, nu, tp, neutral, &mut err) };
+    assert_eq!(code, PNEU_NULL_POINTER);
+}
+
+#[test]
+fn servo_steps_retunes_and_faults_like_the_rust_law() {
+    let (t, np, nu, neutral) = table();
+    let mut s = PneuServo { opaque: [0; PNEU_SERVO_WORDS] };
+    let tp = t.as_ptr();
+    let p = servo_params();
+    assert_eq!(
+        unsafe { pneu_servo_init(&mut s, &p, tp, np, tp.add(np), nu, tp.add(np + nu), neutral, core::ptr::null_mut()) },
+        PNEU_OK
+    );
+    let r = PneuReference { stiffness_n_per_m: 3e5, ..Default::default() };
+    let mut o = PneuServoOutput::default();
+    let bad = PneuMeasurement { position_m: f32::NAN, velocity_m_s: 0.0, pressure_p_pa: 4e5, pressure_n_pa: 4e5 };
+    assert_eq!(unsafe { pneu_servo_step(&mut s, &bad, &r, &mut o) }, PNEU_OK);
+    assert_eq!(o.fault, PNEU_FAULT_NON_FINITE_MEASUREMENT);
+    assert_eq!((o.voltage_p_v, o.voltage_n_v, o.qm_p_kg_s), (5.0, 5.0, 0.0)); // the safe command
+    let mut err = PneuError::ok();
+    assert_eq!(unsafe { pneu_servo_set_tuning(&mut s, 1e5, 1e3, &mut err) }, PNEU_INVALID_PARAMETER);
+    assert!(err.text().starts_with("bcl_n_s_per_m = 1000 must be >= 7066."), "{}", err.text());
+    assert_eq!(unsafe { pneu_servo_set_tuning(&mut s, 1e6, 0.0, &mut err) }, PNEU_OK);
+    assert_eq!(err.code, PNEU_OK);
+    assert_eq!(unsafe { pneu_servo_reset(&mut s) }, PNEU_OK);
+}
+
+#[test]
+fn spring_controllers_refuse_bad_springs_and_work_after_init() {
+    let mut c = PneuPredictive { opaque: [0; PNEU_PREDICTIVE_WORDS] };
+    let mut err = PneuError::ok();
+    assert_eq!(unsafe { pneu_predictive_set_tuning(&mut c, 15e3, 5e-3, &mut err) }, PNEU_NOT_INITIALISED);
+    let mut p = unsafe { core::mem::zeroed::<PneuPredictiveParams>() };
+    unsafe { pneu_predictive_params_default(&mut p) };
+    assert_eq!(unsafe { pneu_predictive_init(&mut c, &p, &mut err) }, PNEU_OK);
+    assert_eq!(unsafe { pneu_predictive_set_tuning(&mut c, -1.0, 5e-3, &mut err) }, PNEU_INVALID_PARAMETER);
+    assert_eq!(err.text(), "stiffness_n_per_m = -1 must be >= 0");
+    assert_eq!(unsafe { pneu_predictive_set_tuning(&mut c, 15e3, f32::INFINITY, &mut err) }, PNEU_INVALID_PARAMETER);
+    assert_eq!(err.text(), "equilibrium_m must be finite (got NaN or inf)");
+    assert_eq!(unsafe { pneu_predictive_set_tuning(&mut c, 15e3, 5e-3, &mut err) }, PNEU_OK);
+    // from atmospheric chambers both valves open to the supply
+    let m = PneuMeasurement { position_m: 0.0, velocity_m_s: 0.0, pressure_p_pa: 101_325.0, pressure_n_pa: 101_325.0 };
+    let mut o = PneuPredictiveOutput::default();
+    assert_eq!(unsafe { pneu_predictive_step(&mut c, &m, &mut o) }, PNEU_OK);
+    assert_eq!((o.valve_a, o.valve_b, o.fault), (1, 1, 0));
+    assert!(o.target_mass_a_kg > 0.0 && o.target_mass_b_kg > 0.0);
+
+    let mut q = PneuPidSpring { opaque: [0; PNEU_PID_SPRING_WORDS] };
+    let mut sp = unsafe { core::mem::zeroed::<PneuPidSpringParams>() };
+    unsafe { pneu_pid_spring_params_default(&mut sp) };
+    sp.pid.sample_period_s = -1.0;
+    assert_eq!(unsafe { pneu_pid_spring_init(&mut q, &sp, &mut err) }, PNEU_INVALID_PARAMETER);
+    assert!(err.text().starts_with("sample_period_s = -1 must be > 0"), "{}", err.text());
+    let mut out = PneuPidSpringOutput::default();
+    assert_eq!(unsafe { pneu_pid_spring_step(&mut q, &m, &mut out) }, PNEU_NOT_INITIALISED);
+}
