@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from pneu import _pneu
+from pneu import _pneu, progress
 from pneu._pneu import Tuning
 from pneu.tables import render, render_run
 
@@ -39,43 +39,6 @@ def _plot(label: str, trace: _pneu.Trace, out: Path) -> Path:
     from pneu import figures
 
     return figures.run_overview(label, trace.arrays(), out)
-
-
-def _progress(items: list[str], desc: str) -> Any:
-    """A tqdm progress bar over ``items`` on stderr when it is a terminal and tqdm is
-    installed (the ``plot`` extra); the plain list otherwise."""
-    if not sys.stderr.isatty():
-        return items
-    try:
-        from tqdm import tqdm
-    except ImportError:
-        return items
-    return tqdm(items, desc=desc, unit="table", leave=False)
-
-
-class _Counter:
-    """A ``progress(done, total)`` callback drawing a tqdm bar on a terminal (a no-op
-    elsewhere, or without tqdm); ``close()`` when the work is over."""
-
-    def __init__(self, desc: str) -> None:
-        self.bar: Any = None
-        if sys.stderr.isatty():
-            try:
-                from tqdm import tqdm
-
-                self.bar = tqdm(desc=desc, unit="run", leave=False)
-            except ImportError:
-                pass
-
-    def __call__(self, done: int, total: int) -> None:
-        if self.bar is not None:
-            self.bar.total = total
-            self.bar.n = done
-            self.bar.refresh()
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
 
 
 def _print(bar: Any, text: str) -> None:
@@ -151,7 +114,7 @@ def _reproduce(args: argparse.Namespace) -> int:
         return 2
     plots = not args.no_plots and _have_matplotlib("reproduce")
     summary: dict[str, object] = {}
-    bar = _progress(only, "pneu reproduce")
+    bar = progress.bar(only, "pneu reproduce", unit="table")
     for name in bar:
         if hasattr(bar, "set_postfix_str"):
             bar.set_postfix_str(name)
@@ -242,7 +205,7 @@ def _design(args: argparse.Namespace) -> int:
                 lo, hi = args.kcl
                 n = args.points
                 kcl = [lo * (hi / lo) ** (i / (n - 1)) for i in range(n)]
-            counter = _Counter("pneu design: probe runs")
+            counter = progress.Counter("pneu design: probe runs")
             try:
                 r = design(b, kcl_n_per_m=kcl, bcl_factors=factors, probe_force_n=args.probe_force, progress=counter)
             finally:
@@ -306,7 +269,7 @@ def _identify(args: argparse.Namespace) -> int:
         if len(what) != 1:
             print("pneu identify: give one log (CSV or MCAP), or 'plan OUT.toml'", file=sys.stderr)
             return 2
-        counter = _Counter("pneu identify: fit stages")
+        counter = progress.Counter("pneu identify: fit stages")
         try:
             r = identify(what[0], b, args.fit, columns=_columns(args.column, "identify"), segment_s=args.segment,
                          out=None, progress=counter)

@@ -224,22 +224,14 @@ def sweep_kcl(kcl_n_per_m: list[float], workers: int | None = None) -> list[tupl
     point, in input order. Runs in parallel threads (each run releases the GIL), with a
     progress bar when tqdm is installed and stderr is a terminal."""
     import concurrent.futures
-    import sys
 
+    from pneu import progress
     from pneu.files import Bench, Scenario
 
     sc, b = Scenario.load("abry16_test6"), Bench.load("abry16_realistic")
     with concurrent.futures.ThreadPoolExecutor(max_workers=workers) as pool:
         futures = [pool.submit(simulate, sc, b, kcl_n_per_m=float(k)) for k in kcl_n_per_m]
-        it: Any = concurrent.futures.as_completed(futures)
-        if sys.stderr.isatty():
-            try:
-                from tqdm import tqdm
-
-                it = tqdm(it, total=len(futures), desc="abry16_test6")
-            except ImportError:
-                pass
-        for _ in it:
+        for _ in progress.bar(concurrent.futures.as_completed(futures), "abry16_test6", "run", len(futures)):
             pass
     out = []
     for f, k in zip(futures, kcl_n_per_m):

@@ -2,7 +2,7 @@
 //! units, pressures absolute Pa; the Rust docs of each field give its meaning, default and
 //! source). `pneu_*_params_default` fills one with pneu-core's defaults; the controller's
 //! `init` validates it. The conversions build the Rust structs with every field named, so a
-//! field added in pneu-core fails to compile here until the C struct has it too.
+//! field added in pneu-core fails to compile here until the C struct has it too (`mirror!`).
 
 use pneu_core::CylinderParams;
 use pneu_core::control::{BacksteppingParams, Horizon, PidParams, PidSpringParams, PredictiveParams};
@@ -180,43 +180,42 @@ pub struct PneuPidSpringParams {
     pub max_velocity_m_s: f32,
 }
 
-impl From<&PneuCylinderParams> for CylinderParams<f32> {
-    fn from(c: &PneuCylinderParams) -> Self {
-        CylinderParams {
-            area_m2: c.area_m2,
-            half_volume_m3: c.half_volume_m3,
-            half_stroke_m: c.half_stroke_m,
-            mass_kg: c.mass_kg,
-            viscous_n_s_per_m: c.viscous_n_s_per_m,
-            dry_friction_n: c.dry_friction_n,
-            friction_velocity_m_s: c.friction_velocity_m_s,
-            polytropic_index: c.polytropic_index,
-            gas_constant_j_kg_k: c.gas_constant_j_kg_k,
-            temperature_k: c.temperature_k,
-            supply_pressure_pa: c.supply_pressure_pa,
-            exhaust_pressure_pa: c.exhaust_pressure_pa,
+/// `From` both ways between a C struct and the pneu-core struct it mirrors, field for field.
+/// The Rust side is built with every field named, so a field added in pneu-core fails to
+/// compile here until the C struct (and this list) has it too.
+macro_rules! mirror {
+    ($c:ident, $r:ty, [$($f:ident),* $(,)?]) => {
+        impl From<&$c> for $r {
+            fn from(c: &$c) -> Self {
+                Self { $($f: c.$f),* }
+            }
         }
-    }
+        impl From<&$r> for $c {
+            fn from(r: &$r) -> Self {
+                $c { $($f: r.$f),* }
+            }
+        }
+    };
 }
 
-impl From<&CylinderParams<f32>> for PneuCylinderParams {
-    fn from(c: &CylinderParams<f32>) -> Self {
-        PneuCylinderParams {
-            area_m2: c.area_m2,
-            half_volume_m3: c.half_volume_m3,
-            half_stroke_m: c.half_stroke_m,
-            mass_kg: c.mass_kg,
-            viscous_n_s_per_m: c.viscous_n_s_per_m,
-            dry_friction_n: c.dry_friction_n,
-            friction_velocity_m_s: c.friction_velocity_m_s,
-            polytropic_index: c.polytropic_index,
-            gas_constant_j_kg_k: c.gas_constant_j_kg_k,
-            temperature_k: c.temperature_k,
-            supply_pressure_pa: c.supply_pressure_pa,
-            exhaust_pressure_pa: c.exhaust_pressure_pa,
-        }
-    }
-}
+mirror!(
+    PneuCylinderParams,
+    CylinderParams<f32>,
+    [
+        area_m2,
+        half_volume_m3,
+        half_stroke_m,
+        mass_kg,
+        viscous_n_s_per_m,
+        dry_friction_n,
+        friction_velocity_m_s,
+        polytropic_index,
+        gas_constant_j_kg_k,
+        temperature_k,
+        supply_pressure_pa,
+        exhaust_pressure_pa
+    ]
+);
 
 /// `0` for none, any other value for some: how the C structs carry an `Option`.
 fn opt(x: f32) -> Option<f32> {
@@ -259,61 +258,27 @@ impl From<&BacksteppingParams<f32>> for PneuBacksteppingParams {
     }
 }
 
-impl From<&PneuSpringParams> for SpringParams<f32> {
-    fn from(s: &PneuSpringParams) -> Self {
-        SpringParams {
-            area_a_m2: s.area_a_m2,
-            area_b_m2: s.area_b_m2,
-            stroke_m: s.stroke_m,
-            dead_length_a_m: s.dead_length_a_m,
-            dead_length_b_m: s.dead_length_b_m,
-            atmospheric_pressure_pa: s.atmospheric_pressure_pa,
-            gas_constant_j_kg_k: s.gas_constant_j_kg_k,
-            temperature_k: s.temperature_k,
-            supply_pressure_pa: s.supply_pressure_pa,
-        }
-    }
-}
+mirror!(
+    PneuSpringParams,
+    SpringParams<f32>,
+    [
+        area_a_m2,
+        area_b_m2,
+        stroke_m,
+        dead_length_a_m,
+        dead_length_b_m,
+        atmospheric_pressure_pa,
+        gas_constant_j_kg_k,
+        temperature_k,
+        supply_pressure_pa
+    ]
+);
 
-impl From<&SpringParams<f32>> for PneuSpringParams {
-    fn from(s: &SpringParams<f32>) -> Self {
-        PneuSpringParams {
-            area_a_m2: s.area_a_m2,
-            area_b_m2: s.area_b_m2,
-            stroke_m: s.stroke_m,
-            dead_length_a_m: s.dead_length_a_m,
-            dead_length_b_m: s.dead_length_b_m,
-            atmospheric_pressure_pa: s.atmospheric_pressure_pa,
-            gas_constant_j_kg_k: s.gas_constant_j_kg_k,
-            temperature_k: s.temperature_k,
-            supply_pressure_pa: s.supply_pressure_pa,
-        }
-    }
-}
-
-impl From<&PneuNozzleParams> for NozzleParams<f32> {
-    fn from(n: &PneuNozzleParams) -> Self {
-        NozzleParams {
-            discharge_coefficient: n.discharge_coefficient,
-            critical_ratio: n.critical_ratio,
-            heat_capacity_ratio: n.heat_capacity_ratio,
-            gas_constant_j_kg_k: n.gas_constant_j_kg_k,
-            temperature_k: n.temperature_k,
-        }
-    }
-}
-
-impl From<&NozzleParams<f32>> for PneuNozzleParams {
-    fn from(n: &NozzleParams<f32>) -> Self {
-        PneuNozzleParams {
-            discharge_coefficient: n.discharge_coefficient,
-            critical_ratio: n.critical_ratio,
-            heat_capacity_ratio: n.heat_capacity_ratio,
-            gas_constant_j_kg_k: n.gas_constant_j_kg_k,
-            temperature_k: n.temperature_k,
-        }
-    }
-}
+mirror!(
+    PneuNozzleParams,
+    NozzleParams<f32>,
+    [discharge_coefficient, critical_ratio, heat_capacity_ratio, gas_constant_j_kg_k, temperature_k]
+);
 
 impl From<&PneuPredictiveParams> for PredictiveParams<f32> {
     fn from(p: &PneuPredictiveParams) -> Self {
@@ -365,33 +330,7 @@ impl From<&PredictiveParams<f32>> for PneuPredictiveParams {
     }
 }
 
-impl From<&PneuPidParams> for PidParams<f32> {
-    fn from(p: &PneuPidParams) -> Self {
-        PidParams {
-            kp: p.kp,
-            ki: p.ki,
-            kd: p.kd,
-            derivative_filter_s: p.derivative_filter_s,
-            output_min: p.output_min,
-            output_max: p.output_max,
-            sample_period_s: p.sample_period_s,
-        }
-    }
-}
-
-impl From<&PidParams<f32>> for PneuPidParams {
-    fn from(p: &PidParams<f32>) -> Self {
-        PneuPidParams {
-            kp: p.kp,
-            ki: p.ki,
-            kd: p.kd,
-            derivative_filter_s: p.derivative_filter_s,
-            output_min: p.output_min,
-            output_max: p.output_max,
-            sample_period_s: p.sample_period_s,
-        }
-    }
-}
+mirror!(PneuPidParams, PidParams<f32>, [kp, ki, kd, derivative_filter_s, output_min, output_max, sample_period_s]);
 
 impl From<&PneuPidSpringParams> for PidSpringParams<f32> {
     fn from(p: &PneuPidSpringParams) -> Self {

@@ -65,3 +65,28 @@ pub fn pid_spring<T: Real>() -> bool {
     }
     true
 }
+
+/// The rest of a size-probe image, around `$run` (a `bool` expression: the probe ran): the
+/// board data, a panic handler and the entry, which exits with the probe's success.
+macro_rules! probe_image {
+    ($run:expr) => {
+        #[allow(dead_code, unused_imports)] // only a table is used here
+        mod data {
+            include!(concat!(env!("OUT_DIR"), "/data.rs"));
+        }
+
+        #[panic_handler]
+        fn panic(_: &core::panic::PanicInfo) -> ! {
+            cortex_m_semihosting::debug::exit(cortex_m_semihosting::debug::EXIT_FAILURE);
+            loop {}
+        }
+
+        #[cortex_m_rt::entry]
+        fn main() -> ! {
+            use cortex_m_semihosting::debug;
+            let ok = $run;
+            debug::exit(if ok { debug::EXIT_SUCCESS } else { debug::EXIT_FAILURE });
+            loop {}
+        }
+    };
+}
