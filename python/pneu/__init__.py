@@ -33,6 +33,7 @@ from pneu.flow_table import TableFit, fit_table, read_table
 from pneu.files import Bench, Scenario
 from pneu.results import ScenarioReport, SimResult, SpringMetrics, StiffnessMeasure, reproduce, simulate, sweep_kcl
 from pneu.tuning import regulation_tf
+from pneu.studies import study
 
 __all__ = [
     "Backstepping",
@@ -81,4 +82,5 @@ __all__ = [
     "reproduce",
     "simulate",
     "sweep_kcl",
+    "study",
 ]

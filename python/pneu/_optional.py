@@ -13,6 +13,10 @@ EXTRAS = {
     "control": ("control", "control"),
     "scipy": ("identify", "scipy"),
     "tqdm": ("plot", "tqdm"),
+    "pyarrow": ("study", "pyarrow"),
+    "distributed": ("study", "distributed"),
+    "dask": ("study", "dask[distributed]"),
+    "gymnasium": ("gym", "gymnasium"),
 }
 
 

@@ -174,6 +174,16 @@ def simulate(
         If the plant goes non-finite.
     """
 
+def measure(
+    scenario_json: str,
+    bench_json: str,
+    allow_infeasible: bool = False,
+    kcl: float | None = None,
+    bcl: float | None = None,
+) -> str:
+    """Run a scenario (JSON) on a bench (JSON) and return only its report (JSON): one run of a
+    study. Arguments and errors as for :func:`simulate`."""
+
 def default_params(kind: str) -> str:
     """Default parameters as JSON: ``cylinder``, ``backstepping``, ``nozzle``, ``servovalve``,
     ``spring``, ``predictor``, ``predictive``, ``pid_spring``."""

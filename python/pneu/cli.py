@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from pneu import _pneu, progress
+from pneu._optional import require
 from pneu._pneu import Tuning
 from pneu.tables import render, render_run
 
@@ -221,6 +222,40 @@ def _design(args: argparse.Namespace) -> int:
         print(f"pneu design: {e}", file=sys.stderr)
         return 2
     print(f"wrote {' and '.join(wrote)}")
+    return 0
+
+
+def _study(args: argparse.Namespace) -> int:
+    from pneu import studies
+
+    client = None
+    try:
+        kw = studies.load(args.file)
+        if args.n is not None:
+            kw["n"] = args.n
+        if args.seed is not None:
+            kw["seed"] = args.seed
+        executor: Any = args.executor
+        if args.scheduler:
+            distributed = require("distributed", "pneu study --scheduler")
+            client = distributed.Client(args.scheduler)
+            executor = client
+        df = studies.study(**kw, executor=executor, workers=args.workers)
+        print(studies.summary(df))
+        out = Path(args.out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        if out.suffix == ".csv":
+            df.to_csv(out, index=False)
+        else:
+            require("pyarrow", "pneu study's Parquet output")
+            df.to_parquet(out, index=False)
+    except (ValueError, OSError) as e:
+        print(f"pneu study: {e}", file=sys.stderr)
+        return 2
+    finally:
+        if client is not None:
+            client.close()
+    print(f"wrote {out} ({len(df)} runs)")
     return 0
 
 
@@ -463,6 +498,17 @@ def main(argv: list[str] | None = None) -> int:
     d.add_argument("--bcl-factors", help="Bcl as multiples of the (43) minimum, comma-separated (default 1,1.5,2,3)")
     d.add_argument("--probe-force", type=float, help="the probe's external-force step (N), default 200")
     d.set_defaults(func=_design)
+    st = sub.add_parser("study", help="Monte Carlo or grid study: a scenario on many variants of a bench "
+                                      "(a study TOML), every run's metrics to Parquet")
+    st.add_argument("file", help="the study TOML: bench, scenario, n, seed and [vary.\"bench.FIELD\"] tables")
+    st.add_argument("--out", default="study.parquet", help="Parquet file (or .csv) for the table (default study.parquet)")
+    st.add_argument("-n", type=int, help="samples per grid combination (replaces the file's n)")
+    st.add_argument("--seed", type=int, help="the sampling seed (replaces the file's seed)")
+    st.add_argument("--executor", choices=["processes", "threads", "serial"], default="processes",
+                    help="where the runs go (default processes: one per CPU)")
+    st.add_argument("--workers", type=int, help="processes or threads (default: one per CPU)")
+    st.add_argument("--scheduler", help="a Dask scheduler's address (tcp://host:8786): run on that cluster")
+    st.set_defaults(func=_study)
     z = sub.add_parser("size", help="the catalogue cylinders and valves that meet a specification, ranked by margin")
     z.add_argument("--mass", type=float, required=True, help="moving mass (kg)")
     z.add_argument("--max-force", type=float, required=True, help="largest external force (N)")

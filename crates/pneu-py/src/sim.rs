@@ -277,6 +277,24 @@ fn simulate(
     Ok((report.to_json(), PyTrace::new(py, out.trace)))
 }
 
+/// Runs a scenario (JSON) on a bench (JSON) and returns only its report (JSON), the trace
+/// dropped once measured: one run of a study. Arguments as for `simulate`.
+#[pyfunction]
+#[pyo3(signature = (scenario_json, bench_json, allow_infeasible = false, kcl = None, bcl = None))]
+fn measure(
+    py: Python<'_>,
+    scenario_json: &str,
+    bench_json: &str,
+    allow_infeasible: bool,
+    kcl: Option<f64>,
+    bcl: Option<f64>,
+) -> PyResult<String> {
+    let (sc, b) = (scenario_of(scenario_json)?, bench_of(bench_json)?);
+    let opt = RunOptions { allow_infeasible, tuning: kcl.map(|k| (k, bcl)), ..RunOptions::default() };
+    let r = py.detach(|| pneu_sim::report::measure(&b, &sc, &opt)).map_err(error::sim)?;
+    to_json(&r)
+}
+
 /// The design map of a bench (JSON) over `kcl` (N/m) and `bcl_factors` (multiples of the
 /// (43) minimum), with its probe; `None` takes the defaults. `progress(done, total)` is
 /// called as probe runs finish. Returns the map as JSON.
@@ -359,6 +377,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bench_check, m)?)?;
     m.add_function(wrap_pyfunction!(bench_new, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(measure, m)?)?;
     m.add_function(wrap_pyfunction!(design_map, m)?)?;
     m.add_function(wrap_pyfunction!(size, m)?)?;
     m.add_function(wrap_pyfunction!(spring_region, m)?)?;

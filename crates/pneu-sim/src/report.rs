@@ -127,6 +127,15 @@ impl RunReport {
     }
 }
 
+/// Runs `scenario` on `bench` and measures it, keeping only the report (a study's run: the
+/// trace is dropped once measured). The label is the scenario's name.
+pub fn measure(bench: &Bench, scenario: &Scenario, opt: &crate::RunOptions) -> Result<RunReport, SimError> {
+    let run = crate::run(bench, scenario, opt)?;
+    // the requested Kcl of each window is read from the trace, so a tuning override needs
+    // no scenario change here
+    RunReport::of(&scenario.name, "", bench, scenario, &run.trace, run.notes)
+}
+
 /// The largest `|ΔKcl|` (%) of `rows`, `None` without rows.
 pub fn max_abs(rows: &[StiffnessMeasure]) -> Option<f64> {
     if rows.is_empty() { None } else { Some(rows.iter().map(|m| m.dkcl_pct.abs()).fold(0.0, f64::max)) }

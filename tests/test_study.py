@@ -1,0 +1,163 @@
+"""pneu.study: sampled parameter studies, the same table on every executor (Dask included)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import pneu
+from pneu import studies
+
+pd = pytest.importorskip("pandas")
+
+BENCH, SCENARIO = "abry16_realistic", "abry16_test1"
+#: the study the executors are compared on: the moving mass and the Coulomb friction (the two
+#: parameters a user knows least) around the bench's values, two closed-loop stiffnesses
+VARY = {
+    "bench.cylinder.moving_mass_kg": studies.normal(125.0, 12.5),
+    "bench.friction.coulomb_n": studies.uniform(20.0, 60.0),
+    "kcl_n_per_m": [1e5, 1e6],
+}
+
+
+def test_samples_are_seeded_and_factorial():
+    keys, rows = studies.samples(VARY, n=50, seed=3)
+    assert keys == list(VARY)
+    assert rows.shape == (100, 3)
+    # the grid: 50 draws at each Kcl, in the order given
+    assert (rows[:50, 2] == 1e5).all() and (rows[50:, 2] == 1e6).all()
+    again = studies.samples(VARY, n=50, seed=3)[1]
+    assert np.array_equal(rows, again)
+    assert not np.array_equal(rows, studies.samples(VARY, n=50, seed=4)[1])
+    # the draws follow their distributions: 100 uniform draws on [20, 60) stay inside it
+    assert rows[:, 1].min() >= 20.0 and rows[:, 1].max() < 60.0
+    lu = studies.samples({"kcl_n_per_m": studies.loguniform(1e4, 1e6)}, n=1000, seed=0)[1][:, 0]
+    assert lu.min() >= 1e4 and lu.max() < 1e6
+    # log-uniform: half the draws below the geometric mean 1e5 (1000 draws: +-5 % is 3 sigma)
+    assert abs(np.mean(lu < 1e5) - 0.5) < 0.05
+
+
+@pytest.mark.parametrize(
+    "vary, n, message",
+    [
+        ({"bench.cylinder.bore_m": [0.1]}, None, "has no field 'bore_m'; it has through_rod"),
+        ({"bench.cylinder.moving_mass_kg": studies.normal(1, 1)}, None, "n: give the number of samples"),
+        ({"cylinder.moving_mass_kg": [1.0]}, None, "start with 'bench.' or 'scenario.'"),
+        ({"bench.friction.kind": [1.0]}, None, "is 'stribeck', not a number"),
+        ({"bench.cylinder.moving_mass_kg": [100.0]}, 10, "grids alone runs every combination"),
+        ({"bcl_n_s_per_m": [1e3]}, None, "vary both"),
+        ({}, None, "at least one parameter"),
+    ],
+)
+def test_bad_studies_are_refused_before_running(vary, n, message):
+    with pytest.raises(ValueError, match=message):
+        pneu.study(BENCH, SCENARIO, vary, n, executor="serial")
+
+
+@pytest.mark.parametrize("bad, message", [
+    (lambda: studies.normal(1.0, -1.0), "std = -1.0 must be >= 0"),
+    (lambda: studies.uniform(2.0, 1.0), "low = 2.0 must be below high = 1.0"),
+    (lambda: studies.loguniform(0.0, 1.0), "needs 0 < low < high"),
+    (lambda: studies.variation({"distribution": "gamma"}), "choose one of normal, uniform, loguniform"),
+    (lambda: studies.variation({"distribution": "normal", "mean": 1.0}), "takes mean, std"),
+    (lambda: studies.grid([1.0, math.nan]), "must be a finite number"),
+])
+def test_bad_variations_name_the_bound(bad, message):
+    with pytest.raises(ValueError, match=message):
+        bad()
+
+
+@pytest.fixture(scope="module")
+def serial():
+    return pneu.study(BENCH, SCENARIO, VARY, n=100, seed=11, executor="serial")
+
+
+def test_serial_study_measures_each_variant(serial):
+    assert len(serial) == 200 and serial["error"].isna().all()
+    t = serial.attrs["timing"]
+    assert t["workers"] == 1 and t["run_s"] <= t["wall_s"]
+    # the first row is the run of its variant, one by one through pneu.simulate
+    row = serial.iloc[0]
+    b = pneu.Bench.load(BENCH)
+    b.cylinder.moving_mass_kg = row["bench.cylinder.moving_mass_kg"]
+    b.friction.coulomb_n = row["bench.friction.coulomb_n"]
+    one = pneu.simulate(SCENARIO, b, kcl_n_per_m=row["kcl_n_per_m"]).report["runs"][0]
+    assert one["max_abs_dkcl_pct"] == row["max_abs_dkcl_pct"]
+    assert one["supply_air_g"] == row["supply_air_g"]
+    assert one["oscillation"]["verdict"] == row["oscillation.verdict"]
+    # physics: the integral term holds |dKcl| (53) small at both Kcl for every mass and
+    # friction drawn (the realistic bench's test 1 is within 2 %; 5 % leaves room for the tails)
+    assert serial["max_abs_dkcl_pct"].max() < 5.0
+    # a stiffer loop tracks the position steps better: median RMS error lower at 1e6 N/m
+    by_k = serial.groupby("kcl_n_per_m")["tracking_rms_error_mm"].median()
+    assert by_k[1e6] < by_k[1e5]
+
+
+def test_threads_give_the_serial_table(serial):
+    df = pneu.study(BENCH, SCENARIO, VARY, n=100, seed=11, executor="threads", workers=2, chunk_size=7)
+    pd.testing.assert_frame_equal(df, serial, check_exact=True)
+
+
+def test_dask_local_cluster_gives_the_serial_table_bit_for_bit(serial):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        df = pneu.study(BENCH, SCENARIO, VARY, n=100, seed=11, executor=client)
+    assert df.attrs["timing"]["workers"] == 2
+    pd.testing.assert_frame_equal(df, serial, check_exact=True)
+    for c in serial.columns:
+        if serial[c].dtype == float:
+            a, b = serial[c].to_numpy(), df[c].to_numpy()
+            assert np.array_equal(a.view(np.uint64), b.view(np.uint64)), c
+
+
+def test_a_run_that_fails_keeps_its_row():
+    # a negative moving mass is refused by the bench: that run's row says why, the others run
+    df = pneu.study(BENCH, SCENARIO, {"bench.cylinder.moving_mass_kg": [125.0, -1.0]}, executor="serial")
+    assert df["error"].isna().tolist() == [True, False]
+    assert "mass_kg = -1 must be >= 1e-6" in df["error"][1]
+    assert math.isnan(df["max_abs_dkcl_pct"][1]) and df["max_abs_dkcl_pct"][0] < 2.0
+
+
+STUDY_TOML = """
+bench = "abry16_realistic"
+scenario = "abry16_test1"
+n = 3
+seed = 5
+
+[vary."bench.cylinder.moving_mass_kg"]
+distribution = "normal"
+mean = 125.0
+std = 12.5
+
+[vary."bench.supply.pressure_pa"]
+grid = [6e5, 7e5]
+"""
+
+
+def test_cli_writes_the_api_table_to_parquet(tmp_path, capsys):
+    pytest.importorskip("pyarrow")
+    from pneu.cli import main
+
+    f = tmp_path / "study.toml"
+    f.write_text(STUDY_TOML)
+    out = tmp_path / "out" / "s.parquet"
+    assert main(["study", str(f), "--out", str(out), "--executor", "serial"]) == 0
+    printed = capsys.readouterr().out
+    assert "6 runs, 0 failed" in printed and f"wrote {out}" in printed
+    back = pd.read_parquet(out)
+    api = pneu.study(BENCH, SCENARIO, studies.load(f)["vary"], 3, seed=5, executor="serial")
+    pd.testing.assert_frame_equal(back, api, check_exact=True)
+    assert (back["bench.supply.pressure_pa"].to_numpy() == [6e5] * 3 + [7e5] * 3).all()
+
+
+def test_study_file_errors_name_the_field(tmp_path):
+    f = tmp_path / "bad.toml"
+    f.write_text("samples = 3\n" + STUDY_TOML)
+    with pytest.raises(ValueError, match="unknown field 'samples'"):
+        studies.load(f)
+    f.write_text(STUDY_TOML.replace('distribution = "normal"', 'distribution = "beta"'))
+    with pytest.raises(ValueError, match="vary: distribution = 'beta'"):
+        studies.load(f)
