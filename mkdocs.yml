@@ -21,6 +21,7 @@ nav:
       - Beyond the papers: model/beyond.md
       - Errata and conventions: model/errata.md
   - File formats: files.md
+  - Studies and batched benches: scale.md
   - Firmware: firmware.md
   - Benchmarks: benchmarks.md
   - Python API: api.md

@@ -75,6 +75,29 @@ def test_console_examples(page, tmp_path):
             assert _fnmatch_lines(want, got), f"{page.name}: `{cmd}` shows\n" + "\n".join(want) + "\nprints\n" + "\n".join(got)
 
 
+def test_python_blocks_run(monkeypatch, tmp_path):
+    """``python`` blocks run as scripts. The one that starts a SLURM cluster runs on a stand-in
+    for dask-jobqueue's ``SLURMCluster``: a local cluster of two workers, the rest unchanged."""
+    import types
+
+    distributed = pytest.importorskip("distributed")
+
+    class SLURMCluster(distributed.LocalCluster):  # type: ignore[misc]
+        def __init__(self, **_kw: object) -> None:
+            super().__init__(n_workers=0, threads_per_worker=1, dashboard_address=":0")
+
+        def scale(self, n: int = 0, **_kw: object) -> None:
+            super().scale(min(n, 2))
+
+    monkeypatch.setitem(sys.modules, "dask_jobqueue", types.SimpleNamespace(SLURMCluster=SLURMCluster))
+    monkeypatch.chdir(tmp_path)
+    blocks = [(p, b) for p in PAGES for b in _blocks(p, "python")]
+    assert blocks
+    for page, block in blocks:
+        exec(compile(block, str(page), "exec"), {"__name__": "__main__"})
+    assert (tmp_path / "mass_study.parquet").exists()
+
+
 def test_sh_blocks_are_the_install_commands_ci_runs():
     shown = {ln.strip() for p in PAGES for b in _blocks(p, "sh") for ln in b.splitlines() if ln.strip()}
     assert shown <= INSTALL, shown - INSTALL

@@ -103,7 +103,7 @@ def test_threads_give_the_serial_table(serial):
 def test_dask_local_cluster_gives_the_serial_table_bit_for_bit(serial):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+                                  dashboard_address=":0") as cluster, distributed.Client(cluster) as client:
         df = pneu.study(BENCH, SCENARIO, VARY, n=100, seed=11, executor=client)
     assert df.attrs["timing"]["workers"] == 2
     pd.testing.assert_frame_equal(df, serial, check_exact=True)

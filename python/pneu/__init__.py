@@ -34,9 +34,11 @@ from pneu.files import Bench, Scenario
 from pneu.results import ScenarioReport, SimResult, SpringMetrics, StiffnessMeasure, reproduce, simulate, sweep_kcl
 from pneu.tuning import regulation_tf
 from pneu.studies import study
+from pneu.batch import BatchBench
 
 __all__ = [
     "Backstepping",
+    "BatchBench",
     "Fault",
     "Bench",
     "DesignMap",

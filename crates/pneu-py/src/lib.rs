@@ -2,6 +2,7 @@
 //! only; every computation lives in `pneu-core` and `pneu-sim`.
 #![allow(missing_docs)] // pyo3 macros generate undocumented items; the .pyi carries the docs
 
+mod batch;
 mod control;
 mod error;
 mod flow;
@@ -19,6 +20,7 @@ fn _pneu(m: &Bound<'_, PyModule>) -> PyResult<()> {
     tuning::register(m)?;
     sim::register(m)?;
     control::register(m)?;
+    batch::register(m)?;
     flow::register(m)?;
     identify::register(m)?;
     m.add_function(wrap_pyfunction!(params::default_params, m)?)?;

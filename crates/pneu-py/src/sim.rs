@@ -256,6 +256,18 @@ fn bench_new(
     Ok(b.to_toml())
 }
 
+/// The scenario, bench and options of `simulate` and `measure`.
+fn run_args(
+    scenario_json: &str,
+    bench_json: &str,
+    allow_infeasible: bool,
+    kcl: Option<f64>,
+    bcl: Option<f64>,
+) -> PyResult<(Scenario, Bench, RunOptions)> {
+    let opt = RunOptions { allow_infeasible, tuning: kcl.map(|k| (k, bcl)), ..RunOptions::default() };
+    Ok((scenario_of(scenario_json)?, bench_of(bench_json)?, opt))
+}
+
 /// Runs a scenario (JSON) on a bench (JSON): `(report_json, Trace)`. `kcl`/`bcl` replace the
 /// scenario's tuning schedule (`bcl = None`: the (43) minimum).
 #[pyfunction]
@@ -268,8 +280,7 @@ fn simulate(
     kcl: Option<f64>,
     bcl: Option<f64>,
 ) -> PyResult<(String, PyTrace)> {
-    let (sc, b) = (scenario_of(scenario_json)?, bench_of(bench_json)?);
-    let opt = RunOptions { allow_infeasible, tuning: kcl.map(|k| (k, bcl)), ..RunOptions::default() };
+    let (sc, b, opt) = run_args(scenario_json, bench_json, allow_infeasible, kcl, bcl)?;
     let out = py.detach(|| pneu_sim::run(&b, &sc, &opt)).map_err(error::sim)?;
     let rr = RunReport::of(&sc.name, "", &b, &sc, &out.trace, out.notes).map_err(error::sim)?;
     let mut report = Report::new(&sc.name, &sc, Default::default());
@@ -289,8 +300,7 @@ fn measure(
     kcl: Option<f64>,
     bcl: Option<f64>,
 ) -> PyResult<String> {
-    let (sc, b) = (scenario_of(scenario_json)?, bench_of(bench_json)?);
-    let opt = RunOptions { allow_infeasible, tuning: kcl.map(|k| (k, bcl)), ..RunOptions::default() };
+    let (sc, b, opt) = run_args(scenario_json, bench_json, allow_infeasible, kcl, bcl)?;
     let r = py.detach(|| pneu_sim::report::measure(&b, &sc, &opt)).map_err(error::sim)?;
     to_json(&r)
 }

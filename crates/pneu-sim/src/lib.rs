@@ -9,6 +9,8 @@
 //! - [`run`](mod@run): the one sampled-data loop that runs any core [`Controller`](pneu_core::control::Controller)
 //!   on the realistic plant ([`plant`]: energy balance with heat exchange, valve dynamics,
 //!   friction, end stops, leakage, noisy sensors) or on the controller's own model;
+//! - [`batch`]: `n` copies of a bench stepped together from arrays of valve commands, for
+//!   learning controllers;
 //! - [`identify`]: from a recorded log to a bench that predicts it (logs, replay, friction
 //!   force balance, fit groups, excitation plans, measured flow tables);
 //! - [`catalogue`]: the papers' benches and scenarios as shipped TOML files, and
@@ -20,6 +22,7 @@
 //! `abry16_ideal` bench is the sanity check.
 #![deny(missing_docs)]
 
+pub mod batch;
 pub mod bench;
 pub mod catalogue;
 pub mod characterise;

@@ -162,6 +162,14 @@ impl Geometry {
         (dp * self.area_p_m2, dp * self.area_n_m2)
     }
 
+    /// The pneumatic stiffness (N/m) at `y_m` with chamber pressures `p_p_pa`, `p_n_pa`
+    /// (absolute): \[Abry16\] (14) generalised to unequal areas,
+    /// `Kpneu = k*(AP²*pP/VP + AN²*pN/VN)`, with polytropic index `k`.
+    pub fn kpneu_n_per_m(&self, y_m: f64, p_p_pa: f64, p_n_pa: f64, k: f64) -> f64 {
+        let (vp, vn) = self.volumes(y_m);
+        k * (self.area_p_m2 * self.area_p_m2 * p_p_pa / vp + self.area_n_m2 * self.area_n_m2 * p_n_pa / vn)
+    }
+
     /// The pneumatic stiffness range (N/m) at `y_m` with both chamber pressures in
     /// `[Patm, Ps]`: \[Abry16\] (14) generalised to unequal areas,
     /// `Kpneu = k*(AP²*pP/VP + AN²*pN/VN)`, with polytropic index `k`.

@@ -154,7 +154,7 @@ fn check_finite<const N: usize>(x: &[f64; N], names: &[&'static str], t: f64) ->
     }
 }
 
-fn steps_per_sample(ts: f64, h: f64) -> Result<usize, SimError> {
+pub(crate) fn steps_per_sample(ts: f64, h: f64) -> Result<usize, SimError> {
     crate::check::positive("plant_step_s", h).map_err(crate::error::within("bench"))?;
     let n = (ts / h).round().max(1.0);
     if ((n * h - ts) / ts).abs() > 1e-9 {

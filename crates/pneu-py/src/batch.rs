@@ -1,0 +1,99 @@
+//! Batched benches (`pneu_sim::batch`): the lanes step with the GIL released, into numpy
+//! arrays this object owns and hands back without copying.
+
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use pneu_sim::batch::{BatchBench, OBSERVATION_LEN, OBSERVATION_NAMES};
+
+use crate::error;
+use crate::sim::bench_of;
+
+/// The observation and status arrays a step returns.
+type Arrays<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<u8>>);
+
+#[pyclass(name = "BatchBench", module = "pneu._pneu")]
+pub struct PyBatchBench {
+    inner: BatchBench,
+    obs: Py<PyArray2<f64>>,
+    status: Py<PyArray1<u8>>,
+}
+
+fn slice_err(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(format!("arrays must be C-contiguous float64: {e}"))
+}
+
+#[pymethods]
+impl PyBatchBench {
+    #[new]
+    #[pyo3(signature = (bench_json, n, threads = None))]
+    fn new(py: Python<'_>, bench_json: &str, n: usize, threads: Option<usize>) -> PyResult<Self> {
+        let inner = BatchBench::new(&bench_of(bench_json)?, n, threads).map_err(error::sim)?;
+        let obs = PyArray2::<f64>::zeros(py, [n, OBSERVATION_LEN], false).unbind();
+        let status = PyArray1::<u8>::zeros(py, n, false).unbind();
+        Ok(PyBatchBench { inner, obs, status })
+    }
+    #[getter]
+    fn n(&self) -> usize {
+        self.inner.len()
+    }
+    #[getter]
+    fn sample_period_s(&self) -> f64 {
+        self.inner.sample_period_s()
+    }
+    #[getter]
+    fn command_names(&self) -> Vec<&'static str> {
+        self.inner.command_kind().column_names().to_vec()
+    }
+    #[getter]
+    fn command_kind(&self) -> &'static str {
+        self.inner.command_kind().name()
+    }
+    #[getter]
+    fn observation_names(&self) -> Vec<&'static str> {
+        OBSERVATION_NAMES.to_vec()
+    }
+    fn reset<'py>(&mut self, py: Python<'py>, seed: u64, position_m: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.inner.reset(seed, &position_m).map_err(error::sim)?;
+        let obs = self.obs.bind(py);
+        {
+            let mut rw = obs.readwrite();
+            self.inner.observe(rw.as_slice_mut().map_err(slice_err)?).map_err(error::sim)?;
+        }
+        self.status.bind(py).readwrite().as_slice_mut().map_err(slice_err)?.fill(0);
+        Ok(obs.clone())
+    }
+    fn reset_lane(&mut self, py: Python<'_>, i: usize, seed: u64, position_m: f64) -> PyResult<()> {
+        self.inner.reset_lane(i, seed, position_m).map_err(error::sim)?;
+        let mut rw = self.obs.bind(py).readwrite();
+        let row = rw.as_slice_mut().map_err(slice_err)?;
+        self.inner.observe_lane(i, &mut row[i * OBSERVATION_LEN..(i + 1) * OBSERVATION_LEN]).map_err(error::sim)?;
+        self.status.bind(py).readwrite().as_slice_mut().map_err(slice_err)?[i] = 0;
+        Ok(())
+    }
+    #[pyo3(signature = (commands, force_n = None))]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        commands: PyReadonlyArray2<'py, f64>,
+        force_n: Option<PyReadonlyArray1<'py, f64>>,
+    ) -> PyResult<Arrays<'py>> {
+        let (obs, status) = (self.obs.bind(py).clone(), self.status.bind(py).clone());
+        {
+            let c = commands.as_slice().map_err(slice_err)?;
+            let f = force_n.as_ref().map(|f| f.as_slice()).transpose().map_err(slice_err)?;
+            let mut o = obs.readwrite();
+            let mut s = status.readwrite();
+            let (o, s) = (o.as_slice_mut().map_err(slice_err)?, s.as_slice_mut().map_err(slice_err)?);
+            let inner = &mut self.inner;
+            py.detach(|| inner.step(c, f, o, s)).map_err(error::sim)?;
+        }
+        Ok((obs, status))
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyBatchBench>()?;
+    Ok(())
+}
