@@ -3,7 +3,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pneu_core::Real;
-use pneu_core::control::{Backstepping, BacksteppingParams, Measurement, Reference, ServoController};
+use pneu_core::control::{Backstepping, BacksteppingParams, FlowLimits, Measurement, Reference, ServoController};
 use pneu_core::flow::default_table;
 use std::hint::black_box;
 
@@ -38,6 +38,39 @@ fn bench_step<T: Real>(c: &mut Criterion, name: &str) {
             k = k.wrapping_add(1);
             let (m, r) = inputs::<T>(k & 1023);
             black_box(servo.step(black_box(&m), black_box(&r)))
+        })
+    });
+    // the same steps on precomputed inputs: the benches above also time the sin/cos that make
+    // their inputs (about a fifth of the law's figure)
+    let pre: Vec<_> = (0..1024).map(inputs::<T>).collect();
+    c.bench_function(&format!("backstepping_step_precomputed_inputs_{name}"), |b| {
+        b.iter(|| {
+            k = k.wrapping_add(1);
+            let (m, r) = &pre[k & 1023];
+            black_box(law.step(black_box(m), black_box(r)))
+        })
+    });
+    c.bench_function(&format!("servo_step_with_table_precomputed_inputs_{name}"), |b| {
+        b.iter(|| {
+            k = k.wrapping_add(1);
+            let (m, r) = &pre[k & 1023];
+            black_box(servo.step(black_box(m), black_box(r)))
+        })
+    });
+    // the servo step as it was before each pressure was bracketed once: four brackets of the
+    // same two pressures (two for the limits, two in the inverses), for the same-run ratio
+    let table = default_table::<T>();
+    c.bench_function(&format!("servo_step_bracketing_each_call_precomputed_inputs_{name}"), |b| {
+        b.iter(|| {
+            k = k.wrapping_add(1);
+            let (m, r) = &pre[k & 1023];
+            let (m, r) = (black_box(m), black_box(r));
+            let lim =
+                FlowLimits { p_kg_s: table.flow_range(m.pressure_p_pa), n_kg_s: table.flow_range(m.pressure_n_pa) };
+            let law = law.step_with_limits(m, r, &lim);
+            let cp = table.voltage(m.pressure_p_pa, law.flows.qm_p_kg_s);
+            let cn = table.voltage(m.pressure_n_pa, law.flows.qm_n_kg_s);
+            black_box((law, cp, cn))
         })
     });
 }

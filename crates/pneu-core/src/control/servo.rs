@@ -74,17 +74,16 @@ impl<T: Real, S: AsRef<[T]>> ServoController<T, S> {
     /// One sample: law with the table's flow limits, then the inverse for each chamber.
     /// Never panics, never allocates.
     pub fn step(&mut self, m: &Measurement<T>, r: &Reference<T>) -> ServoOutput<T> {
-        let lim = FlowLimits {
-            p_kg_s: self.table.flow_range(m.pressure_p_pa),
-            n_kg_s: self.table.flow_range(m.pressure_n_pa),
-        };
+        // each pressure is bracketed once, for the limits and for the inverse
+        let (rp, rn) = (self.table.at(m.pressure_p_pa), self.table.at(m.pressure_n_pa));
+        let lim = FlowLimits { p_kg_s: self.table.flow_range_at(&rp), n_kg_s: self.table.flow_range_at(&rn) };
         let law = self.law.step_with_limits(m, r, &lim);
         if law.fault.is_fault() {
             let u0 = self.table.neutral_voltage_v();
             return ServoOutput { law, voltage_p_v: u0, voltage_n_v: u0, ..ServoOutput::default() };
         }
-        let cp = self.table.voltage(m.pressure_p_pa, law.flows.qm_p_kg_s);
-        let cn = self.table.voltage(m.pressure_n_pa, law.flows.qm_n_kg_s);
+        let cp = self.table.voltage_at(&rp, law.flows.qm_p_kg_s);
+        let cn = self.table.voltage_at(&rn, law.flows.qm_n_kg_s);
         if !(cp.voltage_v.is_finite() && cn.voltage_v.is_finite()) {
             let u0 = self.table.neutral_voltage_v();
             let law = BacksteppingOutput {

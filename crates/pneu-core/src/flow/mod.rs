@@ -16,4 +16,4 @@ pub use servovalve::{
     DEFAULT_TABLE_LEN, DEFAULT_TABLE_PRESSURES, DEFAULT_TABLE_VOLTAGES, ServovalveModel, ServovalveParams,
     default_table, tabulate,
 };
-pub use table::{FlowTable, InverseStatus, VoltageCommand};
+pub use table::{FlowTable, InverseStatus, PressureRow, VoltageCommand};

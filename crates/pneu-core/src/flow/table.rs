@@ -36,6 +36,15 @@ pub struct VoltageCommand<T> {
     pub status: InverseStatus,
 }
 
+/// A chamber pressure bracketed on a [`FlowTable`]'s pressure axis ([`FlowTable::at`]): the
+/// row index `i`, the weight `w` toward row `i + 1`, and the pressure itself (Pa absolute).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PressureRow<T> {
+    p_pa: T,
+    i: usize,
+    w: T,
+}
+
 /// A validated servovalve flow table.
 ///
 /// ```
@@ -188,11 +197,28 @@ impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
     /// Least and largest achievable flow `(qmin, qmax)` (kg/s) at pressure `p_pa` (clamped to
     /// the grid; NaN gives `(0, 0)`).
     pub fn flow_range(&self, p_pa: T) -> (T, T) {
+        self.flow_range_at(&self.at(p_pa))
+    }
+
+    /// The pressure row at `p_pa` (absolute Pa), bracketed once for [`FlowTable::flow_range_at`]
+    /// and [`FlowTable::voltage_at`]: a controller sample brackets each chamber's pressure once
+    /// and reuses it for its limits and its inverse. `p_pa` is clamped to the grid.
+    #[inline]
+    pub fn at(&self, p_pa: T) -> PressureRow<T> {
         if !p_pa.is_finite() {
-            return (T::ZERO, T::ZERO);
+            return PressureRow { p_pa, i: 0, w: T::ZERO };
         }
         let (i, w) = Self::bracket(self.pressures_pa(), p_pa);
-        (self.row(i, w, 0), self.row(i, w, self.nu - 1))
+        PressureRow { p_pa, i, w }
+    }
+
+    /// [`FlowTable::flow_range`] on a bracketed row.
+    #[inline]
+    pub fn flow_range_at(&self, r: &PressureRow<T>) -> (T, T) {
+        if !r.p_pa.is_finite() {
+            return (T::ZERO, T::ZERO);
+        }
+        (self.row(r.i, r.w, 0), self.row(r.i, r.w, self.nu - 1))
     }
 
     /// Inverse map: the voltage that gives `q_kg_s` at chamber pressure `p_pa`.
@@ -202,12 +228,17 @@ impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
     /// Flows beyond the achievable range give the end voltage and a saturation status. Never
     /// panics; O(log nu).
     pub fn voltage(&self, p_pa: T, q_kg_s: T) -> VoltageCommand<T> {
-        if !(p_pa.is_finite() && q_kg_s.is_finite()) {
+        self.voltage_at(&self.at(p_pa), q_kg_s)
+    }
+
+    /// [`FlowTable::voltage`] on a bracketed row: the same result, bit for bit.
+    pub fn voltage_at(&self, r: &PressureRow<T>, q_kg_s: T) -> VoltageCommand<T> {
+        if !(r.p_pa.is_finite() && q_kg_s.is_finite()) {
             return VoltageCommand { voltage_v: self.neutral, status: InverseStatus::InvalidInput };
         }
         let u = self.voltages_v();
         let nu = self.nu;
-        let (i, w) = Self::bracket(self.pressures_pa(), p_pa);
+        let (i, w) = (r.i, r.w);
         if q_kg_s < self.row(i, w, 0) {
             return VoltageCommand { voltage_v: u[0], status: InverseStatus::SaturatedLow };
         }
@@ -225,7 +256,13 @@ impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
             if self.row(i, w, m) >= q_kg_s { b = m } else { a = m + 1 }
         }
         let j = a - 1;
-        let lo = interp(j, self.row(i, w, j), self.row(i, w, j + 1));
+        let (rj, rj1) = (self.row(i, w, j), self.row(i, w, j + 1));
+        let lo = interp(j, rj, rj1);
+        if rj < q_kg_s && q_kg_s < rj1 {
+            // q strictly inside a rising segment: the highest crossing is in the same segment
+            // and equal to the lowest, so the search below would return `lo` itself
+            return VoltageCommand { voltage_v: lo, status: InverseStatus::Exact };
+        }
         // highest voltage not exceeding q: the last column j <= nu-2 with row(j) <= q
         let (mut a, mut b) = (0, nu - 2);
         while a < b {
@@ -256,6 +293,24 @@ mod tests {
 
     fn small() -> FlowTable<f64, [f64; 11]> {
         FlowTable::new(2, 3, [1e5, 7e5, 0.0, 5.0, 10.0, -0.001, 0.0, 0.02, -0.015, 0.0, 0.001], 5.0).unwrap()
+    }
+
+    #[test]
+    fn a_bracketed_row_gives_the_same_limits_and_inverse_bit_for_bit() {
+        let t = small();
+        for k in 0..400 {
+            let p = 0.5e5 + 2e3 * k as f64;
+            let r = t.at(p);
+            assert_eq!(t.flow_range_at(&r), t.flow_range(p));
+            for q in [-0.03, -0.004, 0.0, 1e-4, 0.002, 0.03, f64::NAN] {
+                let (a, b) = (t.voltage_at(&r, q), t.voltage(p, q));
+                assert_eq!(a.status, b.status);
+                assert_eq!(a.voltage_v.to_bits(), b.voltage_v.to_bits());
+            }
+        }
+        let r = t.at(f64::NAN);
+        assert_eq!(t.flow_range_at(&r), (0.0, 0.0));
+        assert_eq!(t.voltage_at(&r, 0.0).status, InverseStatus::InvalidInput);
     }
 
     #[test]
