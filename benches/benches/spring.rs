@@ -7,6 +7,7 @@ use pneu_core::control::{Measurement, PredictiveController, PredictiveParams, Sp
 use pneu_core::flow::{Nozzle, NozzleParams};
 use pneu_core::predictor::{Predictor, PredictorParams, ValvePosition};
 use pneu_core::spring::{Spring, SpringParams, StiffnessAt};
+use pneu_core::thermal::ChamberThermal;
 use std::hint::black_box;
 
 fn benches(c: &mut Criterion) {
@@ -41,6 +42,20 @@ fn benches(c: &mut Criterion) {
     c.bench_function("predictive_update_open_valves_f64", |b| {
         b.iter(|| {
             // alternate two commands so that both valves stay open and predict every call
+            k = k.wrapping_add(1);
+            let cmd = SpringCommand { stiffness_n_per_m: if k & 1 == 0 { 15e3 } else { 15.5e3 }, equilibrium_m: 5e-3 };
+            black_box(ctl.update(black_box(&m), &cmd))
+        })
+    });
+    // the same sample with the energy-balance thermal model (mass estimate and (p, m)
+    // prediction), beside the isothermal one above
+    let warm = PredictiveParams::<f64> {
+        thermal: ChamberThermal::EnergyBalance { heat_transfer_w_k: 0.1 },
+        ..PredictiveParams::default()
+    };
+    let mut ctl = PredictiveController::new(warm).expect("valid");
+    c.bench_function("predictive_update_open_valves_energy_balance_f64", |b| {
+        b.iter(|| {
             k = k.wrapping_add(1);
             let cmd = SpringCommand { stiffness_n_per_m: if k & 1 == 0 { 15e3 } else { 15.5e3 }, equilibrium_m: 5e-3 };
             black_box(ctl.update(black_box(&m), &cmd))

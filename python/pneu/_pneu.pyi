@@ -257,6 +257,9 @@ class PredictiveController:
     def update(self, position_m: float, velocity_m_s: float, pressure_p_pa: float, pressure_n_pa: float, spring_stiffness_n_per_m: float, spring_equilibrium_m: float) -> tuple[int, int, int]:
         """``(valve_a, valve_b, fault_bits)``, valves 1 supply, 0 closed, -1 exhaust."""
     def target_masses_kg(self) -> tuple[float, float]: ...
+    def mass_estimates_kg(self) -> tuple[float, float] | None:
+        """The energy-balance mass estimates ``(ma, mb)`` (kg), or ``None`` (isothermal model,
+        or before the first sample)."""
 
 class PidSpring:
     """[Zheng16] PID force-loop spring."""

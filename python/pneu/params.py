@@ -414,6 +414,18 @@ class PredictiveParams(_Params):
         closing one period later. Halves the quantisation error of a 1 ms decision
         grid. Default ``true``; the paper's rule (first prediction past the target)
         is ``false``.
+    thermal : Any, default 'Isothermal'
+        The chamber air's thermal model of the decision (see the module). Default
+        ChamberThermal::Isothermal, the paper's.
+
+        One of:
+
+        - ``"Isothermal"``: The air stays at the supply temperature: [Zheng16] (20);
+          close on pressure.
+        - ``{"EnergyBalance": {"heat_transfer_w_k": float}}``: The energy balance
+          (E1)-(E4) with heat transfer ``hA`` to the wall (W/K; 0 for adiabatic):
+          estimate the mass from the pressure history, close on the predicted mass.
+
     """
 
     spring: SpringParams = dataclasses.field(default_factory=SpringParams)
@@ -429,6 +441,7 @@ class PredictiveParams(_Params):
     stiffness_at: Any = 'Equilibrium'
     max_velocity_m_s: float = 2.0
     nearest_sample: bool = True
+    thermal: Any = 'Isothermal'
 
 
 @dataclasses.dataclass

@@ -114,23 +114,29 @@ def render(name: str, s: dict[str, Any]) -> str:
              ["runs settled / settling / limit cycle / diverged", "-", _verdicts(rows)]],
         )
     if name in ("zheng16_exp1", "zheng16_exp2"):
-        a, p, iso = main["spring"], _run(s, "paper_horizon")["spring"], _run(s, "isothermal_plant")["spring"]
+        keys = ("", "paper_horizon", "energy_balance", "isothermal_plant")
+        runs = [main["spring"]] + [_run(s, k)["spring"] for k in keys[1:]]
         title = ("[Zheng16] exp. 1 (Figs. 5-8): 15 N/mm at 5 mm from atmosphere" if name.endswith("1")
                  else "[Zheng16] exp. 2 (Figs. 9-10): 5 N/mm at 5 mm, then 7 N/mm at 18 mm")
 
         def mass(m: dict[str, Any]) -> str:
             return "; ".join(f"{x:.1f}/{y:.1f}" for x, y in m["target_mass_error_pct"])
 
+        def cycles(m: dict[str, Any]) -> str:
+            # a chamber with fewer cycles than commands skipped one: with the paper's fixed
+            # horizon, a pulse shorter than the horizon is decided before the valve opens
+            n = len(m["target_mass_error_pct"])
+            a, b = m["valve_cycles"]
+            skipped = [f"{ch} {n - c}" for ch, c in (("a", a), ("b", b)) if c < n]
+            return f"{a}/{b}" + (f" ({', '.join(skipped)} skipped)" if skipped else "")
+
         return _table(
             title,
-            ["quantity", "paper", "delay-aware", "paper horizon", "delay-aware, isothermal plant"],
-            [["valve cycles a/b", "1/1 per command", "{}/{}".format(*a["valve_cycles"]),
-              "{}/{}".format(*p["valve_cycles"]), "{}/{}".format(*iso["valve_cycles"])],
-             ["mass error a/b [%]", "-", mass(a), mass(p), mass(iso)],
-             ["force RMS error [N]", "small (Fig. 6)", _pct(a["force_rms_error_n"]),
-              _pct(p["force_rms_error_n"]), _pct(iso["force_rms_error_n"])],
-             ["supply air [g]", "-", _f(a["supply_air_g"], "{:.3f}"), _f(p["supply_air_g"], "{:.3f}"),
-              _f(iso["supply_air_g"], "{:.3f}")]],
+            ["quantity", "paper", "delay-aware", "paper horizon", "energy balance", "delay-aware, isothermal plant"],
+            [["valve cycles a/b", "1/1 per command", *[cycles(m) for m in runs]],
+             ["mass error a/b [%]", "-", *[mass(m) for m in runs]],
+             ["force RMS error [N]", "small (Fig. 6)", *[_pct(m["force_rms_error_n"]) for m in runs]],
+             ["supply air [g]", "-", *[_f(m["supply_air_g"], "{:.3f}") for m in runs]]],
         )
     if name == "zheng16_pid":
         a = main["spring"]

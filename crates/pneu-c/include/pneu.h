@@ -49,7 +49,7 @@
 #define PNEU_PID_SPRING_WORDS 32
 
 // 8-byte words of a [`PneuPredictive`].
-#define PNEU_PREDICTIVE_WORDS 64
+#define PNEU_PREDICTIVE_WORDS 80
 
 // The most floats a flow table may hold: `np + nu + np*nu` (the default table has 13
 // pressures × 21 voltages: 307).
@@ -177,6 +177,10 @@ typedef struct {
   uint8_t stiffness_at_current_position;
   // Largest plausible velocity (m/s).
   float max_velocity_m_s;
+  // The chamber thermal model of the decision: negative (the default, -1) for the paper's
+  // isothermal prediction; `>= 0` for the energy balance with this `hA` (W/K) between the
+  // air and the wall, closing on the predicted mass (erratum Z9).
+  float heat_transfer_w_k;
   // 1: close at the sample nearest the target (default); 0: the paper's first sample past it.
   uint8_t nearest_sample;
 } PneuPredictiveParams;

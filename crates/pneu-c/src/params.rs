@@ -8,6 +8,7 @@ use pneu_core::CylinderParams;
 use pneu_core::control::{BacksteppingParams, Horizon, PidParams, PidSpringParams, PredictiveParams};
 use pneu_core::flow::NozzleParams;
 use pneu_core::spring::{SpringParams, StiffnessAt};
+use pneu_core::thermal::ChamberThermal;
 
 /// The \[Abry16\] symmetric cylinder and its supply (`pneu_core::CylinderParams`).
 #[repr(C)]
@@ -138,6 +139,10 @@ pub struct PneuPredictiveParams {
     pub stiffness_at_current_position: u8,
     /// Largest plausible velocity (m/s).
     pub max_velocity_m_s: f32,
+    /// The chamber thermal model of the decision: negative (the default, -1) for the paper's
+    /// isothermal prediction; `>= 0` for the energy balance with this `hA` (W/K) between the
+    /// air and the wall, closing on the predicted mass (erratum Z9).
+    pub heat_transfer_w_k: f32,
     /// 1: close at the sample nearest the target (default); 0: the paper's first sample past it.
     pub nearest_sample: u8,
 }
@@ -303,6 +308,11 @@ impl From<&PneuPredictiveParams> for PredictiveParams<f32> {
             },
             max_velocity_m_s: p.max_velocity_m_s,
             nearest_sample: p.nearest_sample != 0,
+            thermal: if p.heat_transfer_w_k >= 0.0 {
+                ChamberThermal::EnergyBalance { heat_transfer_w_k: p.heat_transfer_w_k }
+            } else {
+                ChamberThermal::Isothermal
+            },
         }
     }
 }
@@ -326,6 +336,10 @@ impl From<&PredictiveParams<f32>> for PneuPredictiveParams {
             stiffness_at_current_position: u8::from(p.stiffness_at == StiffnessAt::CurrentPosition),
             max_velocity_m_s: p.max_velocity_m_s,
             nearest_sample: u8::from(p.nearest_sample),
+            heat_transfer_w_k: match p.thermal {
+                ChamberThermal::Isothermal => -1.0,
+                ChamberThermal::EnergyBalance { heat_transfer_w_k } => heat_transfer_w_k,
+            },
         }
     }
 }
@@ -414,6 +428,11 @@ mod tests {
             ..p
         };
         assert_eq!(PredictiveParams::from(&PneuPredictiveParams::from(&fixed)), fixed);
+        let warm = PredictiveParams::<f32> {
+            thermal: ChamberThermal::EnergyBalance { heat_transfer_w_k: 0.1 },
+            ..PredictiveParams::default()
+        };
+        assert_eq!(PredictiveParams::from(&PneuPredictiveParams::from(&warm)), warm);
         let s = PidSpringParams::<f32>::default();
         assert_eq!(PidSpringParams::from(&PneuPidSpringParams::from(&s)), s);
         let with =

@@ -9,7 +9,7 @@ use crate::params::PneuPredictiveParams;
 use crate::{spring, storage};
 
 /// 8-byte words of a [`PneuPredictive`].
-pub const PNEU_PREDICTIVE_WORDS: usize = 64;
+pub const PNEU_PREDICTIVE_WORDS: usize = 80;
 
 /// The storage of one predictive controller (`sizeof(PneuPredictive)` = 8 ×
 /// `PNEU_PREDICTIVE_WORDS` bytes). Opaque: set up by `pneu_predictive_init`.

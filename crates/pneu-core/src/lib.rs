@@ -50,6 +50,7 @@ pub mod predictor;
 mod real;
 pub mod reference;
 pub mod spring;
+pub mod thermal;
 pub mod transform;
 
 pub use cylinder::{Cylinder, CylinderParams, StrictFeedbackConstants};

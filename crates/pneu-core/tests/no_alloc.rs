@@ -3,17 +3,27 @@
 #![allow(unsafe_code)] // a GlobalAlloc impl is unsafe by definition
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use pneu_core::control::{Backstepping, BacksteppingParams, Measurement, Reference, ServoController};
 use pneu_core::flow::default_table;
 
 struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    /// Allocations made by this thread: the tests run in parallel threads, and the test
+    /// harness allocates on its own threads, so each test counts only its own.
+    static MINE: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// This thread's allocation count.
+fn allocs() -> usize {
+    MINE.with(std::cell::Cell::get)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        // `try_with`: a thread being torn down has no counter left, and is no test's
+        let _ = MINE.try_with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
@@ -44,14 +54,44 @@ fn step_does_not_allocate() {
             )
         })
         .collect();
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = allocs();
     let mut acc = 0.0;
     for (m, r) in &inputs {
         acc += servo.step(m, r).voltage_p_v;
         acc += plain.step(m, r).flows.qm_n_kg_s;
         plain.set_tuning_min_damping(5e5 + acc.abs() % 1e5).unwrap();
     }
-    let after = ALLOCS.load(Ordering::SeqCst);
+    let after = allocs();
     assert!(acc.is_finite());
     assert_eq!(after - before, 0, "step allocated {} times", after - before);
+}
+
+#[test]
+fn energy_balance_predictive_update_does_not_allocate_and_stays_finite() {
+    use pneu_core::control::{PredictiveController, PredictiveParams, SpringCommand};
+    use pneu_core::thermal::ChamberThermal;
+    let p = PredictiveParams::<f64> {
+        thermal: ChamberThermal::EnergyBalance { heat_transfer_w_k: 0.1 },
+        ..PredictiveParams::default()
+    };
+    let mut c = PredictiveController::new(p).unwrap();
+    // a fill from atmosphere, with a bad sample now and then and a command change every 300
+    let inputs: Vec<(Measurement<f64>, SpringCommand<f64>)> = (0..3000)
+        .map(|k| {
+            let pa = if k % 211 == 0 { f64::NAN } else { 1.013e5 + 40.0 * (k % 300) as f64 * 1e2 };
+            let m = Measurement { position_m: 0.002, velocity_m_s: 0.01, pressure_p_pa: pa, pressure_n_pa: 1.2e5 };
+            (m, SpringCommand { stiffness_n_per_m: 12e3 + 1e3 * (k / 300) as f64, equilibrium_m: 5e-3 })
+        })
+        .collect();
+    let before = allocs();
+    let mut acc = 0.0;
+    for (m, cmd) in &inputs {
+        let o = c.update(m, cmd);
+        acc += o.a.predicted_pressure_pa + o.b.target_mass_kg;
+    }
+    let after = allocs();
+    assert_eq!(after - before, 0, "update allocated {} times", after - before);
+    assert!(acc.is_finite());
+    let est = c.mass_estimates().unwrap();
+    assert!(est.mass_a_kg.is_finite() && est.mass_a_kg > 0.0 && est.mass_b_kg > 0.0);
 }

@@ -77,7 +77,24 @@ fn r5_pid_does_not_latch_a_non_finite_derivative() {
 
 #[test]
 fn r6_predictive_flags_velocity_and_the_stroke_end_and_closes_both_valves() {
-    let p = PredictiveParams::<f64>::default();
+    for p in [
+        PredictiveParams::<f64>::default(),
+        PredictiveParams::<f64> {
+            thermal: pneu_core::thermal::ChamberThermal::EnergyBalance { heat_transfer_w_k: 0.1 },
+            ..PredictiveParams::default()
+        },
+    ] {
+        r6_on(p);
+    }
+    // a negative hA is refused by name
+    let bad = PredictiveParams::<f64> {
+        thermal: pneu_core::thermal::ChamberThermal::EnergyBalance { heat_transfer_w_k: -0.1 },
+        ..PredictiveParams::default()
+    };
+    assert_eq!(PredictiveController::new(bad).unwrap_err().field(), "heat_transfer_w_k");
+}
+
+fn r6_on(p: PredictiveParams<f64>) {
     let half = p.spring.stroke_m / 2.0;
     for (meas, flag) in [
         (m(0.0, 1e300, 1.5e5, 1.5e5), Fault::VELOCITY_OUT_OF_RANGE),

@@ -325,6 +325,12 @@ impl PyPredictive {
         let t = self.0.target();
         (t.mass_a_kg, t.mass_b_kg)
     }
+
+    /// The energy-balance mass estimates `(ma, mb)` (kg), or `None` (isothermal model, or
+    /// before the first sample).
+    fn mass_estimates_kg(&self) -> Option<(f64, f64)> {
+        self.0.mass_estimates().map(|m| (m.mass_a_kg, m.mass_b_kg))
+    }
 }
 
 /// The \[Zheng16\] PID force-loop spring.

@@ -2,7 +2,7 @@
 //! sensors and valve dead time, stepped in lock-step by one controller period from arrays of
 //! valve commands, with no controller of their own (the caller, a policy, is the controller).
 //!
-//! Each lane is the sampled-data loop of [`run`](crate::run) without its controller, faults and
+//! Each lane is the sampled-data loop of [`run`](mod@crate::run) without its controller, faults and
 //! recording: per step, the command enters the valves' dead-time line, the plant integrates
 //! one controller period in the bench's RK4 sub-steps under the held command and the motor
 //! force, and the sensors sample the new state. Lanes share nothing, so the results do not

@@ -55,3 +55,23 @@ fn pid_baseline_matches_force_with_much_more_valve_work() {
     assert!(pid.valve_duty > 10.0 * pred.valve_duty, "duty pid {} vs predictive {}", pid.valve_duty, pred.valve_duty);
     assert!(pid.supply_air_g > 1.5 * pred.supply_air_g, "air pid {} g vs {} g", pid.supply_air_g, pred.supply_air_g);
 }
+
+#[test]
+fn energy_balance_predictor_holds_both_experiments_within_3_percent_of_the_target_masses() {
+    // issue 15 acceptance: on the convective bench the isothermal predictor leaves 15-22 % too
+    // little air after exp. 1's fill; closing on the mass the energy balance predicts brings
+    // every chamber of exp. 1 and exp. 2 within 3 % (measured 0.6 % and 1.3 % worst), with
+    // the paper's one valve cycle per chamber per command
+    let b = bench("zheng16_onoff_thermal");
+    for (name, commands) in [("zheng16_exp1", 1), ("zheng16_exp2", 2)] {
+        let sc = scenario(name);
+        let tr = run(&b, &sc);
+        let m = zheng16_metrics(&tr, &sc).unwrap();
+        assert_eq!(m.target_mass_error_pct.len(), commands, "{name}");
+        for e in m.target_mass_error_pct.iter().flatten() {
+            assert!(*e < 3.0, "{name}: mass errors {:?}", m.target_mass_error_pct);
+        }
+        assert_eq!(m.valve_cycles, [commands as u32; 2], "{name}");
+        assert!(mass_bookkeeping_error(&tr).unwrap() < 1e-9);
+    }
+}

@@ -16,6 +16,21 @@
 //!   the closing tail of a first-order opening (see [`PredictiveParams::opening_time_s`]). While
 //!   the valve has not opened yet, the measured pressure has not moved, and the fixed horizon
 //!   counts flow the valve will never pass: pulses shorter than the valve delay then miss.
+//!
+//! With the paper's fixed horizon, a command whose whole pulse is shorter than the horizon is
+//! decided in the sample that would open the valve: the prediction from the present pressure
+//! already reaches the target, so the valve is never opened and that chamber keeps its air
+//! (the event is `Closed` at once). This is the paper's rule followed literally; the
+//! delay-aware horizon, which counts the open delay, opens the valve for such pulses.
+//!
+//! # Thermal model
+//! - [`ChamberThermal::Isothermal`] (the paper's): the air mass is `p*V/(R*T)` at the supply
+//!   temperature, and the valve closes when the predicted pressure reaches the target's.
+//! - [`ChamberThermal::EnergyBalance`] (erratum Z9): the air heats as it is compressed into the
+//!   chamber, so closing on pressure leaves too little air once it cools. Each chamber's mass
+//!   is estimated from its pressure history by the energy balance ([`crate::thermal`], (E4))
+//!   while its valve passes air, and held while it is shut; the valve closes when the mass
+//!   predicted at the end of the horizon ((E1), (E3)) reaches the target mass.
 
 use crate::Real;
 use crate::control::controller::{Controller, write_terms};
@@ -27,6 +42,7 @@ use crate::error::{ParamError, non_negative, positive};
 use crate::flow::NozzleParams;
 use crate::predictor::{Predictor, PredictorParams, ValvePosition};
 use crate::spring::{AirMasses, Spring, SpringParams, StiffnessAt};
+use crate::thermal::{ChamberThermal, EnergyBalance};
 
 /// The prediction horizon of the switching decision.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,6 +96,10 @@ pub struct PredictiveParams<T> {
     /// later. Halves the quantisation error of a 1 ms decision grid. Default `true`; the
     /// paper's rule (first prediction past the target) is `false`.
     pub nearest_sample: bool,
+    /// The chamber air's thermal model of the decision (see the module). Default
+    /// [`ChamberThermal::Isothermal`], the paper's.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub thermal: ChamberThermal<T>,
 }
 
 impl<T: Real> Default for PredictiveParams<T> {
@@ -98,6 +118,7 @@ impl<T: Real> Default for PredictiveParams<T> {
             stiffness_at: StiffnessAt::Equilibrium,
             max_velocity_m_s: T::from_f64(2.0),
             nearest_sample: true,
+            thermal: ChamberThermal::Isothermal,
         }
     }
 }
@@ -169,6 +190,13 @@ struct Chamber<T> {
     valve: ValvePosition,
     opened_at_s: T,
     target_kg: T,
+    /// The energy-balance mass estimate (kg) and the pressure (Pa) and volume (m³) it was
+    /// last updated at; `None` until the first valid sample (or after a reset).
+    estimate: Option<(T, T, T)>,
+    /// The direction of the last opening, and the time until which its air may still flow
+    /// (the close delay and the closing tail after a close command).
+    flow: ValvePosition,
+    flow_until_s: T,
 }
 
 /// The \[Zheng16\] predictive switching controller.
@@ -191,6 +219,7 @@ pub struct PredictiveController<T> {
     command: Option<SpringCommand<T>>,
     replan: bool,
     chambers: [Chamber<T>; 2],
+    energy: Option<EnergyBalance<T>>,
 }
 
 impl<T: Real> PredictiveController<T> {
@@ -216,7 +245,24 @@ impl<T: Real> PredictiveController<T> {
         non_negative("mass_deadband", p.mass_deadband)?;
         positive("max_velocity_m_s", p.max_velocity_m_s)?;
         crate::error::less("mass_deadband", p.mass_deadband, T::ONE, "")?;
-        let idle = Chamber { valve: ValvePosition::Closed, opened_at_s: T::ZERO, target_kg: T::ZERO };
+        let energy = match p.thermal {
+            ChamberThermal::Isothermal => None,
+            ChamberThermal::EnergyBalance { heat_transfer_w_k } => Some(EnergyBalance::new(
+                p.nozzle.heat_capacity_ratio,
+                p.spring.gas_constant_j_kg_k,
+                p.nozzle.temperature_k,
+                p.spring.temperature_k,
+                heat_transfer_w_k,
+            )?),
+        };
+        let idle = Chamber {
+            valve: ValvePosition::Closed,
+            opened_at_s: T::ZERO,
+            target_kg: T::ZERO,
+            estimate: None,
+            flow: ValvePosition::Closed,
+            flow_until_s: T::ZERO,
+        };
         Ok(PredictiveController {
             spring,
             predictor,
@@ -225,6 +271,7 @@ impl<T: Real> PredictiveController<T> {
             command: None,
             replan: false,
             chambers: [idle; 2],
+            energy,
         })
     }
 
@@ -248,13 +295,58 @@ impl<T: Real> PredictiveController<T> {
         AirMasses { mass_a_kg: self.chambers[0].target_kg, mass_b_kg: self.chambers[1].target_kg }
     }
 
-    /// Forgets the command and closes both valves.
+    /// The energy-balance mass estimates (kg) of chambers a and b, when the thermal model is
+    /// [`ChamberThermal::EnergyBalance`] and a sample has been taken.
+    pub fn mass_estimates(&self) -> Option<AirMasses<T>> {
+        match (self.chambers[0].estimate, self.chambers[1].estimate) {
+            (Some((a, _, _)), Some((b, _, _))) => Some(AirMasses { mass_a_kg: a, mass_b_kg: b }),
+            _ => None,
+        }
+    }
+
+    /// Forgets the command and the mass estimates (the next sample takes the air at the wall
+    /// temperature) and closes both valves.
     pub fn reset(&mut self) {
         self.command = None;
         self.replan = false;
         for c in &mut self.chambers {
             c.valve = ValvePosition::Closed;
+            c.estimate = None;
+            c.flow_until_s = T::ZERO;
         }
+    }
+
+    /// Moves each chamber's mass estimate to this sample (energy balance only): (E4) over the
+    /// period while its valve may pass air, held while it is shut.
+    fn estimate_masses(&mut self, now: T, pressures: [T; 2], volumes: [T; 2]) {
+        let Some(e) = self.energy else { return };
+        let dt = self.p.control_period_s;
+        for (c, (p, v)) in self.chambers.iter_mut().zip(pressures.into_iter().zip(volumes)) {
+            let m = match c.estimate {
+                None => e.mass_at_wall_temperature(p, v),
+                Some((m, p0, v0)) => {
+                    let flowing = c.valve != ValvePosition::Closed || now < c.flow_until_s;
+                    if flowing {
+                        let dm = e.mass_increment(m, (p0, v0), (p, v), dt, c.flow == ValvePosition::Supply);
+                        let m1 = m + dm;
+                        if m1 > T::ZERO && m1.is_finite() { m1 } else { m }
+                    } else {
+                        m
+                    }
+                }
+            };
+            c.estimate = Some((m, p, v));
+        }
+    }
+
+    /// Closes chamber `c`'s valve at `now`. Its air still flows for the close delay and the
+    /// first-order closing tail, which the mass estimate follows for five time constants
+    /// (to 0.7 % of the flow) and two more periods.
+    fn close(c: &mut Chamber<T>, now: T, p: &PredictiveParams<T>) {
+        if c.valve != ValvePosition::Closed {
+            c.flow_until_s = now + p.close_delay_s + T::from_f64(5.0) * p.opening_time_s + T::TWO * p.control_period_s;
+        }
+        c.valve = ValvePosition::Closed;
     }
 
     fn check(&self, m: &Measurement<T>) -> Fault {
@@ -266,12 +358,13 @@ impl<T: Real> PredictiveController<T> {
         .check(m)
     }
 
-    fn close_all(&mut self, out: &mut PredictiveOutput<T>) {
+    fn close_all(&mut self, now: T, out: &mut PredictiveOutput<T>) {
+        let p = self.p;
         for (c, o) in self.chambers.iter_mut().zip([&mut out.a, &mut out.b]) {
             if c.valve != ValvePosition::Closed {
                 o.event = SwitchEvent::Aborted;
             }
-            c.valve = ValvePosition::Closed;
+            Self::close(c, now, &p);
             o.valve = ValvePosition::Closed;
         }
     }
@@ -286,18 +379,22 @@ impl<T: Real> PredictiveController<T> {
         self.now_s += self.p.control_period_s;
         out.fault = self.check(m);
         if out.fault.is_fault() {
-            self.close_all(&mut out);
+            self.close_all(now, &mut out);
             self.replan = true;
             return out;
         }
         let x = m.position_m;
         let pressures = [m.pressure_p_pa, m.pressure_n_pa];
+        let (va, vb) = self.spring.volumes(x);
+        self.estimate_masses(now, pressures, [va, vb]);
         if self.command != Some(*cmd) || self.replan {
             match self.spring.masses_for(cmd.stiffness_n_per_m, cmd.equilibrium_m, x, self.p.stiffness_at) {
                 Ok(t) => {
                     self.command = Some(*cmd);
                     self.replan = false;
-                    let now_m = self.spring.masses(m.pressure_p_pa, m.pressure_n_pa, x);
+                    let now_m = self
+                        .mass_estimates()
+                        .unwrap_or_else(|| self.spring.masses(m.pressure_p_pa, m.pressure_n_pa, x));
                     let pairs = [(now_m.mass_a_kg, t.mass_a_kg), (now_m.mass_b_kg, t.mass_b_kg)];
                     for ((c, o), (mn, mt)) in self.chambers.iter_mut().zip([&mut out.a, &mut out.b]).zip(pairs) {
                         c.target_kg = mt;
@@ -311,23 +408,29 @@ impl<T: Real> PredictiveController<T> {
                         if want != c.valve {
                             o.event =
                                 if want == ValvePosition::Closed { SwitchEvent::Closed } else { SwitchEvent::Opened };
-                            c.valve = want;
+                            if want == ValvePosition::Closed {
+                                Self::close(c, now, &self.p);
+                            } else {
+                                c.valve = want;
+                                c.flow = want;
+                            }
                             c.opened_at_s = now;
                         }
                     }
                 }
                 Err(_) => {
                     out.fault = Fault::INVALID_REFERENCE;
-                    self.close_all(&mut out);
+                    self.close_all(now, &mut out);
                     self.replan = true; // keep trying while the command stays infeasible
                     return out;
                 }
             }
         }
-        let (va, vb) = self.spring.volumes(x);
         let (dva, dvb) = self.spring.volume_rates(m.velocity_m_s);
         let vols = [(va, dva), (vb, dvb)];
         let rt = self.spring.rt();
+        let p = self.p;
+        let (energy, predictor) = (self.energy, self.predictor);
         for (i, (c, o)) in self.chambers.iter_mut().zip([&mut out.a, &mut out.b]).enumerate() {
             let (v, vdot) = vols[i];
             let p0 = pressures[i];
@@ -335,32 +438,44 @@ impl<T: Real> PredictiveController<T> {
             o.target_pressure_pa = c.target_kg * rt / v;
             o.predicted_pressure_pa = p0;
             if c.valve != ValvePosition::Closed {
-                let h = match self.p.horizon {
+                let h = match p.horizon {
                     Horizon::Fixed { horizon_s } => horizon_s,
                     Horizon::DelayAware => {
                         // flow started (or starts) at opened_at + open_delay; with a first-order
                         // opening of time constant tau, the effective open time still to come if
                         // told to close now is close_delay - wait + tau*a(since)
-                        let started = now - (c.opened_at_s + self.p.open_delay_s);
+                        let started = now - (c.opened_at_s + p.open_delay_s);
                         let wait = (-started).max(T::ZERO);
-                        let tau = self.p.opening_time_s;
+                        let tau = p.opening_time_s;
                         let a = if tau > T::ZERO && started > T::ZERO { -(-started / tau).exp_m1() } else { T::ZERO };
-                        (self.p.close_delay_s - wait + tau * a).max(T::ZERO)
+                        (p.close_delay_s - wait + tau * a).max(T::ZERO)
                     }
                 };
-                let pred = self.predictor.predict(p0, v, vdot, c.valve, h);
+                // what is compared with the target: the predicted pressure (isothermal), or
+                // the predicted mass (energy balance), at the end of a horizon
+                let (valve, n) = (c.valve, p.substeps);
+                let predict = |h: T| match (energy, c.estimate) {
+                    (Some(e), Some((m0, _, _))) => {
+                        let (pp, mm) = e.predict(&predictor, p0, m0, v, vdot, valve, h, n);
+                        (pp, mm, c.target_kg)
+                    }
+                    _ => {
+                        let pp = predictor.predict(p0, v, vdot, valve, h);
+                        (pp, pp, o.target_pressure_pa)
+                    }
+                };
+                let (pred, value, target) = predict(h);
                 o.predicted_pressure_pa = pred;
-                let target = o.target_pressure_pa;
                 // signed progress toward the target: >= 0 once the prediction reaches it
                 let sign = if c.valve == ValvePosition::Supply { T::ONE } else { -T::ONE };
-                let past_now = sign * (pred - target);
+                let past_now = sign * (value - target);
                 let reached = past_now >= T::ZERO
-                    || (self.p.nearest_sample && {
-                        let next = self.predictor.predict(p0, v, vdot, c.valve, h + self.p.control_period_s);
+                    || (p.nearest_sample && {
+                        let (_, next, _) = predict(h + p.control_period_s);
                         sign * (next - target) > -past_now
                     });
                 if reached {
-                    c.valve = ValvePosition::Closed;
+                    Self::close(c, now, &p);
                     o.event = SwitchEvent::Closed;
                 }
             }

@@ -10,6 +10,7 @@ use pneu_core::control::{
 };
 use pneu_core::flow::{FlowTable, default_table};
 use pneu_core::spring::{SpringParams, StiffnessAt};
+use pneu_core::thermal::ChamberThermal;
 use serde::{Deserialize, Serialize};
 
 use crate::SimError;
@@ -186,6 +187,10 @@ pub struct PredictiveSpec {
     pub nearest_sample: bool,
     /// Largest plausible velocity (m/s); beyond it both valves close. Default 2.
     pub max_velocity_m_s: f64,
+    /// `hA` (W/K) of the chamber energy balance the controller closes on (erratum Z9: the
+    /// air heats as it fills); absent: the paper's isothermal prediction.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub heat_transfer_w_k: Option<f64>,
 }
 
 impl Default for PredictiveSpec {
@@ -199,6 +204,7 @@ impl Default for PredictiveSpec {
             stiffness_at: p.stiffness_at,
             nearest_sample: p.nearest_sample,
             max_velocity_m_s: p.max_velocity_m_s,
+            heat_transfer_w_k: None,
         }
     }
 }
@@ -421,6 +427,10 @@ impl ControllerSpec {
                     stiffness_at: s.stiffness_at,
                     nearest_sample: s.nearest_sample,
                     max_velocity_m_s: s.max_velocity_m_s,
+                    thermal: match s.heat_transfer_w_k {
+                        Some(heat_transfer_w_k) => ChamberThermal::EnergyBalance { heat_transfer_w_k },
+                        None => ChamberThermal::Isothermal,
+                    },
                 };
                 Ok(Built::Predictive(PredictiveController::new(p).map_err(&ctl)?))
             }

@@ -48,9 +48,12 @@ pub const SPRING_FORCE: &str = "spring_force_n";
 pub const VALVE_FLOW_P: &str = "valve_flow_p_kg_s";
 /// Valve flow into N (kg/s).
 pub const VALVE_FLOW_N: &str = "valve_flow_n_kg_s";
-/// Air in P (kg).
+/// Air in P (kg): the realistic plant's mass state. The controller-model plant has no mass
+/// state (its chambers follow the polytropic law (1) of \[Abry16\]), so there this is
+/// `pP*VP/(R*T)`, which differs from the integrated valve flow [`VALVE_MASS_P`] by a few % when
+/// the polytropic index is not 1 (2-3 % at k = 1.2): compare masses with `valve_mass_*`.
 pub const CHAMBER_MASS_P: &str = "chamber_mass_p_kg";
-/// Air in N (kg).
+/// Air in N (kg); on the controller-model plant `pN*VN/(R*T)` (see [`CHAMBER_MASS_P`]).
 pub const CHAMBER_MASS_N: &str = "chamber_mass_n_kg";
 /// Integral of the valve flow into P (kg).
 pub const VALVE_MASS_P: &str = "valve_mass_p_kg";

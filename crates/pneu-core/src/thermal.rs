@@ -1,0 +1,259 @@
+//! The chamber's energy balance, for a predictor that knows the air heats up as it is
+//! compressed into a chamber (erratum Z9). Not in \[Zheng16\], whose predictor (20) is
+//! isothermal.
+//!
+//! A chamber of volume `V` holds air of mass `m` at pressure `p` and temperature
+//! `T = p*V/(m*R)`. Its internal energy is `U = m*cv*T = p*V/(c-1)`. Air enters at the supply
+//! temperature `Ts` or leaves at `T` with the mass flow `q` (kg/s, positive in), and the wall
+//! at `Tw` exchanges heat through `hA` (W/K):
+//!
+//! - (E1) `dm/dt = q`;
+//! - (E2) `dU/dt = cp*Tf*q + Qdot - p*dV/dt`, with `Tf = Ts` for inflow, `T` for outflow,
+//!   and `Qdot = hA*(Tw - T)`;
+//! - (E3) from (E2), with `(c-1)*cp = c*R`:
+//!   `dp/dt = (c*R*Tf*q - c*p*dV/dt + (c-1)*Qdot)/V`.
+//!
+//! `hA = 0` is adiabatic filling; `hA -> ∞` holds `T = Tw` and (E3) becomes the isothermal law
+//! (20) of \[Zheng16\] with `c*Tf` replaced by `T`.
+//!
+//! **Mass from the pressure history.** Solved for `q`, (E3) gives the flow that the measured
+//! pressure implies:
+//!
+//! - (E4) `q = (V*dp/dt + c*p*dV/dt - (c-1)*Qdot)/(c*R*Tf)`,
+//!
+//! integrated over one control period by the trapezoidal rule into
+//! [`EnergyBalance::mass_increment`]. The pressure terms telescope, so sensor noise does not
+//! accumulate in the mass; only `Qdot` is integrated, and it is small over a fill of tens of
+//! milliseconds. While the valve is shut and its flow has stopped, the mass is held: the
+//! pressure then falls as the air cools, and `T` follows it.
+//!
+//! **Prediction.** [`EnergyBalance::predict`] integrates (E1) and (E3) by RK4 over the
+//! horizon from the present `(p, m)`, with the valve's nozzle flow (21)-(26), and returns the
+//! pressure and the mass at its end. The controller closes the valve when the predicted
+//! *mass*, not the pressure, reaches the target: the target mass is what the stiffness needs
+//! once the air is back at `Tw`.
+
+use crate::Real;
+use crate::error::{ParamError, non_negative, positive};
+use crate::predictor::{Predictor, ValvePosition};
+
+/// How a predictive controller models the chamber air's temperature.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
+pub enum ChamberThermal<T> {
+    #[default]
+    /// The air stays at the supply temperature: \[Zheng16\] (20); close on pressure.
+    Isothermal,
+    /// The energy balance (E1)-(E4) with heat transfer `hA` to the wall (W/K; 0 for
+    /// adiabatic): estimate the mass from the pressure history, close on the predicted mass.
+    EnergyBalance {
+        /// `hA` (W/K) between the chamber air and its wall.
+        heat_transfer_w_k: T,
+    },
+}
+
+/// The energy balance of one gas: `c`, `R`, the supply and wall temperatures and `hA`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnergyBalance<T> {
+    c: T,
+    r: T,
+    t_supply_k: T,
+    t_wall_k: T,
+    ha_w_k: T,
+}
+
+impl<T: Real> EnergyBalance<T> {
+    /// Validates `c > 1` (heat capacity ratio), `R > 0` (J/(kg·K)), temperatures `> 0` (K)
+    /// and `hA >= 0` (W/K).
+    pub fn new(
+        heat_capacity_ratio: T,
+        gas_constant_j_kg_k: T,
+        supply_temperature_k: T,
+        wall_temperature_k: T,
+        heat_transfer_w_k: T,
+    ) -> Result<Self, ParamError> {
+        crate::error::greater("heat_capacity_ratio", heat_capacity_ratio, T::ONE, "c > 1")?;
+        Ok(EnergyBalance {
+            c: heat_capacity_ratio,
+            r: positive("gas_constant_j_kg_k", gas_constant_j_kg_k)?,
+            t_supply_k: positive("temperature_k", supply_temperature_k)?,
+            t_wall_k: positive("wall_temperature_k", wall_temperature_k)?,
+            ha_w_k: non_negative("heat_transfer_w_k", heat_transfer_w_k)?,
+        })
+    }
+
+    /// The mass (kg) of air at `p_pa` in `v_m3` at the wall temperature: the state of a
+    /// chamber that has been shut long enough to cool.
+    #[inline]
+    pub fn mass_at_wall_temperature(&self, p_pa: T, v_m3: T) -> T {
+        p_pa * v_m3 / (self.r * self.t_wall_k)
+    }
+
+    /// The air temperature `p*V/(m*R)` (K).
+    #[inline]
+    pub fn temperature(&self, p_pa: T, v_m3: T, m_kg: T) -> T {
+        p_pa * v_m3 / (m_kg * self.r)
+    }
+
+    /// The mass (kg) that entered the chamber over `dt_s` while its `(pressure (Pa), volume
+    /// (m³))` went from `(p0_pa, v0_m3)` to `(p1_pa, v1_m3)`, holding `m_kg` at the start: (E4)
+    /// by the trapezoidal rule, the flow at `Ts` when `inflow`, else at the air's temperature.
+    pub fn mass_increment(&self, m_kg: T, (p0_pa, v0_m3): (T, T), (p1_pa, v1_m3): (T, T), dt_s: T, inflow: bool) -> T {
+        let (p, v) = (T::HALF * (p0_pa + p1_pa), T::HALF * (v0_m3 + v1_m3));
+        let t = self.temperature(p, v, m_kg);
+        let qdot = self.ha_w_k * (self.t_wall_k - t);
+        let tf = if inflow { self.t_supply_k } else { t };
+        (v * (p1_pa - p0_pa) + self.c * p * (v1_m3 - v0_m3) - (self.c - T::ONE) * qdot * dt_s) / (self.c * self.r * tf)
+    }
+
+    /// `(dp/dt, dm/dt)` of (E1), (E3) at `(p, m)` in `v_m3` changing at `vdot_m3_s`, the
+    /// valve at `pos` (its flow from `predictor`).
+    #[inline]
+    fn rates(&self, predictor: &Predictor<T>, p: T, m: T, v: T, vdot: T, pos: ValvePosition) -> (T, T) {
+        let q = predictor.mass_flow(p, pos);
+        let t = self.temperature(p, v, m);
+        let tf = if q > T::ZERO { self.t_supply_k } else { t };
+        let qdot = self.ha_w_k * (self.t_wall_k - t);
+        ((self.c * self.r * tf * q - self.c * p * vdot + (self.c - T::ONE) * qdot) / v, q)
+    }
+
+    /// `(p, m)` after `horizon_s` from `(p0_pa, m0_kg)` in a chamber of volume `v_m3` changing
+    /// at `vdot_m3_s` (held), the valve at `pos`: (E1), (E3) by RK4 in `substeps` steps. A
+    /// non-finite or non-positive input returns the start unchanged; never panics.
+    #[allow(clippy::too_many_arguments)]
+    pub fn predict(
+        &self,
+        predictor: &Predictor<T>,
+        p0_pa: T,
+        m0_kg: T,
+        v_m3: T,
+        vdot_m3_s: T,
+        pos: ValvePosition,
+        horizon_s: T,
+        substeps: u32,
+    ) -> (T, T) {
+        let ok = p0_pa > T::ZERO && m0_kg > T::ZERO && v_m3 > T::ZERO && horizon_s > T::ZERO;
+        if !(ok && p0_pa.is_finite() && m0_kg.is_finite() && vdot_m3_s.is_finite() && horizon_s.is_finite()) {
+            return (p0_pa, m0_kg);
+        }
+        let mut n = substeps.max(1);
+        let pp = predictor.params();
+        if pos == ValvePosition::Supply {
+            // choked inflow carries a constant mass flow: while the pressure stays below
+            // Cr*Ps over the whole horizon, m(h) = m0 + q*h exactly. The bound on dp/dt takes
+            // all the inflow's enthalpy, the largest compression and the largest heating.
+            let q = predictor.mass_flow(p0_pa, pos);
+            let p_star = pp.nozzle.critical_ratio * pp.supply_pressure_pa;
+            let rate = (self.c * self.r * self.t_supply_k * q
+                + self.c * p_star * (-vdot_m3_s).max(T::ZERO)
+                + (self.c - T::ONE) * self.ha_w_k * self.t_wall_k)
+                / v_m3;
+            if p0_pa + rate * horizon_s <= p_star {
+                // the pressure is only reported: one RK4 step is enough for it
+                n = 1;
+                let (p1, _) = self.rk4(predictor, p0_pa, m0_kg, v_m3, vdot_m3_s, pos, horizon_s, n);
+                return (p1, m0_kg + q * horizon_s);
+            }
+        }
+        self.rk4(predictor, p0_pa, m0_kg, v_m3, vdot_m3_s, pos, horizon_s, n)
+    }
+
+    /// (E1), (E3) by RK4 over `horizon_s` in `n` steps.
+    #[allow(clippy::too_many_arguments)]
+    fn rk4(
+        &self,
+        predictor: &Predictor<T>,
+        p0_pa: T,
+        m0_kg: T,
+        v_m3: T,
+        vdot_m3_s: T,
+        pos: ValvePosition,
+        horizon_s: T,
+        n: u32,
+    ) -> (T, T) {
+        let pp = predictor.params();
+        let dt = horizon_s / T::from_f64(f64::from(n));
+        let f = |p: T, m: T| self.rates(predictor, p, m, v_m3, vdot_m3_s, pos);
+        let (mut p, mut m) = (p0_pa, m0_kg);
+        let sixth = T::ONE / T::from_f64(6.0);
+        for _ in 0..n {
+            let (a1, b1) = f(p, m);
+            let (a2, b2) = f(p + T::HALF * dt * a1, m + T::HALF * dt * b1);
+            let (a3, b3) = f(p + T::HALF * dt * a2, m + T::HALF * dt * b2);
+            let (a4, b4) = f(p + dt * a3, m + dt * b3);
+            p += dt * sixth * (a1 + T::TWO * (a2 + a3) + a4);
+            m += dt * sixth * (b1 + T::TWO * (b2 + b3) + b4);
+            // the flow only approaches the supply and exhaust pressures; a tiny chamber
+            // could overshoot them in one step
+            p = match pos {
+                ValvePosition::Supply => p.min(pp.supply_pressure_pa.max(p0_pa)),
+                ValvePosition::Exhaust => p.max(pp.exhaust_pressure_pa.min(p0_pa)),
+                ValvePosition::Closed => p,
+            };
+        }
+        (p, m)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::predictor::PredictorParams;
+
+    fn eb(ha: f64) -> EnergyBalance<f64> {
+        EnergyBalance::new(1.4, 287.0, 293.0, 293.0, ha).unwrap()
+    }
+
+    #[test]
+    fn adiabatic_filling_of_a_fixed_volume_takes_v_dp_over_c_r_ts() {
+        // hA = 0, V fixed: (E4) is q = V*dp/dt/(c*R*Ts), so the mass follows the pressure with
+        // c in place of the isothermal 1
+        let e = eb(0.0);
+        let (v, p0, p1) = (2e-5, 1e5, 3e5);
+        let m0 = e.mass_at_wall_temperature(p0, v);
+        let dm = e.mass_increment(m0, (p0, v), (p1, v), 0.01, true);
+        assert!((dm - v * (p1 - p0) / (1.4 * 287.0 * 293.0)).abs() < 1e-18);
+        // the air is hotter than the supply: T = p*V/(m*R) = 1.4*Ts*... > Ts
+        assert!(e.temperature(p1, v, m0 + dm) > 293.0 * 1.2);
+    }
+
+    #[test]
+    fn prediction_conserves_mass_flow_and_heats_on_filling() {
+        let pr = Predictor::new(PredictorParams::<f64>::default()).unwrap();
+        let e = eb(0.0);
+        let v = 572e-6 * 0.0362;
+        let (p0, m0) = (1.01325e5, e.mass_at_wall_temperature(1.01325e5, v));
+        let (p, m) = e.predict(&pr, p0, m0, v, 0.0, ValvePosition::Supply, 0.005, 64);
+        // choked all the way (p < 0.5*Ps): q constant, so m = m0 + q*h
+        let q = pr.mass_flow(p0, ValvePosition::Supply);
+        assert!((m - (m0 + q * 0.005)).abs() < 1e-12 * m0.max(1.0), "{m} {}", m0 + q * 0.005);
+        // adiabatic: the pressure rises c times as fast as the isothermal prediction's
+        let iso = pr.predict(p0, v, 0.0, ValvePosition::Supply, 0.005);
+        assert!(((p - p0) / (iso - p0) - 1.4).abs() < 1e-6, "{}", (p - p0) / (iso - p0));
+        // a closed valve with no motion and the air at the wall temperature changes nothing
+        let (pc, mc) = e.predict(&pr, p0, m0, v, 0.0, ValvePosition::Closed, 0.005, 8);
+        assert!((pc - p0).abs() < 1e-6 && mc == m0);
+        // bad input returns the start
+        assert_eq!(e.predict(&pr, f64::NAN, m0, v, 0.0, ValvePosition::Supply, 0.005, 8).1, m0);
+    }
+
+    #[test]
+    fn heat_transfer_cools_toward_the_wall_at_constant_mass() {
+        let pr = Predictor::new(PredictorParams::<f64>::default()).unwrap();
+        let e = eb(0.1);
+        let v = 2e-5;
+        let m = e.mass_at_wall_temperature(3e5, v);
+        // air at 350 K with the valve shut: the pressure falls toward m*R*Tw/V
+        let p_hot = m * 287.0 * 350.0 / v;
+        let (p, m1) = e.predict(&pr, p_hot, m, v, 0.0, ValvePosition::Closed, 0.05, 50);
+        assert_eq!(m1, m);
+        assert!(p < p_hot && p > 3e5);
+    }
+
+    #[test]
+    fn bad_parameters_are_named() {
+        assert_eq!(EnergyBalance::new(1.0, 287.0, 293.0, 293.0, 0.1).unwrap_err().field(), "heat_capacity_ratio");
+        assert_eq!(EnergyBalance::new(1.4, 287.0, 293.0, 293.0, -1.0).unwrap_err().field(), "heat_transfer_w_k");
+        assert_eq!(EnergyBalance::new(1.4, 287.0, 293.0, f64::NAN, 0.1).unwrap_err().field(), "wall_temperature_k");
+    }
+}
