@@ -51,7 +51,7 @@ def monte_carlo(runs: int) -> None:
         task_s = chunk * per_run
         eff = min(1.0, task_s / (w * per_task)) * task_s / (task_s + per_task)
         print(f"projected, {w} workers, chunks of {chunk}: {w * eff / per_run:.0f} runs/s "
-              f"(efficiency {100 * eff:.0f} %: a {task_s:.1f} s task against {1e3 * per_task:.2f} ms of scheduling)")
+              f"(efficiency {100 * eff:.2f} %: a {task_s:.1f} s task against {1e3 * per_task:.2f} ms of scheduling)")
 
 
 def batch(lanes: int, steps: int) -> None:
