@@ -53,7 +53,8 @@ class Backstepping(_pneu.Backstepping):
         n = arrays[0].shape
         if len(n) != 1:
             raise ValueError(f"position_m must be one-dimensional, got shape {n}")
-        cols = [np.ascontiguousarray(np.broadcast_to(a, n)) if a.ndim == 0 else np.ascontiguousarray(a) for a in arrays]
+        # a scalar goes as one value, which the Rust loop repeats: no n-long copy of it
+        cols = [a.reshape(1) if a.ndim == 0 else np.ascontiguousarray(a) for a in arrays]
         return super().step_many(*cols)  # type: ignore[no-any-return]
 
 

@@ -224,17 +224,19 @@ impl PyBackstepping {
             "ref_stiffness_n_per_m",
             "ref_stiffness_rate_n_per_m_s",
         ];
-        if let Some(bad) = slices.iter().position(|s| s.len() != n) {
+        // an array of one value stands for that value at every sample (a scalar argument)
+        if let Some(bad) = slices.iter().position(|s| s.len() != n && s.len() != 1) {
             return Err(PyValueError::new_err(format!(
-                "all arrays must have the length of position_m ({n}); {} has {}",
+                "all arrays must have the length of position_m ({n}) or 1; {} has {}",
                 ARGS[bad],
                 slices[bad].len()
             )));
         }
+        let stride: Vec<usize> = slices.iter().map(|s| usize::from(s.len() == n)).collect();
         let mut out = vec![vec![0.0; n]; BacksteppingOutput::<f64>::TERM_NAMES.len() + 2];
         py.detach(|| {
             for i in 0..n {
-                let s = |k: usize| slices[k][i];
+                let s = |k: usize| slices[k][i * stride[k]];
                 let r = Reference {
                     position_m: s(4),
                     velocity_m_s: s(5),
