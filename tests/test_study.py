@@ -161,3 +161,16 @@ def test_study_file_errors_name_the_field(tmp_path):
     f.write_text(STUDY_TOML.replace('distribution = "normal"', 'distribution = "beta"'))
     with pytest.raises(ValueError, match="vary: distribution = 'beta'"):
         studies.load(f)
+
+
+def test_the_example_study_file_is_the_one_the_docs_show_and_it_loads(tmp_path):
+    from pathlib import Path
+
+    page = (Path(__file__).resolve().parents[1] / "docs" / "scale.md").read_text()
+    assert "```toml\n" + studies.EXAMPLE + "```" in page
+    f = tmp_path / "s.toml"
+    f.write_text(studies.EXAMPLE)
+    kw = studies.load(f)
+    assert kw["n"] == 500 and kw["seed"] == 1 and set(kw["vary"]) == {
+        "bench.cylinder.moving_mass_kg", "bench.friction.coulomb_n", "kcl_n_per_m"}
+    assert kw["vary"]["kcl_n_per_m"] == studies.Grid((1e5, 1e6))

@@ -229,6 +229,14 @@ def _study(args: argparse.Namespace) -> int:
     from pneu import studies
 
     client = None
+    if args.write_example:
+        try:
+            _pneu.write_text(args.file, studies.EXAMPLE)
+        except OSError as e:
+            print(f"pneu study: {e}", file=sys.stderr)
+            return 2
+        print(f"wrote {args.file}: a Monte Carlo study of abry16_test1 (edit it, then: pneu study {args.file})")
+        return 0
     try:
         kw = studies.load(args.file)
         if args.n is not None:
@@ -508,6 +516,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="where the runs go (default processes: one per CPU)")
     st.add_argument("--workers", type=int, help="processes or threads (default: one per CPU)")
     st.add_argument("--scheduler", help="a Dask scheduler's address (tcp://host:8786): run on that cluster")
+    st.add_argument("--write-example", action="store_true", help="write an example study file to FILE and stop")
     st.set_defaults(func=_study)
     z = sub.add_parser("size", help="the catalogue cylinders and valves that meet a specification, ranked by margin")
     z.add_argument("--mass", type=float, required=True, help="moving mass (kg)")

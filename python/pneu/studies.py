@@ -401,6 +401,27 @@ def study(
     return df
 
 
+#: a study file to start from (``pneu study FILE --write-example``): the moving mass and the
+#: Coulomb friction of the [Abry16] bench drawn around their values, at two closed-loop stiffnesses
+EXAMPLE = """bench = "abry16_realistic"
+scenario = "abry16_test1"
+n = 500
+seed = 1
+
+[vary."bench.cylinder.moving_mass_kg"]
+distribution = "normal"
+mean = 125.0
+std = 12.5
+
+[vary."bench.friction.coulomb_n"]
+distribution = "uniform"
+low = 20.0
+high = 60.0
+
+[vary.kcl_n_per_m]
+grid = [1e5, 1e6]
+"""
+
 #: the columns :func:`summary` shows, when the study has them
 SUMMARY_COLUMNS = ("max_abs_dkcl_pct", "tracking_rms_error_mm", "tracking_max_error_mm", "supply_air_g",
                    "spring.force_rms_error_n", "oscillation.position_amplitude_m")
