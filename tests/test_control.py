@@ -148,3 +148,26 @@ def test_zheng16_models_from_python():
     pid = pneu.PidSpring()
     cmd, volt, fd, f, fault = pid.step(0.01, 0.0, 3e5, 3e5, 5e3, 0.0)
     assert fd == -50.0 and cmd < 0.0 and fault == 0
+
+
+def test_single_valve_law_from_python_gives_one_voltage_that_realises_the_active_flow():
+    import math
+
+    table = pneu.FlowTable.default()
+    c = pneu.Backstepping(table=table, single_valve=True)
+    # piston 1 mm too far toward +y at equal pressures: vent P and fill N, i.e. spool below
+    # the 5 V neutral; one valve, so no second voltage
+    o = c.step(0.001, 0.0, 4e5, 4e5)
+    assert o.voltage_p_v < 5.0 and math.isnan(o.voltage_n_v)
+    # a small error inside the valve's range: the table's flows at the voltage give the law's
+    # active flow, (S1)-(S4): qmA = V0*(qP/VP - qN/VN), N seeing the mirrored voltage
+    o = c.step(1e-5, 0.0, 4e5, 4e5, ref_stiffness_n_per_m=3e5)
+    p = pneu.params.BacksteppingParams().cylinder
+    v0, s = p.half_volume_m3, p.area_m2
+    vp, vn = v0 + s * 1e-5, v0 - s * 1e-5
+    qp, qn = table.flow(4e5, o.voltage_p_v), table.flow(4e5, 10.0 - o.voltage_p_v)
+    assert v0 * (qp / vp - qn / vn) == pytest.approx(o.qm_a_kg_s, rel=1e-6, abs=1e-9) or o.saturated
+    many = c.step_many([1e-5, 2e-5], 0.0, 4e5, 4e5)
+    assert math.isnan(many["voltage_n_v"][0]) and 0.0 <= many["voltage_p_v"][1] <= 10.0
+    with pytest.raises(ValueError, match="single_valve needs the valve's flow table"):
+        pneu.Backstepping(single_valve=True)

@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use pneu_fw_common::{abry16_closed_loop, capi_workload, zheng16_replay};
+use pneu_fw_common::{abry16_closed_loop, abry16_single_valve_loop, capi_workload, zheng16_replay};
 use pneu_sim::{RunOptions, catalogue, run};
 
 fn main() {
@@ -48,7 +48,8 @@ fn main() {
 
     // the host run of the same code in the same precision
     let host_table = pneu_core::flow::FlowTable::new(np, nu, table.as_slice(), 5.0).expect("valid table");
-    let d_abry = abry16_closed_loop(host_table, |s, m, r| s.step(m, r));
+    let d_abry = abry16_closed_loop(host_table.clone(), |s, m, r| s.step(m, r));
+    let d_single = abry16_single_valve_loop(host_table, |s, m, r| s.step(m, r));
     let d_zheng = zheng16_replay(&seq, command_at);
 
     let mut src = String::new();
@@ -73,6 +74,7 @@ fn main() {
     let _ = writeln!(src, "pub const COMMAND_AT: usize = {command_at};");
     let _ = writeln!(src, "pub const EXPECTED_ABRY16: u64 = 0x{:016x};", d_abry.0);
     let _ = writeln!(src, "pub const EXPECTED_ZHENG16: u64 = 0x{:016x};", d_zheng.0);
+    let _ = writeln!(src, "pub const EXPECTED_SINGLE_VALVE: u64 = 0x{:016x};", d_single.0);
     let c = capi_workload();
     let _ =
         writeln!(src, "pub const EXPECTED_CAPI: [u64; 3] = [0x{:016x}, 0x{:016x}, 0x{:016x}];", c[0].0, c[1].0, c[2].0);

@@ -235,7 +235,7 @@ class FlowTable:
 class Backstepping:
     """[Abry16] controller (16)-(32) from ``pneu.params.BacksteppingParams`` JSON; see ``pneu.Backstepping``."""
 
-    def __new__(cls, params_json: str, table: FlowTable | None = None) -> Self: ...
+    def __new__(cls, params_json: str, table: FlowTable | None = None, single_valve: bool = False) -> Self: ...
     def step(self, position_m: float, velocity_m_s: float, pressure_p_pa: float, pressure_n_pa: float, ref_position_m: float = 0.0, ref_velocity_m_s: float = 0.0, ref_acceleration_m_s2: float = 0.0, ref_jerk_m_s3: float = 0.0, ref_stiffness_n_per_m: float = 3e5, ref_stiffness_rate_n_per_m_s: float = 0.0) -> BacksteppingOutput:
         """One sample (SI, absolute Pa); bad measurements give the safe command and ``fault_bits``."""
     def step_many(self, position_m: "numpy.typing.NDArray[numpy.float64]", velocity_m_s: "numpy.typing.NDArray[numpy.float64]", pressure_p_pa: "numpy.typing.NDArray[numpy.float64]", pressure_n_pa: "numpy.typing.NDArray[numpy.float64]", ref_position_m: "numpy.typing.NDArray[numpy.float64]", ref_velocity_m_s: "numpy.typing.NDArray[numpy.float64]", ref_acceleration_m_s2: "numpy.typing.NDArray[numpy.float64]", ref_jerk_m_s3: "numpy.typing.NDArray[numpy.float64]", ref_stiffness_n_per_m: "numpy.typing.NDArray[numpy.float64]", ref_stiffness_rate_n_per_m_s: "numpy.typing.NDArray[numpy.float64]") -> dict[str, "numpy.typing.NDArray[numpy.float64]"]:

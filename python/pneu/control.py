@@ -24,10 +24,17 @@ from pneu.params import (
 
 class Backstepping(_pneu.Backstepping):
     """[Abry16] backstepping position/stiffness controller, eq. (16)-(32); with a
-    :class:`FlowTable` it also returns the two valve voltages (Sec. III-C)."""
+    :class:`FlowTable` it also returns the two valve voltages (Sec. III-C).
 
-    def __new__(cls, params: Any = None, table: _pneu.FlowTable | None = None) -> "Backstepping":
-        return super().__new__(cls, to_json(params if params is not None else BacksteppingParams()), table)
+    ``single_valve=True`` (with the table of one side of the valve, symmetric about its neutral
+    voltage) runs the law on one 5/3 proportional valve (beyond the paper,
+    ``pneu_core::control::SingleValveController``): ``voltage_p_v`` is that valve's voltage
+    and ``voltage_n_v`` is NaN; the stiffness reference is logged but not tracked."""
+
+    def __new__(cls, params: Any = None, table: _pneu.FlowTable | None = None,
+                single_valve: bool = False) -> "Backstepping":
+        return super().__new__(cls, to_json(params if params is not None else BacksteppingParams()), table,
+                               single_valve)
 
     def step_many(  # type: ignore[override]
         self,

@@ -31,15 +31,14 @@ def _pct(x: Any) -> str:
     return _f(x, "{:.1f}")
 
 
-def _versus(what: str, law: dict[str, Any], pva: dict[str, Any]) -> str:
+def _versus(what: str, law: dict[str, Any], pva: dict[str, Any], siso: dict[str, Any]) -> str:
+    cols = [law, pva, siso]
     return _table(
-        f"[Abry16] {what}: the backstepping law beside the PVA baseline on the same bench",
-        ["quantity", "backstepping", "PVA"],
-        [["RMS tracking error [mm]", _f(law.get("tracking_rms_error_mm"), "{:.3f}"),
-          _f(pva.get("tracking_rms_error_mm"), "{:.3f}")],
-         ["max tracking error [mm]", _f(law.get("tracking_max_error_mm"), "{:.3f}"),
-          _f(pva.get("tracking_max_error_mm"), "{:.3f}")],
-         ["supply air [g]", _f(law.get("supply_air_g"), "{:.1f}"), _f(pva.get("supply_air_g"), "{:.1f}")]],
+        f"[Abry16] {what}: the backstepping law beside the PVA baseline and the law on one 5/3 valve",
+        ["quantity", "backstepping", "PVA", "backstepping, one 5/3 valve"],
+        [["RMS tracking error [mm]", *[_f(c.get("tracking_rms_error_mm"), "{:.3f}") for c in cols]],
+         ["max tracking error [mm]", *[_f(c.get("tracking_max_error_mm"), "{:.3f}") for c in cols]],
+         ["supply air [g]", *[_f(c.get("supply_air_g"), "{:.1f}") for c in cols]]],
     )
 
 
@@ -64,17 +63,20 @@ def render(name: str, s: dict[str, Any]) -> str:
             [[_f(r["kcl_n_per_m"], "{:.3g}"), _f(r["kclm_n_per_m"], "{:.4g}"), _f(r["paper_dkcl_pct"]),
               _f(r["dkcl_pct"]), _f(r["dkcl_pct"] - r["paper_dkcl_pct"]), _f(p.get("kclm_n_per_m"), "{:.3g}")]
              for r, p in zip(rows, pva)],
-        ) + "\n\n" + _versus("test 1 (25 s)", main, pva_run)
+        ) + "\n\n" + _versus("test 1 (25 s)", main, pva_run, _run(s, "single_valve"))
     if name == "abry16_test2":
         obs = _run(s, "observer")["stiffness"] or [{} for _ in rows]
+        siso = _run(s, "single_valve")["stiffness"] or [{} for _ in rows]
         below = _f(paper.get("z3_peak_pct_of_fext_below"), "< {:.0f}")
         return _table(
-            "[Abry16] Table IV - test 2: Kcl = 5e5 N/m, force steps (last column: with the Fext observer)",
+            "[Abry16] Table IV - test 2: Kcl = 5e5 N/m, force steps (last columns: with the Fext observer; "
+            "on one 5/3 valve)",
             ["Fext [N]", "paper dKcl [%]", "ours dKcl [%]", "diff [pt]", "paper |z3| [% Fext]", "ours |z3| [% Fext]",
-             "observer |z3| [% Fext]"],
+             "observer |z3| [% Fext]", "5/3 dKcl [%]", "5/3 |z3| [% Fext]"],
             [[_f(r["fext_n"], "{:.0f}"), _f(r["paper_dkcl_pct"]), _f(r["dkcl_pct"]),
               _f(r["dkcl_pct"] - r["paper_dkcl_pct"]), below, _pct(r["z3_peak_pct_of_fext"]),
-              _pct(o.get("z3_peak_pct_of_fext"))] for r, o in zip(rows, obs)],
+              _pct(o.get("z3_peak_pct_of_fext")), _f(v.get("dkcl_pct")), _pct(v.get("z3_peak_pct_of_fext"))]
+             for r, o, v in zip(rows, obs, siso)],
         )
     if name == "abry16_test3":
         return _table(
@@ -106,12 +108,24 @@ def render(name: str, s: dict[str, Any]) -> str:
              ["supply air [g]", "-", _f(main["supply_air_g"], "{:.1f}"), _f(pva_run.get("supply_air_g"), "{:.1f}")]],
         )
     if name == "abry16_test6":
+        siso_run = _run(s, "single_valve")
+        siso = siso_run["stiffness"]
+
+        def at3(r: list[dict[str, Any]]) -> str:
+            return " / ".join(_f(r[i]["dkcl_pct"]) for i in (0, len(r) // 2, -1)) if r else "-"
+
+        def z3(r: list[dict[str, Any]]) -> str:
+            return _pct(max(x["z3_peak_pct_of_fext"] for x in r)) if r else "-"
+
         return _table(
-            f"[Abry16] Fig. 16 - test 6: {len(rows)} Kcl from 3e4 to 3e6 N/m, Bcl minimal",
-            ["quantity", "paper", "ours"],
-            [["max |dKcl| [%]", _f(paper.get("max_abs_dkcl_pct_below"), "< {:g}"), _f(main["max_abs_dkcl_pct"])],
-             ["dKcl at 3e4 / 3e5 / 3e6 [%]", "-", " / ".join(_f(rows[i]["dkcl_pct"]) for i in (0, len(rows) // 2, -1))],
-             ["runs settled / settling / limit cycle / diverged", "-", _verdicts(rows)]],
+            f"[Abry16] Fig. 16 - test 6: {len(rows)} Kcl from 3e4 to 3e6 N/m, Bcl minimal (last column: the law on one "
+            "5/3 valve)",
+            ["quantity", "paper", "ours", "one 5/3 valve"],
+            [["max |dKcl| [%]", _f(paper.get("max_abs_dkcl_pct_below"), "< {:g}"), _f(main["max_abs_dkcl_pct"]),
+              _f(siso_run.get("max_abs_dkcl_pct"))],
+             ["dKcl at 3e4 / 3e5 / 3e6 [%]", "-", at3(rows), at3(siso)],
+             ["largest |z3| [% Fext]", "-", z3(rows), z3(siso)],
+             ["runs settled / settling / limit cycle / diverged", "-", _verdicts(rows), _verdicts(siso) if siso else "-"]],
         )
     if name in ("zheng16_exp1", "zheng16_exp2"):
         keys = ("", "paper_horizon", "energy_balance", "isothermal_plant")

@@ -334,3 +334,56 @@ fn params_rebuild_the_same_law() {
     let b = Backstepping::new(q).unwrap();
     assert_eq!(a.force_gains(), b.force_gains());
 }
+
+#[test]
+fn single_valve_faults_centre_the_spool_and_recover() {
+    use pneu_core::control::SingleValveController;
+    let r = reference(0.0);
+    let good = meas(0.001, 0.0, 4e5, 3.8e5);
+    let mut c = SingleValveController::new(law(), default_table()).unwrap();
+    let mut twin = SingleValveController::new(law(), default_table()).unwrap();
+    c.step(&good, &r);
+    twin.step(&good, &r);
+    for m in
+        [meas(f64::NAN, 0.0, 4e5, 4e5), meas(0.0, 0.0, 0.0, 4e5), meas(0.03, 0.0, 4e5, 4e5), meas(0.0, 50.0, 4e5, 4e5)]
+    {
+        let out = c.step(&m, &r);
+        assert!(out.law.fault.is_fault(), "{m:?}");
+        assert_eq!(out.voltage_v, 5.0);
+    }
+    assert!(c.step(&good, &Reference { position_m: f64::NAN, ..r }).law.fault.contains(Fault::INVALID_REFERENCE));
+    // recovery: the next valid sample is what an unfaulted twin computes
+    assert_eq!(c.step(&good, &r), twin.step(&good, &r));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2000, rng_seed: RngSeed::Fixed(11), failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// The single-valve law under any finite input: no panic, a voltage inside the valve's
+    /// range, finite flows; and where the inverse is exact, the table's flows at that voltage
+    /// give the law's active flow (S2), (S4).
+    #[test]
+    fn single_valve_any_finite_input_gives_a_bounded_voltage(
+        y in -1e3_f64..1e3, v in -1e6_f64..1e6, pp in -1e7_f64..1e7, pn in -1e7_f64..1e7,
+        yd in -1.0_f64..1.0, kd in -1e7_f64..1e7, z in -1e3_f64..1e3,
+    ) {
+        use pneu_core::control::SingleValveController;
+        use pneu_core::transform::to_at;
+        let mut s = SingleValveController::new(law(), default_table()).unwrap();
+        let m = meas(y * 1e-4 * z.abs(), v, pp, pn);
+        let r = Reference { position_m: yd, stiffness_n_per_m: kd, ..Reference::default() };
+        for _ in 0..3 {
+            let out = s.step(&m, &r);
+            prop_assert!((0.0..=10.0).contains(&out.voltage_v), "{}", out.voltage_v);
+            prop_assert!(out.valve_flows.qm_p_kg_s.is_finite() && out.valve_flows.qm_n_kg_s.is_finite());
+            prop_assert!(s.law().z3i_n_s().is_finite());
+            if out.status == InverseStatus::Exact && !out.law.fault.is_fault() {
+                let cyl = s.law().cylinder();
+                let (vp, vn) = cyl.volumes(m.position_m);
+                let v0 = cyl.params().half_volume_m3;
+                let (want, got) = (to_at(v0, vp, vn, out.law.flows).qm_a_kg_s, to_at(v0, vp, vn, out.valve_flows).qm_a_kg_s);
+                prop_assert!((want - got).abs() <= 1e-9 + 1e-9 * want.abs(), "{} {}", want, got);
+            }
+        }
+    }
+}

@@ -54,10 +54,12 @@ fn step_does_not_allocate() {
             )
         })
         .collect();
+    let mut single = pneu_core::control::SingleValveController::new(law, default_table::<f64>()).unwrap();
     let before = allocs();
     let mut acc = 0.0;
     for (m, r) in &inputs {
         acc += servo.step(m, r).voltage_p_v;
+        acc += single.step(m, r).voltage_v;
         acc += plain.step(m, r).flows.qm_n_kg_s;
         plain.set_tuning_min_damping(5e5 + acc.abs() % 1e5).unwrap();
     }

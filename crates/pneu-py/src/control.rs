@@ -7,7 +7,7 @@ use pyo3::types::PyDict;
 
 use pneu_core::control::{
     Backstepping, BacksteppingOutput, BacksteppingParams, Measurement, PidSpring, PidSpringParams,
-    PredictiveController, PredictiveParams, Reference, ServoController, SpringCommand,
+    PredictiveController, PredictiveParams, Reference, ServoController, SingleValveController, SpringCommand,
 };
 
 use crate::error;
@@ -100,6 +100,7 @@ fn fault_flags() -> Vec<(&'static str, u8)> {
 enum Law {
     Flows(Backstepping<f64>),
     Servo(ServoController<f64, Vec<f64>>),
+    SingleValve(SingleValveController<f64, Vec<f64>>),
 }
 
 /// The \[Abry16\] controller; with a flow table it also returns the valve voltages.
@@ -115,12 +116,14 @@ impl PyBackstepping {
         match &self.0 {
             Law::Flows(l) => l,
             Law::Servo(s) => s.law(),
+            Law::SingleValve(s) => s.law(),
         }
     }
     fn law_mut(&mut self) -> &mut Backstepping<f64> {
         match &mut self.0 {
             Law::Flows(l) => l,
             Law::Servo(s) => s.law_mut(),
+            Law::SingleValve(s) => s.law_mut(),
         }
     }
     fn step_raw(&mut self, m: &Measurement<f64>, r: &Reference<f64>) -> (BacksteppingOutput<f64>, (f64, f64)) {
@@ -130,6 +133,11 @@ impl PyBackstepping {
                 let o = s.step(m, r);
                 (o.law, (o.voltage_p_v, o.voltage_n_v))
             }
+            // one valve: its voltage, and no second one
+            Law::SingleValve(s) => {
+                let o = s.step(m, r);
+                (o.law, (o.voltage_v, f64::NAN))
+            }
         }
     }
 }
@@ -137,13 +145,15 @@ impl PyBackstepping {
 #[pymethods]
 impl PyBackstepping {
     #[new]
-    #[pyo3(signature = (params_json, table=None))]
-    fn new(params_json: &str, table: Option<&PyFlowTable>) -> PyResult<Self> {
+    #[pyo3(signature = (params_json, table=None, single_valve=false))]
+    fn new(params_json: &str, table: Option<&PyFlowTable>, single_valve: bool) -> PyResult<Self> {
         let p: BacksteppingParams<f64> = parse(params_json, "BacksteppingParams")?;
         let law = Backstepping::new(p).map_err(error::param)?;
-        Ok(PyBackstepping(match table {
-            None => Law::Flows(law),
-            Some(t) => Law::Servo(ServoController::new(law, t.0.clone())),
+        Ok(PyBackstepping(match (table, single_valve) {
+            (None, false) => Law::Flows(law),
+            (None, true) => return Err(PyValueError::new_err("single_valve needs the valve's flow table (table=...)")),
+            (Some(t), false) => Law::Servo(ServoController::new(law, t.0.clone())),
+            (Some(t), true) => Law::SingleValve(SingleValveController::new(law, t.0.clone()).map_err(error::param)?),
         }))
     }
 

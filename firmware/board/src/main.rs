@@ -241,6 +241,7 @@ fn main() -> ! {
     }
 
     // 3. the [Abry16] closed loop, each step timed
+    let table1 = table.clone();
     let mut steps = timing::Stats::default();
     let d1 = abry16_closed_loop(table, |s, m, r| match &timer {
         Some(tm) => {
@@ -262,6 +263,33 @@ fn main() -> ! {
         d1.0,
         data::EXPECTED_ABRY16,
         if ok1 { "MATCH" } else { "MISMATCH" }
+    );
+
+    // 3b. the same loop with the law on one 5/3 valve, each step timed
+    let mut steps1 = timing::Stats::default();
+    let d1b = pneu_fw_common::abry16_single_valve_loop(table1, |s, m, r| match &timer {
+        Some(tm) => {
+            let (o, n) = tm.measure(|| s.step(m, r));
+            steps1.add(n);
+            o
+        }
+        None => s.step(m, r),
+    });
+    if timer.is_some() {
+        let _ = writeln!(
+            out,
+            "instructions per step, one 5/3 valve: mean {} max {} (closed loop, {n} steps)",
+            steps1.mean(),
+            steps1.max()
+        );
+    }
+    let ok1b = d1b.0 == data::EXPECTED_SINGLE_VALVE;
+    let _ = writeln!(
+        out,
+        "abry16 single-valve loop ({n} samples): digest {:016x}, host {:016x}: {}",
+        d1b.0,
+        data::EXPECTED_SINGLE_VALVE,
+        if ok1b { "MATCH" } else { "MISMATCH" }
     );
 
     // 4. the [Zheng16] predictive controller on the recorded sequence
@@ -288,6 +316,6 @@ fn main() -> ! {
             if m { "MATCH" } else { "MISMATCH" }
         );
     }
-    debug::exit(if ok1 && ok2 && ok3 { debug::EXIT_SUCCESS } else { debug::EXIT_FAILURE });
+    debug::exit(if ok1 && ok1b && ok2 && ok3 { debug::EXIT_SUCCESS } else { debug::EXIT_FAILURE });
     loop {}
 }

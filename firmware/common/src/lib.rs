@@ -5,6 +5,7 @@
 //! - [`abry16_closed_loop`]: the \[Abry16\] backstepping controller with the flow-table inverse
 //!   in closed loop with a small on-target plant (the controller's model (1)-(5), flows from
 //!   the same table's forward map, RK4 at 4 substeps per 2 ms sample).
+//! - [`abry16_single_valve_loop`]: the same loop with the law on one 5/3 valve.
 //! - [`zheng16_replay`]: the \[Zheng16\] predictive valve controller on a recorded measurement
 //!   sequence (generated on the host by pneu-sim).
 #![no_std]
@@ -12,7 +13,7 @@
 use pneu_core::Cylinder;
 use pneu_core::control::{
     Backstepping, BacksteppingParams, Measurement, PredictiveController, PredictiveParams, Reference, ServoController,
-    SpringCommand,
+    SingleValveController, SpringCommand,
 };
 use pneu_core::flow::FlowTable;
 use pneu_core::predictor::ValvePosition;
@@ -78,28 +79,71 @@ pub fn abry16_closed_loop<S: AsRef<[f32]>>(
         Ok(l) => l,
         Err(_) => return Digest(0),
     };
-    let cyl: Cylinder<f32> = *law.cylinder();
     let mut servo = ServoController::new(law, table);
-    let mut x = [0.0_f32, 0.0, 4e5, 4e5]; // y, v, pP, pN
-    let mut d = Digest::new();
-    for k in 0..ABRY16_SAMPLES {
+    let step = |s: &mut ServoController<f32, S>, k: usize, m: &Measurement<f32>, r: &Reference<f32>, d: &mut Digest| {
         if k == 1250 {
-            let _ = servo.law_mut().set_tuning_min_damping(1e6);
+            let _ = s.law_mut().set_tuning_min_damping(1e6);
         }
-        let m = Measurement { position_m: x[0], velocity_m_s: x[1], pressure_p_pa: x[2], pressure_n_pa: x[3] };
-        let r = reference(k);
-        let out = on_step(&mut servo, &m, &r);
+        let out = on_step(s, m, r);
         d.push_f32(out.voltage_p_v);
         d.push_f32(out.voltage_n_v);
         d.push_f32(out.law.flows.qm_p_kg_s);
         d.push_f32(out.law.flows.qm_n_kg_s);
         d.push(out.law.fault.bits() as u32);
-        // plant: valves pass the table's flow at the commanded voltage; RK4, 4 x 0.5 ms
-        let (up, un) = (out.voltage_p_v, out.voltage_n_v);
+        // each valve passes the table's flow at its voltage
+        (out.voltage_p_v, out.voltage_n_v)
+    };
+    closed_loop(*law.cylinder(), &mut servo, step, |s, p, u| s.table().flow(p, u))
+}
+
+/// The same closed loop with the \[Abry16\] law on one 5/3 valve
+/// ([`SingleValveController`]): the plant's chamber P passes the table's flow at the
+/// voltage `u`, chamber N at the mirrored `2*u0 - u`. Digest of every voltage and flow.
+pub fn abry16_single_valve_loop<S: AsRef<[f32]>>(
+    table: FlowTable<f32, S>,
+    mut on_step: impl FnMut(
+        &mut SingleValveController<f32, S>,
+        &Measurement<f32>,
+        &Reference<f32>,
+    ) -> pneu_core::control::SingleValveOutput<f32>,
+) -> Digest {
+    let Ok(law) = Backstepping::new(BacksteppingParams::<f32>::default()) else { return Digest(0) };
+    let Ok(mut c) = SingleValveController::new(law, table) else { return Digest(0) };
+    let step =
+        |c: &mut SingleValveController<f32, S>, k: usize, m: &Measurement<f32>, r: &Reference<f32>, d: &mut Digest| {
+            if k == 1250 {
+                let _ = c.law_mut().set_tuning_min_damping(1e6);
+            }
+            let out = on_step(c, m, r);
+            d.push_f32(out.voltage_v);
+            d.push_f32(out.valve_flows.qm_p_kg_s);
+            d.push_f32(out.valve_flows.qm_n_kg_s);
+            d.push(out.law.fault.bits() as u32);
+            (out.voltage_v, 2.0 * c.table().neutral_voltage_v() - out.voltage_v)
+        };
+    closed_loop(*law.cylinder(), &mut c, step, |c, p, u| c.table().flow(p, u))
+}
+
+/// The closed loop both workloads share: per 2 ms sample, `step(ctl, k, &m, &r, &mut digest)`
+/// runs the controller and returns the voltages chambers P and N see; the plant (the
+/// controller's model (1)-(5)) takes `flow(ctl, p, u)` into each chamber and integrates by RK4
+/// in 4 x 0.5 ms with a 300 N force from sample 300. The digest ends with the final position.
+fn closed_loop<C>(
+    cyl: Cylinder<f32>,
+    ctl: &mut C,
+    mut step: impl FnMut(&mut C, usize, &Measurement<f32>, &Reference<f32>, &mut Digest) -> (f32, f32),
+    flow: impl Fn(&C, f32, f32) -> f32,
+) -> Digest {
+    let mut x = [0.0_f32, 0.0, 4e5, 4e5]; // y, v, pP, pN
+    let mut d = Digest::new();
+    for k in 0..ABRY16_SAMPLES {
+        let m = Measurement { position_m: x[0], velocity_m_s: x[1], pressure_p_pa: x[2], pressure_n_pa: x[3] };
+        let (up, un) = step(ctl, k, &m, &reference(k), &mut d);
         let fext = if k >= 300 { 300.0 } else { 0.0 };
         let h = 0.0005_f32;
+        let c: &C = ctl;
         let f = |s: &[f32; 4]| {
-            let q = ChamberFlows { qm_p_kg_s: servo.table().flow(s[2], up), qm_n_kg_s: servo.table().flow(s[3], un) };
+            let q = ChamberFlows { qm_p_kg_s: flow(c, s[2], up), qm_n_kg_s: flow(c, s[3], un) };
             let (dp, dn) = cyl.pressure_rates(s[0], s[1], s[2], s[3], q);
             [s[1], cyl.acceleration(s[1], cyl.force(s[2], s[3]), fext), dp, dn]
         };

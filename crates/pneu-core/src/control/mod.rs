@@ -1,5 +1,6 @@
 //! Controllers, one law per file, behind one interface ([`Controller`]): the \[Abry16\]
-//! backstepping law, its tuning, and the servo wrapper that turns flows into valve voltages;
+//! backstepping law, its tuning, and the servo wrapper that turns flows into valve voltages, and the
+//! single-valve (5/3) variant;
 //! the \[Zheng16\] predictive on/off valve controller and its PID force-loop baseline; the
 //! industrial PVA baseline. [`signals`] holds the shared measurement, reference and command
 //! types.
@@ -14,6 +15,7 @@ mod predictive;
 mod pva;
 mod servo;
 pub mod signals;
+mod single_valve;
 mod tuning;
 
 pub use backstepping::{
@@ -30,4 +32,5 @@ pub use servo::{ServoController, ServoOutput};
 pub use signals::{
     Command, CommandKind, Control, Measurement, MeasurementBounds, Reference, References, SpringCommand,
 };
+pub use single_valve::{SingleValveController, SingleValveOutput};
 pub use tuning::{ClosedLoopResponse, Tuning, min_damping};

@@ -359,12 +359,12 @@ impl<T: Real> PredictiveController<T> {
     }
 
     fn close_all(&mut self, now: T, out: &mut PredictiveOutput<T>) {
-        let p = self.p;
+        let p = &self.p;
         for (c, o) in self.chambers.iter_mut().zip([&mut out.a, &mut out.b]) {
             if c.valve != ValvePosition::Closed {
                 o.event = SwitchEvent::Aborted;
             }
-            Self::close(c, now, &p);
+            Self::close(c, now, p);
             o.valve = ValvePosition::Closed;
         }
     }
@@ -429,8 +429,8 @@ impl<T: Real> PredictiveController<T> {
         let (dva, dvb) = self.spring.volume_rates(m.velocity_m_s);
         let vols = [(va, dva), (vb, dvb)];
         let rt = self.spring.rt();
-        let p = self.p;
-        let (energy, predictor) = (self.energy, self.predictor);
+        // borrowed, not copied: the predictor holds its flux table
+        let (p, energy, predictor) = (&self.p, self.energy.as_ref(), &self.predictor);
         for (i, (c, o)) in self.chambers.iter_mut().zip([&mut out.a, &mut out.b]).enumerate() {
             let (v, vdot) = vols[i];
             let p0 = pressures[i];
@@ -456,7 +456,7 @@ impl<T: Real> PredictiveController<T> {
                 let (valve, n) = (c.valve, p.substeps);
                 let predict = |h: T| match (energy, c.estimate) {
                     (Some(e), Some((m0, _, _))) => {
-                        let (pp, mm) = e.predict(&predictor, p0, m0, v, vdot, valve, h, n);
+                        let (pp, mm) = e.predict(predictor, p0, m0, v, vdot, valve, h, n);
                         (pp, mm, c.target_kg)
                     }
                     _ => {
@@ -475,7 +475,7 @@ impl<T: Real> PredictiveController<T> {
                         sign * (next - target) > -past_now
                     });
                 if reached {
-                    Self::close(c, now, &p);
+                    Self::close(c, now, p);
                     o.event = SwitchEvent::Closed;
                 }
             }

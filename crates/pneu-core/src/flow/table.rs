@@ -212,6 +212,12 @@ impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
         PressureRow { p_pa, i, w }
     }
 
+    /// The flow (kg/s) of column `j` on a bracketed row (0 for a non-finite pressure).
+    #[inline]
+    pub(crate) fn row_at(&self, r: &PressureRow<T>, j: usize) -> T {
+        if r.p_pa.is_finite() { self.row(r.i, r.w, j) } else { T::ZERO }
+    }
+
     /// [`FlowTable::flow_range`] on a bracketed row.
     #[inline]
     pub fn flow_range_at(&self, r: &PressureRow<T>) -> (T, T) {

@@ -6,7 +6,7 @@
 use pneu_core::CylinderParams;
 use pneu_core::control::{
     Backstepping, BacksteppingParams, CommandKind, Horizon, PidParams, PidSpring, PidSpringParams,
-    PredictiveController, PredictiveParams, Pva, PvaParams, ServoController,
+    PredictiveController, PredictiveParams, Pva, PvaParams, ServoController, SingleValveController,
 };
 use pneu_core::flow::{FlowTable, default_table};
 use pneu_core::spring::{SpringParams, StiffnessAt};
@@ -249,6 +249,8 @@ pub enum Built {
     Servo(ServoController<f64, Vec<f64>>),
     /// Backstepping alone, on ideal flow sources.
     Law(Backstepping<f64>),
+    /// Backstepping on one 5/3 proportional valve with the coupled table inverse.
+    SingleValve(SingleValveController<f64, Vec<f64>>),
     /// PVA with the servovalve table inverse.
     Pva(Pva<f64, Vec<f64>>),
     /// Predictive on/off valve control.
@@ -296,10 +298,17 @@ pub fn valve_name(v: &Valves) -> &'static str {
 }
 
 fn table(src: &Option<TableSource>, valves: &Valves) -> Result<FlowTable<f64, Vec<f64>>, SimError> {
-    match (src.clone().unwrap_or_default(), valves) {
-        (TableSource::Characterised, Valves::Servo(v)) => crate::characterise::characterise(v),
+    // the servovalve model the table describes: each servovalve, or one side of the 5/3 valve
+    // (chamber P at +x; N is its mirror image)
+    let valve = match valves {
+        Valves::Servo(v) => Some(v),
+        Valves::Proportional(v) => Some(v.valve()),
+        _ => None,
+    };
+    match (src.clone().unwrap_or_default(), valve) {
+        (TableSource::Characterised, Some(v)) => crate::characterise::characterise(v),
         (TableSource::Default, _) => Ok(default_table::<f64>().to_owned_table()),
-        (TableSource::Csv(path), Valves::Servo(v)) => {
+        (TableSource::Csv(path), Some(v)) => {
             let p = std::path::Path::new(&path);
             let text = crate::bench::read_text(p)?;
             let u0 = v.model().params().neutral_voltage_v;
@@ -309,7 +318,7 @@ fn table(src: &Option<TableSource>, valves: &Valves) -> Result<FlowTable<f64, Ve
                 message: e.to_string(),
             })
         }
-        _ => Err(SimError::Mismatch("a characterised flow table needs servovalves".into())),
+        _ => Err(SimError::Mismatch("a characterised flow table needs servovalves or a proportional valve".into())),
     }
 }
 
@@ -334,9 +343,12 @@ impl ControllerSpec {
         }
     }
 
-    /// `true` for controllers that track the pneumatic-stiffness reference `Kd`.
-    pub fn tracks_stiffness(&self) -> bool {
+    /// `true` for controllers that track the pneumatic-stiffness reference `Kd` on valves
+    /// `valves`: backstepping on two valves (or ideal flow sources); on one 5/3 valve only its
+    /// force channel is controllable.
+    pub fn tracks_stiffness(&self, valves: &crate::plant::valves::ValveSpec) -> bool {
         matches!(self, ControllerSpec::Backstepping(_))
+            && !matches!(valves, crate::plant::valves::ValveSpec::Proportional(_))
     }
 
     /// The controller's model of the cylinder, derived from the plant with the overrides
@@ -379,11 +391,14 @@ impl ControllerSpec {
                 }
                 match ctx.valves {
                     Valves::Servo(_) => Ok(Built::Servo(ServoController::new(law, table(&s.table, ctx.valves)?))),
+                    Valves::Proportional(_) => Ok(Built::SingleValve(
+                        SingleValveController::new(law, table(&s.table, ctx.valves)?).map_err(&ctl)?,
+                    )),
                     Valves::Ideal(_) if s.table.is_some() => Err(SimError::Mismatch(
                         "controller backstepping: a flow table is used only with servovalves; remove `table` for ideal valves".into(),
                     )),
                     Valves::Ideal(_) => Ok(Built::Law(law)),
-                    v => Err(mismatch("backstepping", "servovalves or ideal flow sources", v)),
+                    v => Err(mismatch("backstepping", "servovalves, a proportional valve or ideal flow sources", v)),
                 }
             }
             ControllerSpec::Pva(s) => {
@@ -470,6 +485,7 @@ impl Built {
         match self {
             Built::Servo(c) => v.visit(c),
             Built::Law(c) => v.visit(c),
+            Built::SingleValve(c) => v.visit(c),
             Built::Pva(c) => v.visit(c),
             Built::Predictive(c) => v.visit(c),
             Built::PidSpring(c) => v.visit(c),
@@ -482,6 +498,7 @@ impl Built {
         match self {
             Built::Servo(_) => <ServoController<f64, Vec<f64>> as Controller<f64>>::COMMAND,
             Built::Law(_) => <Backstepping<f64> as Controller<f64>>::COMMAND,
+            Built::SingleValve(_) => <SingleValveController<f64, Vec<f64>> as Controller<f64>>::COMMAND,
             Built::Pva(_) => <Pva<f64, Vec<f64>> as Controller<f64>>::COMMAND,
             Built::Predictive(_) => <PredictiveController<f64> as Controller<f64>>::COMMAND,
             Built::PidSpring(_) => <PidSpring<f64> as Controller<f64>>::COMMAND,

@@ -97,7 +97,7 @@ pub fn plan(bench: &Bench, groups: &[&str]) -> Result<Scenario, SimError> {
         // track it holds its own mean pressure: the pulses then repeat at that one)
         let k = bench.polytropic_index();
         let (lo, hi) = g.kpneu_range_n_per_m(0.0, bench.supply.pressure_pa, bench.supply.atmosphere_pa, k);
-        let tracks = bench.controller.tracks_stiffness();
+        let tracks = bench.controller.tracks_stiffness(&bench.valves);
         // on/off pulses are the valve's whole opening and two lengths; servovalve pulses a
         // fifth and a half of its travel
         // the closed chambers ring for `ring` (a piston on its air spring; an on/off bench's

@@ -113,7 +113,7 @@ pub fn check(sc: &Scenario, bench: &Bench, g: &Geometry, allow_infeasible: bool)
     if spring_ctl && sc.spring.is_empty() {
         notes.push("no spring commands: the valves stay shut".into());
     }
-    if !sc.stiffness.is_empty() && !bench.controller.tracks_stiffness() {
+    if !sc.stiffness.is_empty() && !bench.controller.tracks_stiffness(&bench.valves) {
         notes.push(format!(
             "controller {} does not track the Kpneu reference; it is recorded only",
             bench.controller.name()
@@ -161,7 +161,7 @@ pub fn check(sc: &Scenario, bench: &Bench, g: &Geometry, allow_infeasible: bool)
                 });
             }
         }
-        if bench.controller.tracks_stiffness() {
+        if bench.controller.tracks_stiffness(&bench.valves) {
             let y = sc.position.at(t).0;
             let kd = sc.stiffness_at(t, kd0).0;
             let (lo, hi) = g.kpneu_range_n_per_m(y, ps, patm, k);
