@@ -52,6 +52,20 @@ pub enum ChamberThermal<T> {
     },
 }
 
+/// A chamber's state for a prediction: pressure `p_pa` (Pa absolute), air mass `m_kg` (kg),
+/// volume `v_m3` (m³) and its rate `vdot_m3_s` (m³/s, held over the horizon).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChamberState<T> {
+    /// Pressure (Pa absolute).
+    pub p_pa: T,
+    /// Air mass (kg).
+    pub m_kg: T,
+    /// Volume (m³).
+    pub v_m3: T,
+    /// Volume rate (m³/s).
+    pub vdot_m3_s: T,
+}
+
 /// The energy balance of one gas: `c`, `R`, the supply and wall temperatures and `hA`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EnergyBalance<T> {
@@ -117,64 +131,56 @@ impl<T: Real> EnergyBalance<T> {
         ((self.c * self.r * tf * q - self.c * p * vdot + (self.c - T::ONE) * qdot) / v, q)
     }
 
-    /// `(p, m)` after `horizon_s` from `(p0_pa, m0_kg)` in a chamber of volume `v_m3` changing
-    /// at `vdot_m3_s` (held), the valve at `pos`: (E1), (E3) by RK4 in `substeps` steps. A
-    /// non-finite or non-positive input returns the start unchanged; never panics.
-    #[allow(clippy::too_many_arguments)]
+    /// `(p, m)` after `horizon_s` from `start`, the valve at `pos`: (E1), (E3) by RK4 in
+    /// `substeps` steps, or exactly while a fill stays choked. A non-finite or non-positive
+    /// input returns the start unchanged; never panics.
     pub fn predict(
         &self,
         predictor: &Predictor<T>,
-        p0_pa: T,
-        m0_kg: T,
-        v_m3: T,
-        vdot_m3_s: T,
+        start: &ChamberState<T>,
         pos: ValvePosition,
         horizon_s: T,
         substeps: u32,
     ) -> (T, T) {
-        let ok = p0_pa > T::ZERO && m0_kg > T::ZERO && v_m3 > T::ZERO && horizon_s > T::ZERO;
-        if !(ok && p0_pa.is_finite() && m0_kg.is_finite() && vdot_m3_s.is_finite() && horizon_s.is_finite()) {
-            return (p0_pa, m0_kg);
+        let ChamberState { p_pa: p0, m_kg: m0, v_m3: v, vdot_m3_s: vdot } = *start;
+        let ok = p0 > T::ZERO && m0 > T::ZERO && v > T::ZERO && horizon_s > T::ZERO;
+        if !(ok && p0.is_finite() && m0.is_finite() && vdot.is_finite() && horizon_s.is_finite()) {
+            return (p0, m0);
         }
-        let mut n = substeps.max(1);
         let pp = predictor.params();
         if pos == ValvePosition::Supply {
             // choked inflow carries a constant mass flow: while the pressure stays below
             // Cr*Ps over the whole horizon, m(h) = m0 + q*h exactly. The bound on dp/dt takes
             // all the inflow's enthalpy, the largest compression and the largest heating.
-            let q = predictor.mass_flow(p0_pa, pos);
+            let q = predictor.mass_flow(p0, pos);
             let p_star = pp.nozzle.critical_ratio * pp.supply_pressure_pa;
             let rate = (self.c * self.r * self.t_supply_k * q
-                + self.c * p_star * (-vdot_m3_s).max(T::ZERO)
+                + self.c * p_star * (-vdot).max(T::ZERO)
                 + (self.c - T::ONE) * self.ha_w_k * self.t_wall_k)
-                / v_m3;
-            if p0_pa + rate * horizon_s <= p_star {
+                / v;
+            if p0 + rate * horizon_s <= p_star {
                 // the pressure is only reported: one RK4 step is enough for it
-                n = 1;
-                let (p1, _) = self.rk4(predictor, p0_pa, m0_kg, v_m3, vdot_m3_s, pos, horizon_s, n);
-                return (p1, m0_kg + q * horizon_s);
+                let (p1, _) = self.rk4(predictor, start, pos, horizon_s, 1);
+                return (p1, m0 + q * horizon_s);
             }
         }
-        self.rk4(predictor, p0_pa, m0_kg, v_m3, vdot_m3_s, pos, horizon_s, n)
+        self.rk4(predictor, start, pos, horizon_s, substeps.max(1))
     }
 
     /// (E1), (E3) by RK4 over `horizon_s` in `n` steps.
-    #[allow(clippy::too_many_arguments)]
     fn rk4(
         &self,
         predictor: &Predictor<T>,
-        p0_pa: T,
-        m0_kg: T,
-        v_m3: T,
-        vdot_m3_s: T,
+        start: &ChamberState<T>,
         pos: ValvePosition,
         horizon_s: T,
         n: u32,
     ) -> (T, T) {
+        let ChamberState { p_pa: p0, m_kg: m0, v_m3: v, vdot_m3_s: vdot } = *start;
         let pp = predictor.params();
         let dt = horizon_s / T::from_f64(f64::from(n));
-        let f = |p: T, m: T| self.rates(predictor, p, m, v_m3, vdot_m3_s, pos);
-        let (mut p, mut m) = (p0_pa, m0_kg);
+        let f = |p: T, m: T| self.rates(predictor, p, m, v, vdot, pos);
+        let (mut p, mut m) = (p0, m0);
         let sixth = T::ONE / T::from_f64(6.0);
         for _ in 0..n {
             let (a1, b1) = f(p, m);
@@ -186,8 +192,8 @@ impl<T: Real> EnergyBalance<T> {
             // the flow only approaches the supply and exhaust pressures; a tiny chamber
             // could overshoot them in one step
             p = match pos {
-                ValvePosition::Supply => p.min(pp.supply_pressure_pa.max(p0_pa)),
-                ValvePosition::Exhaust => p.max(pp.exhaust_pressure_pa.min(p0_pa)),
+                ValvePosition::Supply => p.min(pp.supply_pressure_pa.max(p0)),
+                ValvePosition::Exhaust => p.max(pp.exhaust_pressure_pa.min(p0)),
                 ValvePosition::Closed => p,
             };
         }
@@ -223,7 +229,8 @@ mod tests {
         let e = eb(0.0);
         let v = 572e-6 * 0.0362;
         let (p0, m0) = (1.01325e5, e.mass_at_wall_temperature(1.01325e5, v));
-        let (p, m) = e.predict(&pr, p0, m0, v, 0.0, ValvePosition::Supply, 0.005, 64);
+        let st = |p_pa, m_kg| ChamberState { p_pa, m_kg, v_m3: v, vdot_m3_s: 0.0 };
+        let (p, m) = e.predict(&pr, &st(p0, m0), ValvePosition::Supply, 0.005, 64);
         // choked all the way (p < 0.5*Ps): q constant, so m = m0 + q*h
         let q = pr.mass_flow(p0, ValvePosition::Supply);
         assert!((m - (m0 + q * 0.005)).abs() < 1e-12 * m0.max(1.0), "{m} {}", m0 + q * 0.005);
@@ -231,10 +238,10 @@ mod tests {
         let iso = pr.predict(p0, v, 0.0, ValvePosition::Supply, 0.005);
         assert!(((p - p0) / (iso - p0) - 1.4).abs() < 1e-6, "{}", (p - p0) / (iso - p0));
         // a closed valve with no motion and the air at the wall temperature changes nothing
-        let (pc, mc) = e.predict(&pr, p0, m0, v, 0.0, ValvePosition::Closed, 0.005, 8);
+        let (pc, mc) = e.predict(&pr, &st(p0, m0), ValvePosition::Closed, 0.005, 8);
         assert!((pc - p0).abs() < 1e-6 && mc == m0);
         // bad input returns the start
-        assert_eq!(e.predict(&pr, f64::NAN, m0, v, 0.0, ValvePosition::Supply, 0.005, 8).1, m0);
+        assert_eq!(e.predict(&pr, &st(f64::NAN, m0), ValvePosition::Supply, 0.005, 8).1, m0);
     }
 
     #[test]
@@ -245,7 +252,8 @@ mod tests {
         let m = e.mass_at_wall_temperature(3e5, v);
         // air at 350 K with the valve shut: the pressure falls toward m*R*Tw/V
         let p_hot = m * 287.0 * 350.0 / v;
-        let (p, m1) = e.predict(&pr, p_hot, m, v, 0.0, ValvePosition::Closed, 0.05, 50);
+        let hot = ChamberState { p_pa: p_hot, m_kg: m, v_m3: v, vdot_m3_s: 0.0 };
+        let (p, m1) = e.predict(&pr, &hot, ValvePosition::Closed, 0.05, 50);
         assert_eq!(m1, m);
         assert!(p < p_hot && p > 3e5);
     }

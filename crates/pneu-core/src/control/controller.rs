@@ -87,3 +87,31 @@ pub(crate) fn write_terms<T: Copy>(terms: &mut [T], values: &[T]) {
         *d = *s;
     }
 }
+
+/// The [`Controller`] methods of a wrapper around the \[Abry16\] law (a field `law` of type
+/// `Backstepping<T>`) whose valve inverse is stateless: reset, state and tuning are the law's.
+macro_rules! forward_to_law {
+    () => {
+        fn reset(&mut self) {
+            self.law.reset();
+        }
+
+        /// The law's state (the valve inverse is stateless).
+        fn state(&self, out: &mut [T]) -> Option<usize> {
+            Controller::state(&self.law, out)
+        }
+
+        fn set_state(&mut self, s: &[T]) {
+            Controller::set_state(&mut self.law, s);
+        }
+
+        fn tuning(&self) -> Option<(T, T)> {
+            Controller::tuning(&self.law)
+        }
+
+        fn set_tuning(&mut self, kcl_n_per_m: T, bcl_n_s_per_m: Option<T>) -> Result<(), ParamError> {
+            Controller::set_tuning(&mut self.law, kcl_n_per_m, bcl_n_s_per_m)
+        }
+    };
+}
+pub(crate) use forward_to_law;

@@ -42,7 +42,7 @@ use crate::error::{ParamError, non_negative, positive};
 use crate::flow::NozzleParams;
 use crate::predictor::{Predictor, PredictorParams, ValvePosition};
 use crate::spring::{AirMasses, Spring, SpringParams, StiffnessAt};
-use crate::thermal::{ChamberThermal, EnergyBalance};
+use crate::thermal::{ChamberState, ChamberThermal, EnergyBalance};
 
 /// The prediction horizon of the switching decision.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -456,7 +456,8 @@ impl<T: Real> PredictiveController<T> {
                 let (valve, n) = (c.valve, p.substeps);
                 let predict = |h: T| match (energy, c.estimate) {
                     (Some(e), Some((m0, _, _))) => {
-                        let (pp, mm) = e.predict(predictor, p0, m0, v, vdot, valve, h, n);
+                        let start = ChamberState { p_pa: p0, m_kg: m0, v_m3: v, vdot_m3_s: vdot };
+                        let (pp, mm) = e.predict(predictor, &start, valve, h, n);
                         (pp, mm, c.target_kg)
                     }
                     _ => {

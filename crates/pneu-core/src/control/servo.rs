@@ -4,7 +4,7 @@
 
 use crate::Real;
 use crate::control::backstepping::{BACKSTEPPING_TERM_NAMES, Backstepping, BacksteppingOutput, FlowLimits};
-use crate::control::controller::{Controller, write_terms};
+use crate::control::controller::{Controller, forward_to_law, write_terms};
 use crate::control::fault::Fault;
 use crate::control::signals::{Command, CommandKind, Control, Measurement, Reference, References};
 use crate::error::ParamError;
@@ -122,24 +122,5 @@ impl<T: Real, S: AsRef<[T]>> Controller<T> for ServoController<T, S> {
         }
     }
 
-    fn reset(&mut self) {
-        self.law.reset();
-    }
-
-    /// The law's state (the table inverse is stateless).
-    fn state(&self, out: &mut [T]) -> Option<usize> {
-        Controller::state(&self.law, out)
-    }
-
-    fn set_state(&mut self, s: &[T]) {
-        Controller::set_state(&mut self.law, s);
-    }
-
-    fn tuning(&self) -> Option<(T, T)> {
-        Controller::tuning(&self.law)
-    }
-
-    fn set_tuning(&mut self, kcl_n_per_m: T, bcl_n_s_per_m: Option<T>) -> Result<(), ParamError> {
-        Controller::set_tuning(&mut self.law, kcl_n_per_m, bcl_n_s_per_m)
-    }
+    forward_to_law!();
 }
