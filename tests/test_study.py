@@ -174,3 +174,26 @@ def test_the_example_study_file_is_the_one_the_docs_show_and_it_loads(tmp_path):
     assert kw["n"] == 500 and kw["seed"] == 1 and set(kw["vary"]) == {
         "bench.cylinder.moving_mass_kg", "bench.friction.coulomb_n", "kcl_n_per_m"}
     assert kw["vary"]["kcl_n_per_m"] == studies.Grid((1e5, 1e6))
+
+
+def test_cli_names_the_extra_when_a_package_is_missing(tmp_path, capsys, monkeypatch):
+    import importlib
+
+    from pneu import _optional
+    from pneu.cli import main
+
+    real = importlib.import_module
+
+    def no_pyarrow(name, *a, **k):
+        if name.split(".")[0] == "pyarrow":
+            raise ImportError("no pyarrow here")
+        return real(name, *a, **k)
+
+    f = tmp_path / "s.toml"
+    f.write_text(STUDY_TOML)
+    monkeypatch.setattr(_optional.importlib, "import_module", no_pyarrow)
+    assert main(["study", str(f), "--out", str(tmp_path / "s.parquet"), "--executor", "serial"]) == 2
+    err = capsys.readouterr().err
+    assert "pneu study: pneu study's Parquet output needs pyarrow: pip install 'pneu[study]'" in err
+    # checked before any run: nothing was simulated, nothing written
+    assert not (tmp_path / "s.parquet").exists()

@@ -20,14 +20,15 @@ EXTRAS = {
 }
 
 
-def require(module: str, what: str) -> ModuleType:
+def require(module: str, what: str, extra: str | None = None) -> ModuleType:
     """Imports ``module`` (``"matplotlib.pyplot"``, ``"scipy.optimize"``, ...), or raises an
     ``ImportError`` that says what needs it and which extra installs it."""
     try:
         return importlib.import_module(module)
     except ImportError as e:
         top = module.split(".")[0]
-        extra, dist = EXTRAS.get(top, ("all", top))
+        default_extra, dist = EXTRAS.get(top, ("all", top))
+        extra = extra or default_extra
         raise ImportError(
             f"{what} needs {dist}: pip install 'pneu[{extra}]' (from a clone: pip install '.[{extra}]'), "
             f"or pip install {dist}"

@@ -237,7 +237,11 @@ def _study(args: argparse.Namespace) -> int:
             return 2
         print(f"wrote {args.file}: a Monte Carlo study of abry16_test1 (edit it, then: pneu study {args.file})")
         return 0
+    out = Path(args.out)
     try:
+        # check the writer before the runs, so that no study is lost to a missing package
+        if out.suffix != ".csv":
+            require("pyarrow", "pneu study's Parquet output", extra="study")
         kw = studies.load(args.file)
         if args.n is not None:
             kw["n"] = args.n
@@ -245,19 +249,17 @@ def _study(args: argparse.Namespace) -> int:
             kw["seed"] = args.seed
         executor: Any = args.executor
         if args.scheduler:
-            distributed = require("distributed", "pneu study --scheduler")
+            distributed = require("distributed", "pneu study --scheduler", extra="study")
             client = distributed.Client(args.scheduler)
             executor = client
         df = studies.study(**kw, executor=executor, workers=args.workers)
         print(studies.summary(df))
-        out = Path(args.out)
         out.parent.mkdir(parents=True, exist_ok=True)
         if out.suffix == ".csv":
             df.to_csv(out, index=False)
         else:
-            require("pyarrow", "pneu study's Parquet output")
             df.to_parquet(out, index=False)
-    except (ValueError, OSError) as e:
+    except (ValueError, OSError, ImportError) as e:
         print(f"pneu study: {e}", file=sys.stderr)
         return 2
     finally:

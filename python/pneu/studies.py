@@ -346,7 +346,7 @@ def study(
     from pneu._optional import require
     from pneu.files import as_bench, as_scenario
 
-    pd = require("pandas", "pneu.study")
+    pd = require("pandas", "pneu.study", extra="study")
     b, sc = as_bench(bench), as_scenario(scenario)
     bench_json, scenario_json = b._json(), sc._json()
     keys, rows = samples(vary, n, seed)

@@ -114,8 +114,13 @@ pub fn check(sc: &Scenario, bench: &Bench, g: &Geometry, allow_infeasible: bool)
         notes.push("no spring commands: the valves stay shut".into());
     }
     if !sc.stiffness.is_empty() && !bench.controller.tracks_stiffness(&bench.valves) {
+        let on = if matches!(bench.valves, crate::plant::valves::ValveSpec::Proportional(_)) {
+            " on one 5/3 valve"
+        } else {
+            ""
+        };
         notes.push(format!(
-            "controller {} does not track the Kpneu reference; it is recorded only",
+            "controller {}{on} does not track the Kpneu reference; it is recorded only",
             bench.controller.name()
         ));
     }
