@@ -12,15 +12,7 @@ fuzz_target!(|samples: Vec<([f64; 4], [f64; 6], Option<(f64, f64)>)>| {
         if let Some((k, b)) = tune {
             let _ = c.law_mut().set_tuning(k, b);
         }
-        let m = Measurement { position_m: m[0], velocity_m_s: m[1], pressure_p_pa: m[2], pressure_n_pa: m[3] };
-        let r = Reference {
-            position_m: r[0],
-            velocity_m_s: r[1],
-            acceleration_m_s2: r[2],
-            jerk_m_s3: r[3],
-            stiffness_n_per_m: r[4],
-            stiffness_rate_n_per_m_s: r[5],
-        };
+        let (m, r) = (Measurement::from_array(m), Reference::from_array(r));
         let o = c.step(&m, &r);
         let q = [o.law.flows.qm_p_kg_s, o.law.flows.qm_n_kg_s];
         assert!(q.iter().all(|x| x.is_finite() && x.abs() <= 0.025), "{q:?}");

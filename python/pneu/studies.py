@@ -245,6 +245,9 @@ def run_chunk(bench_json: str, scenario_json: str, keys: list[str], rows: list[l
     bench, scenario = json.loads(bench_json), json.loads(scenario_json)
     targets = _targets(bench, scenario, keys)
     out: list[tuple[Union[str, None], Union[str, None]]] = []
+    # a document no key varies goes to Rust as it came
+    vary_bench = any(k.startswith("bench.") for k in keys)
+    vary_scenario = any(k.startswith("scenario.") for k in keys)
     t0 = time.perf_counter()
     for row in rows:
         tuning: dict[str, float] = {}
@@ -255,7 +258,8 @@ def run_chunk(bench_json: str, scenario_json: str, keys: list[str], rows: list[l
                 doc, field, is_int = t
                 doc[field] = int(round(v)) if is_int else float(v)
         try:
-            report = _pneu.measure(json.dumps(scenario), json.dumps(bench), allow_infeasible,
+            report = _pneu.measure(json.dumps(scenario) if vary_scenario else scenario_json,
+                                   json.dumps(bench) if vary_bench else bench_json, allow_infeasible,
                                    tuning.get("kcl_n_per_m"), tuning.get("bcl_n_s_per_m"))
             out.append((report, None))
         except (ValueError, _pneu.SimulationError) as e:

@@ -245,6 +245,17 @@ impl Shadow {
 /// Bcl or None for the minimum))` for the \[Abry16\] law, `None` for the others.
 pub type InitialTuning = Option<(f32, f64, Option<f64>)>;
 
+/// Checks and records a retuning in the host's shadow of the target's tuning; a controller
+/// without one refuses it.
+fn retune(shadow: &mut Option<Shadow>, kcl: f64, bcl: Option<f64>) -> Result<(), ParamError> {
+    match shadow {
+        Some(s) => s.set(kcl, bcl),
+        None => {
+            Err(ParamError::Infeasible { field: "kcl_n_per_m", reason: "this controller has no (Kcl, Bcl) tuning" })
+        }
+    }
+}
+
 fn shadow(t: InitialTuning) -> Result<Option<Shadow>, ParamError> {
     t.map(|(m, k, b)| Shadow::new(m, k, b)).transpose()
 }
@@ -363,13 +374,7 @@ impl<K: Kind> Controller<f64> for Remote<K> {
     }
 
     fn set_tuning(&mut self, kcl: f64, bcl: Option<f64>) -> Result<(), ParamError> {
-        let Some(s) = self.shadow.as_mut() else {
-            return Err(ParamError::Infeasible {
-                field: "kcl_n_per_m",
-                reason: "this controller has no (Kcl, Bcl) tuning",
-            });
-        };
-        s.set(kcl, bcl)?;
+        retune(&mut self.shadow, kcl, bcl)?;
         let msg = ToTarget::Tune { kcl_n_per_m: kcl as f32, bcl_n_s_per_m: bcl.map(|b| b as f32) };
         match self.target.borrow_mut().ask(&msg) {
             Ok(FromTarget::Ready { status: 0 }) => Ok(()),
@@ -415,13 +420,7 @@ impl<C: Controller<f32> + Clone> Controller<f64> for Local<C> {
     }
 
     fn set_tuning(&mut self, kcl: f64, bcl: Option<f64>) -> Result<(), ParamError> {
-        let Some(s) = self.shadow.as_mut() else {
-            return Err(ParamError::Infeasible {
-                field: "kcl_n_per_m",
-                reason: "this controller has no (Kcl, Bcl) tuning",
-            });
-        };
-        s.set(kcl, bcl)?;
+        retune(&mut self.shadow, kcl, bcl)?;
         self.inner.set_tuning(kcl as f32, bcl.map(|b| b as f32))
     }
 }

@@ -94,16 +94,9 @@ pub fn wire_sample(m: &Measurement<f64>, r: &References<f64>) -> ([f32; 4], [f32
 pub fn unwire_sample(m: [f32; 4], r: [f32; 6], spring: Option<[f32; 2]>) -> (Measurement<f32>, References<f32>) {
     use pneu_core::control::{Reference, SpringCommand};
     (
-        Measurement { position_m: m[0], velocity_m_s: m[1], pressure_p_pa: m[2], pressure_n_pa: m[3] },
+        Measurement::from_array(m),
         References {
-            motion: Reference {
-                position_m: r[0],
-                velocity_m_s: r[1],
-                acceleration_m_s2: r[2],
-                jerk_m_s3: r[3],
-                stiffness_n_per_m: r[4],
-                stiffness_rate_n_per_m_s: r[5],
-            },
+            motion: Reference::from_array(r),
             spring: spring.map(|s| SpringCommand { stiffness_n_per_m: s[0], equilibrium_m: s[1] }),
         },
     )

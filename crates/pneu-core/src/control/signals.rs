@@ -22,6 +22,15 @@ pub struct Measurement<T> {
     pub pressure_n_pa: T,
 }
 
+impl<T: Copy> Measurement<T> {
+    /// From `[y (m), v (m/s), pP (Pa), pN (Pa)]`, the order of the fields (logs, wire
+    /// messages, fuzz inputs).
+    #[inline]
+    pub const fn from_array(m: [T; 4]) -> Self {
+        Measurement { position_m: m[0], velocity_m_s: m[1], pressure_p_pa: m[2], pressure_n_pa: m[3] }
+    }
+}
+
 /// One sample of the position and pneumatic-stiffness references (\[Abry16\] Sec. V-VI).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Reference<T> {
@@ -37,6 +46,22 @@ pub struct Reference<T> {
     pub stiffness_n_per_m: T,
     /// `dKd/dt` (N/(m·s)).
     pub stiffness_rate_n_per_m_s: T,
+}
+
+impl<T: Copy> Reference<T> {
+    /// From `[yd (m), vd (m/s), ad (m/s²), jd (m/s³), Kd (N/m), dKd/dt (N/(m·s))]`, the order
+    /// of the fields.
+    #[inline]
+    pub const fn from_array(r: [T; 6]) -> Self {
+        Reference {
+            position_m: r[0],
+            velocity_m_s: r[1],
+            acceleration_m_s2: r[2],
+            jerk_m_s3: r[3],
+            stiffness_n_per_m: r[4],
+            stiffness_rate_n_per_m_s: r[5],
+        }
+    }
 }
 
 /// A spring command of \[Zheng16\]: the desired stiffness and equilibrium.
