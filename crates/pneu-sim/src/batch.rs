@@ -13,17 +13,16 @@
 //! ([`Status::BadCommand`]); a lane whose state goes non-finite stops where it was
 //! ([`Status::Diverged`]) until the next reset.
 
-use pneu_core::control::{Command, CommandKind};
+use pneu_core::control::CommandKind;
 use rayon::prelude::*;
 
 use crate::SimError;
 use crate::bench::cylinder::Geometry;
 use crate::bench::{Bench, BuiltPlant};
-use crate::integrate::rk4_step;
+use crate::plant::SimPlant;
 use crate::plant::load::LoadDrive;
-use crate::plant::sensors::{SensorParams, Sensors};
-use crate::plant::valves::CommandDelay;
-use crate::plant::{Driven, SimPlant};
+use crate::plant::sampled::SampledPlant;
+use crate::plant::sensors::SensorParams;
 
 /// Names (with units) of the observation columns, one row per lane.
 pub const OBSERVATION_NAMES: [&str; OBSERVATION_LEN] = [
@@ -58,9 +57,7 @@ pub enum Status {
 
 #[derive(Clone)]
 struct Lane<const N: usize> {
-    x: [f64; N],
-    sensors: Sensors,
-    delay: CommandDelay,
+    sampled: SampledPlant<N>,
     diverged: bool,
 }
 
@@ -90,25 +87,28 @@ pub struct BatchBench {
     threads: usize,
 }
 
+/// How a lane is put at rest: its chamber pressures, sensors and sampling.
+struct Rest {
+    p0: [f64; 2],
+    sensors: SensorParams,
+    ts: f64,
+    substeps: usize,
+}
+
 /// The common step of every lane: one controller period.
 struct Step {
     kind: CommandKind,
     n_cmd: usize,
-    ts: f64,
-    h: f64,
-    substeps: usize,
     geometry: Geometry,
     k: f64,
 }
 
 impl<P: SimPlant<N> + Sync, const N: usize> Lanes<P, N> {
-    fn reset(&mut self, i: usize, seed: u64, y: f64, p0: [f64; 2], sensors: SensorParams, ts: f64) {
+    fn reset(&mut self, i: usize, seed: u64, y: f64, at: &Rest) {
         let plant = &self.plant;
-        let lane = &mut self.lanes[i];
-        lane.x = plant.rest_state(y, p0, None);
-        lane.sensors = Sensors::new(SensorParams { seed, ..sensors });
-        lane.delay = CommandDelay::new(plant.dead_time_s(), ts, plant.idle_command());
-        lane.diverged = false;
+        let x = plant.rest_state(y, at.p0, None);
+        let sensors = SensorParams { seed, ..at.sensors };
+        self.lanes[i] = Lane { sampled: SampledPlant::new(plant, x, sensors, at.ts, at.substeps), diverged: false };
     }
 
     fn step(
@@ -140,21 +140,21 @@ impl<P: SimPlant<N> + Sync, const N: usize> Lanes<P, N> {
     }
 
     fn observe(&self, i: usize, s: &Step, o: &mut [f64]) {
-        let lane = &self.lanes[i];
-        let mut sensors = lane.sensors.clone();
-        write_observation(&self.plant, &lane.x, &mut sensors, s, o);
+        // a copy of the lane: observing does not advance its noise
+        let mut sampled = self.lanes[i].sampled.clone();
+        write_observation(&self.plant, &mut sampled, s, o);
     }
 }
 
 fn write_observation<P: SimPlant<N>, const N: usize>(
     plant: &P,
-    x: &[f64; N],
-    sensors: &mut Sensors,
+    sampled: &mut SampledPlant<N>,
     s: &Step,
     o: &mut [f64],
 ) {
+    let m = sampled.measure(plant);
+    let x = &sampled.x;
     let [y, v, pp, pn] = plant.sense(x);
-    let m = sensors.sample(y, v, pp, pn, s.ts);
     let true_obs = plant.observe(x, &plant.idle_command());
     let kpneu = s.geometry.kpneu_n_per_m(y, pp, pn, s.k);
     o.copy_from_slice(&[
@@ -188,24 +188,21 @@ fn lane_step<P: SimPlant<N>, const N: usize>(
         Some(c) => (c, Status::Ok),
         None => (plant.idle_command(), Status::BadCommand),
     };
-    let held: Command<f64> = lane.delay.push(cmd);
     let force = if force_n.is_finite() {
         force_n
     } else {
         status = Status::BadCommand;
         0.0
     };
-    let sys = Driven { plant, command: held, load: LoadDrive::Force(force) };
-    let before = lane.x;
-    for j in 0..s.substeps {
-        rk4_step(&sys, j as f64 * s.h, &mut lane.x, s.h);
-    }
-    if lane.x.iter().any(|v| !v.is_finite()) {
-        lane.x = before;
+    let before = lane.sampled.x;
+    // lanes keep no clock: each period integrates from t = 0 (the plant is time-invariant
+    // under a force load)
+    if lane.sampled.advance(plant, 0.0, cmd, LoadDrive::Force(force)).is_err() {
+        lane.sampled.x = before;
         lane.diverged = true;
         status = Status::Diverged;
     }
-    write_observation(plant, &lane.x, &mut lane.sensors, s, o);
+    write_observation(plant, &mut lane.sampled, s, o);
     status
 }
 
@@ -220,18 +217,19 @@ impl BatchBench {
         let inst = bench.instantiate()?;
         let ts = bench.controller.sample_period_s();
         let substeps = crate::run::steps_per_sample(ts, bench.plant_step_s)?;
-        fn lanes<P: SimPlant<N>, const N: usize>(plant: P, n: usize, ts: f64, s: SensorParams) -> Lanes<P, N> {
-            let lane = Lane {
-                x: [0.0; N],
-                sensors: Sensors::new(s),
-                delay: CommandDelay::new(plant.dead_time_s(), ts, plant.idle_command()),
-                diverged: false,
-            };
+        fn lanes<P: SimPlant<N>, const N: usize>(
+            plant: P,
+            n: usize,
+            ts: f64,
+            substeps: usize,
+            s: SensorParams,
+        ) -> Lanes<P, N> {
+            let lane = Lane { sampled: SampledPlant::new(&plant, [0.0; N], s, ts, substeps), diverged: false };
             Lanes { plant, lanes: vec![lane; n] }
         }
         let plants = match inst.plant {
-            BuiltPlant::Realistic(p) => Plants::Realistic(lanes(p, n, ts, bench.sensors)),
-            BuiltPlant::Model(p) => Plants::Model(lanes(p, n, ts, bench.sensors)),
+            BuiltPlant::Realistic(p) => Plants::Realistic(lanes(p, n, ts, substeps, bench.sensors)),
+            BuiltPlant::Model(p) => Plants::Model(lanes(p, n, ts, substeps, bench.sensors)),
         };
         let mut b = BatchBench {
             plants,
@@ -282,15 +280,7 @@ impl BatchBench {
     }
 
     fn step_spec(&self) -> Step {
-        Step {
-            kind: self.kind,
-            n_cmd: self.command_len(),
-            ts: self.sample_period_s,
-            h: self.sample_period_s / self.substeps as f64,
-            substeps: self.substeps,
-            geometry: self.geometry,
-            k: self.polytropic_index,
-        }
+        Step { kind: self.kind, n_cmd: self.command_len(), geometry: self.geometry, k: self.polytropic_index }
     }
 
     /// Puts every lane at rest at `position_m` (one value for all, or one per lane; m from
@@ -317,10 +307,10 @@ impl BatchBench {
                 self.geometry.half_stroke_m
             )));
         }
-        let (ts, p0, s) = (self.sample_period_s, self.p0, self.sensors);
+        let at = Rest { p0: self.p0, sensors: self.sensors, ts: self.sample_period_s, substeps: self.substeps };
         match &mut self.plants {
-            Plants::Realistic(l) => l.reset(i, seed, position_m, p0, s, ts),
-            Plants::Model(l) => l.reset(i, seed, position_m, p0, s, ts),
+            Plants::Realistic(l) => l.reset(i, seed, position_m, &at),
+            Plants::Model(l) => l.reset(i, seed, position_m, &at),
         }
         Ok(())
     }

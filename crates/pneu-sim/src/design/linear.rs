@@ -49,12 +49,12 @@ use pneu_core::control::{Command, CommandKind, Controller, Reference, References
 use crate::SimError;
 use crate::bench::controller::ControllerVisitor;
 use crate::bench::{Bench, BuiltPlant};
-use crate::integrate::rk4_step;
+use crate::plant::SimPlant;
 use crate::plant::friction::Friction;
 use crate::plant::load::LoadDrive;
+use crate::plant::sampled::SampledPlant;
 use crate::plant::sensors::{SensorParams, Sensors};
-use crate::plant::valves::{CommandDelay, ValveSpec};
-use crate::plant::{Driven, SimPlant};
+use crate::plant::valves::ValveSpec;
 use crate::scenario::check::natural_stiffness;
 
 /// Where and how to linearise.
@@ -187,7 +187,7 @@ impl<P: SimPlant<N>, const N: usize> ControllerVisitor for Visit<'_, P, N> {
     type Output = Result<Vec<Linearisation>, SimError>;
     fn visit<C: Controller<f64> + Clone>(self, c: C) -> Self::Output {
         let e = self.env;
-        let mut lp = Sampled::new(self.plant, c, e)?;
+        let mut lp = LoopMap::new(self.plant, c, e)?;
         // settle at the bench's own tuning
         let ts = lp.ctl.sample_period_s();
         for _ in 0..((e.opt.settle_s / ts).round() as usize) {
@@ -206,21 +206,18 @@ impl<P: SimPlant<N>, const N: usize> ControllerVisitor for Visit<'_, P, N> {
 
 /// The sampled-data loop as a map on a flat state vector.
 #[derive(Clone)]
-struct Sampled<P, C, const N: usize> {
+struct LoopMap<P, C, const N: usize> {
     plant: P,
     ctl: C,
-    sensors: Sensors,
-    delay: CommandDelay,
+    sp: SampledPlant<N>,
     refs: References<f64>,
     kind: CommandKind,
-    n_sub: usize,
     ts: f64,
-    x: [f64; N],
     ctl_len: usize,
     delay_len: usize,
 }
 
-impl<P: SimPlant<N>, C: Controller<f64> + Clone, const N: usize> Sampled<P, C, N> {
+impl<P: SimPlant<N>, C: Controller<f64> + Clone, const N: usize> LoopMap<P, C, N> {
     fn new(plant: P, ctl: C, e: &Env<'_>) -> Result<Self, SimError> {
         let kind = C::COMMAND;
         if kind.continuous([0.0, 0.0]).is_none() || ctl.state(&mut []).is_none() {
@@ -232,30 +229,18 @@ impl<P: SimPlant<N>, C: Controller<f64> + Clone, const N: usize> Sampled<P, C, N
         let ts = ctl.sample_period_s();
         let n_sub = ((ts / e.bench.plant_step_s).round() as usize).max(1);
         let ctl_len = ctl.state(&mut []).unwrap_or(0);
-        let delay = CommandDelay::new(plant.dead_time_s(), ts, plant.idle_command());
-        let delay_len = delay.pending().count();
         let y0 = e.opt.position_m;
         let refs = References {
             motion: Reference { position_m: y0, stiffness_n_per_m: e.kd0, ..Reference::default() },
             spring: None,
         };
         let x = plant.rest_state(y0, e.p0, None);
-        Ok(Sampled {
-            sensors: Sensors::new(e.bench.sensors),
-            delay,
-            refs,
-            kind,
-            n_sub,
-            ts,
-            x,
-            ctl_len,
-            delay_len,
-            plant,
-            ctl,
-        })
+        let sp = SampledPlant::new(&plant, x, e.bench.sensors, ts, n_sub);
+        let delay_len = sp.delay.pending().count();
+        Ok(LoopMap { sp, refs, kind, ts, ctl_len, delay_len, plant, ctl })
     }
 
-    /// Names of the flat state's components, in [`Sampled::pack`]'s order (for messages
+    /// Names of the flat state's components, in [`LoopMap::pack`]'s order (for messages
     /// and the result; built once, not on every evaluation of the map).
     fn names(&self) -> Vec<String> {
         let mut names: Vec<String> = self.plant.state_names().iter().map(|s| format!("plant.{s}")).collect();
@@ -283,41 +268,37 @@ impl<P: SimPlant<N>, C: Controller<f64> + Clone, const N: usize> Sampled<P, C, N
 
     fn pack(&self) -> Vec<f64> {
         let mut s = Vec::with_capacity(self.len());
-        s.extend_from_slice(&self.x);
-        s.extend_from_slice(&self.sensors.state());
+        s.extend_from_slice(&self.sp.x);
+        s.extend_from_slice(&self.sp.sensors.state());
         let at = s.len();
         s.resize(at + self.ctl_len, 0.0);
         self.ctl.state(&mut s[at..]);
-        for c in self.delay.pending() {
+        for c in self.sp.delay.pending() {
             s.extend_from_slice(&c.values());
         }
         s
     }
 
     fn unpack(&mut self, s: &[f64]) {
-        self.x.copy_from_slice(&s[..N]);
+        self.sp.x.copy_from_slice(&s[..N]);
         let mut sens = [0.0; Sensors::STATE_LEN];
         sens.copy_from_slice(&s[N..N + Sensors::STATE_LEN]);
-        self.sensors.set_state(&sens);
+        self.sp.sensors.set_state(&sens);
         let at = N + Sensors::STATE_LEN;
         self.ctl.set_state(&s[at..at + self.ctl_len]);
         let kind = self.kind;
         let cmds = s[at + self.ctl_len..].chunks_exact(2).filter_map(|c| kind.continuous([c[0], c[1]]));
-        self.delay.set_pending(cmds.collect::<Vec<Command<f64>>>());
+        self.sp.delay.set_pending(cmds.collect::<Vec<Command<f64>>>());
     }
 
     /// One controller sample, as the run loop does it.
     fn sample(&mut self) {
-        let [y, v, pp, pn] = self.plant.sense(&self.x);
-        let m = self.sensors.sample(y, v, pp, pn, self.ts);
+        let m = self.sp.measure(&self.plant);
         let mut terms = [0.0; 0];
         let out = self.ctl.step(&m, &self.refs, &mut terms);
-        let held = self.delay.push(out.command);
-        let sys = Driven { plant: &self.plant, command: held, load: LoadDrive::Force(0.0) };
-        let h = self.ts / self.n_sub as f64;
-        for j in 0..self.n_sub {
-            rk4_step(&sys, j as f64 * h, &mut self.x, h);
-        }
+        // a state that goes non-finite stays in the map's output, where the fixed-point search
+        // and the Jacobian report it (`linearisation`)
+        let _ = self.sp.advance(&self.plant, 0.0, out.command, LoadDrive::Force(0.0));
     }
 
     fn map(&self, s: &[f64]) -> Vec<f64> {

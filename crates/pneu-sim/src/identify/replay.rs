@@ -21,10 +21,10 @@ use pneu_core::control::{Command, CommandKind};
 use super::log::{Log, Samples};
 use crate::SimError;
 use crate::bench::Bench;
-use crate::integrate::rk4_step;
 use crate::plant::load::{ForceSource, LoadDrive, MotionSource};
-use crate::plant::valves::CommandDelay;
-use crate::plant::{Driven, Plant, SimPlant, ix};
+use crate::plant::sampled::SampledPlant;
+use crate::plant::sensors::SensorParams;
+use crate::plant::{Plant, SimPlant, ix};
 
 /// What moves the piston in a replay.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -330,7 +330,6 @@ impl Replayer {
         let plant = Plant::new(bench.plant_params(&g), valves).map_err(crate::error::within("plant"))?;
         let ts = self.samples.period_s;
         let n_sub = (ts / bench.plant_step_s).round().max(1.0) as usize;
-        let h = ts / n_sub as f64;
         let s = &self.samples;
         let n = s.time_s.len();
         let y = s.get("position_m").unwrap_or(&[]);
@@ -342,8 +341,9 @@ impl Replayer {
             Recorded { t0: s.time_s[0], ts, y: self.force.as_deref().unwrap_or(&zeros), v: &zeros, a: &zeros };
         let w = ((self.opt.velocity_window_s / ts).round() as usize).max(1);
         let idle = plant.idle_command();
-        let mut delay = CommandDelay::new(plant.dead_time_s(), ts, idle);
-        let mut x = plant.rest_state(y[0], [pp[0], pn[0]], None);
+        // the log's readings are the sensors': the replay compares the plant's true signals
+        let x0 = plant.rest_state(y[0], [pp[0], pn[0]], None);
+        let mut sp = SampledPlant::new(&plant, x0, SensorParams::exact(), ts, n_sub);
         let width = self.signals.len();
         let mut sim = vec![Vec::with_capacity(n); width];
         let mut rec = vec![Vec::with_capacity(n); width];
@@ -359,6 +359,7 @@ impl Replayer {
                 let (y0, p0, n0) = (centred_mean(y, k, w), centred_mean(pp, k, w), centred_mean(pn, k, w));
                 let r = bench.gas.gas_constant_j_kg_k;
                 let (vp, vn) = plant.volumes(y0);
+                let x = &mut sp.x;
                 x[ix::Y] = y0;
                 x[ix::V] = self.velocity[k];
                 x[ix::M_P] = p0 * vp / (r * x[ix::T_P]);
@@ -367,8 +368,8 @@ impl Replayer {
                 restart = false;
             }
             let cmd = self.commands[k].unwrap_or(idle);
-            let held = delay.push(cmd);
-            let [sy, _, spp, spn] = plant.sense(&x);
+            let held = sp.hold(cmd);
+            let [sy, _, spp, spn] = plant.sense(&sp.x);
             let recs = [y[k], pp[k], pn[k]];
             let sims = [sy, spp, spn];
             let off = if self.drive == Drive::Force { 0 } else { 1 };
@@ -380,13 +381,7 @@ impl Replayer {
                 Drive::Motion => LoadDrive::Motion(&motion),
                 Drive::Force => LoadDrive::Applied(&applied),
             };
-            let sys = Driven { plant: &plant, command: held, load };
-            for j in 0..n_sub {
-                rk4_step(&sys, t + j as f64 * h, &mut x, h);
-            }
-            if x.iter().any(|v| !v.is_finite()) {
-                return Err(SimError::NonFinite { time_s: t + ts, state: "replayed plant state" });
-            }
+            sp.integrate(&plant, t, held, load)?;
         }
         let errors = (0..width)
             .map(|i| {

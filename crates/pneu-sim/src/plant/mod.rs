@@ -8,6 +8,7 @@
 pub mod chamber;
 pub mod friction;
 pub mod load;
+pub mod sampled;
 pub mod sensors;
 pub mod valves;
 

@@ -1,8 +1,9 @@
-//! The one sampled-data loop. It owns the plant's RK4 sub-steps, the sensors, the valves' dead
-//! time, fault injection and recording, and runs any [`Controller`] on any plant whose valves
-//! take its commands (checked when the bench is built). Per controller sample:
-//! retune, build the references, sense, inject sensor faults, step the controller, inject
-//! valve faults, delay the command by the valves' dead time, record, integrate.
+//! The one sampled-data loop. It steps the plant through the one stepper
+//! ([`SampledPlant`]: sensors, the valves' dead time, RK4 sub-steps), adds fault injection
+//! and recording, and runs any [`Controller`] on any plant whose valves take its commands
+//! (checked when the bench is built). Per controller sample: retune, build the references,
+//! sense, inject sensor faults, step the controller, inject valve faults, delay the command
+//! by the valves' dead time, record, integrate.
 
 pub mod faults;
 pub mod signals;
@@ -12,11 +13,9 @@ use pneu_core::control::{Controller, Reference, References, SpringCommand};
 use crate::SimError;
 use crate::bench::controller::ControllerVisitor;
 use crate::bench::{Bench, BuiltPlant, Instance};
-use crate::integrate::rk4_step;
+use crate::plant::SimPlant;
 use crate::plant::load::{LoadDrive, MotionSource};
-use crate::plant::sensors::Sensors;
-use crate::plant::valves::CommandDelay;
-use crate::plant::{Driven, SimPlant};
+use crate::plant::sampled::SampledPlant;
 use crate::record::Trace;
 use crate::scenario::check::{check, natural_stiffness};
 use crate::scenario::{Scenario, TuningStep};
@@ -147,13 +146,6 @@ fn prepare(
     Ok((inst, sc, notes))
 }
 
-fn check_finite<const N: usize>(x: &[f64; N], names: &[&'static str], t: f64) -> Result<(), SimError> {
-    match x.iter().position(|v| !v.is_finite()) {
-        Some(i) => Err(SimError::NonFinite { time_s: t, state: names.get(i).copied().unwrap_or("state") }),
-        None => Ok(()),
-    }
-}
-
 pub(crate) fn steps_per_sample(ts: f64, h: f64) -> Result<usize, SimError> {
     crate::check::positive("plant_step_s", h).map_err(crate::error::within("bench"))?;
     let n = (ts / h).round().max(1.0);
@@ -178,7 +170,6 @@ where
     let sc = env.sc;
     let ts = ctl.sample_period_s();
     let n_sub = steps_per_sample(ts, env.bench.plant_step_s)?;
-    let h = ts / n_sub as f64;
     let n_f = (sc.duration_s / ts).round();
     if !(n_f <= MAX_SAMPLES as f64) {
         return Err(SimError::Mismatch(format!(
@@ -200,11 +191,10 @@ where
         )));
     }
     let motion: Option<&dyn MotionSource> = sc.motion.as_ref().map(|m| m as &dyn MotionSource);
-    let mut x = plant.rest_state(0.0, env.p0, motion);
+    let x0 = plant.rest_state(0.0, env.p0, motion);
+    let mut sp = SampledPlant::new(&plant, x0, env.bench.sensors, ts, n_sub);
     let base = plant.clone();
     let mut plant_key: (Option<u64>, Option<u64>) = (None, None);
-    let mut sensors = Sensors::new(env.bench.sensors);
-    let mut delay = CommandDelay::new(plant.dead_time_s(), ts, plant.idle_command());
     let signals = signals::columns(C::COMMAND, C::TERM_NAMES);
     let width = signals.len();
     let n_cmd = C::COMMAND.column_names().len();
@@ -246,8 +236,7 @@ where
             plant = base.faulted(supply, leak).map_err(crate::error::within("faults"))?;
             plant_key = key;
         }
-        let [y, v, pp, pn] = plant.sense(&x);
-        let mut m = sensors.sample(y, v, pp, pn, ts);
+        let mut m = sp.measure(&plant);
         faults.sensors(t, &mut m);
         let window = sc.open_loop_at(t);
         if open && window.is_none() {
@@ -261,9 +250,9 @@ where
             .unwrap_or(out.command);
         let mut cmd = sent;
         faults.valves(t, &mut cmd);
-        let held = delay.push(cmd);
+        let held = sp.hold(cmd);
         if k % env.record_every == 0 {
-            let o = plant.observe(&x, &held);
+            let o = plant.observe(&sp.x, &held);
             let (kcl, bcl) = ctl.tuning().unwrap_or((f64::NAN, f64::NAN));
             let (ks, xe) = spring.map_or((0.0, 0.0), |c| (c.stiffness_n_per_m, c.equilibrium_m));
             let head = [
@@ -309,11 +298,7 @@ where
             Some(mo) => LoadDrive::Motion(mo),
             None => LoadDrive::Force(motor),
         };
-        let sys = Driven { plant: &plant, command: held, load };
-        for j in 0..n_sub {
-            rk4_step(&sys, t + j as f64 * h, &mut x, h);
-        }
-        check_finite(&x, plant.state_names(), t + ts)?;
+        sp.integrate(&plant, t, held, load)?;
     }
     Ok(trace)
 }
