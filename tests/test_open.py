@@ -134,3 +134,19 @@ def test_kcl_override_and_scenario_export(tmp_path):
     assert pneu.Scenario.load(tmp_path / "t1.toml").tuning[3]["kcl_n_per_m"] == 1.5e6
     chk = _pneu("bench", "check", "zheng16_onoff", cwd=tmp_path)
     assert chk.returncode == 0 and "on_off (on_off commands)" in chk.stdout
+
+
+@pytest.mark.parametrize(
+    "name, reference, tuning, tracks",
+    [
+        ("abry16_realistic", "position", True, True),
+        # one 5/3 valve: only the force channel is controllable, Kpneu is not tracked
+        ("abry16_single_valve", "position", True, False),
+        ("abry16_pva", "position", False, False),
+        ("zheng16_onoff", "spring", False, False),
+        ("zheng16_proportional", "spring", False, False),
+    ],
+)
+def test_capabilities_come_from_the_controller_unit(name, reference, tuning, tracks):
+    caps = pneu.Bench.load(name).capabilities()
+    assert caps == {"reference": reference, "tuning": tuning, "tracks_stiffness": tracks}

@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 from pneu import _pneu, progress
 from pneu._optional import require
@@ -74,7 +74,7 @@ def _log_rate(s: str) -> float:
     return v
 
 
-def _writable(cmd: str, files: list[str | None], folders: list[str | None] = []) -> bool:
+def _writable(cmd: str, files: Sequence[str | None], folders: Sequence[str | None] = ()) -> bool:
     """Checks output paths before a run: each file's folder exists and the file is not a
     folder; each folder can be created. Prints a one-line error naming the path if not."""
     for f in filter(None, files):
@@ -192,12 +192,12 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _design(args: argparse.Namespace) -> int:
-    from pneu.design import _SPRING_CONTROLLERS, design, spring
+    from pneu.design import design, spring
     from pneu.files import Bench
 
     try:
         b = Bench.load(args.bench)
-        if b.controller.kind in _SPRING_CONTROLLERS:
+        if b.capabilities()["reference"] == "spring":
             r: Any = spring(b)
         else:
             factors = [float(f) for f in args.bcl_factors.split(",")] if args.bcl_factors else None
@@ -463,7 +463,7 @@ def _list(kind: str) -> int:
     names = _pneu.bench_names() if kind == "bench" else _pneu.shipped_scenario_names()
     width = max(len(n) for n in names)
     for n in names:
-        d = " ".join(str(cls.load(n)._data.get("description", "")).split())
+        d = " ".join(str(cls.load(n).to_dict().get("description", "")).split())
         first = d.split(": ")[0] if ": " in d[:100] else textwrap.shorten(d, 100, placeholder=" ...")
         print(f"{n:<{width}}  {first}")
     return 0

@@ -14,19 +14,9 @@ from pathlib import Path
 from typing import Any, Callable, Sequence
 
 from pneu import _pneu
+from pneu._numbers import num as _num
 from pneu.files import Bench
 
-_VERDICT_STYLE = {
-    "settled": ("o", "tab:green", "settled"),
-    "settling": ("s", "0.6", "still settling (slow creep)"),
-    "limit_cycle": ("x", "tab:orange", "limit cycle"),
-    "diverged": ("X", "tab:red", "diverged"),
-}
-
-
-def _num(x: Any) -> float:
-    """JSON null (Rust NaN or None) as NaN."""
-    return float("nan") if x is None else float(x)
 
 
 @dataclass(frozen=True)
@@ -156,9 +146,6 @@ class SpringRegion:
         from pneu.plot import spring_region
 
         return spring_region(self, Path(out))
-
-
-_SPRING_CONTROLLERS = ("predictive", "pid_spring")
 
 
 def spring(bench: Bench | str | os.PathLike[str] = "zheng16_onoff", *, n: int = 21) -> SpringRegion:

@@ -143,6 +143,13 @@ class Bench(_Document):
         """The same as readable lines."""
         return _pneu.bench_check(self._json())[1]
 
+    def capabilities(self) -> dict[str, Any]:
+        """What the bench's controller can do on its valves, as its Rust unit states it:
+        ``reference`` (``"position"`` or ``"spring"``), ``tuning`` (takes a ``(Kcl, Bcl)``
+        schedule) and ``tracks_stiffness`` (tracks a Kpneu reference). Validates the bench."""
+        caps: dict[str, Any] = self.check()["capabilities"]
+        return caps
+
 
 class Scenario(_Document):
     """A scenario: the experiment run on a bench."""

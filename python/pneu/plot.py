@@ -8,6 +8,8 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from pneu._numbers import num as _num
+
 
 def _plt() -> Any:
     from pneu._optional import require
@@ -25,12 +27,19 @@ def _save(fig: Any, title: str, path: Path) -> Path:
     return path
 
 
+# how each probe verdict of the design map is drawn: (marker, colour, label)
+_VERDICT_STYLE = {
+    "settled": ("o", "tab:green", "settled"),
+    "settling": ("s", "0.6", "still settling (slow creep)"),
+    "limit_cycle": ("x", "tab:orange", "limit cycle"),
+    "diverged": ("X", "tab:red", "diverged"),
+}
+
+
 def design_map(m: Any, out: Path) -> Path:
     """The design map over ``Kcl`` (log) and ``Bcl`` as a multiple of its (43) minimum: probe
     verdicts and measured ``|ΔKcl|``, the linear and simulated stability boundaries, the
     reachable Kpneu at mid-stroke, the largest force step (L5) and the paper's tested tunings."""
-    from pneu.design import _VERDICT_STYLE, _num
-
     plt = _plt()
     pts = m.points
     mass = m.limits["mass_kg"]

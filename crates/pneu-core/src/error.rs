@@ -142,12 +142,12 @@ impl fmt::Display for ParamError {
 impl core::error::Error for ParamError {}
 
 /// Checks that `value` is finite.
-pub(crate) fn finite<T: Real>(field: &'static str, value: T) -> Result<T, ParamError> {
+pub fn finite<T: Real>(field: &'static str, value: T) -> Result<T, ParamError> {
     if value.is_finite() { Ok(value) } else { Err(ParamError::NotFinite { field }) }
 }
 
 /// Checks `value > bound` (strict), after finiteness.
-pub(crate) fn greater<T: Real>(field: &'static str, value: T, bound: T, rule: &'static str) -> Result<T, ParamError> {
+pub fn greater<T: Real>(field: &'static str, value: T, bound: T, rule: &'static str) -> Result<T, ParamError> {
     finite(field, value)?;
     if value > bound {
         Ok(value)
@@ -157,12 +157,12 @@ pub(crate) fn greater<T: Real>(field: &'static str, value: T, bound: T, rule: &'
 }
 
 /// Checks `value > 0`, after finiteness.
-pub(crate) fn positive<T: Real>(field: &'static str, value: T) -> Result<T, ParamError> {
+pub fn positive<T: Real>(field: &'static str, value: T) -> Result<T, ParamError> {
     greater(field, value, T::ZERO, "")
 }
 
 /// Checks `value >= 0`, after finiteness.
-pub(crate) fn non_negative<T: Real>(field: &'static str, value: T) -> Result<T, ParamError> {
+pub fn non_negative<T: Real>(field: &'static str, value: T) -> Result<T, ParamError> {
     finite(field, value)?;
     if value >= T::ZERO {
         Ok(value)

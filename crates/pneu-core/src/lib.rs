@@ -5,13 +5,21 @@
 //! pressures (Pa): the \[Abry16\] law is not unit-invariant (erratum A5 of `EQUATIONS.md`).
 //!
 //! - [`cylinder`]: the symmetric cylinder model (1)-(5), (14), (15) of \[Abry16\].
+//! - [`friction`]: viscous and dry friction (5) of \[Abry16\].
 //! - [`transform`]: the A-T transform (7)-(9) and its inverse (32).
-//! - [`control`]: the backstepping law (16)-(32), its `(Kcl, Bcl)` tuning (36)-(50), the
-//!   servo wrapper with the flow-table inverse.
-//! - [`flow`]: the nozzle law (21)-(26) of \[Zheng16\], the servovalve flow table and its inverse.
+//! - [`control`]: the one [`Controller`](control::Controller) interface and every law on it:
+//!   the \[Abry16\] backstepping law (16)-(32) with its `(Kcl, Bcl)` tuning (36)-(50), on two
+//!   servovalves (table inverse) or one 5/3 valve; the external-force observer; the PVA
+//!   baseline; the \[Zheng16\] predictive on/off controller and PID spring; faults and signals.
+//! - [`flow`]: the nozzle law (21)-(26) of \[Zheng16\], the servovalve model, the flow table
+//!   and its inverse (with CSV files under `std`), the tabulated flux function.
 //! - [`reference`](mod@reference): position and stiffness reference generators.
 //! - [`predictor`]: chamber pressure prediction over a valve horizon, \[Zheng16\] (20), (27)-(32).
+//! - [`thermal`]: the chamber energy balance (E1)-(E4) and the air-mass estimate of the
+//!   energy-balance predictor.
 //! - [`spring`]: the single-rod cylinder as a variable-stiffness spring, \[Zheng16\] (1)-(19).
+//! - [`check`]: the parameter checks behind every constructor's [`ParamError`].
+//! - [`Real`]: the `f32`/`f64` abstraction (pure-Rust `libm` maths, the same bits everywhere).
 //!
 //! ```
 //! use pneu_core::control::{Backstepping, BacksteppingParams, Measurement, Reference, ServoController};
@@ -55,6 +63,13 @@ pub mod transform;
 
 pub use cylinder::{Cylinder, CylinderParams, StrictFeedbackConstants};
 pub use error::ParamError;
+
+/// The parameter checks every constructor of the crate uses (finiteness, then the bound),
+/// public so that other crates' parameter structs (the simulator's) are refused with the same
+/// [`ParamError`]s.
+pub mod check {
+    pub use crate::error::{finite, greater, non_negative, positive};
+}
 pub use real::Real;
 
 /// The repository README's Rust examples, compiled and run as doctests (`cargo test --doc`).

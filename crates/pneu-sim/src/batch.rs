@@ -70,7 +70,7 @@ struct Lanes<P, const N: usize> {
 #[derive(Clone)]
 enum Plants {
     Realistic(Lanes<crate::plant::Plant, { crate::plant::STATE_LEN }>),
-    Model(Lanes<crate::model_plant::ModelPlant, { crate::model_plant::MODEL_STATE_LEN }>),
+    Model(Lanes<crate::plant::model_plant::ModelPlant, { crate::plant::model_plant::MODEL_STATE_LEN }>),
 }
 
 /// `n` copies of a bench stepped together (see the module).

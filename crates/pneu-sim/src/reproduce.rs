@@ -82,7 +82,7 @@ struct Catalogue {
 
 /// The entries, in report order.
 pub fn entries() -> Result<Vec<Entry>, SimError> {
-    let c: Catalogue = crate::bench::parse(catalogue::REPRODUCE, std::path::Path::new("<catalogue>/reproduce.toml"))?;
+    let c: Catalogue = crate::files::parse(catalogue::REPRODUCE, std::path::Path::new("<catalogue>/reproduce.toml"))?;
     Ok(c.entry)
 }
 

@@ -256,3 +256,27 @@ fn every_flagged_fault_test_catches_a_controller_stuck_in_safe_mode() {
         assert!(caught, "the test of {:?} does not catch the mutant", sc.faults[0].kind);
     }
 }
+
+/// A fault that cannot act on the bench, or whose window or value is invalid, is refused
+/// before the run with the fault's index and the bound, instead of being ignored.
+#[test]
+fn faults_that_do_not_fit_the_bench_are_refused_by_index() {
+    let err = |b: &str, sc: &Scenario| {
+        pneu_sim::run(&bench(b), sc, &pneu_sim::RunOptions::default()).unwrap_err().to_string()
+    };
+    let stuck = FaultKind::ValveStuck { chamber: Chamber::P, voltage_v: 7.0 };
+    // the same stuck-valve fault on the on/off bench: nothing to stick
+    let mut sc = shipped("zheng16_exp1");
+    sc.faults = vec![FaultEvent { start_s: 1.0, end_s: 2.0, kind: stuck }];
+    let e = err("zheng16_onoff", &sc);
+    assert!(e.contains("faults[0]: valve_stuck acts on a servovalve; the bench's valves are on_off"), "{e}");
+    let mut sc = scenario(stuck, 3.0);
+    sc.faults[0].end_s = 1.0;
+    let e = err("abry16_realistic", &sc);
+    assert!(e.contains("faults[0]: start_s = 2 must be >= 0 and end_s = 1 > start_s"), "{e}");
+    let sc = scenario(FaultKind::SupplyPressure { pressure_pa: 5e4 }, 3.0);
+    let e = err("abry16_realistic", &sc);
+    assert!(e.contains("pressure_pa = 50000 must be finite and above the atmosphere"), "{e}");
+    let sc = scenario(FaultKind::Leak { area_m2: f64::NAN }, 3.0);
+    assert!(err("abry16_realistic", &sc).contains("area_m2 = NaN must be finite and >= 0"));
+}

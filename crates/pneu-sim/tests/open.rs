@@ -7,7 +7,6 @@ mod common;
 
 use common::{bench, col, scenario};
 use pneu_sim::bench::{ControllerSpec, controller::PredictiveSpec};
-use pneu_sim::scenario::check::natural_stiffness;
 use pneu_sim::{RunOptions, SimError, run};
 
 #[test]
@@ -31,7 +30,7 @@ fn any_supply_from_3_to_10_bar_runs_test1_scaled_to_the_force_capacity() {
         let tr = &out.trace;
         assert!(col(tr, "fault_bits").iter().all(|&x| x == 0.0), "{ps} Pa: fault flags");
         // the reference the run used is the bench's own
-        assert_eq!(col(tr, "ref_stiffness_n_per_m")[0], natural_stiffness(&b, &g));
+        assert_eq!(col(tr, "ref_stiffness_n_per_m")[0], b.natural_stiffness(&g));
         for m in pneu_sim::metrics::stiffness(tr, &sc).unwrap() {
             assert_eq!(m.fext_n, f);
             // the paper's claim, on any supply: |dKcl| <= 10 %

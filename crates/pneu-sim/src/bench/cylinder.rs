@@ -87,7 +87,7 @@ pub struct Geometry {
 }
 
 fn positive(field: &'static str, v: f64) -> Result<f64, SimError> {
-    crate::check::positive(field, v).map_err(crate::error::within("cylinder"))
+    pneu_core::check::positive(field, v).map_err(crate::error::within("cylinder"))
 }
 
 fn mismatch(m: &str) -> SimError {
@@ -101,7 +101,7 @@ impl CylinderSpec {
             (Some(d), None, None) => {
                 let d = positive("bore_m", d)?;
                 let r = self.rod_m.unwrap_or(0.0);
-                crate::check::non_negative("rod_m", r).map_err(crate::error::within("cylinder"))?;
+                pneu_core::check::non_negative("rod_m", r).map_err(crate::error::within("cylinder"))?;
                 if r >= d {
                     return Err(mismatch(&format!("rod_m = {r} must be smaller than bore_m = {d}")));
                 }

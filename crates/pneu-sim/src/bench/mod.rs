@@ -23,10 +23,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::SimError;
 use crate::error::within;
-use crate::model_plant::ModelPlant;
+use crate::files::{parse, read_text, stem_name, to_toml_text};
 use crate::plant::chamber::{GasParams, Thermal};
 use crate::plant::friction::Friction;
 use crate::plant::load::LoadKind;
+use crate::plant::model_plant::ModelPlant;
 use crate::plant::sensors::SensorParams;
 use crate::plant::valves::{Supply, ValveSpec, Valves};
 use crate::plant::{CylinderGeometry, Plant, PlantParams};
@@ -259,6 +260,14 @@ impl Bench {
         })
     }
 
+    /// The stiffness reference (N/m) a scenario without one uses: the bench's `Kpneu`
+    /// (\[Abry16\] (14)) at mid-stroke with both chambers at the mean of supply and atmosphere.
+    pub fn natural_stiffness(&self, g: &Geometry) -> f64 {
+        let pm = 0.5 * (self.supply.pressure_pa + self.supply.atmosphere_pa);
+        let (lo, _) = g.kpneu_range_n_per_m(0.0, pm, pm, self.polytropic_index());
+        lo
+    }
+
     /// The controller model (after overrides), for position controllers.
     pub fn controller_model(&self) -> Result<Option<CylinderParams<f64>>, SimError> {
         let g = self.cylinder.geometry()?;
@@ -276,9 +285,9 @@ impl Bench {
     pub fn instantiate(&self) -> Result<Instance, SimError> {
         let g = self.cylinder.geometry()?;
         let s = self.supply();
-        crate::check::greater("pressure_pa", s.pressure_pa, s.atmosphere_pa).map_err(within("supply"))?;
-        crate::check::positive("atmosphere_pa", s.atmosphere_pa).map_err(within("supply"))?;
-        crate::check::positive("plant_step_s", self.plant_step_s).map_err(within("bench"))?;
+        pneu_core::check::greater("pressure_pa", s.pressure_pa, s.atmosphere_pa, "").map_err(within("supply"))?;
+        pneu_core::check::positive("atmosphere_pa", s.atmosphere_pa).map_err(within("supply"))?;
+        pneu_core::check::positive("plant_step_s", self.plant_step_s).map_err(within("bench"))?;
         stability::check(self, &g)?;
         self.sensors.check().map_err(within("sensors"))?;
         let valves: Valves = self.valves.build(&s).map_err(within("valves"))?;
@@ -295,8 +304,8 @@ impl Bench {
             )));
         }
         let [p0, n0] = self.initial_pressures();
-        crate::check::positive("initial_pressure_pa", p0).map_err(within("bench"))?;
-        crate::check::positive("initial_pressure_pa", n0).map_err(within("bench"))?;
+        pneu_core::check::positive("initial_pressure_pa", p0).map_err(within("bench"))?;
+        pneu_core::check::positive("initial_pressure_pa", n0).map_err(within("bench"))?;
         let plant = match self.plant_model {
             PlantModel::Realistic => {
                 BuiltPlant::Realistic(Plant::new(self.plant_params(&g), valves).map_err(within("plant"))?)
@@ -339,11 +348,7 @@ impl Bench {
     /// Makes the files a bench names (a flow table's CSV) relative to `dir`, the bench file's
     /// folder, unless they are absolute.
     fn anchor_files(&mut self, dir: &Path) {
-        let table = match &mut self.controller {
-            ControllerSpec::Backstepping(s) => &mut s.table,
-            ControllerSpec::Pva(s) => &mut s.table,
-            _ => return,
-        };
+        let Some(table) = self.controller.unit_mut().table_source_mut() else { return };
         if let Some(TableSource::Csv(f)) = table {
             let p = Path::new(f.as_str());
             if p.is_relative() && !dir.as_os_str().is_empty() {
@@ -373,7 +378,7 @@ impl Bench {
                     line: None,
                     message: "extends must be a string".into(),
                 })?;
-                let mut merged = crate::catalogue::bench_table(base, path, depth + 1)?;
+                let mut merged = base_table(base, path, depth + 1)?;
                 // the name and description are the base's own: a derived bench states its own
                 merged.remove("name");
                 merged.remove("description");
@@ -404,27 +409,23 @@ impl Bench {
     }
 }
 
-/// Reads a text file, naming it in the error.
-pub(crate) fn read_text(path: &Path) -> Result<String, SimError> {
-    std::fs::read_to_string(path).map_err(|source| SimError::Io { path: path.into(), source })
-}
-
-/// The name of a file without its folder and extension (`benches/mine.toml` -> `mine`).
-pub(crate) fn stem_name(path: &Path) -> String {
-    path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
-}
-
-/// A bench or scenario as pretty TOML.
-pub(crate) fn to_toml_text<T: Serialize>(v: &T) -> String {
-    toml::to_string_pretty(v).unwrap_or_else(|e| format!("# serialisation failed: {e}\n"))
-}
-
-/// Parses TOML text into `T`, with the line of the error.
-pub(crate) fn parse<T: serde::de::DeserializeOwned>(text: &str, path: &Path) -> Result<T, SimError> {
-    toml::from_str::<T>(text).map_err(|e| {
-        let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-        SimError::Parse { path: path.to_path_buf(), line, message: e.message().to_string() }
-    })
+/// The merged TOML table of the bench `base` that a file at `from` extends: a shipped name,
+/// or a `.toml` path relative to `from`'s folder. Bases may extend further bases.
+fn base_table(base: &str, from: &Path, depth: usize) -> Result<toml::Table, SimError> {
+    let (text, path) = if base.ends_with(".toml") {
+        let p = from.parent().unwrap_or(Path::new(".")).join(base);
+        let t = read_text(&p)?;
+        (t, p)
+    } else {
+        (
+            crate::shipped::bench_text(base)?.to_string(),
+            Path::new(&format!("<catalogue>/benches/{base}.toml")).to_path_buf(),
+        )
+    };
+    // parse through Bench so the base itself is complete and valid
+    let b = Bench::from_toml_within(&text, &path, depth)?;
+    let v = toml::Table::try_from(&b).map_err(|e| SimError::Parse { path, line: None, message: e.to_string() })?;
+    Ok(v)
 }
 
 /// Deep-merges `over` into `base`: tables merge key by key, anything else replaces. A table

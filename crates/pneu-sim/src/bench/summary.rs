@@ -41,6 +41,8 @@ pub struct Summary {
     pub valves: String,
     /// Controller and the command kind it produces.
     pub controller: String,
+    /// What the controller can do on these valves.
+    pub capabilities: crate::bench::controller::Capabilities,
     /// The controller's model of the cylinder (position controllers).
     pub controller_model: Option<pneu_core::CylinderParams<f64>>,
     /// The plant's stiffest mode, against which the plant step is checked.
@@ -72,9 +74,10 @@ impl Bench {
             force_capacity_minus_n: down,
             polytropic_index: k,
             kpneu: [at(-h), at(0.0), at(h)],
-            natural_kpneu_n_per_m: crate::scenario::check::natural_stiffness(self, &g),
+            natural_kpneu_n_per_m: self.natural_stiffness(&g),
             valves: format!("{} ({} commands)", self.valves.name(), self.valves.kind().name()),
             controller: format!("{} ({} commands)", self.controller.name(), inst.controller.kind().name()),
+            capabilities: self.controller.capabilities(&self.valves),
             controller_model: model,
             stiffest_mode: crate::bench::stability::modes(self, &g).first().copied(),
             plant_step_s: self.plant_step_s,

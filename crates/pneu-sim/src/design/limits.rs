@@ -78,7 +78,8 @@ pub fn static_limits(bench: &Bench, positions_m: &[f64]) -> Result<StaticLimits,
     // the cylinder, supply and valves alone: any controller (or none yet) may go with them
     let g = &bench.cylinder.geometry()?;
     let s = bench.supply();
-    crate::check::greater("pressure_pa", s.pressure_pa, s.atmosphere_pa).map_err(crate::error::within("supply"))?;
+    pneu_core::check::greater("pressure_pa", s.pressure_pa, s.atmosphere_pa, "")
+        .map_err(crate::error::within("supply"))?;
     let k = bench.polytropic_index();
     let (ps, pa) = (s.pressure_pa, s.atmosphere_pa);
     let mut kpneu = Vec::with_capacity(positions_m.len());
@@ -117,11 +118,7 @@ pub fn static_limits(bench: &Bench, positions_m: &[f64]) -> Result<StaticLimits,
 
 /// The controller's own per-chamber flow limit (kg/s); infinite for controllers without one.
 pub(crate) fn controller_max_flow(c: &ControllerSpec) -> f64 {
-    match c {
-        ControllerSpec::Backstepping(s) => s.max_flow_kg_s,
-        ControllerSpec::Pva(s) => s.max_flow_kg_s,
-        _ => f64::INFINITY,
-    }
+    c.unit().max_flow_kg_s()
 }
 
 /// (L5)'s `g`: the peak of `|dFp/dt|` (1/s) per newton of an external-force step, on the

@@ -55,7 +55,6 @@ use crate::plant::load::LoadDrive;
 use crate::plant::sampled::SampledPlant;
 use crate::plant::sensors::{SensorParams, Sensors};
 use crate::plant::valves::ValveSpec;
-use crate::scenario::check::natural_stiffness;
 
 /// Where and how to linearise.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -146,14 +145,14 @@ pub fn linearise(
     }
     b.sensors = SensorParams { position_resolution_m: 0.0, position_noise_m: 0.0, pressure_noise_pa: 0.0, ..b.sensors };
     let inst = b.instantiate()?;
-    let kd0 = natural_stiffness(&b, &inst.geometry);
+    let kd0 = b.natural_stiffness(&inst.geometry);
     let env = Env { bench: &b, tunings, opt, kd0, p0: inst.initial_pressure_pa };
     match inst.plant {
         BuiltPlant::Realistic(plant) => {
             inst.controller.accept(Visit::<_, { crate::plant::STATE_LEN }> { plant, env: &env })
         }
         BuiltPlant::Model(plant) => {
-            inst.controller.accept(Visit::<_, { crate::model_plant::MODEL_STATE_LEN }> { plant, env: &env })
+            inst.controller.accept(Visit::<_, { crate::plant::model_plant::MODEL_STATE_LEN }> { plant, env: &env })
         }
     }
 }

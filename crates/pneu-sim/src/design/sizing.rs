@@ -35,9 +35,10 @@ use super::limits::static_limits;
 use super::linear::{DryFriction, LinearOptions, linearise};
 use super::probe::Probe;
 use crate::SimError;
+use crate::bench::Bench;
 use crate::bench::controller::ControllerSpec;
 use crate::bench::new::{NewBench, ValveChoice};
-use crate::bench::{Bench, parse};
+use crate::files::parse;
 use crate::plant::valves::{ServovalveSpec, ValveSpec};
 use crate::verdict::Verdict;
 use pneu_core::flow::Nozzle;
@@ -109,7 +110,7 @@ impl Catalogue {
     pub fn shipped_and(path: Option<&std::path::Path>) -> Result<Self, SimError> {
         let cat = Self::shipped()?;
         Ok(match path {
-            Some(p) => cat.extended(Self::from_toml(&crate::bench::read_text(p)?, p)?),
+            Some(p) => cat.extended(Self::from_toml(&crate::files::read_text(p)?, p)?),
             None => cat,
         })
     }

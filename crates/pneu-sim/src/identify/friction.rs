@@ -72,7 +72,7 @@ impl ForceBalance {
     /// the sensor offsets already removed, as [`Replayer::samples`](super::replay::Replayer::samples)
     /// holds them, and optionally the external force) on `bench`'s cylinder.
     pub fn new(bench: &Bench, samples: &Samples, half_window_s: f64) -> Result<Self, SimError> {
-        crate::check::positive("half_window_s", half_window_s)?;
+        pneu_core::check::positive("half_window_s", half_window_s)?;
         let g = bench.cylinder.geometry()?;
         let ts = samples.period_s;
         let m = ((half_window_s / ts).round() as usize).max(2);

@@ -331,7 +331,7 @@ impl Log {
 
     /// Reads a CSV log file (see [`Log::from_csv_text`]).
     pub fn read_csv(path: &Path, map: &ColumnMap, atmosphere_pa: f64) -> Result<Log, SimError> {
-        Self::from_csv_text(&crate::bench::read_text(path)?, path, map, atmosphere_pa)
+        Self::from_csv_text(&crate::files::read_text(path)?, path, map, atmosphere_pa)
     }
 
     /// Reads an MCAP log: every JSON channel's numeric fields, each on its channel's log
@@ -463,7 +463,7 @@ impl Log {
         optional: &[&str],
         commands: &[&str],
     ) -> Result<Samples, SimError> {
-        crate::check::positive("period_s", period_s)?;
+        pneu_core::check::positive("period_s", period_s)?;
         for n in needed {
             if self.signals.get(*n).is_none_or(|s| s.time_s.is_empty()) {
                 return Err(SimError::Mismatch(format!(

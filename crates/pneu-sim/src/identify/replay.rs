@@ -195,8 +195,8 @@ impl Replayer {
     /// Resamples `log` to `bench`'s controller period and prepares the replay. The log must
     /// have the position, both pressures and the command columns of the bench's valves.
     pub fn new(bench: &Bench, log: &mut Log, opt: ReplayOptions) -> Result<Self, SimError> {
-        crate::check::positive("segment_s", opt.segment_s)?;
-        crate::check::positive("velocity_window_s", opt.velocity_window_s)?;
+        pneu_core::check::positive("segment_s", opt.segment_s)?;
+        pneu_core::check::positive("velocity_window_s", opt.velocity_window_s)?;
         let kind = bench.valves.kind();
         let ts = bench.controller.sample_period_s();
         let cmd_cols = kind.column_names();

@@ -90,7 +90,7 @@ impl Friction {
 
     /// Validates: coefficients finite and `>= 0`, velocities `> 0`.
     pub fn check(&self) -> Result<(), pneu_core::ParamError> {
-        use crate::check::{non_negative, positive};
+        use pneu_core::check::{non_negative, positive};
         match *self {
             Friction::Stribeck(p) => {
                 non_negative("viscous_n_s_per_m", p.viscous_n_s_per_m)?;

@@ -8,6 +8,7 @@
 pub mod chamber;
 pub mod friction;
 pub mod load;
+pub mod model_plant;
 pub mod sampled;
 pub mod sensors;
 pub mod valves;
@@ -16,10 +17,10 @@ use pneu_core::ParamError;
 use pneu_core::control::{Command, CommandKind};
 use pneu_core::flow::{Nozzle, NozzleParams};
 
-use crate::check;
 use chamber::{ChamberFlow, GasParams, Thermal, chamber_rates};
 use friction::Friction;
 use load::{LoadDrive, LoadKind};
+use pneu_core::check;
 use valves::Valves;
 
 /// Length of the plant state vector.
@@ -221,7 +222,7 @@ impl Plant {
         check::non_negative("leak_p_to_atmosphere_m2", c.leak_p_to_atmosphere_m2)?;
         check::non_negative("leak_n_to_atmosphere_m2", c.leak_n_to_atmosphere_m2)?;
         check::positive("gas_constant_j_kg_k", p.gas.gas_constant_j_kg_k)?;
-        check::greater("heat_capacity_ratio", p.gas.heat_capacity_ratio, 1.0)?;
+        check::greater("heat_capacity_ratio", p.gas.heat_capacity_ratio, 1.0, "")?;
         check::positive("supply_temperature_k", p.gas.supply_temperature_k)?;
         check::positive("wall_temperature_k", p.gas.wall_temperature_k)?;
         match p.thermal {

@@ -47,7 +47,7 @@ impl SensorParams {
     /// Validates: resolution and noises finite and `>= 0`, offsets finite, a filter cut-off
     /// `> 0` (a NaN noise made every measurement NaN).
     pub fn check(&self) -> Result<(), pneu_core::ParamError> {
-        use crate::check::{non_negative, positive};
+        use pneu_core::check::{non_negative, positive};
         non_negative("position_resolution_m", self.position_resolution_m)?;
         non_negative("position_noise_m", self.position_noise_m)?;
         non_negative("pressure_noise_pa", self.pressure_noise_pa)?;

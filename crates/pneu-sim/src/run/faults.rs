@@ -54,7 +54,8 @@ impl<'a> Faults<'a> {
         }
     }
 
-    /// A servovalve stuck at a voltage at `t_s` overrides its command.
+    /// A servovalve stuck at a voltage at `t_s` overrides its command (the scenario check
+    /// refuses a stuck-valve fault on a bench without servovalves).
     pub fn valves(&self, t_s: f64, cmd: &mut Command<f64>) {
         for k in self.active(t_s) {
             if let (FaultKind::ValveStuck { chamber, voltage_v }, Command::Servo { voltage_p_v, voltage_n_v }) =

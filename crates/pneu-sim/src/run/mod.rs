@@ -17,7 +17,7 @@ use crate::plant::SimPlant;
 use crate::plant::load::{LoadDrive, MotionSource};
 use crate::plant::sampled::SampledPlant;
 use crate::record::Trace;
-use crate::scenario::check::{check, natural_stiffness};
+use crate::scenario::check::check;
 use crate::scenario::{Scenario, TuningStep};
 
 /// Most controller samples one run may have (28 h at 500 Hz): a longer run is refused
@@ -67,7 +67,7 @@ pub fn run(bench: &Bench, scenario: &Scenario, opt: &RunOptions) -> Result<Run, 
             inst.controller.accept(Loop::<_, { crate::plant::STATE_LEN }> { plant, env: &env })
         }
         BuiltPlant::Model(plant) => {
-            inst.controller.accept(Loop::<_, { crate::model_plant::MODEL_STATE_LEN }> { plant, env: &env })
+            inst.controller.accept(Loop::<_, { crate::plant::model_plant::MODEL_STATE_LEN }> { plant, env: &env })
         }
     }?;
     Ok(Run { trace, notes })
@@ -93,7 +93,9 @@ pub fn run_controller<C: Controller<f64> + Clone>(
     let env = Env::new(bench, &sc, opt, &inst);
     let trace = match inst.plant {
         BuiltPlant::Realistic(plant) => simulate::<_, _, { crate::plant::STATE_LEN }>(plant, controller, &env),
-        BuiltPlant::Model(plant) => simulate::<_, _, { crate::model_plant::MODEL_STATE_LEN }>(plant, controller, &env),
+        BuiltPlant::Model(plant) => {
+            simulate::<_, _, { crate::plant::model_plant::MODEL_STATE_LEN }>(plant, controller, &env)
+        }
     }?;
     Ok(Run { trace, notes })
 }
@@ -125,7 +127,7 @@ impl<'a> Env<'a> {
             bench,
             sc,
             record_every: opt.record_every.max(1),
-            kd0: natural_stiffness(bench, &inst.geometry),
+            kd0: bench.natural_stiffness(&inst.geometry),
             p0: inst.initial_pressure_pa,
         }
     }
@@ -147,7 +149,7 @@ fn prepare(
 }
 
 pub(crate) fn steps_per_sample(ts: f64, h: f64) -> Result<usize, SimError> {
-    crate::check::positive("plant_step_s", h).map_err(crate::error::within("bench"))?;
+    pneu_core::check::positive("plant_step_s", h).map_err(crate::error::within("bench"))?;
     let n = (ts / h).round().max(1.0);
     if ((n * h - ts) / ts).abs() > 1e-9 {
         return Err(SimError::Mismatch(format!(

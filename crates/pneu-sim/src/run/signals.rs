@@ -126,18 +126,13 @@ pub fn columns(kind: CommandKind, terms: &'static [&'static str]) -> Vec<Signal>
 /// columns and every controller's terms. A name is in at most one place, so a signal read
 /// back from a file or a pickle gets the same group it was written with.
 pub fn known(name: &str) -> Option<Signal> {
-    use pneu_core::control::{Controller, PidSpring, PredictiveController, Pva, ServoController};
     let fixed = HEAD.iter().chain(TAIL.iter()).map(|&(name, group)| Signal { name, group });
     let kinds = [CommandKind::Servo, CommandKind::OnOff, CommandKind::Proportional, CommandKind::Flows];
     let commands =
         kinds.into_iter().flat_map(|k| k.column_names().iter()).map(|&name| Signal { name, group: "command" });
-    let terms: [&[&str]; 4] = [
-        <ServoController<f64, [f64; 0]> as Controller<f64>>::TERM_NAMES,
-        <PredictiveController<f64> as Controller<f64>>::TERM_NAMES,
-        <PidSpring<f64> as Controller<f64>>::TERM_NAMES,
-        <Pva<f64, [f64; 0]> as Controller<f64>>::TERM_NAMES,
-    ];
-    let terms = terms.into_iter().flatten().map(|&name| Signal { name, group: "controller" });
+    // every registered controller type's terms: a new controller is known with no edit here
+    let terms =
+        crate::bench::Built::term_names().into_iter().flatten().map(|&name| Signal { name, group: "controller" });
     fixed.chain(commands).chain(terms).find(|s| s.name == name)
 }
 

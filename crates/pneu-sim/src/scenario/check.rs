@@ -9,7 +9,8 @@
 //! - a position reference or an imposed motion at or beyond the stroke ends.
 
 use crate::SimError;
-use crate::bench::{Bench, ControllerSpec, Geometry};
+use crate::bench::controller::ReferenceKind;
+use crate::bench::{Bench, Geometry};
 use crate::plant::load::LoadKind;
 use crate::scenario::Scenario;
 
@@ -20,12 +21,49 @@ fn mismatch(m: String) -> SimError {
     SimError::Mismatch(m)
 }
 
-/// The stiffness reference (N/m) a scenario without one uses: the bench's `Kpneu` (14) at
-/// mid-stroke with both chambers at the mean of supply and atmosphere.
-pub fn natural_stiffness(bench: &Bench, g: &Geometry) -> f64 {
-    let pm = 0.5 * (bench.supply.pressure_pa + bench.supply.atmosphere_pa);
-    let (lo, _) = g.kpneu_range_n_per_m(0.0, pm, pm, bench.polytropic_index());
-    lo
+/// Each fault of `sc` has a window `0 <= start_s < end_s` (`end_s` may be infinite), finite
+/// values in range, and a part of this bench to act on: a stuck valve needs servovalves.
+fn check_faults(sc: &Scenario, bench: &Bench) -> Result<(), SimError> {
+    use crate::scenario::FaultKind;
+    for (i, f) in sc.faults.iter().enumerate() {
+        let at = |m: String| mismatch(format!("scenario faults[{i}]: {m}"));
+        if !(f.start_s >= 0.0 && f.start_s.is_finite() && f.end_s > f.start_s) {
+            return Err(at(format!("start_s = {} must be >= 0 and end_s = {} > start_s", f.start_s, f.end_s)));
+        }
+        match f.kind {
+            FaultKind::SensorNan { .. } => {}
+            FaultKind::ValveStuck { voltage_v, .. } => {
+                if !matches!(bench.valves, crate::plant::valves::ValveSpec::Servovalves(_)) {
+                    return Err(at(format!(
+                        "valve_stuck acts on a servovalve; the bench's valves are {}",
+                        bench.valves.name()
+                    )));
+                }
+                if !voltage_v.is_finite() {
+                    return Err(at(format!("voltage_v = {voltage_v} must be finite")));
+                }
+            }
+            FaultKind::SupplyPressure { pressure_pa } => {
+                if !(pressure_pa > bench.supply.atmosphere_pa && pressure_pa.is_finite()) {
+                    return Err(at(format!(
+                        "pressure_pa = {pressure_pa} must be finite and above the atmosphere ({} Pa)",
+                        bench.supply.atmosphere_pa
+                    )));
+                }
+            }
+            FaultKind::MotorForce { force_n } => {
+                if !force_n.is_finite() {
+                    return Err(at(format!("force_n = {force_n} must be finite")));
+                }
+            }
+            FaultKind::Leak { area_m2 } => {
+                if !(area_m2 >= 0.0 && area_m2.is_finite()) {
+                    return Err(at(format!("area_m2 = {area_m2} must be finite and >= 0")));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Checks `sc` against `bench`. Returns notes on scenario parts the bench's controller does
@@ -79,6 +117,7 @@ pub fn check(sc: &Scenario, bench: &Bench, g: &Geometry, allow_infeasible: bool)
             )));
         }
     }
+    check_faults(sc, bench)?;
     let motor = matches!(bench.load, LoadKind::Motor { .. });
     match (motor, &sc.motion) {
         (true, Some(_)) => {
@@ -97,8 +136,9 @@ pub fn check(sc: &Scenario, bench: &Bench, g: &Geometry, allow_infeasible: bool)
         }
         _ => {}
     }
-    let spring_ctl = matches!(bench.controller, ControllerSpec::Predictive(_) | ControllerSpec::PidSpring(_));
-    if !sc.tuning.is_empty() && !matches!(bench.controller, ControllerSpec::Backstepping(_)) {
+    let caps = bench.controller.capabilities(&bench.valves);
+    let spring_ctl = caps.reference == ReferenceKind::Spring;
+    if !sc.tuning.is_empty() && !caps.tuning {
         return Err(mismatch(format!(
             "the scenario has a (Kcl, Bcl) schedule; controller {} has no such tuning",
             bench.controller.name()
@@ -113,7 +153,7 @@ pub fn check(sc: &Scenario, bench: &Bench, g: &Geometry, allow_infeasible: bool)
     if spring_ctl && sc.spring.is_empty() {
         notes.push("no spring commands: the valves stay shut".into());
     }
-    if !sc.stiffness.is_empty() && !bench.controller.tracks_stiffness(&bench.valves) {
+    if !sc.stiffness.is_empty() && !caps.tracks_stiffness {
         let on = if matches!(bench.valves, crate::plant::valves::ValveSpec::Proportional(_)) {
             " on one 5/3 valve"
         } else {
@@ -144,7 +184,7 @@ pub fn check(sc: &Scenario, bench: &Bench, g: &Geometry, allow_infeasible: bool)
     }
     let h = g.half_stroke_m;
     let k = bench.polytropic_index();
-    let kd0 = natural_stiffness(bench, g);
+    let kd0 = bench.natural_stiffness(g);
     // at most 1e6 checks, whatever the duration (a day-long run is checked every 0.09 s)
     let step = CHECK_STEP_S.max(sc.duration_s / 1e6);
     let n = (sc.duration_s / step).ceil().min(1e6) as usize;

@@ -217,7 +217,7 @@ impl Scenario {
 
     /// Parses a scenario from TOML text; `path` labels errors and anchors waveform files.
     pub fn from_toml(text: &str, path: &Path) -> Result<Self, SimError> {
-        let mut sc: Scenario = crate::bench::parse(text, path)?;
+        let mut sc: Scenario = crate::files::parse(text, path)?;
         let dir = path.parent().unwrap_or(Path::new("."));
         for p in [Some(&mut sc.position), sc.motion.as_mut()].into_iter().flatten() {
             if let PositionProfile::Waveform { csv: Some(f), points } = p {
@@ -231,23 +231,23 @@ impl Scenario {
 
     /// Reads a scenario file; without a `name` it is named after the file.
     pub fn load(path: &Path) -> Result<Self, SimError> {
-        let mut sc = Self::from_toml(&crate::bench::read_text(path)?, path)?;
+        let mut sc = Self::from_toml(&crate::files::read_text(path)?, path)?;
         if sc.name.is_empty() {
-            sc.name = crate::bench::stem_name(path);
+            sc.name = crate::files::stem_name(path);
         }
         Ok(sc)
     }
 
     /// The scenario as TOML.
     pub fn to_toml(&self) -> String {
-        crate::bench::to_toml_text(self)
+        crate::files::to_toml_text(self)
     }
 }
 
 /// Reads `time_s` and `position_m` columns (any order, comma or semicolon separated) from a
 /// CSV file.
 fn read_waveform(path: &Path) -> Result<Vec<[f64; 2]>, SimError> {
-    let text = crate::bench::read_text(path)?;
+    let text = crate::files::read_text(path)?;
     let perr = |line: usize, message: String| SimError::Parse { path: path.into(), line: Some(line), message };
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
     let (hl, header) = lines.next().ok_or_else(|| perr(1, "empty waveform file".into()))?;

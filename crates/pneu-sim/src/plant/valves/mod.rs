@@ -86,7 +86,7 @@ impl ValveSpec {
                 Valves::Proportional(ProportionalValve::new(Servovalve::new(v.plant_params(supply))?))
             }
             ValveSpec::Ideal { time_constant_s } => {
-                crate::check::non_negative("time_constant_s", *time_constant_s)?;
+                pneu_core::check::non_negative("time_constant_s", *time_constant_s)?;
                 Valves::Ideal(IdealSource { time_constant_s: *time_constant_s })
             }
         })
@@ -127,6 +127,16 @@ pub enum Valves {
 }
 
 impl Valves {
+    /// The name used in bench files (as [`ValveSpec::name`]).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Valves::Servo(_) => "servovalves",
+            Valves::OnOff(_) => "on_off",
+            Valves::Proportional(_) => "proportional",
+            Valves::Ideal(_) => "ideal",
+        }
+    }
+
     /// The command kind these valves take.
     pub fn kind(&self) -> CommandKind {
         match self {

@@ -96,11 +96,11 @@ impl OnOffValve {
     /// Validates area `> 0`, delay `>= 0`, opening time `> 0`, pressures.
     pub fn new(p: OnOffValveParams) -> Result<Self, ParamError> {
         let nozzle = FluxTable::new(Nozzle::new(p.nozzle)?);
-        crate::check::positive("area_m2", p.area_m2)?;
-        crate::check::non_negative("delay_s", p.delay_s)?;
-        crate::check::positive("opening_time_s", p.opening_time_s)?;
-        crate::check::positive("exhaust_pressure_pa", p.exhaust_pressure_pa)?;
-        crate::check::greater("supply_pressure_pa", p.supply_pressure_pa, p.exhaust_pressure_pa)?;
+        pneu_core::check::positive("area_m2", p.area_m2)?;
+        pneu_core::check::non_negative("delay_s", p.delay_s)?;
+        pneu_core::check::positive("opening_time_s", p.opening_time_s)?;
+        pneu_core::check::positive("exhaust_pressure_pa", p.exhaust_pressure_pa)?;
+        pneu_core::check::greater("supply_pressure_pa", p.supply_pressure_pa, p.exhaust_pressure_pa, "")?;
         Ok(OnOffValve { p, nozzle })
     }
 

@@ -118,9 +118,9 @@ impl Servovalve {
     pub fn new(p: ServovalvePlantParams) -> Result<Self, ParamError> {
         let model = ServovalveModel::new(p.model)?;
         let nozzle = FluxTable::new(Nozzle::new(p.model.nozzle)?);
-        crate::check::positive("natural_frequency_hz", p.natural_frequency_hz)?;
-        crate::check::positive("damping_ratio", p.damping_ratio)?;
-        crate::check::non_negative("leakage_area_m2", p.leakage_area_m2)?;
+        pneu_core::check::positive("natural_frequency_hz", p.natural_frequency_hz)?;
+        pneu_core::check::positive("damping_ratio", p.damping_ratio)?;
+        pneu_core::check::non_negative("leakage_area_m2", p.leakage_area_m2)?;
         Ok(Servovalve { p, model, nozzle, wn: 2.0 * std::f64::consts::PI * p.natural_frequency_hz })
     }
 
