@@ -500,12 +500,11 @@ mod tests {
 #[cfg(test)]
 mod compare {
     use super::first_difference;
-    use pneu_sim::record::Trace;
 
     #[test]
     fn the_first_differing_sample_and_signal_are_named() {
         let t = vec![0.0, 0.002, 0.004];
-        let a = Trace::from_columns(
+        let a = pneu_sim::run::signals::trace_from_columns(
             t.clone(),
             vec![("position_m".into(), vec![0.0, 1.0, 2.0]), ("z3_n".into(), vec![5.0; 3])],
         )
@@ -513,7 +512,7 @@ mod compare {
         let same = a.clone();
         assert_eq!(first_difference(&a, &same), None);
         // one ulp at sample 1 of the second signal
-        let b = Trace::from_columns(
+        let b = pneu_sim::run::signals::trace_from_columns(
             t,
             vec![
                 ("position_m".into(), vec![0.0, 1.0, 2.0]),

@@ -79,7 +79,7 @@ impl PyTrace {
     /// signal pneu records, each column as long as `time_s` (`ValueError` otherwise).
     #[staticmethod]
     fn from_columns(py: Python<'_>, time_s: Vec<f64>, columns: Vec<(String, Vec<f64>)>) -> PyResult<Self> {
-        let t = Trace::from_columns(time_s, columns).map_err(error::sim)?;
+        let t = pneu_sim::run::signals::trace_from_columns(time_s, columns).map_err(error::sim)?;
         Ok(PyTrace::new(py, t))
     }
     /// Signal names in column order (without `time_s`).

@@ -16,9 +16,9 @@
 use pneu_core::control::CommandKind;
 use rayon::prelude::*;
 
-use crate::SimError;
 use crate::bench::cylinder::Geometry;
 use crate::bench::{Bench, BuiltPlant};
+use crate::error::SimError;
 use crate::plant::SimPlant;
 use crate::plant::load::LoadDrive;
 use crate::plant::sampled::SampledPlant;

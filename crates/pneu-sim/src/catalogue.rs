@@ -3,9 +3,8 @@
 
 use std::path::Path;
 
-use crate::SimError;
 use crate::bench::Bench;
-use crate::plant::sensors::SensorParams;
+use crate::error::SimError;
 use crate::scenario::Scenario;
 pub use crate::shipped::{BENCHES, REPRODUCE, SCENARIOS, bench_text, scenario_text};
 
@@ -27,11 +26,6 @@ pub fn bench_or_file(s: &str) -> Result<Bench, SimError> {
 /// A scenario given as a shipped name or a file path (anything ending in `.toml`).
 pub fn scenario_or_file(s: &str) -> Result<Scenario, SimError> {
     if s.ends_with(".toml") { Scenario::load(Path::new(s)) } else { scenario(s) }
-}
-
-/// The realistic \[Abry16\] sensors (for new benches).
-pub fn realistic_sensors() -> SensorParams {
-    bench("abry16_realistic").map(|b| b.sensors).unwrap_or(SensorParams::exact())
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@
 use pneu_core::ParamError;
 use pneu_core::flow::FlowTable;
 
-use crate::SimError;
+use crate::error::SimError;
 use crate::plant::valves::Servovalve;
 
 /// Pressure rows of a characterisation: atmosphere to supply in 12 equal steps.

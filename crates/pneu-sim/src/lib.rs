@@ -42,5 +42,8 @@ pub mod shipped;
 pub mod sweep;
 pub mod verdict;
 
+#[cfg(test)]
+mod tests;
+
 pub use error::SimError;
 pub use run::{Run, RunOptions, run, run_controller};

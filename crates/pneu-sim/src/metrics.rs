@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::SimError;
+use crate::error::SimError;
 use crate::record::Trace;
 use crate::run::signals as sig;
 use crate::scenario::Scenario;

@@ -6,8 +6,8 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::SimError;
 use crate::bench::Bench;
+use crate::error::SimError;
 use crate::metrics::{SpringMetrics, StiffnessMeasure, spring, stiffness};
 use crate::record::Trace;
 use crate::run::signals as sig;

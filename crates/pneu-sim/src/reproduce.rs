@@ -5,8 +5,8 @@ use std::collections::BTreeMap;
 
 use serde::Deserialize;
 
-use crate::SimError;
 use crate::catalogue;
+use crate::error::SimError;
 use crate::record::Trace;
 use crate::report::{Report, RunReport, max_abs};
 use crate::run::{RunOptions, run};

@@ -1,8 +1,8 @@
 //! The shipped benches and scenarios as text, listed once: TOML files under `catalogue/`,
 //! compiled into the crate. Data only, below everything that reads it: a bench's `extends`
-//! finds its base here, and [`crate::catalogue`] builds the typed benches and scenarios.
+//! finds its base here, and the catalogue builds the typed benches and scenarios.
 
-use crate::SimError;
+use crate::error::SimError;
 
 macro_rules! files {
     ($dir:literal: $($name:literal),* $(,)?) => {

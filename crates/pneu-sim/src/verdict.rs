@@ -26,8 +26,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::SimError;
 use crate::bench::Bench;
+use crate::error::SimError;
 use crate::record::Trace;
 use crate::run::signals as sig;
 
@@ -164,7 +164,7 @@ pub fn oscillation(trace: &Trace, bench: &Bench) -> Result<Option<Oscillation>, 
     let geometry = bench.cylinder.geometry()?;
     let half = geometry.half_stroke_m;
     let valves = bench.valves.build(&bench.supply()).map_err(crate::error::within("valves"))?;
-    let cap = crate::design::limits::controller_max_flow(&bench.controller);
+    let cap = bench.controller.unit().max_flow_kg_s();
     let (pp, pn) = (trace.col(sig::PRESSURE_P)?, trace.col(sig::PRESSURE_N)?);
     let (qp, qn) = (trace.col(sig::VALVE_FLOW_P)?, trace.col(sig::VALVE_FLOW_N)?);
     let tk = bench.supply.temperature_k;

@@ -108,3 +108,59 @@ fn polytropic_thermal_law_reproduces_the_control_model_pressure_rate() {
     let want = 1.2 * r * 293.0 / vp * (q - s * p * 0.1 / (r * 293.0));
     assert!((dp - want).abs() < 1e-9 * want.abs(), "{dp} vs {want}");
 }
+
+// ---- the sampled plant: one controller period, the one stepper of every caller ----
+
+/// The stepper is the loop's: one period of `advance` equals `n` RK4 steps of the driven
+/// plant written out by hand, bit for bit, and a dead time delays the command.
+#[test]
+fn advance_is_n_rk4_steps_under_the_delayed_command() {
+    let bench = pneu_sim::catalogue::bench("zheng16_onoff").expect("shipped bench");
+    let inst = bench.instantiate().expect("builds");
+    let pneu_sim::bench::BuiltPlant::Realistic(plant) = inst.plant else { panic!("realistic plant") };
+    let ts = 1e-3;
+    let x0 = plant.rest_state(0.0, inst.initial_pressure_pa, None);
+    let mut s =
+        pneu_sim::plant::sampled::SampledPlant::new(&plant, x0, pneu_sim::plant::sensors::SensorParams::exact(), ts, 4);
+    let open = Command::OnOff {
+        p: pneu_core::predictor::ValvePosition::Supply,
+        n: pneu_core::predictor::ValvePosition::Exhaust,
+    };
+    let lag = (plant.dead_time_s() / ts).round() as usize;
+    assert!(lag >= 1, "the on/off bench has a dead time");
+    let mut x = x0;
+    for k in 0..lag + 3 {
+        let held = s.advance(&plant, k as f64 * ts, open, LoadDrive::Force(0.0)).expect("finite");
+        assert_eq!(held == open, k >= lag, "sample {k}");
+        let sys = Driven { plant: &plant, command: held, load: LoadDrive::Force(0.0) };
+        for j in 0..4 {
+            rk4_step(&sys, k as f64 * ts + j as f64 * ts / 4.0, &mut x, ts / 4.0);
+        }
+        assert_eq!(s.x, x);
+    }
+    assert!(s.x != x0, "the open valves moved the plant");
+}
+
+#[test]
+fn a_non_finite_state_names_the_state_and_the_time() {
+    let bench = pneu_sim::catalogue::bench("abry16_realistic").expect("shipped bench");
+    let inst = bench.instantiate().expect("builds");
+    let pneu_sim::bench::BuiltPlant::Realistic(plant) = inst.plant else { panic!("realistic plant") };
+    let mut x = plant.rest_state(0.0, inst.initial_pressure_pa, None);
+    x[0] = f64::NAN;
+    let mut s = pneu_sim::plant::sampled::SampledPlant::new(
+        &plant,
+        x,
+        pneu_sim::plant::sensors::SensorParams::exact(),
+        2e-3,
+        2,
+    );
+    let idle = plant.idle_command();
+    match s.advance(&plant, 1.0, idle, LoadDrive::Force(0.0)) {
+        Err(pneu_sim::SimError::NonFinite { time_s, state }) => {
+            assert_eq!(time_s, 1.002);
+            assert_eq!(state, plant.state_names()[0]);
+        }
+        other => panic!("expected NonFinite, got {other:?}"),
+    }
+}

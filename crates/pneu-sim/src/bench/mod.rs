@@ -21,7 +21,7 @@ use pneu_core::CylinderParams;
 use pneu_core::spring::SpringParams;
 use serde::{Deserialize, Serialize};
 
-use crate::SimError;
+use crate::error::SimError;
 use crate::error::within;
 use crate::files::{parse, read_text, stem_name, to_toml_text};
 use crate::plant::chamber::{GasParams, Thermal};

@@ -6,9 +6,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::SimError;
 use crate::bench::controller::{BacksteppingSpec, PidSpringSpec, PredictiveSpec};
 use crate::bench::{Bench, ControllerSpec, CylinderSpec, GasSpec, PlantModel, SupplySpec};
+use crate::error::SimError;
 use crate::plant::chamber::Thermal;
 use crate::plant::friction::{Friction, FrictionParams};
 use crate::plant::load::LoadKind;
@@ -60,7 +60,7 @@ impl NewBench {
                     ..BacksteppingSpec::default()
                 }),
                 ValveSpec::Servovalves(ServovalveSpec::default()),
-                crate::catalogue::realistic_sensors(),
+                realistic_sensors(),
             ),
             ValveChoice::OnOff => (
                 ControllerSpec::Predictive(PredictiveSpec { control_period_s: 0.5e-3, ..PredictiveSpec::default() }),
@@ -85,7 +85,7 @@ impl NewBench {
                     leakage_area_m2: 5e-9,
                     ..ServovalveSpec::default()
                 }),
-                crate::catalogue::realistic_sensors(),
+                realistic_sensors(),
             ),
         };
         let imposed = !matches!(self.valve, ValveChoice::Servovalves);
@@ -143,4 +143,11 @@ impl NewBench {
         b.instantiate()?;
         Ok(b)
     }
+}
+
+/// The realistic \[Abry16\] sensors (a new bench's), read from the shipped bench's file.
+fn realistic_sensors() -> SensorParams {
+    let text = crate::shipped::bench_text("abry16_realistic").unwrap_or_default();
+    crate::files::parse::<Bench>(text, std::path::Path::new("abry16_realistic.toml"))
+        .map_or(SensorParams::exact(), |b| b.sensors)
 }

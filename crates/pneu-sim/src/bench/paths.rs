@@ -5,7 +5,7 @@
 use serde::Deserialize;
 
 use super::Bench;
-use crate::SimError;
+use crate::error::SimError;
 
 fn unknown(path: &str, table: &toml::Table) -> SimError {
     SimError::Unknown { kind: "bench parameter", name: path.to_string(), known: numeric_paths(table, "") }
@@ -85,7 +85,8 @@ mod tests {
 
     #[test]
     fn paths_read_and_write_the_bench_file_names() {
-        let b = crate::catalogue::bench("abry16_realistic").unwrap();
+        let text = crate::shipped::bench_text("abry16_realistic").unwrap();
+        let b = crate::bench::Bench::from_toml(text, std::path::Path::new("abry16_realistic.toml")).unwrap();
         assert_eq!(b.value("friction.coulomb_n").unwrap(), 40.0);
         assert_eq!(b.value("sensors.pressure_offset_pa.1").unwrap(), -300.0);
         let dv = ["friction.coulomb_n", "cylinder.dead_volume_p_m3", "cylinder.dead_volume_n_m3"];

@@ -14,8 +14,8 @@
 
 use serde::Serialize;
 
-use crate::SimError;
 use crate::bench::{Bench, Geometry, PlantModel};
+use crate::error::SimError;
 use crate::plant::chamber::Thermal;
 use crate::plant::load::LoadKind;
 use crate::plant::valves::ValveSpec;

@@ -4,8 +4,8 @@
 
 use serde::Serialize;
 
-use crate::SimError;
 use crate::bench::{Bench, Geometry};
+use crate::error::SimError;
 
 /// The reachable stiffness at one position.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

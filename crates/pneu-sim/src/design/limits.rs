@@ -21,9 +21,8 @@
 use pneu_core::control::min_damping;
 use serde::Serialize;
 
-use crate::SimError;
 use crate::bench::Bench;
-use crate::bench::controller::ControllerSpec;
+use crate::error::SimError;
 use crate::integrate::{System, rk4_step};
 
 /// (L2) at one position.
@@ -96,7 +95,7 @@ pub fn static_limits(bench: &Bench, positions_m: &[f64]) -> Result<StaticLimits,
     }
     let rest = bench.initial_pressures();
     let valves = bench.valves.build(&s).map_err(crate::error::within("valves"))?;
-    let cap = controller_max_flow(&bench.controller);
+    let cap = bench.controller.unit().max_flow_kg_s();
     let lim = |q: f64| q.min(cap);
     let [(fp, ep), (fn_, en)] = valves.max_flows(rest, s.temperature_k);
     let max_flow = [(lim(fp), lim(ep)), (lim(fn_), lim(en))];
@@ -114,11 +113,6 @@ pub fn static_limits(bench: &Bench, positions_m: &[f64]) -> Result<StaticLimits,
         mass_kg: bench.cylinder.moving_mass_kg,
         viscous_n_s_per_m: bench.friction.viscous_n_s_per_m(),
     })
-}
-
-/// The controller's own per-chamber flow limit (kg/s); infinite for controllers without one.
-pub(crate) fn controller_max_flow(c: &ControllerSpec) -> f64 {
-    c.unit().max_flow_kg_s()
 }
 
 /// (L5)'s `g`: the peak of `|dFp/dt|` (1/s) per newton of an external-force step, on the

@@ -46,9 +46,9 @@
 use nalgebra::{DMatrix, DVector};
 use pneu_core::control::{Command, CommandKind, Controller, Reference, References};
 
-use crate::SimError;
 use crate::bench::controller::ControllerVisitor;
 use crate::bench::{Bench, BuiltPlant};
+use crate::error::SimError;
 use crate::plant::SimPlant;
 use crate::plant::friction::Friction;
 use crate::plant::load::LoadDrive;

@@ -24,8 +24,8 @@ use serde::Serialize;
 use super::limits::{StaticLimits, static_limits};
 use super::linear::{DryFriction, LinearOptions, Linearisation, linearise};
 use super::probe::{PROBE_STEP_S, Probe};
-use crate::SimError;
 use crate::bench::Bench;
+use crate::error::SimError;
 use crate::verdict::{Verdict, noise_floor_m};
 
 /// Bisections of the simulated boundary between two grid points: 5 narrow a 26 % grid step

@@ -2,8 +2,8 @@
 //! step arrives at [`PROBE_STEP_S`], and the run goes on long enough for a
 //! [`crate::verdict`] and a static stiffness measurement.
 
-use crate::SimError;
 use crate::bench::Bench;
+use crate::error::SimError;
 use crate::run::{RunOptions, run};
 use crate::scenario::{ForceStep, Scenario};
 use crate::verdict::{Verdict, oscillation};

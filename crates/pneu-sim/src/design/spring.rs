@@ -18,8 +18,8 @@
 use pneu_core::spring::Spring;
 use serde::Serialize;
 
-use crate::SimError;
 use crate::bench::Bench;
+use crate::error::SimError;
 use crate::plant::valves::ValveSpec;
 
 /// (R1) at one equilibrium.

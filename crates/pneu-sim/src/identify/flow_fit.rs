@@ -19,7 +19,7 @@ use std::path::Path;
 
 use pneu_core::flow::FlowTable;
 
-use crate::SimError;
+use crate::error::SimError;
 
 /// Fewest voltages a pressure row needs.
 pub const MIN_VOLTAGES: usize = 4;

@@ -21,8 +21,8 @@
 use nalgebra::DMatrix;
 
 use super::log::Samples;
-use crate::SimError;
 use crate::bench::Bench;
+use crate::error::SimError;
 
 /// Default half-width (s) of the Savitzky-Golay window: 10 ms, eleven samples at 500 Hz.
 pub const HALF_WINDOW_S: f64 = 0.010;

@@ -18,7 +18,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use crate::SimError;
+use crate::error::SimError;
 
 /// A gap is a time step larger than this many median steps.
 pub const GAP_FACTOR: f64 = 2.5;

@@ -17,8 +17,8 @@
 //! On an imposed-motion bench (on/off valves moved by hand), the motion holds for the valve
 //! pulses and then reciprocates with the valves closed.
 
-use crate::SimError;
 use crate::bench::Bench;
+use crate::error::SimError;
 use crate::plant::valves::ValveSpec;
 use crate::scenario::{ForceStep, Move, OpenLoop, PositionProfile, Scenario};
 

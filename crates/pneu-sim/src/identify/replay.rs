@@ -19,8 +19,8 @@
 use pneu_core::control::{Command, CommandKind};
 
 use super::log::{Log, Samples};
-use crate::SimError;
 use crate::bench::Bench;
+use crate::error::SimError;
 use crate::plant::load::{ForceSource, LoadDrive, MotionSource};
 use crate::plant::sampled::SampledPlant;
 use crate::plant::sensors::SensorParams;

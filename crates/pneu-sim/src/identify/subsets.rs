@@ -11,8 +11,8 @@
 //! | `switching` | on/off valve: dead time and opening time |
 //! | `nozzle` | the valves' discharge coefficient |
 
-use crate::SimError;
 use crate::bench::Bench;
+use crate::error::SimError;
 use crate::plant::chamber::Thermal;
 use crate::plant::friction::Friction;
 use crate::plant::valves::ValveSpec;

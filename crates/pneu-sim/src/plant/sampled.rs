@@ -1,6 +1,6 @@
 //! The sampled plant: one controller period of any plant, stepped the one way every caller
-//! steps it (the closed loop, [`BatchBench`](crate::batch::BatchBench), log replay and the
-//! linearisation of the design map).
+//! steps it (the closed loop, the batched benches, log replay and the linearisation of the
+//! design map).
 //!
 //! Per controller period `Ts`:
 //! 1. [`SampledPlant::measure`]: the sensors sample the true `(y, v, pP, pN)`;
@@ -15,7 +15,7 @@
 
 use pneu_core::control::Command;
 
-use crate::SimError;
+use crate::error::SimError;
 use crate::integrate::rk4_step;
 use crate::plant::load::LoadDrive;
 use crate::plant::sensors::{Readings, SensorParams, Sensors};
@@ -110,58 +110,5 @@ impl<const N: usize> SampledPlant<N> {
         let held = self.hold(command);
         self.integrate(plant, t_s, held, load)?;
         Ok(held)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::catalogue;
-
-    /// The stepper is the loop's: one period of `advance` equals `n` RK4 steps of the driven
-    /// plant written out by hand, bit for bit, and a dead time delays the command.
-    #[test]
-    fn advance_is_n_rk4_steps_under_the_delayed_command() {
-        let bench = catalogue::bench("zheng16_onoff").expect("shipped bench");
-        let inst = bench.instantiate().expect("builds");
-        let crate::bench::BuiltPlant::Realistic(plant) = inst.plant else { panic!("realistic plant") };
-        let ts = 1e-3;
-        let x0 = plant.rest_state(0.0, inst.initial_pressure_pa, None);
-        let mut s = SampledPlant::new(&plant, x0, SensorParams::exact(), ts, 4);
-        let open = Command::OnOff {
-            p: pneu_core::predictor::ValvePosition::Supply,
-            n: pneu_core::predictor::ValvePosition::Exhaust,
-        };
-        let lag = (plant.dead_time_s() / ts).round() as usize;
-        assert!(lag >= 1, "the on/off bench has a dead time");
-        let mut x = x0;
-        for k in 0..lag + 3 {
-            let held = s.advance(&plant, k as f64 * ts, open, LoadDrive::Force(0.0)).expect("finite");
-            assert_eq!(held == open, k >= lag, "sample {k}");
-            let sys = Driven { plant: &plant, command: held, load: LoadDrive::Force(0.0) };
-            for j in 0..4 {
-                rk4_step(&sys, k as f64 * ts + j as f64 * ts / 4.0, &mut x, ts / 4.0);
-            }
-            assert_eq!(s.x, x);
-        }
-        assert!(s.x != x0, "the open valves moved the plant");
-    }
-
-    #[test]
-    fn a_non_finite_state_names_the_state_and_the_time() {
-        let bench = catalogue::bench("abry16_realistic").expect("shipped bench");
-        let inst = bench.instantiate().expect("builds");
-        let crate::bench::BuiltPlant::Realistic(plant) = inst.plant else { panic!("realistic plant") };
-        let mut x = plant.rest_state(0.0, inst.initial_pressure_pa, None);
-        x[0] = f64::NAN;
-        let mut s = SampledPlant::new(&plant, x, SensorParams::exact(), 2e-3, 2);
-        let idle = plant.idle_command();
-        match s.advance(&plant, 1.0, idle, LoadDrive::Force(0.0)) {
-            Err(SimError::NonFinite { time_s, state }) => {
-                assert_eq!(time_s, 1.002);
-                assert_eq!(state, plant.state_names()[0]);
-            }
-            other => panic!("expected NonFinite, got {other:?}"),
-        }
     }
 }

@@ -92,8 +92,8 @@ impl Trace {
     }
 
     /// A column by name; an unknown name is an error that lists the known ones.
-    pub fn col(&self, name: &str) -> Result<&[f64], crate::SimError> {
-        self.column(name).ok_or_else(|| crate::SimError::Unknown {
+    pub fn col(&self, name: &str) -> Result<&[f64], crate::error::SimError> {
+        self.column(name).ok_or_else(|| crate::error::SimError::Unknown {
             kind: "signal",
             name: name.to_string(),
             known: self.signals.iter().map(|s| s.name.to_string()).collect(),
@@ -105,19 +105,24 @@ impl Trace {
         self.columns.iter().map(Vec::as_slice).collect()
     }
 
-    /// A trace from named columns read back (a pickle, a file): every name must be a signal
-    /// a run records ([`crate::run::signals::known`]) and every column as long as `time_s`.
-    pub fn from_columns(time_s: Vec<f64>, columns: Vec<(String, Vec<f64>)>) -> Result<Trace, crate::SimError> {
+    /// A trace from named columns read back (a pickle, a file): `known` gives each name's
+    /// signal (the run's list of what it records, `run::signals::known`; a name it does not
+    /// know is an error), and every column must be as long as `time_s`.
+    pub fn from_columns(
+        time_s: Vec<f64>,
+        columns: Vec<(String, Vec<f64>)>,
+        known: impl Fn(&str) -> Option<Signal>,
+    ) -> Result<Trace, crate::error::SimError> {
         let mut signals = Vec::with_capacity(columns.len());
         let mut cols = Vec::with_capacity(columns.len());
         for (name, c) in columns {
-            let s = crate::run::signals::known(&name).ok_or_else(|| crate::SimError::Unknown {
+            let s = known(&name).ok_or_else(|| crate::error::SimError::Unknown {
                 kind: "signal",
                 name: name.clone(),
                 known: vec!["the columns pneu records (SimResult.signals)".into()],
             })?;
             if c.len() != time_s.len() {
-                return Err(crate::SimError::Mismatch(format!(
+                return Err(crate::error::SimError::Mismatch(format!(
                     "trace column {name:?} has {} rows, time_s has {}",
                     c.len(),
                     time_s.len()

@@ -10,9 +10,9 @@ pub mod signals;
 
 use pneu_core::control::{Controller, Reference, References, SpringCommand};
 
-use crate::SimError;
 use crate::bench::controller::ControllerVisitor;
 use crate::bench::{Bench, BuiltPlant, Instance};
+use crate::error::SimError;
 use crate::plant::SimPlant;
 use crate::plant::load::{LoadDrive, MotionSource};
 use crate::plant::sampled::SampledPlant;

@@ -122,6 +122,14 @@ pub fn columns(kind: CommandKind, terms: &'static [&'static str]) -> Vec<Signal>
     v
 }
 
+/// A trace read back from named columns (a pickle, a file), each name resolved by [`known`].
+pub fn trace_from_columns(
+    time_s: Vec<f64>,
+    columns: Vec<(String, Vec<f64>)>,
+) -> Result<crate::record::Trace, crate::error::SimError> {
+    crate::record::Trace::from_columns(time_s, columns, known)
+}
+
 /// Every signal a run can record, with its group: the fixed columns, every command kind's
 /// columns and every controller's terms. A name is in at most one place, so a signal read
 /// back from a file or a pickle gets the same group it was written with.

@@ -8,9 +8,9 @@
 //!   `[Patm, Psupply]` at the reference position;
 //! - a position reference or an imposed motion at or beyond the stroke ends.
 
-use crate::SimError;
 use crate::bench::controller::ReferenceKind;
 use crate::bench::{Bench, Geometry};
+use crate::error::SimError;
 use crate::plant::load::LoadKind;
 use crate::scenario::Scenario;
 

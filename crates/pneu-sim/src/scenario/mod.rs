@@ -12,7 +12,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::SimError;
+use crate::error::SimError;
 
 pub use fault::{Chamber, FaultEvent, FaultKind, SensorSignal};
 pub use profile::{Move, PositionProfile};

@@ -1,5 +1,6 @@
 //! The worked example of `docs/extending.md`: a controller kind in one file, registered by one
-//! entry of `controllers!` (compiled in test builds only).
+//! entry of `controllers!` (compiled in test builds only; `src/tests/extending.rs` runs it
+//! from a bench file).
 //!
 //! The controller holds both chamber pressures at a target `p*` with a proportional mass
 //! flow per chamber, `qm_i = g (p* - p_i)` (kg/s), clamped to `±qmax`, on ideal flow sources.
@@ -11,7 +12,7 @@ use pneu_core::control::{Command, CommandKind, Control, Controller, Fault, Measu
 use serde::{Deserialize, Serialize};
 
 use super::{Built, Capabilities, Context, ControllerUnit, ReferenceKind, mismatch};
-use crate::SimError;
+use crate::error::SimError;
 use crate::error::within;
 use crate::plant::valves::{ValveSpec, Valves};
 
@@ -95,51 +96,5 @@ impl ControllerUnit for ExampleSpec {
             Valves::Ideal(_) => Ok(Built::Example(ProportionalFlow { spec: *self })),
             v => Err(mismatch("example", "ideal flow sources", v)),
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use std::path::Path;
-
-    use crate::bench::Bench;
-    use crate::scenario::Scenario;
-
-    /// The example kind from a bench file: both chambers settle to `p*` as the first-order lag
-    /// of the module doc, the trace carries its terms, and bad input names its field.
-    #[test]
-    fn the_example_kind_runs_from_a_bench_file() {
-        let bench = r#"
-            extends = "abry16_ideal"
-            plant_model = "realistic"
-            [controller]
-            kind = "example"
-            target_pressure_pa = 5e5
-        "#;
-        let b = Bench::from_toml(bench, Path::new("example.toml")).expect("the example bench builds");
-        let sc = Scenario::from_toml("duration_s = 2.0", Path::new("hold.toml")).expect("scenario");
-        let run = crate::run(&b, &sc, &crate::RunOptions::default()).expect("runs");
-        let tr = &run.trace;
-        let last = |name: &str| *tr.column(name).expect(name).last().expect("samples");
-        // tau = V/(k r T g): V = 2e-5 + 7.238e-3 * 0.025 m³ at mid-stroke, k r T = 1.2*287*293,
-        // g = 1e-8, so tau = 0.19 s; 2 s are ten of them and the 1e5 Pa step has fallen to
-        // about 5 Pa. 500 Pa allows the lag to be twice as slow as this estimate (heat
-        // exchange and the motion of the piston are left out of it).
-        for p in ["pressure_p_pa", "pressure_n_pa"] {
-            assert!((last(p) - 5e5).abs() < 500.0, "{p} = {}", last(p));
-        }
-        // after one time constant the error is near e^-1 of the step (0.2 - 0.55 of it)
-        let k = tr.time_s.partition_point(|&t| t < 0.19);
-        let e = tr.column("pressure_error_p_pa").expect("term")[k];
-        assert!(e > 0.2e5 && e < 0.55e5, "error after one tau: {e} Pa");
-        assert_eq!(crate::run::signals::known("pressure_error_p_pa").map(|s| s.group), Some("controller"));
-        // refused at construction, naming the field and the bound
-        let bad = bench.replace("target_pressure_pa = 5e5", "gain_kg_s_per_pa = -1.0");
-        let e = Bench::from_toml(&bad, Path::new("bad.toml")).unwrap_err().to_string();
-        assert!(e.contains("gain_kg_s_per_pa") && e.contains("> 0"), "{e}");
-        // and on valves it cannot drive
-        let onoff = "extends = \"zheng16_onoff\"\n[controller]\nkind = \"example\"\n";
-        let e = Bench::from_toml(onoff, Path::new("onoff.toml")).unwrap_err().to_string();
-        assert!(e.contains("controller example needs ideal flow sources"), "{e}");
     }
 }

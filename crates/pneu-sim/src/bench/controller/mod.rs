@@ -22,7 +22,7 @@ use pneu_core::control::{
 use pneu_core::spring::SpringParams;
 use serde::{Deserialize, Serialize};
 
-use crate::SimError;
+use crate::error::SimError;
 use crate::plant::valves::{ValveSpec, Valves};
 
 /// What references a controller follows.

@@ -7,7 +7,7 @@ use pneu_core::thermal::ChamberThermal;
 use serde::{Deserialize, Serialize};
 
 use super::{Built, Capabilities, Context, ControllerUnit, ReferenceKind, mismatch};
-use crate::SimError;
+use crate::error::SimError;
 use crate::error::within;
 use crate::plant::valves::{ValveSpec, Valves};
 

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::table::{TableSource, table};
 use super::{Built, Capabilities, Context, ControllerUnit, ModelOverrides, ReferenceKind, mismatch, model_of};
-use crate::SimError;
+use crate::error::SimError;
 use crate::error::within;
 use crate::plant::valves::{ValveSpec, Valves};
 

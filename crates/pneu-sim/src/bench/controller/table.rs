@@ -3,7 +3,7 @@
 use pneu_core::flow::{FlowTable, default_table};
 use serde::{Deserialize, Serialize};
 
-use crate::SimError;
+use crate::error::SimError;
 use crate::plant::valves::Valves;
 
 /// Where a servo controller's flow table comes from: `table = "characterised"`, `"default"`,

@@ -225,7 +225,7 @@ impl Valves {
     }
 
     /// Rates of the valve states under `cmd` into `ds` (zero for a command of another kind,
-    /// which [`crate::bench`] refuses before a run).
+    /// which the bench refuses when it is built).
     #[inline]
     pub fn rates(&self, s: &[f64; 4], cmd: &Command<f64>, ds: &mut [f64; 4]) {
         *ds = [0.0; 4];
