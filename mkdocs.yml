@@ -24,6 +24,7 @@ nav:
   - Studies and batched benches: scale.md
   - Firmware: firmware.md
   - Benchmarks: benchmarks.md
+  - Extending pneu: extending.md
   - Python API: api.md
 markdown_extensions:
   - admonition

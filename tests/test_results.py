@@ -28,6 +28,23 @@ def test_sim_result_labels_units_pandas_and_plot(tmp_path):
     assert (tmp_path / "r.csv").read_text().startswith("time_s,")
 
 
+def test_save_picks_the_output_format_by_extension(tmp_path):
+    pd = pytest.importorskip("pandas")
+    r = pneu.simulate("abry16_test2")
+    r.save(tmp_path / "r.jsonl", every=50)
+    back = pd.read_json(tmp_path / "r.jsonl", lines=True, precise_float=True)
+    # every 50th sample, each value read back bit for bit (Rust writes the shortest
+    # round-trip decimal; pandas parses it exactly with precise_float)
+    assert len(back) == len(range(0, len(r), 50))
+    assert np.array_equal(back["position_m"].to_numpy(), r["position_m"][::50])
+    assert np.array_equal(back["time_s"].to_numpy(), r.time_s[::50])
+    r.save(tmp_path / "r.txt", format="csv")
+    assert (tmp_path / "r.txt").read_text().startswith("time_s,")
+    with pytest.raises(ValueError, match="output format .*parquet.*csv, mcap, jsonl"):
+        r.save(tmp_path / "r.parquet")
+    assert not (tmp_path / "r.parquet").exists()
+
+
 def test_sim_result_is_python_control_like_pickles_and_iterates():
     import pickle
 

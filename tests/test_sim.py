@@ -43,7 +43,7 @@ def test_mcap_reads_back_with_the_official_reader(tmp_path):
     _, traces = pneu.run_scenario("zheng16_pid")
     label, tr = traces[0]
     path = tmp_path / "pid.mcap"
-    tr.save_mcap(path)
+    tr.save(path, "mcap")
     a = tr.arrays()
     with open(path, "rb") as f:
         reader = make_reader(f)

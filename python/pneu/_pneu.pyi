@@ -72,12 +72,13 @@ class Trace:
     @staticmethod
     def from_columns(time_s: list[float], columns: list[tuple[str, list[float]]]) -> Trace:
         """A trace from named columns read back (a pickle); each name a signal pneu records."""
-    def save_mcap(self, path: str | os.PathLike[str], metadata: dict[str, str] | None = None, every: int = 1) -> None:
-        """Write as MCAP (JSON messages, one channel per group, ns times, zstd chunks, a
-        ``pneu`` metadata record with the version, the units and ``metadata``), every
-        ``every``-th row, atomically."""
-    def save_csv(self, path: str | os.PathLike[str], every: int = 1) -> None:
-        """Write as CSV, atomically."""
+    def save(
+        self, path: str | os.PathLike[str], format: str, metadata: dict[str, str] | None = None, every: int = 1
+    ) -> None:
+        """Write in output format ``format`` (``csv``; ``mcap``: JSON messages, one channel
+        per group, ns times, zstd chunks, a ``pneu`` metadata record with the version, the
+        units and ``metadata``; ``jsonl``: one JSON object per row), every ``every``-th row,
+        atomically. An unknown format is a ``ValueError`` that lists the formats."""
 
 def unit_of(name: str) -> str:
     """The unit a signal name's suffix declares (``position_m`` -> ``m``), or ``""``."""

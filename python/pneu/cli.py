@@ -128,7 +128,7 @@ def _reproduce(args: argparse.Namespace) -> int:
             meta = {"scenario": _pneu.scenario_toml(s["scenario"]["name"]), "entry": name}
             if label in benches:
                 meta["bench"] = _pneu.bench_toml(benches[label])
-            tr.save_mcap(out / "mcap" / f"{label}.mcap", meta, _every(tr, args.log_rate))
+            tr.save(out / "mcap" / f"{label}.mcap", "mcap", meta, _every(tr, args.log_rate))
         if plots:
             from pneu import figures
 

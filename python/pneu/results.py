@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, Iterator, Union
 
 import numpy as np
@@ -173,15 +174,25 @@ class SimResult:
             ax[0].set_title(self.label)
         return ax
 
+    def save(
+        self, path: PathLike, metadata: dict[str, str] | None = None, every: int = 1, format: str | None = None
+    ) -> None:
+        """Write the run to ``path`` (atomically) in ``format``: ``"csv"``, ``"mcap"`` or
+        ``"jsonl"`` (JSON Lines), by default the file's extension. ``metadata`` (e.g. the bench
+        and scenario as TOML) goes where the format has room for it (MCAP's ``pneu`` record);
+        ``every`` keeps every n-th sample. An unknown format is a ``ValueError`` listing them."""
+        fmt = format if format is not None else Path(path).suffix.lstrip(".").lower()
+        self.trace.save(os.fspath(path), fmt, metadata, every)
+
     def save_mcap(self, path: PathLike, metadata: dict[str, str] | None = None, every: int = 1) -> None:
         """Write the run as MCAP (atomically, zstd chunks); ``metadata`` (e.g. the bench and
         scenario as TOML) goes into its ``pneu`` metadata record beside the version and units;
         ``every`` keeps every n-th sample."""
-        self.trace.save_mcap(os.fspath(path), metadata, every)
+        self.save(path, metadata, every, format="mcap")
 
     def save_csv(self, path: PathLike, every: int = 1) -> None:
         """Write the run as CSV (atomically), every ``every``-th sample."""
-        self.trace.save_csv(os.fspath(path), every)
+        self.save(path, None, every, format="csv")
 
 
 def _restore(label: str, report: dict[str, Any], time_s: np.ndarray, cols: list[tuple[str, np.ndarray]]) -> SimResult:

@@ -9,8 +9,6 @@ use pneu_sim::bench::Bench;
 use pneu_sim::bench::new::{NewBench, ValveChoice};
 use pneu_sim::design::map::MapOptions;
 use pneu_sim::design::sizing::{Catalogue, Spec};
-use pneu_sim::record::csv::save_columns_csv;
-use pneu_sim::record::mcap::save_columns_mcap;
 use pneu_sim::record::{Signal, Trace};
 use pneu_sim::report::{Report, RunReport};
 use pneu_sim::scenario::Scenario;
@@ -102,26 +100,26 @@ impl PyTrace {
     fn __len__(&self, py: Python<'_>) -> usize {
         self.time.bind(py).len()
     }
-    /// Writes the trace as MCAP (atomically), `metadata` (e.g. `bench`, `scenario` TOML)
-    /// added to its `pneu` metadata record.
-    /// `every` keeps every n-th row (decimated logs).
-    #[pyo3(signature = (path, metadata = None, every = 1))]
-    fn save_mcap(
+    /// Writes the trace to `path` in output format `format` (`pneu_sim::record::WRITERS`:
+    /// csv, mcap, jsonl), atomically; `metadata` (e.g. `bench`, `scenario` TOML) goes where
+    /// the format has room for it (MCAP's `pneu` record); `every` keeps every n-th row.
+    #[pyo3(signature = (path, format, metadata = None, every = 1))]
+    fn save(
         &self,
         py: Python<'_>,
         path: std::path::PathBuf,
+        format: &str,
         metadata: Option<std::collections::BTreeMap<String, String>>,
         every: usize,
     ) -> PyResult<()> {
+        let writer = pneu_sim::record::writer(format).map_err(error::sim)?;
         let signals = &self.signals;
-        let meta = metadata.unwrap_or_default();
-        self.with_rows(py, every, |t, c| save_columns_mcap(t, signals, c, &meta, &path))?.map_err(error::io)
-    }
-    /// Writes the trace as CSV (atomically), every `every`-th row.
-    #[pyo3(signature = (path, every = 1))]
-    fn save_csv(&self, py: Python<'_>, path: std::path::PathBuf, every: usize) -> PyResult<()> {
-        let signals = &self.signals;
-        self.with_rows(py, every, |t, c| save_columns_csv(t, signals, c, &path))?.map_err(error::io)
+        let metadata = metadata.unwrap_or_default();
+        self.with_rows(py, every, |time_s, columns| {
+            let cols = pneu_sim::record::Columns { time_s, signals, columns, metadata: &metadata };
+            pneu_sim::record::save(writer, &cols, &path)
+        })?
+        .map_err(error::io)
     }
 }
 

@@ -57,7 +57,7 @@ fn a_pneu_mcap_log_reads_as_its_measured_signals() {
     let r = run(&b, &sc, &RunOptions::default()).unwrap();
     let dir = tempdir();
     let path = dir.join("run.mcap");
-    pneu_sim::record::mcap::save_mcap(&r.trace, &path).unwrap();
+    pneu_sim::record::save_trace(&pneu_sim::record::mcap::Mcap, &r.trace, &path).unwrap();
     let log = Log::read(&path, &ColumnMap::identity(), 1e5).unwrap();
     assert!(log.issues.is_empty(), "{:?}", log.issues);
     // the measured position, not the true one, and the times, to the nanosecond of MCAP

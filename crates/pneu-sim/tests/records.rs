@@ -8,8 +8,9 @@ mod common;
 use common::{bench, scenario};
 use pneu_sim::SimError;
 use pneu_sim::bench::Bench;
-use pneu_sim::record::csv::save_csv;
-use pneu_sim::record::mcap::{save_mcap, to_mcap};
+use pneu_sim::record::csv::Csv;
+use pneu_sim::record::mcap::{Mcap, to_mcap};
+use pneu_sim::record::save_trace;
 
 #[test]
 fn benches_round_trip_through_toml() {
@@ -65,8 +66,8 @@ fn mcap_and_csv_logs_read_back() {
     assert_eq!(n, tr.len() * topics.len());
     let dir = std::env::temp_dir().join(format!("pneu-rec-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    save_mcap(&tr, &dir.join("run.mcap")).unwrap();
-    save_csv(&tr, &dir.join("run.csv")).unwrap();
+    save_trace(&Mcap, &tr, &dir.join("run.mcap")).unwrap();
+    save_trace(&Csv, &tr, &dir.join("run.csv")).unwrap();
     let csv = std::fs::read_to_string(dir.join("run.csv")).unwrap();
     assert_eq!(csv.lines().count(), tr.len() + 1);
     assert!(csv.starts_with("time_s,position_m,"));

@@ -5,11 +5,9 @@
 //! signal's unit as JSON, and what the caller adds: the bench and scenario as TOML).
 //! Foxglove's Plot panel shows e.g. `/state.position_m`.
 
+use super::{Columns, Signal, Trace, TraceWriter};
 use std::collections::BTreeMap;
 use std::io::Cursor;
-use std::path::Path;
-
-use super::{Signal, Trace, write_atomic};
 
 /// The zstd level of the chunks. Measured on `pneu reproduce`'s logs (300 MB of JSON
 /// uncompressed): the crate's defaults (level 3, message indexes) give 72 MB; level 9 with
@@ -36,6 +34,22 @@ impl std::error::Error for McapError {}
 
 fn err(e: impl std::fmt::Display) -> McapError {
     McapError(e.to_string())
+}
+
+/// The MCAP format (`.mcap`), with the metadata in the `pneu` metadata record.
+#[derive(Debug, Clone, Copy)]
+pub struct Mcap;
+
+impl TraceWriter for Mcap {
+    fn name(&self) -> &'static str {
+        "mcap"
+    }
+
+    fn write(&self, cols: &Columns<'_>, out: &mut dyn std::io::Write) -> std::io::Result<()> {
+        let bytes = columns_to_mcap(cols.time_s, cols.signals, cols.columns, cols.metadata)
+            .map_err(|e| std::io::Error::other(e.to_string()))?;
+        out.write_all(&bytes)
+    }
 }
 
 /// Serialises `trace` to MCAP bytes (metadata: the version and units only).
@@ -120,22 +134,4 @@ pub fn columns_to_mcap(
     }
     w.finish().map_err(err)?;
     Ok(w.into_inner().into_inner())
-}
-
-/// Writes `trace` as MCAP to `path`, atomically.
-pub fn save_mcap(trace: &Trace, path: &Path) -> Result<(), McapError> {
-    let bytes = to_mcap(trace)?;
-    write_atomic(path, |out| out.write_all(&bytes)).map_err(err)
-}
-
-/// Writes columns as MCAP to `path`, atomically (see [`columns_to_mcap`]).
-pub fn save_columns_mcap(
-    time_s: &[f64],
-    signals: &[Signal],
-    columns: &[&[f64]],
-    metadata: &BTreeMap<String, String>,
-    path: &Path,
-) -> Result<(), McapError> {
-    let bytes = columns_to_mcap(time_s, signals, columns, metadata)?;
-    write_atomic(path, |out| out.write_all(&bytes)).map_err(err)
 }

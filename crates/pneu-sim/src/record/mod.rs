@@ -1,14 +1,87 @@
-//! Records: the [`Trace`] of a run, and its CSV and MCAP writers (written atomically: a
-//! temporary file, then a rename).
+//! Records: the [`Trace`] of a run, and the output formats it is written in, each a
+//! [`TraceWriter`] in a file of its own (CSV, MCAP, JSON Lines). Every file is written
+//! atomically: a temporary file, then a rename.
+//!
+//! **Adding an output format** is its file (a unit struct implementing [`TraceWriter`]) and
+//! one line in the registration list [`WRITERS`]: [`save`] and the Python `save` then write
+//! it for its file extension.
 
 pub mod csv;
+pub mod jsonl;
 pub mod mcap;
 pub mod trace;
 
 pub use trace::{Signal, Trace};
 
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::Path;
+
+/// The columns of a record, borrowed: what every [`TraceWriter`] writes.
+#[derive(Debug, Clone, Copy)]
+pub struct Columns<'a> {
+    /// Sample times (s).
+    pub time_s: &'a [f64],
+    /// The signals, one per column (name with unit suffix, group).
+    pub signals: &'a [Signal],
+    /// One column per signal, each as long as `time_s` (SI units).
+    pub columns: &'a [&'a [f64]],
+    /// Text to store beside the data where the format has room (the bench and scenario as
+    /// TOML); formats without it leave it out.
+    pub metadata: &'a BTreeMap<String, String>,
+}
+
+impl Columns<'_> {
+    /// Checks that there is one column per signal and each is as long as `time_s`.
+    pub fn check(&self) -> std::io::Result<()> {
+        if self.columns.len() != self.signals.len() || self.columns.iter().any(|c| c.len() != self.time_s.len()) {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "every signal column must be as long as time_s",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// An output format of a trace.
+pub trait TraceWriter: Sync {
+    /// The format's name (`"csv"`), also its file extension.
+    fn name(&self) -> &'static str;
+    /// Writes `cols` to `out` (a buffered file or memory; [`save`] makes it atomic).
+    fn write(&self, cols: &Columns<'_>, out: &mut dyn Write) -> std::io::Result<()>;
+}
+
+// --8<-- [start:writers]
+/// The registration list of output formats.
+pub const WRITERS: &[&dyn TraceWriter] = &[&csv::Csv, &mcap::Mcap, &jsonl::JsonLines];
+// --8<-- [end:writers]
+
+/// The writer of format `name` (a [`TraceWriter::name`]).
+pub fn writer(name: &str) -> Result<&'static dyn TraceWriter, crate::error::SimError> {
+    WRITERS.iter().copied().find(|w| w.name() == name).ok_or_else(|| crate::error::SimError::Unknown {
+        kind: "output format",
+        name: name.to_string(),
+        known: WRITERS.iter().map(|w| w.name().to_string()).collect(),
+    })
+}
+
+/// Writes `cols` to `path` in `format`, atomically ([`write_atomic`]).
+pub fn save(format: &dyn TraceWriter, cols: &Columns<'_>, path: &Path) -> std::io::Result<()> {
+    cols.check()?;
+    write_atomic(path, |w| format.write(cols, w))
+}
+
+/// Writes `trace` to `path` in `format`, atomically, with no metadata.
+pub fn save_trace(format: &dyn TraceWriter, trace: &Trace, path: &Path) -> std::io::Result<()> {
+    let columns = trace.columns();
+    let metadata = BTreeMap::new();
+    save(
+        format,
+        &Columns { time_s: &trace.time_s, signals: trace.signals(), columns: &columns, metadata: &metadata },
+        path,
+    )
+}
 
 /// The marker in the names of temporary files: `.NAME.pneu-tmp.PID` next to `NAME`.
 pub const TMP_MARKER: &str = ".pneu-tmp.";

@@ -5,17 +5,23 @@ use std::path::Path;
 use crate::bench::Bench;
 use crate::scenario::Scenario;
 
-/// The example kind from a bench file: both chambers settle to `p*` as the first-order lag
+/// The page that walks through this example: its blocks are what the tests run.
+const PAGE: &str = include_str!("../../../../docs/extending.md");
+
+/// The first fenced block of language `lang` on the page.
+fn docs_block(lang: &str) -> String {
+    let fence = format!("```{lang}\n");
+    let start = PAGE.find(&fence).map(|i| i + fence.len()).expect("the page has the block");
+    let len = PAGE[start..].find("```").expect("the block ends");
+    PAGE[start..start + len].to_string()
+}
+
+/// The example kind from the bench file `docs/extending.md` shows: both chambers settle to `p*` as the first-order lag
 /// of the module doc, the trace carries its terms, and bad input names its field.
 #[test]
 fn the_example_kind_runs_from_a_bench_file() {
-    let bench = r#"
-        extends = "abry16_ideal"
-        plant_model = "realistic"
-        [controller]
-        kind = "example"
-        target_pressure_pa = 5e5
-    "#;
+    let bench = docs_block("toml");
+    let bench = bench.as_str();
     let b = Bench::from_toml(bench, Path::new("example.toml")).expect("the example bench builds");
     let sc = Scenario::from_toml("duration_s = 2.0", Path::new("hold.toml")).expect("scenario");
     let run = crate::run(&b, &sc, &crate::RunOptions::default()).expect("runs");

@@ -195,10 +195,12 @@ controllers! {
     predictive::PredictiveSpec as Predictive = "predictive" => { Predictive(PredictiveController<f64>) },
     /// \[Zheng16\] PID spring on a proportional valve.
     pid_spring::PidSpringSpec as PidSpring = "pid_spring" => { PidSpring(PidSpring<f64>) },
-    /// The worked example of `docs/extending.md`: a proportional position loop on ideal flow
+    // --8<-- [start:entry]
+    /// The worked example of `docs/extending.md`: a chamber-pressure hold on ideal flow
     /// sources (test builds only).
     #[cfg(test)]
     example::ExampleSpec as Example = "example" => { Example(example::ProportionalFlow) },
+    // --8<-- [end:entry]
 }
 
 /// What building a controller needs from the bench.
