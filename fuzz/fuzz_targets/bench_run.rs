@@ -4,7 +4,7 @@
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 use pneu_sim::bench::controller::ControllerSpec;
-use pneu_sim::plant::valves::ValveSpec;
+use pneu_sim::plant::valves::{ProportionalSpec, ValveSpec};
 use pneu_sim::scenario::{ForceStep, Scenario};
 
 fuzz_target!(|input: (u8, Vec<(u8, f64)>, f64)| {
@@ -19,11 +19,10 @@ fuzz_target!(|input: (u8, Vec<(u8, f64)>, f64)| {
             3 => b.sensors.position_noise_m = v,
             4 => b.initial_pressure_pa = Some([v, v]),
             5 => b.cylinder.stroke_m = v,
-            6 => {
-                if let ValveSpec::Servovalves(s) | ValveSpec::Proportional(s) = &mut b.valves {
-                    s.natural_frequency_hz = v;
-                }
-            }
+            6 => match &mut b.valves {
+                ValveSpec::Servovalves(s) | ValveSpec::Proportional(ProportionalSpec(s)) => s.natural_frequency_hz = v,
+                _ => {}
+            },
             7 => {
                 if let ControllerSpec::Backstepping(s) = &mut b.controller {
                     s.kcl_n_per_m = v;

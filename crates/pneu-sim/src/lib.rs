@@ -29,6 +29,7 @@ pub mod characterise;
 pub mod design;
 mod error;
 pub mod files;
+pub mod fit;
 pub mod identify;
 pub mod integrate;
 pub mod metrics;

@@ -155,7 +155,7 @@ fn boundary(b: &pneu_sim::bench::Bench, factors: &[f64]) -> Vec<Boundary> {
 #[test]
 fn linear_and_simulated_boundaries_agree_on_the_lagged_ideal_plant() {
     let mut b = bench("abry16_ideal");
-    b.valves = ValveSpec::Ideal { time_constant_s: 2e-3 };
+    b.valves = ValveSpec::Ideal(pneu_sim::plant::valves::IdealSpec { time_constant_s: 2e-3 });
     backstepping(&mut b).model.dry_friction_n = Some(0.0);
     for r in boundary(&b, &[1.0, 2.0]) {
         let (lo, hi, sim) =

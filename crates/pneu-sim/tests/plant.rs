@@ -59,7 +59,7 @@ fn end_stop_holds_a_full_force_impact_without_tunnelling() {
 #[test]
 fn leakage_drains_a_closed_chamber_and_the_closed_one_keeps_its_air() {
     let plant = plant(|b| {
-        b.valves = ValveSpec::Ideal { time_constant_s: 0.0 };
+        b.valves = ValveSpec::Ideal(pneu_sim::plant::valves::IdealSpec { time_constant_s: 0.0 });
         b.cylinder.leak_p_to_atmosphere_m2 = 1e-8;
     });
     let x0 = plant.rest_state(0.0, [5e5, 5e5], None);
@@ -72,7 +72,7 @@ fn leakage_drains_a_closed_chamber_and_the_closed_one_keeps_its_air() {
 #[test]
 fn a_heated_closed_chamber_cools_to_the_wall() {
     let plant = plant(|b| {
-        b.valves = ValveSpec::Ideal { time_constant_s: 0.0 };
+        b.valves = ValveSpec::Ideal(pneu_sim::plant::valves::IdealSpec { time_constant_s: 0.0 });
         b.thermal = Thermal::Convective { heat_transfer_w_k: 0.75 };
     });
     let mut x0 = plant.rest_state(0.0, [4e5, 4e5], None);
@@ -91,7 +91,7 @@ fn a_heated_closed_chamber_cools_to_the_wall() {
 fn polytropic_thermal_law_reproduces_the_control_model_pressure_rate() {
     // Thermal::Polytropic must give dp/dt of (1): k*r*T/V*(q - S*p*v/(r*T)) for chamber P
     let plant = plant(|b| {
-        b.valves = ValveSpec::Ideal { time_constant_s: 0.0 };
+        b.valves = ValveSpec::Ideal(pneu_sim::plant::valves::IdealSpec { time_constant_s: 0.0 });
         b.thermal = Thermal::Polytropic { index: 1.2 };
     });
     let mut x = plant.rest_state(0.0, [4e5, 3e5], None);

@@ -312,7 +312,7 @@ impl Bench {
             }
             PlantModel::ControllerModel => {
                 let c = &self.cylinder;
-                if !matches!(self.valves, ValveSpec::Ideal { .. }) || !matches!(controller, Built::Law(_)) {
+                if !matches!(self.valves, ValveSpec::Ideal(_)) || !matches!(controller, Built::Law(_)) {
                     return Err(SimError::Mismatch(
                         "plant_model = \"controller_model\" needs valves of kind \"ideal\" and a backstepping controller".into(),
                     ));

@@ -13,7 +13,7 @@ use crate::plant::chamber::Thermal;
 use crate::plant::friction::{Friction, FrictionParams};
 use crate::plant::load::LoadKind;
 use crate::plant::sensors::{SensorParams, VelocityEstimator};
-use crate::plant::valves::{OnOffSpec, ServovalveSpec, ValveSpec};
+use crate::plant::valves::{OnOffSpec, ProportionalSpec, ServovalveSpec, ValveSpec};
 
 /// The valve family of a new bench; it also picks the controller.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -77,14 +77,14 @@ impl NewBench {
             ),
             ValveChoice::Proportional => (
                 ControllerSpec::PidSpring(PidSpringSpec::default()),
-                ValveSpec::Proportional(ServovalveSpec {
+                ValveSpec::Proportional(ProportionalSpec(ServovalveSpec {
                     supply_area_m2: 2.7e-6,
                     exhaust_area_m2: 2.7e-6,
                     overlap: 0.03,
                     natural_frequency_hz: 150.0,
                     leakage_area_m2: 5e-9,
                     ..ServovalveSpec::default()
-                }),
+                })),
                 realistic_sensors(),
             ),
         };

@@ -18,7 +18,6 @@ use crate::bench::{Bench, Geometry, PlantModel};
 use crate::error::SimError;
 use crate::plant::chamber::Thermal;
 use crate::plant::load::LoadKind;
-use crate::plant::valves::ValveSpec;
 
 /// The largest `h*|λ|` a bench may have: RK4's real-axis bound 2.785, less a small margin.
 pub const RK4_BOUND: f64 = 2.7;
@@ -34,26 +33,15 @@ pub struct Mode {
 
 /// The stiffest linear modes of the bench's plant, stiffest first.
 pub fn modes(b: &Bench, g: &Geometry) -> Vec<Mode> {
-    use std::f64::consts::PI;
     let mut m = Vec::new();
-    if let ValveSpec::Ideal { time_constant_s } = b.valves {
-        if time_constant_s > 0.0 {
-            m.push(Mode { name: "ideal valve lag", rate_per_s: 1.0 / time_constant_s });
-        }
-    }
+    // the valves' own modes (on the controller-model plant: an ideal source's lag)
+    m.extend(b.valves.unit().modes().into_iter().map(|v| Mode { name: v.name, rate_per_s: v.rate_per_s }));
     if b.plant_model == PlantModel::ControllerModel {
         if let LoadKind::Motor { time_constant_s, .. } = b.load {
             m.push(Mode { name: "motor force lag", rate_per_s: 1.0 / time_constant_s });
         }
         m.sort_by(|a, b| b.rate_per_s.total_cmp(&a.rate_per_s));
         return m;
-    }
-    match &b.valves {
-        ValveSpec::Servovalves(v) | ValveSpec::Proportional(v) => {
-            m.push(Mode { name: "valve spool", rate_per_s: 2.0 * PI * v.natural_frequency_hz })
-        }
-        ValveSpec::OnOff(v) => m.push(Mode { name: "on/off valve opening", rate_per_s: 1.0 / v.opening_time_s }),
-        ValveSpec::Ideal { .. } => {}
     }
     let mass = b.cylinder.moving_mass_kg;
     if let LoadKind::Motor { time_constant_s, .. } = b.load {

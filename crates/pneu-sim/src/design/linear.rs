@@ -54,7 +54,6 @@ use crate::plant::friction::Friction;
 use crate::plant::load::LoadDrive;
 use crate::plant::sampled::SampledPlant;
 use crate::plant::sensors::{SensorParams, Sensors};
-use crate::plant::valves::ValveSpec;
 
 /// Where and how to linearise.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -139,10 +138,7 @@ pub fn linearise(
             s.model.dry_friction_n = Some(0.0);
         }
     }
-    match &mut b.valves {
-        ValveSpec::Servovalves(v) | ValveSpec::Proportional(v) => v.overlap = 0.0,
-        ValveSpec::OnOff(_) | ValveSpec::Ideal { .. } => {}
-    }
+    b.valves.unit_mut().linearisable();
     b.sensors = SensorParams { position_resolution_m: 0.0, position_noise_m: 0.0, pressure_noise_pa: 0.0, ..b.sensors };
     let inst = b.instantiate()?;
     let kd0 = b.natural_stiffness(&inst.geometry);

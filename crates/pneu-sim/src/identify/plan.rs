@@ -19,29 +19,16 @@
 
 use crate::bench::Bench;
 use crate::error::SimError;
-use crate::plant::valves::ValveSpec;
 use crate::scenario::{ForceStep, Move, OpenLoop, PositionProfile, Scenario};
 
 /// The command of a pulse that fills P and exhausts N at a fraction `u` of full opening
 /// (negative: the reverse), and the centred command, for the bench's valves.
 fn pulse_and_centre(bench: &Bench, u: f64) -> Result<(Vec<f64>, Vec<f64>), SimError> {
-    Ok(match bench.valves {
-        ValveSpec::Servovalves(v) => {
-            let (u0, d) = (v.neutral_voltage_v, u * v.half_span_v);
-            (vec![u0 + d, u0 - d], vec![u0, u0])
-        }
-        ValveSpec::Proportional(v) => {
-            let (u0, d) = (v.neutral_voltage_v, u * v.half_span_v);
-            (vec![u0 + d], vec![u0])
-        }
-        ValveSpec::OnOff(_) => {
-            let s = u.signum();
-            (vec![s, -s], vec![0.0, 0.0])
-        }
-        ValveSpec::Ideal { .. } => {
-            return Err(SimError::Mismatch("ideal flow sources need no identification plan".into()));
-        }
-    })
+    bench
+        .valves
+        .unit()
+        .pulse(u)
+        .ok_or_else(|| SimError::Mismatch(format!("{} valves need no identification plan", bench.valves.name())))
 }
 
 /// The excitation scenario for `groups` on `bench` (groups as in
@@ -52,7 +39,8 @@ pub fn plan(bench: &Bench, groups: &[&str]) -> Result<Scenario, SimError> {
     let h = g.half_stroke_m;
     let wants = |names: &[&str]| groups.iter().any(|x| names.contains(x));
     let imposed = bench.load.motor().is_none();
-    let on_off = matches!(bench.valves, ValveSpec::OnOff(_));
+    // on/off commands open fully: their pulses are full openings, of two widths
+    let on_off = bench.valves.kind() == pneu_core::control::CommandKind::OnOff;
     let pulses = wants(&["valve", "leakage", "nozzle", "switching", "dead_volumes", "thermal"]);
     let moves = wants(&["friction"]) && !imposed;
     let compression = wants(&["thermal", "dead_volumes"]) && !imposed;

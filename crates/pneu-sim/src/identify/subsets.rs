@@ -15,34 +15,14 @@ use crate::bench::Bench;
 use crate::error::SimError;
 use crate::plant::chamber::Thermal;
 use crate::plant::friction::Friction;
-use crate::plant::valves::ValveSpec;
 
 /// The group names, in the order of the table above.
 pub const SUBSETS: [&str; 7] = ["friction", "dead_volumes", "thermal", "valve", "leakage", "switching", "nozzle"];
 
-/// One fitted parameter: a value written to one or more bench paths.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FitParameter {
-    /// Its name in reports (the first path).
-    pub name: String,
-    /// The bench paths that take its value (two for a shared dead volume).
-    pub paths: Vec<String>,
-    /// The bench's value (SI).
-    pub start: f64,
-    /// Lower physical bound (SI).
-    pub lower: f64,
-    /// Upper physical bound (SI).
-    pub upper: f64,
-}
+pub use crate::fit::FitParameter;
 
 fn par(paths: &[&str], start: f64, lower: f64, upper: f64) -> FitParameter {
-    FitParameter {
-        name: paths[0].to_string(),
-        paths: paths.iter().map(|p| p.to_string()).collect(),
-        start,
-        lower,
-        upper,
-    }
+    FitParameter::new(paths, start, lower, upper)
 }
 
 fn refuse(group: &str, why: String) -> SimError {
@@ -103,38 +83,9 @@ pub fn subset(bench: &Bench, group: &str) -> Result<Vec<FitParameter>, SimError>
                 ));
             }
         },
-        "valve" => match bench.valves {
-            ValveSpec::Servovalves(v) | ValveSpec::Proportional(v) => vec![
-                par(&["valves.supply_area_m2"], v.supply_area_m2, 1e-9, 1e-2),
-                par(&["valves.exhaust_area_m2"], v.exhaust_area_m2, 1e-9, 1e-2),
-                par(&["valves.overlap"], v.overlap, 0.0, 0.9),
-                // (RK4 holds the spool for ω·h below 2.8: kept below 1.9)
-                par(&["valves.natural_frequency_hz"], v.natural_frequency_hz, 1.0, 0.3 / bench.plant_step_s),
-            ],
-            ValveSpec::OnOff(v) => vec![par(&["valves.area_m2"], v.area_m2, 1e-9, 1e-2)],
-            ValveSpec::Ideal { .. } => return Err(refuse(group, "ideal flow sources have no valve parameters".into())),
-        },
-        "leakage" => match bench.valves {
-            ValveSpec::Servovalves(v) | ValveSpec::Proportional(v) => {
-                vec![par(&["valves.leakage_area_m2"], v.leakage_area_m2, 0.0, 1e-4)]
-            }
-            _ => return Err(refuse(group, "only servovalves and proportional valves have a leakage area".into())),
-        },
-        "switching" => match bench.valves {
-            ValveSpec::OnOff(v) => vec![
-                par(&["valves.delay_s"], v.delay_s, 0.0, 1.0),
-                // (RK4 holds the opening's first-order lag for h/τ below 2.8: kept below 0.5)
-                par(&["valves.opening_time_s"], v.opening_time_s, 2.0 * bench.plant_step_s, 1.0),
-            ],
-            _ => return Err(refuse(group, "switching delay and opening time are the on/off valve's".into())),
-        },
-        "nozzle" => match bench.valves {
-            ValveSpec::Servovalves(v) | ValveSpec::Proportional(v) => {
-                vec![par(&["valves.discharge_coefficient"], v.discharge_coefficient, 0.05, 1.0)]
-            }
-            ValveSpec::OnOff(v) => vec![par(&["valves.discharge_coefficient"], v.discharge_coefficient, 0.05, 1.0)],
-            ValveSpec::Ideal { .. } => return Err(refuse(group, "ideal flow sources have no nozzle".into())),
-        },
+        "valve" | "leakage" | "switching" | "nozzle" => {
+            bench.valves.unit().fit_parameters(group, bench.plant_step_s).map_err(|why| refuse(group, why))?
+        }
         other => {
             return Err(SimError::Unknown {
                 kind: "fit group",

@@ -154,11 +154,9 @@ pub fn check(sc: &Scenario, bench: &Bench, g: &Geometry, allow_infeasible: bool)
         notes.push("no spring commands: the valves stay shut".into());
     }
     if !sc.stiffness.is_empty() && !caps.tracks_stiffness {
-        let on = if matches!(bench.valves, crate::plant::valves::ValveSpec::Proportional(_)) {
-            " on one 5/3 valve"
-        } else {
-            ""
-        };
+        // one command for both chambers: one valve drives them in opposition
+        let on =
+            if bench.valves.kind() == pneu_core::control::CommandKind::Proportional { " on one 5/3 valve" } else { "" };
         notes.push(format!(
             "controller {}{on} does not track the Kpneu reference; it is recorded only",
             bench.controller.name()

@@ -46,5 +46,30 @@ fn the_example_kind_runs_from_a_bench_file() {
     // and on valves it cannot drive
     let onoff = "extends = \"zheng16_onoff\"\n[controller]\nkind = \"example\"\n";
     let e = Bench::from_toml(onoff, Path::new("onoff.toml")).unwrap_err().to_string();
-    assert!(e.contains("controller example needs ideal flow sources"), "{e}");
+    assert!(e.contains("controller example needs flow sources"), "{e}");
+}
+
+/// The example valve kind from the page's second bench file: the same pressure hold on flow
+/// sources limited to `qmax`. Away from `p*` the command saturates, so each pressure rises at
+/// the limit's rate `dp/dt = k r T qmax / V` (polytropic law (1) of \[Abry16\]) instead of
+/// the controller's first-order lag.
+#[test]
+fn the_example_valve_limits_the_flow() {
+    let text = PAGE.split("```toml\n").nth(2).and_then(|b| b.split("```").next()).expect("a second toml block");
+    let b = Bench::from_toml(text, Path::new("limited.toml")).expect("the example bench builds");
+    let sc = Scenario::from_toml("duration_s = 0.6", Path::new("hold.toml")).expect("scenario");
+    let tr = crate::run(&b, &sc, &crate::RunOptions::default()).expect("runs").trace;
+    let p = tr.column("pressure_p_pa").expect("pressure");
+    let q = tr.column("valve_flow_p_kg_s").expect("flow");
+    let at = |t: f64| tr.time_s.partition_point(|&x| x < t);
+    // the controller asks 1e-8 * 1e5 Pa = 1e-3 kg/s; the valve passes its 1e-4
+    assert!(q[at(0.1)..at(0.5)].iter().all(|&x| (x - 1e-4).abs() < 1e-12), "the flow is held at qmax");
+    // k r T qmax / V = 1.2 * 287 * 293 * 1e-4 / (2e-5 + 7.238e-3 * 0.025) = 5.02e4 Pa/s; 10 %
+    // allows for the chamber's heat exchange and the piston's small motion
+    let rate = (p[at(0.5)] - p[at(0.1)]) / 0.4;
+    assert!((rate / 5.02e4 - 1.0).abs() < 0.1, "dp/dt = {rate} Pa/s");
+    let e = Bench::from_toml(&text.replace("max_flow_kg_s = 1e-4", "max_flow_kg_s = 0"), Path::new("bad.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("max_flow_kg_s"), "{e}");
 }

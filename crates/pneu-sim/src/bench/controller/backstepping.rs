@@ -82,7 +82,8 @@ impl ControllerUnit for BacksteppingSpec {
         Capabilities {
             reference: ReferenceKind::Position,
             tuning: true,
-            tracks_stiffness: !matches!(valves, ValveSpec::Proportional(_)),
+            // one command for both chambers (one 5/3 valve): the total flow is not free
+            tracks_stiffness: valves.kind() != pneu_core::control::CommandKind::Proportional,
         }
     }
 

@@ -3,7 +3,7 @@
 //! from a bench file).
 //!
 //! The controller holds both chamber pressures at a target `p*` with a proportional mass
-//! flow per chamber, `qm_i = g (p* - p_i)` (kg/s), clamped to `±qmax`, on ideal flow sources.
+//! flow per chamber, `qm_i = g (p* - p_i)` (kg/s), clamped to `±qmax`, on flow sources.
 //! On a closed chamber of volume `V` the polytropic law (1) of \[Abry16\] gives
 //! `dp/dt = k r T qm / V`, so each pressure settles to `p*` as a first-order lag of time
 //! constant `tau = V / (k r T g)`.
@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use super::{Built, Capabilities, Context, ControllerUnit, ReferenceKind, mismatch};
 use crate::error::SimError;
 use crate::error::within;
-use crate::plant::valves::{ValveSpec, Valves};
+use crate::plant::valves::ValveSpec;
 
 /// The core controller: `qm_i = clamp(g (p* - p_i), ±qmax)` per chamber (kg/s).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -92,9 +92,10 @@ impl ControllerUnit for ExampleSpec {
         ] {
             pneu_core::check::positive(field, v).map_err(&ctl)?;
         }
-        match ctx.valves {
-            Valves::Ideal(_) => Ok(Built::Example(ProportionalFlow { spec: *self })),
-            v => Err(mismatch("example", "ideal flow sources", v)),
+        // any valves that take mass-flow commands
+        match ctx.valves.kind() {
+            CommandKind::Flows => Ok(Built::Example(ProportionalFlow { spec: *self })),
+            _ => Err(mismatch("example", "flow sources (valves that take kg/s commands)", ctx.valves)),
         }
     }
 }

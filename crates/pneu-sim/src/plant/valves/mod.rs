@@ -1,22 +1,24 @@
-//! The valves of the plant, one model a file: the servovalve pair ([`servo`]), the on/off
+//! The valves of the plant, one kind a file: the servovalve pair ([`servo`]), the on/off
 //! valve pair ([`onoff`]), the single 5/3 proportional valve ([`proportional`]) and the ideal
-//! flow source ([`ideal`]). Each owns its parameters, its state (up to four numbers), its flows
-//! and its dead time. Adding a valve model touches its file and [`ValveSpec`]/[`Valves`] here.
-
-pub mod ideal;
-pub mod onoff;
-pub mod proportional;
-pub mod servo;
+//! flow source ([`ideal`]). Each file holds the kind's bench-file spec, which implements
+//! [`ValveUnit`] (build, command kind, modes, fit parameters, excitation pulse), and its
+//! validated model, which implements [`ValveModel`] (flows, state rates, dead time, idle
+//! command, supply, largest flows); its state is up to four numbers.
+//!
+//! **Adding a valve kind** is its file and one entry in the registration list (`valves!`
+//! below), which declares the module, the spec, its bench-file name and the model. The plant,
+//! the plant-step check, identification and linearisation ask the traits, never a name
+//! (`docs/extending.md` walks through the test-only `example` kind).
 
 use pneu_core::ParamError;
 use pneu_core::control::{Command, CommandKind};
 use pneu_core::flow::NozzleParams;
 use serde::{Deserialize, Serialize};
 
-pub use ideal::IdealSource;
-pub use onoff::{OnOffSpec, OnOffValve, OnOffValveParams};
-pub use proportional::ProportionalValve;
-pub use servo::{Servovalve, ServovalvePlantParams, ServovalveSpec};
+pub use onoff::OnOffValveParams;
+pub use servo::ServovalvePlantParams;
+
+use crate::fit::FitParameter;
 
 /// The air supply, the atmosphere and the gas, as every valve of a bench sees them.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,204 +58,234 @@ pub struct ValveFlows {
     pub from_supply_kg_s: f64,
 }
 
-/// The valves of a bench, as its file describes them (`kind = "servovalves"`, ...).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum ValveSpec {
+/// A linear mode of a valve (its spool, opening or lag), for the plant-step check.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ValveMode {
+    /// What it is.
+    pub name: &'static str,
+    /// Its rate `|λ|` (1/s).
+    pub rate_per_s: f64,
+}
+
+/// A valve kind of a bench file: the spec of its `[valves]` table, implemented once per kind in
+/// the kind's file.
+pub trait ValveUnit {
+    /// Validates the valves at the bench's supply.
+    fn build(&self, supply: &Supply) -> Result<Valves, ParamError>;
+    /// The command kind these valves take.
+    fn kind(&self) -> CommandKind;
+    /// The valves' own linear modes, for the plant-step check.
+    fn modes(&self) -> Vec<ValveMode> {
+        Vec::new()
+    }
+    /// The valve parameters of identification group `group` (`valve`, `leakage`,
+    /// `switching`, `nozzle`) with their bounds, for a plant step `plant_step_s`; an error
+    /// says why the group is not this kind's.
+    fn fit_parameters(&self, group: &str, plant_step_s: f64) -> Result<Vec<FitParameter>, String>;
+    /// The command values (as the valves take them) of a pulse that fills P and exhausts N
+    /// at a fraction `u` of full opening (negative: the reverse), and of the closed or
+    /// centred valves; `None` for valves an identification plan cannot excite.
+    fn pulse(&self, u: f64) -> Option<(Vec<f64>, Vec<f64>)>;
+    /// Removes what the linearisation leaves out (D6 of the design map: a spool's overlap).
+    fn linearisable(&mut self) {}
+}
+
+/// A validated valve kind of the plant: one per chamber, or one that drives both. Its state
+/// is up to four numbers `s` (spools, openings, lags), integrated with the plant's.
+pub trait ValveModel {
+    /// The command kind it takes.
+    fn kind(&self) -> CommandKind;
+    /// Dead time (s) between a command and the valve's response.
+    fn dead_time_s(&self) -> f64 {
+        0.0
+    }
+    /// The command that keeps the chambers closed (spools centred, valves closed, no flow).
+    fn idle_command(&self) -> Command<f64>;
+    /// The same valves on another supply pressure (Pa absolute), for a supply fault.
+    fn with_supply(&self, pressure_pa: f64) -> Result<Valves, ParamError>;
+    /// The largest steady flows (kg/s, both positive) each chamber's valve can pass at the
+    /// chamber pressures `[pP, pN]` and gas temperature `t_k`: `[(fill P, exhaust P), (fill
+    /// N, exhaust N)]`, fully open, leakage included; infinite for no limit.
+    fn max_flows(&self, p_pa: [f64; 2], t_k: f64) -> [(f64, f64); 2];
+    /// Flows into P and N at pressures `pp`, `pn` and temperatures `tp`, `tn` with the valve
+    /// states `s` under the held command `cmd`.
+    fn flows(&self, s: &[f64; 4], pp: f64, tp: f64, pn: f64, tn: f64, cmd: &Command<f64>) -> (ValveFlows, ValveFlows);
+    /// Rates of the valve states under `cmd` into `ds` (zero for a command of another kind,
+    /// which the bench refuses when it is built).
+    fn rates(&self, s: &[f64; 4], cmd: &Command<f64>, ds: &mut [f64; 4]);
+}
+
+/// The registration list of valve kinds. Each entry is
+/// `module::Spec as Variant = "bench-file name" => module::Model as Variant`, with its doc comment and an
+/// optional `#[cfg(...)]`: it declares the module (the kind's file), re-exports the spec and
+/// the model, and adds a [`ValveSpec`] variant (serde tag `kind = "name"`) and a [`Valves`]
+/// variant. The first rules only put a `cfg(all())` on entries without a `cfg`.
+macro_rules! valves {
+    (@acc [$($done:tt)*]) => { valves!(@emit $($done)*); };
+    (@acc [$($done:tt)*] $(#[doc = $d:literal])* #[cfg($c:meta)]
+        $m:ident::$spec:ident as $variant:ident = $name:literal => $mm:ident::$model:ident as $mv:ident, $($rest:tt)*) => {
+        valves!(@acc [$($done)* {[$($d)*] ($c) $m $spec $variant $name $model $mv}] $($rest)*);
+    };
+    (@acc [$($done:tt)*] $(#[doc = $d:literal])*
+        $m:ident::$spec:ident as $variant:ident = $name:literal => $mm:ident::$model:ident as $mv:ident, $($rest:tt)*) => {
+        valves!(@acc [$($done)* {[$($d)*] (all()) $m $spec $variant $name $model $mv}] $($rest)*);
+    };
+    (@emit $({[$($d:literal)*] ($c:meta) $m:ident $spec:ident $variant:ident $name:literal $model:ident $mv:ident})*) => {
+        $(
+            #[cfg($c)]
+            pub mod $m;
+            #[cfg($c)]
+            pub use $m::{$spec, $model};
+        )*
+
+        /// The valves of a bench, as its file describes them (`kind = "servovalves"`, ...).
+        #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+        #[serde(tag = "kind")]
+        pub enum ValveSpec {
+            $($(#[doc = $d])* #[cfg($c)] #[serde(rename = $name)] $variant($spec),)*
+        }
+
+        impl ValveSpec {
+            /// The name used in bench files.
+            pub fn name(&self) -> &'static str {
+                match self {
+                    $(#[cfg($c)] ValveSpec::$variant(_) => $name,)*
+                }
+            }
+
+            /// The kind's unit.
+            pub fn unit(&self) -> &dyn ValveUnit {
+                match self {
+                    $(#[cfg($c)] ValveSpec::$variant(s) => s,)*
+                }
+            }
+
+            /// The kind's unit, to change.
+            pub fn unit_mut(&mut self) -> &mut dyn ValveUnit {
+                match self {
+                    $(#[cfg($c)] ValveSpec::$variant(s) => s,)*
+                }
+            }
+
+            /// Every registered kind with its defaults, in the list's order.
+            // pushes, not `vec![]`: an entry's `cfg` applies to a statement, not to an element
+            #[allow(clippy::vec_init_then_push)]
+            pub fn defaults() -> Vec<ValveSpec> {
+                let mut v = Vec::new();
+                $(#[cfg($c)] v.push(ValveSpec::$variant(<$spec>::default()));)*
+                v
+            }
+        }
+
+        /// Validated valves of a plant: one variant per registered kind.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub enum Valves {
+            $($(#[doc = $d])* #[cfg($c)] $mv($model),)*
+        }
+
+        impl Valves {
+            /// The name used in bench files (as [`ValveSpec::name`]).
+            pub fn name(&self) -> &'static str {
+                match self {
+                    $(#[cfg($c)] Valves::$mv(_) => $name,)*
+                }
+            }
+
+            /// The kind's model.
+            #[inline]
+            pub fn model(&self) -> &dyn ValveModel {
+                match self {
+                    $(#[cfg($c)] Valves::$mv(v) => v,)*
+                }
+            }
+
+            /// Flows into P and N ([`ValveModel::flows`]), dispatched without a virtual call:
+            /// the plant's derivative calls it at every RK4 stage.
+            #[inline]
+            pub fn flows(
+                &self,
+                s: &[f64; 4],
+                pp: f64,
+                tp: f64,
+                pn: f64,
+                tn: f64,
+                cmd: &Command<f64>,
+            ) -> (ValveFlows, ValveFlows) {
+                match self {
+                    $(#[cfg($c)] Valves::$mv(v) => ValveModel::flows(v, s, pp, tp, pn, tn, cmd),)*
+                }
+            }
+
+            /// Rates of the valve states ([`ValveModel::rates`]), dispatched without a virtual
+            /// call.
+            #[inline]
+            pub fn rates(&self, s: &[f64; 4], cmd: &Command<f64>, ds: &mut [f64; 4]) {
+                match self {
+                    $(#[cfg($c)] Valves::$mv(v) => ValveModel::rates(v, s, cmd, ds),)*
+                }
+            }
+        }
+    };
+    ($($body:tt)*) => { valves!(@acc [] $($body)*); };
+}
+
+valves! {
     /// One proportional servovalve per chamber (\[Abry16\]).
-    Servovalves(ServovalveSpec),
+    servo::ServovalveSpec as Servovalves = "servovalves" => servo::Servovalve as Servo,
     /// One three-position on/off valve per chamber (\[Zheng16\]).
-    OnOff(OnOffSpec),
+    onoff::OnOffSpec as OnOff = "on_off" => onoff::OnOffValve as OnOff,
     /// One 5/3 proportional valve driving both chambers in opposition (\[Zheng16\] PID
     /// baseline): spool `x` feeds P with `x` and N with `-x`.
-    Proportional(ServovalveSpec),
+    proportional::ProportionalSpec as Proportional = "proportional" => proportional::ProportionalValve as Proportional,
     /// Ideal flow sources: the commanded mass flows, exactly (sanity benches), or through a
     /// first-order lag.
-    Ideal {
-        /// Lag time constant (s). Default 0: none.
-        #[serde(default)]
-        time_constant_s: f64,
-    },
+    ideal::IdealSpec as Ideal = "ideal" => ideal::IdealSource as Ideal,
+    // --8<-- [start:entry]
+    /// The worked example of `docs/extending.md`: flow sources limited to a largest flow
+    /// (test builds only).
+    #[cfg(test)]
+    example::LimitedSpec as Limited = "example" => example::LimitedSource as Limited,
+    // --8<-- [end:entry]
 }
 
 impl ValveSpec {
     /// Validates the valves at the bench's supply.
     pub fn build(&self, supply: &Supply) -> Result<Valves, ParamError> {
-        Ok(match self {
-            ValveSpec::Servovalves(v) => Valves::Servo(Servovalve::new(v.plant_params(supply))?),
-            ValveSpec::OnOff(v) => Valves::OnOff(OnOffValve::new(v.plant_params(supply))?),
-            ValveSpec::Proportional(v) => {
-                Valves::Proportional(ProportionalValve::new(Servovalve::new(v.plant_params(supply))?))
-            }
-            ValveSpec::Ideal { time_constant_s } => {
-                pneu_core::check::non_negative("time_constant_s", *time_constant_s)?;
-                Valves::Ideal(IdealSource { time_constant_s: *time_constant_s })
-            }
-        })
+        self.unit().build(supply)
     }
 
     /// The command kind these valves take.
     pub fn kind(&self) -> CommandKind {
-        match self {
-            ValveSpec::Servovalves(_) => CommandKind::Servo,
-            ValveSpec::OnOff(_) => CommandKind::OnOff,
-            ValveSpec::Proportional(_) => CommandKind::Proportional,
-            ValveSpec::Ideal { .. } => CommandKind::Flows,
-        }
+        self.unit().kind()
     }
-
-    /// The name used in bench files.
-    pub fn name(&self) -> &'static str {
-        match self {
-            ValveSpec::Servovalves(_) => "servovalves",
-            ValveSpec::OnOff(_) => "on_off",
-            ValveSpec::Proportional(_) => "proportional",
-            ValveSpec::Ideal { .. } => "ideal",
-        }
-    }
-}
-
-/// Validated valves of a plant.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Valves {
-    /// Two servovalves.
-    Servo(Servovalve),
-    /// Two on/off valves.
-    OnOff(OnOffValve),
-    /// One 5/3 proportional valve.
-    Proportional(ProportionalValve),
-    /// Ideal flow sources.
-    Ideal(IdealSource),
 }
 
 impl Valves {
-    /// The name used in bench files (as [`ValveSpec::name`]).
-    pub fn name(&self) -> &'static str {
-        match self {
-            Valves::Servo(_) => "servovalves",
-            Valves::OnOff(_) => "on_off",
-            Valves::Proportional(_) => "proportional",
-            Valves::Ideal(_) => "ideal",
-        }
-    }
-
     /// The command kind these valves take.
     pub fn kind(&self) -> CommandKind {
-        match self {
-            Valves::Servo(_) => CommandKind::Servo,
-            Valves::OnOff(_) => CommandKind::OnOff,
-            Valves::Proportional(_) => CommandKind::Proportional,
-            Valves::Ideal(_) => CommandKind::Flows,
-        }
+        self.model().kind()
     }
 
     /// Dead time (s) between a command and the valve's response (the on/off valve's delay).
     pub fn dead_time_s(&self) -> f64 {
-        match self {
-            Valves::OnOff(v) => v.params().delay_s,
-            _ => 0.0,
-        }
+        self.model().dead_time_s()
     }
 
     /// The command that keeps the chambers closed: servo spools and the proportional valve
     /// centred, on/off valves closed, zero ideal flows.
     pub fn idle_command(&self) -> Command<f64> {
-        use pneu_core::predictor::ValvePosition;
-        match self {
-            Valves::Servo(v) => {
-                let u0 = v.model().params().neutral_voltage_v;
-                Command::Servo { voltage_p_v: u0, voltage_n_v: u0 }
-            }
-            Valves::OnOff(_) => Command::OnOff { p: ValvePosition::Closed, n: ValvePosition::Closed },
-            Valves::Proportional(v) => {
-                Command::Proportional { voltage_v: v.valve().model().params().neutral_voltage_v }
-            }
-            Valves::Ideal(_) => Command::Flows { qm_p_kg_s: 0.0, qm_n_kg_s: 0.0 },
-        }
+        self.model().idle_command()
     }
 
     /// The same valves on another supply pressure (Pa absolute), for a supply fault.
     pub fn with_supply(&self, pressure_pa: f64) -> Result<Self, ParamError> {
-        Ok(match self {
-            Valves::Servo(v) => Valves::Servo(v.with_supply(pressure_pa)?),
-            Valves::OnOff(v) => Valves::OnOff(v.with_supply(pressure_pa)?),
-            Valves::Proportional(v) => {
-                Valves::Proportional(ProportionalValve::new(v.valve().with_supply(pressure_pa)?))
-            }
-            Valves::Ideal(v) => Valves::Ideal(*v),
-        })
+        self.model().with_supply(pressure_pa)
     }
 
     /// The largest steady flows (kg/s, both positive) each chamber's valve can pass at the
-    /// chamber pressures `[pP, pN]` and gas temperature `t_k`: `[(fill P, exhaust P), (fill N,
-    /// exhaust N)]`, with the spool at full travel or the valve fully open, leakage included.
-    /// Ideal sources have no limit of their own (infinite).
+    /// chamber pressures `[pP, pN]` and gas temperature `t_k` ([`ValveModel::max_flows`]).
     pub fn max_flows(&self, p_pa: [f64; 2], t_k: f64) -> [(f64, f64); 2] {
-        let per = |i: usize| -> (f64, f64) {
-            let p = p_pa[i];
-            match self {
-                Valves::Servo(v) => (v.flows(p, t_k, 1.0).net_kg_s, -v.flows(p, t_k, -1.0).net_kg_s),
-                Valves::Proportional(v) => {
-                    (v.valve().flows(p, t_k, 1.0).net_kg_s, -v.valve().flows(p, t_k, -1.0).net_kg_s)
-                }
-                // openings are fractions of the full area
-                Valves::OnOff(v) => (v.flows(p, t_k, 1.0, 0.0).net_kg_s, -v.flows(p, t_k, 0.0, 1.0).net_kg_s),
-                Valves::Ideal(_) => (f64::INFINITY, f64::INFINITY),
-            }
-        };
-        [per(0), per(1)]
-    }
-
-    /// Flows into P and N at pressures `pp`, `pn` and temperatures `tp`, `tn` with the valve
-    /// states `s` under the command `cmd`.
-    #[inline]
-    pub fn flows(
-        &self,
-        s: &[f64; 4],
-        pp: f64,
-        tp: f64,
-        pn: f64,
-        tn: f64,
-        cmd: &Command<f64>,
-    ) -> (ValveFlows, ValveFlows) {
-        match self {
-            Valves::Servo(v) => (v.flows(pp, tp, s[0]), v.flows(pn, tn, s[2])),
-            Valves::OnOff(v) => (v.flows(pp, tp, s[0], s[1]), v.flows(pn, tn, s[2], s[3])),
-            Valves::Proportional(v) => v.flows(pp, tp, pn, tn, s[0]),
-            Valves::Ideal(v) => v.flows(s, cmd),
-        }
-    }
-
-    /// Rates of the valve states under `cmd` into `ds` (zero for a command of another kind,
-    /// which the bench refuses when it is built).
-    #[inline]
-    pub fn rates(&self, s: &[f64; 4], cmd: &Command<f64>, ds: &mut [f64; 4]) {
-        *ds = [0.0; 4];
-        match (self, cmd) {
-            (Valves::Servo(sv), Command::Servo { voltage_p_v, voltage_n_v }) => {
-                *ds = [
-                    s[1],
-                    sv.spool_acceleration(s[0], s[1], *voltage_p_v),
-                    s[3],
-                    sv.spool_acceleration(s[2], s[3], *voltage_n_v),
-                ];
-            }
-            (Valves::OnOff(ov), Command::OnOff { p, n }) => {
-                let (sa, ea) = ov.opening_rates(s[0], s[1], *p);
-                let (sb, eb) = ov.opening_rates(s[2], s[3], *n);
-                *ds = [sa, ea, sb, eb];
-            }
-            (Valves::Proportional(pv), Command::Proportional { voltage_v }) => {
-                ds[0] = s[1];
-                ds[1] = pv.valve().spool_acceleration(s[0], s[1], *voltage_v);
-            }
-            (Valves::Ideal(iv), _) => {
-                let (a, b) = iv.rates((s[0], s[1]), cmd);
-                ds[0] = a;
-                ds[1] = b;
-            }
-            _ => debug_assert!(false, "command kind checked at bench build"),
-        }
+        self.model().max_flows(p_pa, t_k)
     }
 }
 

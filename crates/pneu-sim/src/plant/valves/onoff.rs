@@ -8,7 +8,10 @@ use pneu_core::flow::{FluxTable, Nozzle, NozzleParams};
 use pneu_core::predictor::ValvePosition;
 use serde::{Deserialize, Serialize};
 
-use super::{Supply, ValveFlows};
+use pneu_core::control::{Command, CommandKind};
+
+use super::{Supply, ValveFlows, ValveMode, ValveModel, ValveUnit, Valves};
+use crate::fit::FitParameter;
 
 /// An on/off valve as a bench describes it; supply, exhaust and gas come from the bench.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -137,5 +140,79 @@ impl OnOffValve {
         let q_e = self.nozzle.mass_flow(av * a_exhaust.clamp(0.0, 1.0), p_pa, self.p.exhaust_pressure_pa);
         let q_e = if q_e > 0.0 { q_e * temp_scale } else { q_e };
         ValveFlows { net_kg_s: q_s - q_e, from_supply_kg_s: q_s }
+    }
+}
+
+impl ValveUnit for OnOffSpec {
+    fn build(&self, supply: &Supply) -> Result<Valves, ParamError> {
+        Ok(Valves::OnOff(OnOffValve::new(self.plant_params(supply))?))
+    }
+
+    fn kind(&self) -> CommandKind {
+        CommandKind::OnOff
+    }
+
+    fn modes(&self) -> Vec<ValveMode> {
+        vec![ValveMode { name: "on/off valve opening", rate_per_s: 1.0 / self.opening_time_s }]
+    }
+
+    fn fit_parameters(&self, group: &str, plant_step_s: f64) -> Result<Vec<FitParameter>, String> {
+        let par = FitParameter::new;
+        Ok(match group {
+            "valve" => vec![par(&["valves.area_m2"], self.area_m2, 1e-9, 1e-2)],
+            "switching" => vec![
+                par(&["valves.delay_s"], self.delay_s, 0.0, 1.0),
+                // (RK4 holds the opening's first-order lag for h/τ below 2.8: kept below 0.5)
+                par(&["valves.opening_time_s"], self.opening_time_s, 2.0 * plant_step_s, 1.0),
+            ],
+            "nozzle" => vec![par(&["valves.discharge_coefficient"], self.discharge_coefficient, 0.05, 1.0)],
+            "leakage" => return Err("only servovalves and proportional valves have a leakage area".into()),
+            _ => Vec::new(),
+        })
+    }
+
+    fn pulse(&self, u: f64) -> Option<(Vec<f64>, Vec<f64>)> {
+        let s = u.signum();
+        Some((vec![s, -s], vec![0.0, 0.0]))
+    }
+}
+
+impl ValveModel for OnOffValve {
+    fn kind(&self) -> CommandKind {
+        CommandKind::OnOff
+    }
+
+    fn dead_time_s(&self) -> f64 {
+        self.p.delay_s
+    }
+
+    fn idle_command(&self) -> Command<f64> {
+        Command::OnOff { p: ValvePosition::Closed, n: ValvePosition::Closed }
+    }
+
+    fn with_supply(&self, pressure_pa: f64) -> Result<Valves, ParamError> {
+        Ok(Valves::OnOff(OnOffValve::with_supply(self, pressure_pa)?))
+    }
+
+    /// Openings are fractions of the full area: fully open to the supply, or to the exhaust.
+    fn max_flows(&self, p_pa: [f64; 2], t_k: f64) -> [(f64, f64); 2] {
+        p_pa.map(|p| (self.flows(p, t_k, 1.0, 0.0).net_kg_s, -self.flows(p, t_k, 0.0, 1.0).net_kg_s))
+    }
+
+    #[inline]
+    fn flows(&self, s: &[f64; 4], pp: f64, tp: f64, pn: f64, tn: f64, _cmd: &Command<f64>) -> (ValveFlows, ValveFlows) {
+        (OnOffValve::flows(self, pp, tp, s[0], s[1]), OnOffValve::flows(self, pn, tn, s[2], s[3]))
+    }
+
+    #[inline]
+    fn rates(&self, s: &[f64; 4], cmd: &Command<f64>, ds: &mut [f64; 4]) {
+        *ds = match cmd {
+            Command::OnOff { p, n } => {
+                let (sa, ea) = self.opening_rates(s[0], s[1], *p);
+                let (sb, eb) = self.opening_rates(s[2], s[3], *n);
+                [sa, ea, sb, eb]
+            }
+            _ => [0.0; 4],
+        };
     }
 }

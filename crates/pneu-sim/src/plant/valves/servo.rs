@@ -8,7 +8,10 @@ use pneu_core::ParamError;
 use pneu_core::flow::{FluxTable, Nozzle, ServovalveModel, ServovalveParams};
 use serde::{Deserialize, Serialize};
 
-use super::{Supply, ValveFlows};
+use pneu_core::control::{Command, CommandKind};
+
+use super::{Supply, ValveFlows, ValveMode, ValveModel, ValveUnit, Valves};
+use crate::fit::FitParameter;
 
 /// A servovalve as a bench describes it: the valve's own properties. The supply, the exhaust
 /// (atmosphere) and the gas come from the bench.
@@ -168,6 +171,91 @@ impl Servovalve {
     /// voltage `u_v`: what a bench characterisation measures.
     pub fn steady_flow(&self, p_pa: f64, u_v: f64) -> f64 {
         self.flows(p_pa, self.model.params().nozzle.temperature_k, self.model.spool_position(u_v)).net_kg_s
+    }
+}
+
+impl ValveUnit for ServovalveSpec {
+    fn build(&self, supply: &Supply) -> Result<Valves, ParamError> {
+        Ok(Valves::Servo(Servovalve::new(self.plant_params(supply))?))
+    }
+
+    fn kind(&self) -> CommandKind {
+        CommandKind::Servo
+    }
+
+    fn modes(&self) -> Vec<ValveMode> {
+        vec![ValveMode { name: "valve spool", rate_per_s: 2.0 * std::f64::consts::PI * self.natural_frequency_hz }]
+    }
+
+    fn fit_parameters(&self, group: &str, plant_step_s: f64) -> Result<Vec<FitParameter>, String> {
+        self.spool_fit_parameters(group, plant_step_s)
+    }
+
+    fn pulse(&self, u: f64) -> Option<(Vec<f64>, Vec<f64>)> {
+        let (u0, d) = (self.neutral_voltage_v, u * self.half_span_v);
+        Some((vec![u0 + d, u0 - d], vec![u0, u0]))
+    }
+
+    fn linearisable(&mut self) {
+        self.overlap = 0.0;
+    }
+}
+
+impl ServovalveSpec {
+    /// The fit parameters of a spool valve (this servovalve, or the 5/3 valve's spool): its
+    /// gain (the areas), overlap and bandwidth, leakage, and nozzle.
+    pub(super) fn spool_fit_parameters(&self, group: &str, plant_step_s: f64) -> Result<Vec<FitParameter>, String> {
+        let par = FitParameter::new;
+        Ok(match group {
+            "valve" => vec![
+                par(&["valves.supply_area_m2"], self.supply_area_m2, 1e-9, 1e-2),
+                par(&["valves.exhaust_area_m2"], self.exhaust_area_m2, 1e-9, 1e-2),
+                par(&["valves.overlap"], self.overlap, 0.0, 0.9),
+                // (RK4 holds the spool for ω·h below 2.8: kept below 1.9)
+                par(&["valves.natural_frequency_hz"], self.natural_frequency_hz, 1.0, 0.3 / plant_step_s),
+            ],
+            "leakage" => vec![par(&["valves.leakage_area_m2"], self.leakage_area_m2, 0.0, 1e-4)],
+            "nozzle" => vec![par(&["valves.discharge_coefficient"], self.discharge_coefficient, 0.05, 1.0)],
+            "switching" => return Err("switching delay and opening time are the on/off valve's".into()),
+            _ => Vec::new(),
+        })
+    }
+}
+
+impl ValveModel for Servovalve {
+    fn kind(&self) -> CommandKind {
+        CommandKind::Servo
+    }
+
+    fn idle_command(&self) -> Command<f64> {
+        let u0 = self.model.params().neutral_voltage_v;
+        Command::Servo { voltage_p_v: u0, voltage_n_v: u0 }
+    }
+
+    fn with_supply(&self, pressure_pa: f64) -> Result<Valves, ParamError> {
+        Ok(Valves::Servo(Servovalve::with_supply(self, pressure_pa)?))
+    }
+
+    fn max_flows(&self, p_pa: [f64; 2], t_k: f64) -> [(f64, f64); 2] {
+        p_pa.map(|p| (self.flows(p, t_k, 1.0).net_kg_s, -self.flows(p, t_k, -1.0).net_kg_s))
+    }
+
+    #[inline]
+    fn flows(&self, s: &[f64; 4], pp: f64, tp: f64, pn: f64, tn: f64, _cmd: &Command<f64>) -> (ValveFlows, ValveFlows) {
+        (Servovalve::flows(self, pp, tp, s[0]), Servovalve::flows(self, pn, tn, s[2]))
+    }
+
+    #[inline]
+    fn rates(&self, s: &[f64; 4], cmd: &Command<f64>, ds: &mut [f64; 4]) {
+        *ds = match cmd {
+            Command::Servo { voltage_p_v, voltage_n_v } => [
+                s[1],
+                self.spool_acceleration(s[0], s[1], *voltage_p_v),
+                s[3],
+                self.spool_acceleration(s[2], s[3], *voltage_n_v),
+            ],
+            _ => [0.0; 4],
+        };
     }
 }
 
