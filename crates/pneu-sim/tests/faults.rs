@@ -9,6 +9,7 @@ use common::{bench, col, scenario as shipped};
 use pneu_core::control::{Command, CommandKind, Control, Controller, Measurement, References};
 use pneu_sim::bench::controller::ControllerVisitor;
 use pneu_sim::record::Trace;
+use pneu_sim::scenario::fault::{Leak, MotorForce, SensorNan, SupplyPressure, ValveStuck};
 use pneu_sim::scenario::{Chamber, FaultEvent, FaultKind, ForceStep, Scenario, SensorSignal};
 
 const NON_FINITE: f64 = 1.0;
@@ -80,15 +81,15 @@ fn safe_command(tr: &Trace, t0: f64, t1: f64) -> bool {
 }
 
 fn position_dropout() -> Scenario {
-    scenario(FaultKind::SensorNan { signal: SensorSignal::Position }, 2.5)
+    scenario(FaultKind::SensorNan(SensorNan { signal: SensorSignal::Position }), 2.5)
 }
 
 fn pressure_dropout() -> Scenario {
-    scenario(FaultKind::SensorNan { signal: SensorSignal::PressureN }, 2.5)
+    scenario(FaultKind::SensorNan(SensorNan { signal: SensorSignal::PressureN }), 2.5)
 }
 
 fn overforce() -> Scenario {
-    scenario(FaultKind::MotorForce { force_n: 5000.0 }, 2.5)
+    scenario(FaultKind::MotorForce(MotorForce { force_n: 5000.0 }), 2.5)
 }
 
 #[test]
@@ -129,7 +130,7 @@ fn valve_stuck_open_is_fought_by_the_other_valve_then_recovers() {
     // chamber P's valve stuck at full supply for 0.5 s: no sensor sees it, so no flag; the
     // law keeps balancing the force with chamber N's valve, the piston moves by well under
     // a millimetre, and the tracking returns once the valve is freed
-    let tr = run(&scenario(FaultKind::ValveStuck { chamber: Chamber::P, voltage_v: 10.0 }, 2.5));
+    let tr = run(&scenario(FaultKind::ValveStuck(ValveStuck { chamber: Chamber::P, voltage_v: 10.0 }), 2.5));
     let y = col(&tr, "position_m");
     let worst = y[idx(&tr, 2.0)..idx(&tr, 2.5)].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     assert!(worst > 1e-6 && worst < 3e-3, "deviation while stuck {worst} m");
@@ -146,7 +147,7 @@ fn valve_stuck_open_is_fought_by_the_other_valve_then_recovers() {
 #[test]
 fn supply_drop_from_7_to_4_bar_degrades_gracefully() {
     // the controller cannot measure the supply: it keeps control with less force margin
-    let tr = run(&scenario(FaultKind::SupplyPressure { pressure_pa: 4e5 }, 4.0));
+    let tr = run(&scenario(FaultKind::SupplyPressure(SupplyPressure { pressure_pa: 4e5 }), 4.0));
     let y = col(&tr, "position_m");
     // static deflection under 800 N at Kcl = 5e5 N/m is 1.6 mm; at 4 bar it stays within 0.5 mm of it
     let worst = y[idx(&tr, 2.5)..idx(&tr, 4.0)].iter().fold(0.0_f64, |m, v| m.max((v + 800.0 / 5e5).abs()));
@@ -183,7 +184,7 @@ fn check_overforce(tr: &Trace) {
 #[test]
 fn leaking_chamber_is_compensated() {
     // a 1 mm² leak from P to atmosphere (about 2 g/s at 4 bar): the integral term holds
-    let tr = run(&scenario(FaultKind::Leak { area_m2: 1e-6 }, 5.0));
+    let tr = run(&scenario(FaultKind::Leak(Leak { area_m2: 1e-6 }), 5.0));
     let y = col(&tr, "position_m");
     let (a, b) = (idx(&tr, 3.0), idx(&tr, 5.0));
     let worst = y[a..b].iter().fold(0.0_f64, |m, v| m.max((v + 800.0 / 5e5).abs()));
@@ -264,7 +265,7 @@ fn faults_that_do_not_fit_the_bench_are_refused_by_index() {
     let err = |b: &str, sc: &Scenario| {
         pneu_sim::run(&bench(b), sc, &pneu_sim::RunOptions::default()).unwrap_err().to_string()
     };
-    let stuck = FaultKind::ValveStuck { chamber: Chamber::P, voltage_v: 7.0 };
+    let stuck = FaultKind::ValveStuck(ValveStuck { chamber: Chamber::P, voltage_v: 7.0 });
     // the same stuck-valve fault on the on/off bench: nothing to stick
     let mut sc = shipped("zheng16_exp1");
     sc.faults = vec![FaultEvent { start_s: 1.0, end_s: 2.0, kind: stuck }];
@@ -274,9 +275,9 @@ fn faults_that_do_not_fit_the_bench_are_refused_by_index() {
     sc.faults[0].end_s = 1.0;
     let e = err("abry16_realistic", &sc);
     assert!(e.contains("faults[0]: start_s = 2 must be >= 0 and end_s = 1 > start_s"), "{e}");
-    let sc = scenario(FaultKind::SupplyPressure { pressure_pa: 5e4 }, 3.0);
+    let sc = scenario(FaultKind::SupplyPressure(SupplyPressure { pressure_pa: 5e4 }), 3.0);
     let e = err("abry16_realistic", &sc);
     assert!(e.contains("pressure_pa = 50000 must be finite and above the atmosphere"), "{e}");
-    let sc = scenario(FaultKind::Leak { area_m2: f64::NAN }, 3.0);
+    let sc = scenario(FaultKind::Leak(Leak { area_m2: f64::NAN }), 3.0);
     assert!(err("abry16_realistic", &sc).contains("area_m2 = NaN must be finite and >= 0"));
 }

@@ -1,10 +1,11 @@
-//! Fault injection at run time: the scenario's [`FaultEvent`]s active at a sample, applied to
-//! the part each one describes (the load's command, the plant, a sensor, a valve). Nothing
-//! here allocates: the events are filtered in place every sample.
+//! Fault injection at run time: the scenario's [`FaultEvent`]s active at a sample, each
+//! applied through its kind's action to the part it describes (the load's command, the plant,
+//! a sensor, a valve). Nothing here allocates: the events are filtered in place every sample.
 
 use pneu_core::control::{Command, Measurement};
 
-use crate::scenario::{Chamber, FaultEvent, FaultKind, SensorSignal};
+use crate::scenario::fault::PlantFaults;
+use crate::scenario::{FaultEvent, FaultKind};
 
 /// The faults of a scenario.
 #[derive(Debug, Clone, Copy)]
@@ -22,50 +23,31 @@ impl<'a> Faults<'a> {
         self.events.iter().filter(move |f| f.active(t_s)).map(|f| f.kind)
     }
 
-    /// The motor force command at `t_s`: `command_n`, or the one a `MotorForce` fault imposes.
+    /// The motor force command at `t_s`: `command_n`, as the active faults change it.
     pub fn motor(&self, t_s: f64, command_n: f64) -> f64 {
-        self.active(t_s).fold(command_n, |f, k| if let FaultKind::MotorForce { force_n } = k { force_n } else { f })
+        self.active(t_s).fold(command_n, |f, k| k.action().motor(f))
     }
 
     /// The plant faults at `t_s`: a supply pressure (Pa) and a leak area from P (m²).
     pub fn plant(&self, t_s: f64) -> (Option<f64>, Option<f64>) {
-        let (mut supply, mut leak) = (None, None);
+        let mut p = PlantFaults::default();
         for k in self.active(t_s) {
-            match k {
-                FaultKind::SupplyPressure { pressure_pa } => supply = Some(pressure_pa),
-                FaultKind::Leak { area_m2 } => leak = Some(area_m2),
-                _ => {}
-            }
+            k.action().plant(&mut p);
         }
-        (supply, leak)
+        (p.supply_pa, p.leak_m2)
     }
 
-    /// Sensor dropouts at `t_s`: the signals they hit read NaN.
+    /// The measurement at `t_s` as the active faults corrupt it.
     pub fn sensors(&self, t_s: f64, m: &mut Measurement<f64>) {
         for k in self.active(t_s) {
-            if let FaultKind::SensorNan { signal } = k {
-                match signal {
-                    SensorSignal::Position => m.position_m = f64::NAN,
-                    SensorSignal::Velocity => m.velocity_m_s = f64::NAN,
-                    SensorSignal::PressureP => m.pressure_p_pa = f64::NAN,
-                    SensorSignal::PressureN => m.pressure_n_pa = f64::NAN,
-                }
-            }
+            k.action().sensors(m);
         }
     }
 
-    /// A servovalve stuck at a voltage at `t_s` overrides its command (the scenario check
-    /// refuses a stuck-valve fault on a bench without servovalves).
+    /// The valve command at `t_s` as the active faults override it.
     pub fn valves(&self, t_s: f64, cmd: &mut Command<f64>) {
         for k in self.active(t_s) {
-            if let (FaultKind::ValveStuck { chamber, voltage_v }, Command::Servo { voltage_p_v, voltage_n_v }) =
-                (k, &mut *cmd)
-            {
-                match chamber {
-                    Chamber::P => *voltage_p_v = voltage_v,
-                    Chamber::N => *voltage_n_v = voltage_v,
-                }
-            }
+            k.action().valves(cmd);
         }
     }
 }

@@ -21,47 +21,16 @@ fn mismatch(m: String) -> SimError {
     SimError::Mismatch(m)
 }
 
-/// Each fault of `sc` has a window `0 <= start_s < end_s` (`end_s` may be infinite), finite
-/// values in range, and a part of this bench to act on: a stuck valve needs servovalves.
+/// Each fault of `sc` has a window `0 <= start_s < end_s` (`end_s` may be infinite), and
+/// values and a part of this bench to act on as its kind checks them (a stuck valve needs
+/// servovalves).
 fn check_faults(sc: &Scenario, bench: &Bench) -> Result<(), SimError> {
-    use crate::scenario::FaultKind;
     for (i, f) in sc.faults.iter().enumerate() {
         let at = |m: String| mismatch(format!("scenario faults[{i}]: {m}"));
         if !(f.start_s >= 0.0 && f.start_s.is_finite() && f.end_s > f.start_s) {
             return Err(at(format!("start_s = {} must be >= 0 and end_s = {} > start_s", f.start_s, f.end_s)));
         }
-        match f.kind {
-            FaultKind::SensorNan { .. } => {}
-            FaultKind::ValveStuck { voltage_v, .. } => {
-                if !matches!(bench.valves, crate::plant::valves::ValveSpec::Servovalves(_)) {
-                    return Err(at(format!(
-                        "valve_stuck acts on a servovalve; the bench's valves are {}",
-                        bench.valves.name()
-                    )));
-                }
-                if !voltage_v.is_finite() {
-                    return Err(at(format!("voltage_v = {voltage_v} must be finite")));
-                }
-            }
-            FaultKind::SupplyPressure { pressure_pa } => {
-                if !(pressure_pa > bench.supply.atmosphere_pa && pressure_pa.is_finite()) {
-                    return Err(at(format!(
-                        "pressure_pa = {pressure_pa} must be finite and above the atmosphere ({} Pa)",
-                        bench.supply.atmosphere_pa
-                    )));
-                }
-            }
-            FaultKind::MotorForce { force_n } => {
-                if !force_n.is_finite() {
-                    return Err(at(format!("force_n = {force_n} must be finite")));
-                }
-            }
-            FaultKind::Leak { area_m2 } => {
-                if !(area_m2 >= 0.0 && area_m2.is_finite()) {
-                    return Err(at(format!("area_m2 = {area_m2} must be finite and >= 0")));
-                }
-            }
-        }
+        f.kind.action().check(bench).map_err(at)?;
     }
     Ok(())
 }

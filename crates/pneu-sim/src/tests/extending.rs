@@ -73,3 +73,27 @@ fn the_example_valve_limits_the_flow() {
         .to_string();
     assert!(e.contains("max_flow_kg_s"), "{e}");
 }
+
+/// The example fault kind from the page's scenario file: while it is active the controller's
+/// P pressure reads `offset_pa` high, and nowhere else.
+#[test]
+fn the_example_fault_offsets_the_reading() {
+    let text = PAGE.split("```toml\n").nth(3).and_then(|b| b.split("```").next()).expect("a third toml block");
+    let sc = Scenario::from_toml(text, Path::new("drift.toml")).expect("the example scenario reads");
+    let b = crate::catalogue::bench("abry16_realistic").expect("shipped bench");
+    let tr = crate::run(&b, &sc, &crate::RunOptions::default()).expect("runs").trace;
+    let (meas, truth) = (tr.column("meas_pressure_p_pa").expect("p"), tr.column("pressure_p_pa").expect("p"));
+    let mean_gap = |t0: f64, t1: f64| {
+        let (i, j) = (tr.time_s.partition_point(|&t| t < t0), tr.time_s.partition_point(|&t| t < t1));
+        (i..j).map(|k| meas[k] - truth[k]).sum::<f64>() / (j - i) as f64
+    };
+    // the reading's gap to the truth moves by the offset (2e4 Pa); 400 Pa allows the
+    // sensor noise and calibration offset, which cancel in the difference of the means, and
+    // the one-sample delay while the loop answers the false reading
+    let shift = mean_gap(1.2, 1.9) - mean_gap(0.4, 0.95);
+    assert!((shift - 2e4).abs() < 400.0, "shift {shift} Pa");
+    let bad =
+        Scenario::from_toml(&text.replace("offset_pa = 2e4", "offset_pa = nan"), Path::new("bad.toml")).expect("reads");
+    let e = crate::run(&b, &bad, &crate::RunOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("faults[0]: offset_pa = NaN must be finite"), "{e}");
+}
