@@ -321,4 +321,76 @@ mod tests {
             assert!(spec.sample_period_s() > 0.0, "{name}");
         }
     }
+
+    /// Each spec's fields, beside its core parameter struct's (the one field list a bench
+    /// file cannot take from core): every core field is a spec field with core's default,
+    /// unless the bench derives it (`derived`) or the spec states it another way (`restated`,
+    /// with the reason). A field added to core fails here until the spec has it too.
+    fn mirrors(core: serde_json::Value, spec: serde_json::Value, derived: &[&str], restated: &[&str], added: &[&str]) {
+        let (core, spec) = (core.as_object().expect("a struct"), spec.as_object().expect("a struct"));
+        for (k, v) in core {
+            if derived.contains(&k.as_str()) || restated.contains(&k.as_str()) {
+                assert!(!spec.contains_key(k), "{k} is both derived and in the spec");
+                continue;
+            }
+            // an absent optional spec field is core's None (null)
+            let got = spec.get(k).cloned().unwrap_or(serde_json::Value::Null);
+            assert_eq!(&got, v, "spec field {k}: default {got}, core's {v}");
+        }
+        for k in spec.keys() {
+            assert!(core.contains_key(k) || added.contains(&k.as_str()), "spec field {k} is not core's");
+        }
+    }
+
+    #[test]
+    fn every_spec_mirrors_its_core_parameters() {
+        use pneu_core::control::{BacksteppingParams, PidSpringParams, PredictiveParams, PvaParams};
+        let json = |v: &dyn erased::Json| v.json();
+        // Bcl: absent in a bench file means the (43) minimum at the given Kcl
+        mirrors(
+            json(&BacksteppingParams::<f64>::default()),
+            json(&BacksteppingSpec::default()),
+            &["cylinder"],
+            &["bcl_n_s_per_m"],
+            &["model", "table"],
+        );
+        // the PVA gains come from pole placement at the bandwidth unless given
+        mirrors(
+            json(&PvaParams::<f64>::default()),
+            json(&PvaSpec::default()),
+            &["cylinder"],
+            &["kp_n_per_m_s", "kv_n_per_m", "ka_n_s_per_m"],
+            &["bandwidth_rad_s", "model", "table"],
+        );
+        // spring, nozzle, area and delays come from the bench's cylinder and valves; the
+        // horizon and thermal model are stated as the optional fixed_horizon_s and
+        // heat_transfer_w_k
+        mirrors(
+            json(&PredictiveParams::<f64>::default()),
+            json(&PredictiveSpec::default()),
+            &["spring", "nozzle", "valve_area_m2", "open_delay_s", "close_delay_s", "opening_time_s"],
+            &["horizon", "thermal"],
+            &["fixed_horizon_s", "heat_transfer_w_k"],
+        );
+        // the voltage map comes from the bench's proportional valve
+        mirrors(
+            json(&PidSpringParams::<f64>::default()),
+            json(&PidSpringSpec::default()),
+            &["spring", "neutral_voltage_v", "half_span_v"],
+            &[],
+            &[],
+        );
+    }
+
+    mod erased {
+        /// A value as JSON, for the field comparison.
+        pub trait Json {
+            fn json(&self) -> serde_json::Value;
+        }
+        impl<T: serde::Serialize> Json for T {
+            fn json(&self) -> serde_json::Value {
+                serde_json::to_value(self).expect("serialises")
+            }
+        }
+    }
 }
