@@ -140,14 +140,19 @@ def test_zheng16_models_from_python():
     with pytest.raises(ValueError, match="valve"):
         pred.predict(1e5, 2e-5, 0.0, "open", 0.005)
     c = pneu.PredictiveController(dataclasses.replace(PredictiveParams(), mass_deadband=0.02))
-    assert c.update(0.0, 0.0, 101325.0, 101325.0, 15e3, 5e-3)[:2] == (1, 1)  # both fill
+    o = c.update(0.0, 0.0, 101325.0, 101325.0, 15e3, 5e-3)
+    assert (o.valve_a, o.valve_b, o.fault_bits) == (1, 1, 0)  # both fill
+    assert repr(o) == "PredictiveOutput(valve_a=1, valve_b=1, fault=Fault(NONE))"
     q = pneu.nozzle_mass_flow(15e-6, 7e5, 1e5)
     assert q == pytest.approx(0.8 * 15e-6 * 7e5 * math.sqrt(1.4 / (287 * 293) * (2 / 2.4) ** 6), rel=1e-12)
     qa, qt = pneu.at_transform(2e-4, 2.5e-4, 1.5e-4, 0.01, -0.004)
     assert pneu.at_inverse(2e-4, 2.5e-4, 1.5e-4, qa, qt) == pytest.approx((0.01, -0.004), abs=1e-15)
     pid = pneu.PidSpring()
-    cmd, volt, fd, f, fault = pid.step(0.01, 0.0, 3e5, 3e5, 5e3, 0.0)
-    assert fd == -50.0 and cmd < 0.0 and fault == 0
+    o = pid.step(0.01, 0.0, 3e5, 3e5, 5e3, 0.0)
+    assert o.desired_force_n == -50.0 and o.command < 0.0 and o.fault_bits == 0
+    # the voltage is the command on the valve's map: 5 V neutral, 5 V half span
+    assert o.voltage_v == pytest.approx(5.0 + 5.0 * o.command)
+    assert pid.step(float("nan"), 0.0, 3e5, 3e5, 5e3, 0.0).fault_bits != 0
 
 
 def test_single_valve_law_from_python_gives_one_voltage_that_realises_the_active_flow():

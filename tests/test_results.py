@@ -28,6 +28,25 @@ def test_sim_result_labels_units_pandas_and_plot(tmp_path):
     assert (tmp_path / "r.csv").read_text().startswith("time_s,")
 
 
+def test_the_report_reads_as_attributes_and_as_a_mapping():
+    import json
+    import pickle
+
+    r = pneu.simulate("abry16_test2")
+    run = r.report.runs[0]
+    assert run.max_abs_dkcl_pct == r.report["runs"][0]["max_abs_dkcl_pct"]
+    assert run.stiffness[0].kclm_n_per_m == run["stiffness"][0]["kclm_n_per_m"] > 0
+    assert run.bench.name == "abry16_realistic"
+    with pytest.raises(AttributeError, match="no field 'max_dkcl'; fields: .*max_abs_dkcl_pct"):
+        run.max_dkcl
+    with pytest.raises(AttributeError, match="read-only"):
+        run.supply_air_g = 0.0
+    d = r.report.to_dict()
+    assert isinstance(d["runs"], list) and isinstance(d["runs"][0], dict)
+    assert json.loads(json.dumps(d)) == d and d == r.report
+    assert pickle.loads(pickle.dumps(r.report)) == r.report
+
+
 def test_save_picks_the_output_format_by_extension(tmp_path):
     pd = pytest.importorskip("pandas")
     r = pneu.simulate("abry16_test2")

@@ -251,12 +251,32 @@ class Backstepping:
     @property
     def z3i_n_s(self) -> float: ...
 
+@final
+class PredictiveOutput:
+    """One [Zheng16] predictive period: each chamber's valve (1 supply, 0 closed, -1 exhaust)
+    and the fault flags."""
+
+    valve_a: int
+    valve_b: int
+    fault_bits: int
+
+@final
+class PidSpringOutput:
+    """One [Zheng16] PID spring sample: the normalised valve command in [-1, 1], its voltage
+    (V), the desired and measured pneumatic force (N), the fault flags."""
+
+    command: float
+    voltage_v: float
+    desired_force_n: float
+    force_n: float
+    fault_bits: int
+
 class PredictiveController:
     """[Zheng16] predictive on/off valve controller."""
 
     def __new__(cls, params_json: str) -> Self: ...
-    def update(self, position_m: float, velocity_m_s: float, pressure_p_pa: float, pressure_n_pa: float, spring_stiffness_n_per_m: float, spring_equilibrium_m: float) -> tuple[int, int, int]:
-        """``(valve_a, valve_b, fault_bits)``, valves 1 supply, 0 closed, -1 exhaust."""
+    def update(self, position_m: float, velocity_m_s: float, pressure_p_pa: float, pressure_n_pa: float, spring_stiffness_n_per_m: float, spring_equilibrium_m: float) -> PredictiveOutput:
+        """One control period: the valves (1 supply, 0 closed, -1 exhaust) and the faults."""
     def target_masses_kg(self) -> tuple[float, float]: ...
     def mass_estimates_kg(self) -> tuple[float, float] | None:
         """The energy-balance mass estimates ``(ma, mb)`` (kg), or ``None`` (isothermal model,
@@ -266,8 +286,8 @@ class PidSpring:
     """[Zheng16] PID force-loop spring."""
 
     def __new__(cls, params_json: str) -> Self: ...
-    def step(self, position_m: float, velocity_m_s: float, pressure_p_pa: float, pressure_n_pa: float, spring_stiffness_n_per_m: float, spring_equilibrium_m: float) -> tuple[float, float, float, float, int]:
-        """``(command, voltage_v, desired_force_n, force_n, fault_bits)``."""
+    def step(self, position_m: float, velocity_m_s: float, pressure_p_pa: float, pressure_n_pa: float, spring_stiffness_n_per_m: float, spring_equilibrium_m: float) -> PidSpringOutput:
+        """One sample: the valve command, its voltage, the desired and measured force, faults."""
 
 class Predictor:
     """Chamber pressure predictor, [Zheng16] (20), (27)-(32)."""

@@ -174,7 +174,7 @@ def _run(args: argparse.Namespace) -> int:
         if args.out:
             out = Path(args.out)
             out.mkdir(parents=True, exist_ok=True)
-            _write_json(out / "report.json", r.report)
+            _write_json(out / "report.json", r.report.to_dict())
             every = _every(r.trace, args.log_rate)
             r.save_mcap(str(out / f"{r.label}.mcap"), meta, every)
             r.save_csv(str(out / f"{r.label}.csv"), every)

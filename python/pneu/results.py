@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any, Iterator, Union
 import numpy as np
 
 from pneu import _pneu
+from pneu.report import Record
 
 if TYPE_CHECKING:
     from pneu.files import Bench, Scenario
@@ -55,8 +56,9 @@ class SimResult:
         self._arrays = trace.arrays()
         self.time_s: np.ndarray = self._arrays["time_s"]
         self.signals = [Signal(n, unit_of(n), g) for n, g in zip(trace.names(), trace.groups())]
-        #: the run's report (metrics of its windows, notes, bench and scenario hashes)
-        self.report: dict[str, Any] = {}
+        #: the run's report (metrics of its windows, notes, bench and scenario hashes), its
+        #: fields as attributes (``report.runs[0].max_abs_dkcl_pct``); ``to_dict()`` for JSON
+        self.report: Record = Record({})
 
     # python-control's names
     @property
@@ -138,7 +140,7 @@ class SimResult:
 
     def __reduce__(self) -> tuple[Any, ...]:
         cols = [(s.name, self._arrays[s.name]) for s in self.signals]
-        return (_restore, (self.label, self.report, self.time_s, cols))
+        return (_restore, (self.label, self.report.to_dict(), self.time_s, cols))
 
     def to_pandas(self) -> Any:
         """A ``pandas.DataFrame`` indexed by ``time_s``, one column per signal; the units are
@@ -198,7 +200,7 @@ class SimResult:
 def _restore(label: str, report: dict[str, Any], time_s: np.ndarray, cols: list[tuple[str, np.ndarray]]) -> SimResult:
     """Unpickles a :class:`SimResult` (a Rust trace rebuilt from its columns)."""
     r = SimResult(_pneu.Trace.from_columns(time_s.tolist(), [(n, c.tolist()) for n, c in cols]), label)
-    r.report = report
+    r.report = Record(report)
     return r
 
 
@@ -226,7 +228,7 @@ def simulate(
     b = as_bench(bench)
     report, trace = _pneu.simulate(sc._json(), b._json(), allow_infeasible, kcl_n_per_m, bcl_n_s_per_m)
     r = SimResult(trace, sc["name"])
-    r.report = json.loads(report)
+    r.report = Record(json.loads(report))
     return r
 
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Mapping
 
 
 def _f(x: Any, fmt: str = "{:.2f}") -> str:
@@ -164,7 +164,7 @@ def render(name: str, s: dict[str, Any]) -> str:
     return render_run(s)
 
 
-def render_run(s: dict[str, Any]) -> str:
+def render_run(s: Mapping[str, Any]) -> str:
     """Any run's report as tables: its stiffness windows and its spring metrics."""
     out = []
     for r in s["runs"]:

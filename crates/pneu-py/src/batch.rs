@@ -2,7 +2,6 @@
 //! arrays this object owns and hands back without copying.
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use pneu_sim::batch::{BatchBench, OBSERVATION_LEN, OBSERVATION_NAMES};
@@ -21,7 +20,7 @@ pub struct PyBatchBench {
 }
 
 fn slice_err(e: impl std::fmt::Display) -> PyErr {
-    PyValueError::new_err(format!("arrays must be C-contiguous float64: {e}"))
+    error::invalid(format!("arrays must be C-contiguous float64: {e}"))
 }
 
 #[pymethods]

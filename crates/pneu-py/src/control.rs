@@ -1,7 +1,6 @@
 //! Controllers with per-sample `step` and a vectorised `step_many`. Wrappers only.
 
 use numpy::{PyArray1, PyReadonlyArray1};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -151,7 +150,7 @@ impl PyBackstepping {
         let law = Backstepping::new(p).map_err(error::param)?;
         Ok(PyBackstepping(match (table, single_valve) {
             (None, false) => Law::Flows(law),
-            (None, true) => return Err(PyValueError::new_err("single_valve needs the valve's flow table (table=...)")),
+            (None, true) => return Err(error::invalid("single_valve needs the valve's flow table (table=...)")),
             (Some(t), false) => Law::Servo(ServoController::new(law, t.0.clone())),
             (Some(t), true) => Law::SingleValve(SingleValveController::new(law, t.0.clone()).map_err(error::param)?),
         }))
@@ -220,7 +219,7 @@ impl PyBackstepping {
             .iter()
             .map(|a| a.as_slice())
             .collect::<Result<_, _>>()
-            .map_err(|e| PyValueError::new_err(format!("arrays must be contiguous float64: {e}")))?;
+            .map_err(|e| error::invalid(format!("arrays must be contiguous float64: {e}")))?;
         let n = slices[0].len();
         const ARGS: [&str; 10] = [
             "position_m",
@@ -236,7 +235,7 @@ impl PyBackstepping {
         ];
         // an array of one value stands for that value at every sample (a scalar argument)
         if let Some(bad) = slices.iter().position(|s| s.len() != n && s.len() != 1) {
-            return Err(PyValueError::new_err(format!(
+            return Err(error::invalid(format!(
                 "all arrays must have the length of position_m ({n}) or 1; {} has {}",
                 ARGS[bad],
                 slices[bad].len()
@@ -301,6 +300,52 @@ impl PyBackstepping {
     }
 }
 
+/// One \[Zheng16\] predictive control period's output: each chamber's valve coded 1 = supply,
+/// 0 = closed, -1 = exhaust, and the fault flags.
+#[pyclass(name = "PredictiveOutput", frozen, get_all, module = "pneu._pneu")]
+pub struct PyPredictiveOutput {
+    valve_a: i8,
+    valve_b: i8,
+    fault_bits: u8,
+}
+
+#[pymethods]
+impl PyPredictiveOutput {
+    fn __repr__(&self) -> String {
+        format!(
+            "PredictiveOutput(valve_a={}, valve_b={}, fault={:?})",
+            self.valve_a,
+            self.valve_b,
+            pneu_core::control::Fault::from_bits(self.fault_bits)
+        )
+    }
+}
+
+/// One \[Zheng16\] PID spring sample's output: the normalised valve command in [-1, 1], its
+/// voltage (V), the desired and the measured pneumatic force (N), the fault flags.
+#[pyclass(name = "PidSpringOutput", frozen, get_all, module = "pneu._pneu")]
+pub struct PyPidSpringOutput {
+    command: f64,
+    voltage_v: f64,
+    desired_force_n: f64,
+    force_n: f64,
+    fault_bits: u8,
+}
+
+#[pymethods]
+impl PyPidSpringOutput {
+    fn __repr__(&self) -> String {
+        format!(
+            "PidSpringOutput(command={}, voltage_v={}, desired_force_n={}, force_n={}, fault={:?})",
+            py_float(self.command),
+            py_float(self.voltage_v),
+            py_float(self.desired_force_n),
+            py_float(self.force_n),
+            pneu_core::control::Fault::from_bits(self.fault_bits)
+        )
+    }
+}
+
 /// The \[Zheng16\] predictive on/off valve controller.
 #[pyclass(name = "PredictiveController", subclass, module = "pneu._pneu")]
 pub struct PyPredictive(PredictiveController<f64>);
@@ -313,8 +358,8 @@ impl PyPredictive {
         PredictiveController::new(p).map(PyPredictive).map_err(error::param)
     }
 
-    /// One control period: returns `(valve_a, valve_b, fault_bits)` with valves coded
-    /// 1 = supply, 0 = closed, -1 = exhaust.
+    /// One control period: a `PredictiveOutput` (valves coded 1 = supply, 0 = closed,
+    /// -1 = exhaust; fault flags).
     fn update(
         &mut self,
         position_m: f64,
@@ -323,13 +368,13 @@ impl PyPredictive {
         pressure_n_pa: f64,
         spring_stiffness_n_per_m: f64,
         spring_equilibrium_m: f64,
-    ) -> (i8, i8, u8) {
+    ) -> PyPredictiveOutput {
         let m = Measurement { position_m, velocity_m_s, pressure_p_pa, pressure_n_pa };
         let o = self.0.update(
             &m,
             &SpringCommand { stiffness_n_per_m: spring_stiffness_n_per_m, equilibrium_m: spring_equilibrium_m },
         );
-        (o.a.valve.code(), o.b.valve.code(), o.fault.bits())
+        PyPredictiveOutput { valve_a: o.a.valve.code(), valve_b: o.b.valve.code(), fault_bits: o.fault.bits() }
     }
 
     /// Target air masses `(ma, mb)` (kg) of the current command.
@@ -357,7 +402,7 @@ impl PyPidSpring {
         PidSpring::new(p).map(PyPidSpring).map_err(error::param)
     }
 
-    /// One sample: `(command, voltage_v, desired_force_n, force_n, fault_bits)`.
+    /// One sample: a `PidSpringOutput`.
     fn step(
         &mut self,
         position_m: f64,
@@ -366,13 +411,19 @@ impl PyPidSpring {
         pressure_n_pa: f64,
         spring_stiffness_n_per_m: f64,
         spring_equilibrium_m: f64,
-    ) -> (f64, f64, f64, f64, u8) {
+    ) -> PyPidSpringOutput {
         let m = Measurement { position_m, velocity_m_s, pressure_p_pa, pressure_n_pa };
         let o = self.0.step(
             &m,
             &SpringCommand { stiffness_n_per_m: spring_stiffness_n_per_m, equilibrium_m: spring_equilibrium_m },
         );
-        (o.command, o.voltage_v, o.desired_force_n, o.force_n, o.fault.bits())
+        PyPidSpringOutput {
+            command: o.command,
+            voltage_v: o.voltage_v,
+            desired_force_n: o.desired_force_n,
+            force_n: o.force_n,
+            fault_bits: o.fault.bits(),
+        }
     }
 }
 
@@ -380,7 +431,9 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyBacksteppingOutput>()?;
     m.add_class::<PyBackstepping>()?;
     m.add_class::<PyPredictive>()?;
+    m.add_class::<PyPredictiveOutput>()?;
     m.add_class::<PyPidSpring>()?;
+    m.add_class::<PyPidSpringOutput>()?;
     m.add_function(wrap_pyfunction!(fault_flags, m)?)?;
     Ok(())
 }

@@ -27,3 +27,9 @@ pub fn sim(e: SimError) -> PyErr {
 pub fn io(e: impl std::fmt::Display) -> PyErr {
     PyOSError::new_err(e.to_string())
 }
+
+/// Invalid input that the binding itself finds (an argument's shape, an unknown choice, a
+/// malformed JSON document from the package) -> `ValueError`, with `message` as given.
+pub fn invalid(message: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(message.to_string())
+}

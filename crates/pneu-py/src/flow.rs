@@ -2,7 +2,6 @@
 //! Wrappers only.
 
 use numpy::PyArray1;
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use pneu_core::flow::{FlowTable, Nozzle, NozzleParams, default_table};
@@ -37,7 +36,7 @@ impl PyFlowTable {
             Flows::Flat(f) => f,
             Flows::Grid(rows) => {
                 if let Some(bad) = rows.iter().position(|r| r.len() != voltages_v.len()) {
-                    return Err(PyValueError::new_err(format!(
+                    return Err(error::invalid(format!(
                         "flows_kg_s row {bad} has {} values; each row needs one per voltage ({})",
                         rows[bad].len(),
                         voltages_v.len()
@@ -59,7 +58,7 @@ impl PyFlowTable {
     #[staticmethod]
     #[pyo3(signature = (text, neutral_voltage_v=5.0))]
     fn from_csv(text: &str, neutral_voltage_v: f64) -> PyResult<Self> {
-        FlowTable::from_csv(text, neutral_voltage_v).map(PyFlowTable).map_err(|e| PyValueError::new_err(e.to_string()))
+        FlowTable::from_csv(text, neutral_voltage_v).map(PyFlowTable).map_err(|e| error::invalid(e.to_string()))
     }
     fn to_csv(&self) -> String {
         self.0.to_csv()
@@ -106,7 +105,7 @@ fn valve(name: &str) -> PyResult<ValvePosition> {
         "closed" => Ok(ValvePosition::Closed),
         "supply" => Ok(ValvePosition::Supply),
         "exhaust" => Ok(ValvePosition::Exhaust),
-        _ => Err(PyValueError::new_err(format!("valve must be 'closed', 'supply' or 'exhaust', not {name:?}"))),
+        _ => Err(error::invalid(format!("valve must be 'closed', 'supply' or 'exhaust', not {name:?}"))),
     }
 }
 
@@ -146,9 +145,7 @@ impl PySpring {
             "equilibrium" => StiffnessAt::Equilibrium,
             "current_position" => StiffnessAt::CurrentPosition,
             _ => {
-                return Err(PyValueError::new_err(format!(
-                    "at must be 'equilibrium' or 'current_position', not {at:?}"
-                )));
+                return Err(error::invalid(format!("at must be 'equilibrium' or 'current_position', not {at:?}")));
             }
         };
         let m = self.0.masses_for(k_n_per_m, xe_m, x_now_m, at).map_err(error::param)?;

@@ -2,7 +2,6 @@
 //! Wrappers only; the computations are `pneu_sim::identify`'s.
 
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -23,7 +22,7 @@ fn stack<'py>(py: Python<'py>, rows: Vec<Vec<f64>>) -> PyResult<Bound<'py, PyArr
     let (m, n) = (rows.len(), rows.first().map_or(0, Vec::len));
     numpy::ndarray::Array2::from_shape_vec((m, n), rows.into_iter().flatten().collect())
         .map(|a| a.into_pyarray(py))
-        .map_err(|e| PyValueError::new_err(e.to_string()))
+        .map_err(|e| error::invalid(e.to_string()))
 }
 
 /// A log ready to replay on variants of one bench (`pneu_sim::identify::replay::Replayer`).
@@ -39,7 +38,7 @@ fn drive_of(d: Option<&str>) -> PyResult<Option<Drive>> {
         None => Ok(None),
         Some("force") => Ok(Some(Drive::Force)),
         Some("motion") => Ok(Some(Drive::Motion)),
-        Some(o) => Err(PyValueError::new_err(format!("drive = {o:?}: use \"force\" or \"motion\""))),
+        Some(o) => Err(error::invalid(format!("drive = {o:?}: use \"force\" or \"motion\""))),
     }
 }
 
@@ -67,7 +66,7 @@ impl PyReplayer {
         let mut log = match (path, trace) {
             (Some(p), None) => Log::read(&p, &map, bench.supply.atmosphere_pa).map_err(error::sim)?,
             (None, Some(t)) => t.log(py)?,
-            _ => return Err(PyValueError::new_err("give the log as path= or trace=, one of them")),
+            _ => return Err(error::invalid("give the log as path= or trace=, one of them")),
         };
         let opt = ReplayOptions { segment_s, drive: drive_of(drive)?, velocity_window_s };
         let inner = py.detach(|| Replayer::new(&bench, &mut log, opt)).map_err(error::sim)?;

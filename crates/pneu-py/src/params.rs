@@ -2,7 +2,6 @@
 //! dataclasses of `pneu.params` are generated from these defaults, so both sides share one
 //! field list and Rust's `Default`s.
 
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -13,13 +12,15 @@ use pneu_core::flow::{NozzleParams, ServovalveParams};
 use pneu_core::predictor::PredictorParams;
 use pneu_core::spring::SpringParams;
 
+use crate::error;
+
 /// Parses `json` into `T`; a malformed, non-finite or unknown field is a `ValueError` naming
 /// its path (`cylinder.mass_kg`).
 pub fn parse<T: DeserializeOwned>(json: &str, what: &str) -> PyResult<T> {
     let de = &mut serde_json::Deserializer::from_str(json);
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
-        PyValueError::new_err(format!("{what}.{path}: {} (NaN and inf are not valid parameters)", e.inner()))
+        error::invalid(format!("{what}.{path}: {} (NaN and inf are not valid parameters)", e.inner()))
     })
 }
 
@@ -39,6 +40,6 @@ pub fn default_params(kind: &str) -> PyResult<String> {
         "predictor" => to_json(&PredictorParams::<f64>::default()),
         "predictive" => to_json(&PredictiveParams::<f64>::default()),
         "pid_spring" => to_json(&PidSpringParams::<f64>::default()),
-        _ => return Err(PyValueError::new_err(format!("unknown parameter set {kind:?}"))),
+        _ => return Err(error::invalid(format!("unknown parameter set {kind:?}"))),
     })
 }

@@ -1,7 +1,6 @@
 //! The simulator: scenario runs and their traces. Wrappers only; the runs are `pneu_sim`'s.
 
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -40,12 +39,9 @@ impl PyTrace {
     fn with_columns<R>(&self, py: Python<'_>, f: impl FnOnce(&[f64], &[&[f64]]) -> R) -> PyResult<R> {
         let time = self.time.bind(py).readonly();
         let cols: Vec<_> = self.columns.iter().map(|c| c.bind(py).readonly()).collect();
-        let t = time.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
-        let slices: Vec<&[f64]> = cols
-            .iter()
-            .map(|c| c.as_slice())
-            .collect::<Result<_, _>>()
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let t = time.as_slice().map_err(|e| error::invalid(e.to_string()))?;
+        let slices: Vec<&[f64]> =
+            cols.iter().map(|c| c.as_slice()).collect::<Result<_, _>>().map_err(|e| error::invalid(e.to_string()))?;
         Ok(f(t, &slices))
     }
 
@@ -124,7 +120,7 @@ impl PyTrace {
 }
 
 fn json_err(e: serde_json::Error) -> PyErr {
-    PyValueError::new_err(e.to_string())
+    error::invalid(e.to_string())
 }
 
 pub(crate) fn to_json<T: serde::Serialize>(v: &T) -> PyResult<String> {
@@ -132,11 +128,11 @@ pub(crate) fn to_json<T: serde::Serialize>(v: &T) -> PyResult<String> {
 }
 
 pub(crate) fn bench_of(json: &str) -> PyResult<Bench> {
-    serde_json::from_str(json).map_err(|e| PyValueError::new_err(format!("bench: {e}")))
+    serde_json::from_str(json).map_err(|e| error::invalid(format!("bench: {e}")))
 }
 
 fn scenario_of(json: &str) -> PyResult<Scenario> {
-    serde_json::from_str(json).map_err(|e| PyValueError::new_err(format!("scenario: {e}")))
+    serde_json::from_str(json).map_err(|e| error::invalid(format!("scenario: {e}")))
 }
 
 /// The unit a signal name's suffix declares (`position_m` -> `m`), or `""`.
@@ -249,7 +245,7 @@ fn bench_new(
     single_rod: bool,
 ) -> PyResult<String> {
     let valve: ValveChoice = serde_json::from_value(serde_json::Value::String(valve.to_string()))
-        .map_err(|_| PyValueError::new_err(format!("valve {valve:?}: choose servovalves, on_off or proportional")))?;
+        .map_err(|_| error::invalid(format!("valve {valve:?}: choose servovalves, on_off or proportional")))?;
     let b = NewBench { bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve, single_rod }.bench().map_err(error::sim)?;
     Ok(b.to_toml())
 }
@@ -359,8 +355,7 @@ fn spring_region(bench_json: &str, n: usize) -> PyResult<String> {
 #[pyfunction]
 #[pyo3(signature = (spec_json, catalogue = None))]
 fn size(py: Python<'_>, spec_json: &str, catalogue: Option<&str>) -> PyResult<String> {
-    let spec: Spec =
-        serde_json::from_str(spec_json).map_err(|e| PyValueError::new_err(format!("specification: {e}")))?;
+    let spec: Spec = serde_json::from_str(spec_json).map_err(|e| error::invalid(format!("specification: {e}")))?;
     let cat = Catalogue::shipped_and(catalogue.map(std::path::Path::new)).map_err(error::sim)?;
     let out = py.detach(|| pneu_sim::design::sizing::size(&spec, &cat, None)).map_err(error::sim)?;
     to_json(&out)
