@@ -35,3 +35,26 @@ def test_help_and_errors_name_the_choices():
     for args, kind in ((["run", "nope"], "scenario"), (["bench", "show", "nope"], "bench"), (["scenario", "show"], "scenario")):
         r = _pneu(*args)
         assert r.returncode == 2 and "abry16_" in r.stderr and kind in r.stderr, (args, r.stderr)
+
+
+def test_one_pneu_run_parses_and_builds_the_bench_once(tmp_path, monkeypatch, capsys):
+    """``pneu run`` parses the bench file once and builds it (the flow-table characterisation
+    included) once: the built bench that validated the file is the one that runs, and its
+    TOML for the log's metadata comes from it too. An edited bench is built anew."""
+    from pneu import _pneu, cli
+
+    monkeypatch.chdir(tmp_path)
+    before = _pneu.bench_counts()
+    assert cli.main(["run", "abry16_test2", "--bench", "abry16_realistic", "--mcap", "r.mcap"]) == 0
+    after = _pneu.bench_counts()
+    assert (after[0] - before[0], after[1] - before[1]) == (1, 1)
+    assert "abry16_test2" in capsys.readouterr().out and (tmp_path / "r.mcap").stat().st_size > 0
+    # from Python: the loaded bench runs as loaded, then as edited
+    b = pneu.Bench.load("abry16_realistic")
+    n = _pneu.bench_counts()
+    pneu.simulate("abry16_test5", b)
+    assert _pneu.bench_counts() == n
+    b.cylinder.moving_mass_kg = 130.0
+    r = pneu.simulate("abry16_test5", b)
+    assert _pneu.bench_counts() == (n[0] + 1, n[1] + 1)
+    assert r.report.runs[0].bench.hash != pneu.simulate("abry16_test5", "abry16_realistic").report.runs[0].bench.hash

@@ -113,17 +113,37 @@ def default_bench(scenario: str) -> str | None:
 def scenario_toml(name: str) -> str:
     """A shipped scenario's TOML text (``shipped_scenario_names()``)."""
 
-def load_bench(name_or_path: str) -> str:
-    """A shipped bench or a bench file (``.toml``) as JSON; ``ValueError`` names the file, line and field."""
+@final
+class BuiltBench:
+    """A bench parsed and built once (``pneu.Bench`` keeps one per content)."""
 
-def load_scenario(name_or_path: str) -> str:
-    """A shipped scenario or a scenario file (``.toml``) as JSON."""
+    def __new__(cls, json: str) -> Self: ...
+    def json(self) -> str: ...
+    def to_toml(self) -> str: ...
 
-def bench_from_toml(text: str, path: str) -> str:
-    """Bench TOML text as JSON (``path`` labels errors and anchors ``extends``)."""
+@final
+class ParsedScenario:
+    """A scenario parsed once (``pneu.Scenario`` keeps one per content)."""
 
-def scenario_from_toml(text: str, path: str) -> str:
-    """Scenario TOML text as JSON (``path`` anchors waveform CSV files)."""
+    def __new__(cls, json: str) -> Self: ...
+    def json(self) -> str: ...
+    def to_toml(self) -> str: ...
+
+def bench_counts() -> tuple[int, int]:
+    """``(parsed, built)`` benches in this process so far."""
+
+def load_bench(name_or_path: str) -> tuple[str, BuiltBench]:
+    """A shipped bench or a bench file (``.toml``): its JSON and the bench built once;
+    ``ValueError`` names the file, line and field."""
+
+def load_scenario(name_or_path: str) -> tuple[str, ParsedScenario]:
+    """A shipped scenario or a scenario file (``.toml``): its JSON and the parsed scenario."""
+
+def bench_from_toml(text: str, path: str) -> tuple[str, BuiltBench]:
+    """Bench TOML text (``path`` labels errors and anchors ``extends``): JSON and built bench."""
+
+def scenario_from_toml(text: str, path: str) -> tuple[str, ParsedScenario]:
+    """Scenario TOML text (``path`` anchors waveform CSV files): JSON and parsed scenario."""
 
 def bench_to_toml(json: str) -> str:
     """A bench (JSON) as complete TOML."""
@@ -158,13 +178,14 @@ def size(spec_json: str, catalogue: str | None = None) -> str: ...
 def spring_region(bench_json: str, n: int = 21) -> str: ...
 def write_text(path: str | os.PathLike[str], text: str) -> None: ...
 def simulate(
-    scenario_json: str,
-    bench_json: str,
+    scenario: ParsedScenario,
+    bench: BuiltBench,
     allow_infeasible: bool = False,
     kcl: float | None = None,
     bcl: float | None = None,
 ) -> tuple[str, Trace]:
-    """Run a scenario (JSON) on a bench (JSON): ``(report_json, trace)``; ``kcl``/``bcl`` (N/m, N·s/m;
+    """Run a parsed scenario on a built bench, neither parsed nor built again:
+    ``(report_json, trace)``; ``kcl``/``bcl`` (N/m, N·s/m;
     ``bcl=None`` the (43) minimum) replace the scenario's tuning schedule.
 
     Raises

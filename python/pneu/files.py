@@ -11,7 +11,7 @@ import json
 import os
 import tempfile
 from pathlib import Path
-from typing import Any, Iterator, Union
+from typing import Any, Callable, Iterator, Union
 
 from pneu import _pneu
 
@@ -92,13 +92,46 @@ def _is_path(s: PathLike) -> bool:
 
 class _Document(Section):
     _kind = ""
+    #: the Rust parser of the document kind (JSON -> handle)
+    _parse: Callable[[str], Any]
 
     @classmethod
     def _from_json(cls, text: str) -> Any:
         return cls(json.loads(text))
 
+    @classmethod
+    def _from_parsed(cls, pair: tuple[str, Any]) -> Any:
+        """A document from Rust's ``(json, handle)``: the handle (a parsed scenario, a built
+        bench) is kept for this content, so a run neither parses nor builds it again."""
+        doc = cls._from_json(pair[0])
+        object.__setattr__(doc, "_parsed", (doc._json(), pair[1]))
+        return doc
+
     def _json(self) -> str:
         return json.dumps(self._data, allow_nan=True)
+
+    def _handle(self) -> Any:
+        """The Rust object of the document as it is now: the one kept at load while the
+        fields are unchanged (compared as JSON), else parsed (and built) anew and kept."""
+        key = self._json()
+        kept = self.__dict__.get("_parsed")
+        if kept is None or kept[0] != key:
+            kept = (key, self._parse(key))
+            object.__setattr__(self, "_parsed", kept)
+        return kept[1]
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> Any:
+        # the Rust handle is immutable: a copy shares it (it is keyed by content)
+        doc = type(self)(json.loads(self._json()))
+        if "_parsed" in self.__dict__:
+            object.__setattr__(doc, "_parsed", self.__dict__["_parsed"])
+        return doc
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {"_data": self._data}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        object.__setattr__(self, "_data", state["_data"])
 
     def save(self, path: PathLike) -> None:
         """Write the document as TOML (validated first; the file is replaced atomically)."""
@@ -117,12 +150,12 @@ class Bench(_Document):
         file (its ``extends`` then resolves beside the file, or the working directory)."""
         if is_file_object(name_or_path):
             return cls.from_toml(*_read_text(name_or_path, "<bench>"))
-        return cls._from_json(_pneu.load_bench(os.fspath(name_or_path)))
+        return cls._from_parsed(_pneu.load_bench(os.fspath(name_or_path)))
 
     @classmethod
     def from_toml(cls, text: str, path: str = "<bench>") -> "Bench":
         """A bench from TOML text (``path`` labels errors and anchors ``extends``)."""
-        return cls._from_json(_pneu.bench_from_toml(text, path))
+        return cls._from_parsed(_pneu.bench_from_toml(text, path))
 
     @classmethod
     def new(cls, *, bore_m: float, rod_m: float, stroke_m: float, mass_kg: float, supply_pa: float,
@@ -130,9 +163,11 @@ class Bench(_Document):
         """A complete bench for a cylinder from its data-sheet numbers (``pneu bench new``)."""
         return cls.from_toml(_pneu.bench_new(bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve, single_rod))
 
+    _parse = staticmethod(_pneu.BuiltBench)
+
     def to_toml(self) -> str:
         """The bench as complete TOML (validated)."""
-        return _pneu.bench_to_toml(self._json())
+        return str(self._handle().to_toml())
 
     def check(self) -> dict[str, Any]:
         """Validate the bench and return what it derives: areas, volumes, force capacity,
@@ -160,16 +195,18 @@ class Scenario(_Document):
         path, or an open file."""
         if is_file_object(name_or_path):
             return cls.from_toml(*_read_text(name_or_path, "<scenario>"))
-        return cls._from_json(_pneu.load_scenario(os.fspath(name_or_path)))
+        return cls._from_parsed(_pneu.load_scenario(os.fspath(name_or_path)))
 
     @classmethod
     def from_toml(cls, text: str, path: str = "<scenario>") -> "Scenario":
         """A scenario from TOML text (``path`` anchors waveform CSV files)."""
-        return cls._from_json(_pneu.scenario_from_toml(text, path))
+        return cls._from_parsed(_pneu.scenario_from_toml(text, path))
+
+    _parse = staticmethod(_pneu.ParsedScenario)
 
     def to_toml(self) -> str:
         """The scenario as TOML (validated)."""
-        return _pneu.scenario_to_toml(self._json())
+        return str(self._handle().to_toml())
 
 
 def as_bench(b: Union[Bench, PathLike, Any]) -> Bench:

@@ -226,7 +226,7 @@ def simulate(
             raise ValueError(f"give a bench for scenario {sc['name']!r} (pneu.bench_names() lists the shipped ones)")
         bench = name
     b = as_bench(bench)
-    report, trace = _pneu.simulate(sc._json(), b._json(), allow_infeasible, kcl_n_per_m, bcl_n_s_per_m)
+    report, trace = _pneu.simulate(sc._handle(), b._handle(), allow_infeasible, kcl_n_per_m, bcl_n_s_per_m)
     r = SimResult(trace, sc["name"])
     r.report = Record(json.loads(report))
     return r

@@ -128,7 +128,67 @@ pub(crate) fn to_json<T: serde::Serialize>(v: &T) -> PyResult<String> {
 }
 
 pub(crate) fn bench_of(json: &str) -> PyResult<Bench> {
-    serde_json::from_str(json).map_err(|e| error::invalid(format!("bench: {e}")))
+    Bench::from_json(json).map_err(error::sim)
+}
+
+/// A bench parsed and built once (`pneu.Bench` keeps one for the document it was made from,
+/// so a run does not parse or build it again).
+#[pyclass(name = "BuiltBench", frozen, module = "pneu._pneu")]
+pub struct PyBuiltBench {
+    bench: Bench,
+    instance: pneu_sim::bench::Instance,
+}
+
+#[pymethods]
+impl PyBuiltBench {
+    /// Parses and builds a bench from its JSON document.
+    #[new]
+    fn new(py: Python<'_>, json: &str) -> PyResult<Self> {
+        let bench = bench_of(json)?;
+        let instance = py.detach(|| bench.instantiate()).map_err(error::sim)?;
+        Ok(PyBuiltBench { bench, instance })
+    }
+
+    /// The bench as JSON.
+    fn json(&self) -> PyResult<String> {
+        to_json(&self.bench)
+    }
+
+    /// The bench as complete TOML.
+    fn to_toml(&self) -> String {
+        self.bench.to_toml()
+    }
+}
+
+/// A scenario parsed once (`pneu.Scenario` keeps one, as `pneu.Bench` keeps a built bench).
+#[pyclass(name = "ParsedScenario", frozen, module = "pneu._pneu")]
+pub struct PyParsedScenario {
+    scenario: Scenario,
+}
+
+#[pymethods]
+impl PyParsedScenario {
+    /// Parses a scenario from its JSON document.
+    #[new]
+    fn new(json: &str) -> PyResult<Self> {
+        Ok(PyParsedScenario { scenario: scenario_of(json)? })
+    }
+
+    /// The scenario as JSON.
+    fn json(&self) -> PyResult<String> {
+        to_json(&self.scenario)
+    }
+
+    /// The scenario as TOML.
+    fn to_toml(&self) -> String {
+        self.scenario.to_toml()
+    }
+}
+
+/// `(parsed, built)` benches in this process so far (`pneu_sim::bench::counts`).
+#[pyfunction]
+fn bench_counts() -> (usize, usize) {
+    pneu_sim::bench::counts()
 }
 
 fn scenario_of(json: &str) -> PyResult<Scenario> {
@@ -189,28 +249,40 @@ fn scenario_toml(name: &str) -> PyResult<String> {
     catalogue::scenario_text(name).map(str::to_string).map_err(error::sim)
 }
 
-/// A bench given by a shipped name or a `.toml` path, as JSON.
-#[pyfunction]
-fn load_bench(name_or_path: &str) -> PyResult<String> {
-    to_json(&catalogue::bench_or_file(name_or_path).map_err(error::sim)?)
+fn built(
+    py: Python<'_>,
+    (bench, instance): (Bench, pneu_sim::bench::Instance),
+) -> PyResult<(String, Py<PyBuiltBench>)> {
+    Ok((to_json(&bench)?, Py::new(py, PyBuiltBench { bench, instance })?))
 }
 
-/// A scenario given by a shipped name or a `.toml` path, as JSON.
-#[pyfunction]
-fn load_scenario(name_or_path: &str) -> PyResult<String> {
-    to_json(&catalogue::scenario_or_file(name_or_path).map_err(error::sim)?)
+fn parsed(py: Python<'_>, scenario: Scenario) -> PyResult<(String, Py<PyParsedScenario>)> {
+    Ok((to_json(&scenario)?, Py::new(py, PyParsedScenario { scenario })?))
 }
 
-/// Parses bench TOML text (`path` labels errors and anchors `extends`) into JSON.
+/// A bench given by a shipped name or a `.toml` path: `(json, BuiltBench)`, parsed and built
+/// once.
 #[pyfunction]
-fn bench_from_toml(text: &str, path: &str) -> PyResult<String> {
-    to_json(&Bench::from_toml(text, std::path::Path::new(path)).map_err(error::sim)?)
+fn load_bench(py: Python<'_>, name_or_path: &str) -> PyResult<(String, Py<PyBuiltBench>)> {
+    built(py, catalogue::bench_or_file_built(name_or_path).map_err(error::sim)?)
 }
 
-/// Parses scenario TOML text into JSON.
+/// A scenario given by a shipped name or a `.toml` path: `(json, ParsedScenario)`.
 #[pyfunction]
-fn scenario_from_toml(text: &str, path: &str) -> PyResult<String> {
-    to_json(&Scenario::from_toml(text, std::path::Path::new(path)).map_err(error::sim)?)
+fn load_scenario(py: Python<'_>, name_or_path: &str) -> PyResult<(String, Py<PyParsedScenario>)> {
+    parsed(py, catalogue::scenario_or_file(name_or_path).map_err(error::sim)?)
+}
+
+/// Parses bench TOML text (`path` labels errors and anchors `extends`): `(json, BuiltBench)`.
+#[pyfunction]
+fn bench_from_toml(py: Python<'_>, text: &str, path: &str) -> PyResult<(String, Py<PyBuiltBench>)> {
+    built(py, Bench::from_toml_built(text, std::path::Path::new(path)).map_err(error::sim)?)
+}
+
+/// Parses scenario TOML text: `(json, ParsedScenario)`.
+#[pyfunction]
+fn scenario_from_toml(py: Python<'_>, text: &str, path: &str) -> PyResult<(String, Py<PyParsedScenario>)> {
+    parsed(py, Scenario::from_toml(text, std::path::Path::new(path)).map_err(error::sim)?)
 }
 
 /// A bench (JSON) as complete TOML.
@@ -250,7 +322,7 @@ fn bench_new(
     Ok(b.to_toml())
 }
 
-/// The scenario, bench and options of `simulate` and `measure`.
+/// The scenario, bench and options of `measure` (a study's run: a new document each time).
 fn run_args(
     scenario_json: &str,
     bench_json: &str,
@@ -262,22 +334,24 @@ fn run_args(
     Ok((scenario_of(scenario_json)?, bench_of(bench_json)?, opt))
 }
 
-/// Runs a scenario (JSON) on a bench (JSON): `(report_json, Trace)`. `kcl`/`bcl` replace the
-/// scenario's tuning schedule (`bcl = None`: the (43) minimum).
+/// Runs a parsed scenario on a built bench: `(report_json, Trace)`. `kcl`/`bcl` replace the
+/// scenario's tuning schedule (`bcl = None`: the (43) minimum). Neither is parsed or built
+/// again.
 #[pyfunction]
-#[pyo3(signature = (scenario_json, bench_json, allow_infeasible = false, kcl = None, bcl = None))]
+#[pyo3(signature = (scenario, bench, allow_infeasible = false, kcl = None, bcl = None))]
 fn simulate(
     py: Python<'_>,
-    scenario_json: &str,
-    bench_json: &str,
+    scenario: &PyParsedScenario,
+    bench: &PyBuiltBench,
     allow_infeasible: bool,
     kcl: Option<f64>,
     bcl: Option<f64>,
 ) -> PyResult<(String, PyTrace)> {
-    let (sc, b, opt) = run_args(scenario_json, bench_json, allow_infeasible, kcl, bcl)?;
-    let out = py.detach(|| pneu_sim::run(&b, &sc, &opt)).map_err(error::sim)?;
-    let rr = RunReport::of(&sc.name, "", &b, &sc, &out.trace, out.notes).map_err(error::sim)?;
-    let mut report = Report::new(&sc.name, &sc, Default::default());
+    let opt = RunOptions { allow_infeasible, tuning: kcl.map(|k| (k, bcl)), ..RunOptions::default() };
+    let (sc, b) = (&scenario.scenario, &bench.bench);
+    let out = py.detach(|| pneu_sim::run_built(b, bench.instance.clone(), sc, &opt)).map_err(error::sim)?;
+    let rr = RunReport::of(&sc.name, "", b, sc, &out.trace, out.notes).map_err(error::sim)?;
+    let mut report = Report::new(&sc.name, sc, Default::default());
     report.runs.push(rr);
     Ok((report.to_json(), PyTrace::new(py, out.trace)))
 }
@@ -363,6 +437,9 @@ fn size(py: Python<'_>, spec_json: &str, catalogue: Option<&str>) -> PyResult<St
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyTrace>()?;
+    m.add_class::<PyBuiltBench>()?;
+    m.add_class::<PyParsedScenario>()?;
+    m.add_function(wrap_pyfunction!(bench_counts, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_names, m)?)?;
     m.add_function(wrap_pyfunction!(unit_of, m)?)?;
     m.add_function(wrap_pyfunction!(bench_names, m)?)?;

@@ -23,20 +23,22 @@ use crate::plant::SimPlant;
 use crate::plant::load::LoadDrive;
 use crate::plant::sampled::SampledPlant;
 use crate::plant::sensors::SensorParams;
+use crate::run::signals as sig;
 
 /// Names (with units) of the observation columns, one row per lane.
 pub const OBSERVATION_NAMES: [&str; OBSERVATION_LEN] = [
-    "meas_position_m",
-    "meas_velocity_m_s",
-    "meas_pressure_p_pa",
-    "meas_pressure_n_pa",
-    "position_m",
-    "velocity_m_s",
-    "pressure_p_pa",
-    "pressure_n_pa",
-    "pneumatic_force_n",
+    sig::MEAS_POSITION,
+    sig::MEAS_VELOCITY,
+    sig::MEAS_PRESSURE_P,
+    sig::MEAS_PRESSURE_N,
+    sig::POSITION,
+    sig::VELOCITY,
+    sig::PRESSURE_P,
+    sig::PRESSURE_N,
+    sig::PNEUMATIC_FORCE,
+    // the plant's Kpneu (14) at the true state: not a column of a run
     "kpneu_n_per_m",
-    "supply_air_kg",
+    sig::SUPPLY_AIR,
 ];
 /// Number of observation columns.
 pub const OBSERVATION_LEN: usize = 11;

@@ -20,7 +20,16 @@ pub fn scenario(name: &str) -> Result<Scenario, SimError> {
 
 /// A bench given as a shipped name or a file path (anything ending in `.toml`).
 pub fn bench_or_file(s: &str) -> Result<Bench, SimError> {
-    if s.ends_with(".toml") { Bench::load(Path::new(s)) } else { bench(s) }
+    bench_or_file_built(s).map(|(b, _)| b)
+}
+
+/// [`bench_or_file`], keeping the instance its validation built.
+pub fn bench_or_file_built(s: &str) -> Result<(Bench, crate::bench::Instance), SimError> {
+    if s.ends_with(".toml") {
+        Bench::load_built(Path::new(s))
+    } else {
+        Bench::from_toml_built(bench_text(s)?, Path::new(&format!("<catalogue>/benches/{s}.toml")))
+    }
 }
 
 /// A scenario given as a shipped name or a file path (anything ending in `.toml`).

@@ -47,4 +47,4 @@ pub mod verdict;
 mod tests;
 
 pub use error::SimError;
-pub use run::{Run, RunOptions, run, run_controller};
+pub use run::{Run, RunOptions, run, run_built, run_controller};

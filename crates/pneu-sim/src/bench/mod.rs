@@ -33,6 +33,22 @@ use crate::plant::valves::{Supply, ValveSpec, Valves};
 use crate::plant::{CylinderGeometry, Plant, PlantParams};
 
 pub use controller::{Built, ControllerSpec, TableSource};
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Benches parsed (a TOML document, with its `extends` chain, or a JSON one) in this process.
+static PARSES: AtomicUsize = AtomicUsize::new(0);
+/// Benches built ([`Bench::instantiate`]) in this process.
+static BUILDS: AtomicUsize = AtomicUsize::new(0);
+
+/// `(parsed, built)`: how many benches this process has parsed and built so far. Building is
+/// the costly part (a servovalve bench characterises its flow table); a caller that holds a
+/// built bench ([`Bench::from_toml_built`]) runs it without another
+/// ([`run_built`](crate::run::run_built)). The Python package's test counts them for one
+/// `pneu run`.
+pub fn counts() -> (usize, usize) {
+    (PARSES.load(Ordering::Relaxed), BUILDS.load(Ordering::Relaxed))
+}
 pub use cylinder::{CylinderSpec, Geometry};
 
 fn default_atmosphere() -> f64 {
@@ -283,6 +299,7 @@ impl Bench {
     /// not fit the valves, a supply the valve model cannot characterise, or a plant model
     /// that does not fit the rest is an error naming both sides.
     pub fn instantiate(&self) -> Result<Instance, SimError> {
+        BUILDS.fetch_add(1, Ordering::Relaxed);
         let g = self.cylinder.geometry()?;
         let s = self.supply();
         pneu_core::check::greater("pressure_pa", s.pressure_pa, s.atmosphere_pa, "").map_err(within("supply"))?;
@@ -339,10 +356,27 @@ impl Bench {
     /// labels errors and anchors a relative `extends`. An invalid value is reported with the
     /// file and the line that sets it.
     pub fn from_toml(text: &str, path: &Path) -> Result<Self, SimError> {
+        Self::from_toml_built(text, path).map(|(b, _)| b)
+    }
+
+    /// [`Bench::from_toml`], keeping the instance the validation built: a caller that runs
+    /// the bench next needs no second build (the flow-table characterisation included).
+    pub fn from_toml_built(text: &str, path: &Path) -> Result<(Self, Instance), SimError> {
+        PARSES.fetch_add(1, Ordering::Relaxed);
         let mut b = Self::from_toml_within(text, path, 0)?;
         b.anchor_files(path.parent().unwrap_or(Path::new("")));
-        b.instantiate().map_err(|e| e.located(path, text))?;
-        Ok(b)
+        let inst = b.instantiate().map_err(|e| e.located(path, text))?;
+        Ok((b, inst))
+    }
+
+    /// A bench from its JSON form (as the Python package holds it), not yet validated.
+    pub fn from_json(text: &str) -> Result<Self, SimError> {
+        PARSES.fetch_add(1, Ordering::Relaxed);
+        serde_json::from_str(text).map_err(|e| SimError::Parse {
+            path: "bench".into(),
+            line: None,
+            message: e.to_string(),
+        })
     }
 
     /// Makes the files a bench names (a flow table's CSV) relative to `dir`, the bench file's
@@ -396,11 +430,16 @@ impl Bench {
 
     /// Reads a bench file; without a `name` it is named after the file.
     pub fn load(path: &Path) -> Result<Self, SimError> {
-        let mut b = Self::from_toml(&read_text(path)?, path)?;
+        Self::load_built(path).map(|(b, _)| b)
+    }
+
+    /// [`Bench::load`], keeping the instance the validation built.
+    pub fn load_built(path: &Path) -> Result<(Self, Instance), SimError> {
+        let (mut b, inst) = Self::from_toml_built(&read_text(path)?, path)?;
         if b.name.is_empty() {
             b.name = stem_name(path);
         }
-        Ok(b)
+        Ok((b, inst))
     }
 
     /// The bench as TOML (every field written out, so the file is complete).

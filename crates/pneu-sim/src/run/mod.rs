@@ -60,7 +60,13 @@ pub struct Run {
 
 /// Runs `scenario` on `bench`: builds and checks both, then the loop.
 pub fn run(bench: &Bench, scenario: &Scenario, opt: &RunOptions) -> Result<Run, SimError> {
-    let (inst, sc, notes) = prepare(bench, scenario, opt)?;
+    run_built(bench, bench.instantiate()?, scenario, opt)
+}
+
+/// [`run`] on a bench already built: `inst` must be `bench`'s own instance
+/// ([`Bench::instantiate`], [`Bench::from_toml_built`]), which the run consumes.
+pub fn run_built(bench: &Bench, inst: Instance, scenario: &Scenario, opt: &RunOptions) -> Result<Run, SimError> {
+    let (sc, notes) = check_scenario(bench, &inst, scenario, opt)?;
     let env = Env::new(bench, &sc, opt, &inst);
     let trace = match inst.plant {
         BuiltPlant::Realistic(plant) => {
@@ -82,7 +88,8 @@ pub fn run_controller<C: Controller<f64> + Clone>(
     opt: &RunOptions,
     controller: C,
 ) -> Result<Run, SimError> {
-    let (inst, sc, notes) = prepare(bench, scenario, opt)?;
+    let inst = bench.instantiate()?;
+    let (sc, notes) = check_scenario(bench, &inst, scenario, opt)?;
     if C::COMMAND != inst.controller.kind() {
         return Err(SimError::Mismatch(format!(
             "the controller commands {}, the bench's valves take {}",
@@ -133,19 +140,19 @@ impl<'a> Env<'a> {
     }
 }
 
-/// Builds the bench, applies the tuning override and checks the scenario against the bench.
-fn prepare(
+/// Applies the tuning override and checks the scenario against the built bench.
+fn check_scenario(
     bench: &Bench,
+    inst: &Instance,
     scenario: &Scenario,
     opt: &RunOptions,
-) -> Result<(Instance, Scenario, Vec<String>), SimError> {
-    let inst = bench.instantiate()?;
+) -> Result<(Scenario, Vec<String>), SimError> {
     let mut sc = scenario.clone();
     if let Some((kcl, bcl)) = opt.tuning {
         sc.tuning = vec![TuningStep { time_s: 0.0, kcl_n_per_m: kcl, bcl_n_s_per_m: bcl, ramp_s: 0.0 }];
     }
     let notes = check(&sc, bench, &inst.geometry, opt.allow_infeasible)?;
-    Ok((inst, sc, notes))
+    Ok((sc, notes))
 }
 
 pub(crate) fn steps_per_sample(ts: f64, h: f64) -> Result<usize, SimError> {
