@@ -129,6 +129,9 @@ class ParsedScenario:
     def json(self) -> str: ...
     def to_toml(self) -> str: ...
 
+def bench_new_valves() -> list[str]:
+    """The valve choices of ``pneu bench new --valve``."""
+
 def bench_counts() -> tuple[int, int]:
     """``(parsed, built)`` benches in this process so far."""
 

@@ -546,7 +546,7 @@ def main(argv: list[str] | None = None) -> int:
     x.add_argument("--stroke", type=float, required=True, help="stroke (m)")
     x.add_argument("--mass", type=float, required=True, help="moving mass (kg)")
     x.add_argument("--supply", type=float, required=True, help="supply pressure (Pa absolute)")
-    x.add_argument("--valve", choices=["servovalves", "on_off", "proportional"], default="servovalves",
+    x.add_argument("--valve", choices=_pneu.bench_new_valves(), default="servovalves",
                    help="servovalves: [Abry16] backstepping (default); on_off: [Zheng16] predictive; proportional: PID spring")
     x.add_argument("--single-rod", action="store_true", help="a single-rod cylinder (spring controllers only)")
     x.add_argument("file", help="the bench file to write")

@@ -185,6 +185,12 @@ impl PyParsedScenario {
     }
 }
 
+/// The valve choices of `pneu bench new --valve`.
+#[pyfunction]
+fn bench_new_valves() -> Vec<&'static str> {
+    ValveChoice::NAMES.to_vec()
+}
+
 /// `(parsed, built)` benches in this process so far (`pneu_sim::bench::counts`).
 #[pyfunction]
 fn bench_counts() -> (usize, usize) {
@@ -316,8 +322,7 @@ fn bench_new(
     valve: &str,
     single_rod: bool,
 ) -> PyResult<String> {
-    let valve: ValveChoice = serde_json::from_value(serde_json::Value::String(valve.to_string()))
-        .map_err(|_| error::invalid(format!("valve {valve:?}: choose servovalves, on_off or proportional")))?;
+    let valve = ValveChoice::named(valve).map_err(error::sim)?;
     let b = NewBench { bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve, single_rod }.bench().map_err(error::sim)?;
     Ok(b.to_toml())
 }
@@ -440,6 +445,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyBuiltBench>()?;
     m.add_class::<PyParsedScenario>()?;
     m.add_function(wrap_pyfunction!(bench_counts, m)?)?;
+    m.add_function(wrap_pyfunction!(bench_new_valves, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_names, m)?)?;
     m.add_function(wrap_pyfunction!(unit_of, m)?)?;
     m.add_function(wrap_pyfunction!(bench_names, m)?)?;

@@ -18,6 +18,7 @@ pub mod summary;
 use std::path::Path;
 
 use pneu_core::CylinderParams;
+use pneu_core::control::CommandKind;
 use pneu_core::spring::SpringParams;
 use serde::{Deserialize, Serialize};
 
@@ -329,7 +330,10 @@ impl Bench {
             }
             PlantModel::ControllerModel => {
                 let c = &self.cylinder;
-                if !matches!(self.valves, ValveSpec::Ideal(_)) || !matches!(controller, Built::Law(_)) {
+                // the plant is the controller's own cylinder model, driven by mass flows
+                let own_model = self.controller.unit().model_overrides().is_some();
+                if !matches!(self.valves, ValveSpec::Ideal(_)) || controller.kind() != CommandKind::Flows || !own_model
+                {
                     return Err(SimError::Mismatch(
                         "plant_model = \"controller_model\" needs valves of kind \"ideal\" and a backstepping controller".into(),
                     ));

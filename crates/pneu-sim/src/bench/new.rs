@@ -27,6 +27,20 @@ pub enum ValveChoice {
     Proportional,
 }
 
+impl ValveChoice {
+    /// Every choice's name (`pneu bench new --valve NAME`), in declaration order.
+    pub const NAMES: [&'static str; 3] = ["servovalves", "on_off", "proportional"];
+
+    /// The choice named `name`; an unknown name lists the choices.
+    pub fn named(name: &str) -> Result<Self, SimError> {
+        serde_json::from_value(serde_json::Value::String(name.to_string())).map_err(|_| SimError::Unknown {
+            kind: "valve choice",
+            name: name.to_string(),
+            known: Self::NAMES.iter().map(|n| n.to_string()).collect(),
+        })
+    }
+}
+
 /// The numbers `pneu bench new` asks for (SI).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NewBench {
@@ -150,4 +164,18 @@ fn realistic_sensors() -> SensorParams {
     let text = crate::shipped::bench_text("abry16_realistic").unwrap_or_default();
     crate::files::parse::<Bench>(text, std::path::Path::new("abry16_realistic.toml"))
         .map_or(SensorParams::exact(), |b| b.sensors)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_choice_name_reads_back_and_an_unknown_one_lists_them() {
+        let all: Vec<ValveChoice> =
+            ValveChoice::NAMES.iter().map(|n| ValveChoice::named(n).expect("a choice")).collect();
+        assert_eq!(all, [ValveChoice::Servovalves, ValveChoice::OnOff, ValveChoice::Proportional]);
+        let e = ValveChoice::named("servo").unwrap_err().to_string();
+        assert!(e.contains("servovalves, on_off, proportional"), "{e}");
+    }
 }

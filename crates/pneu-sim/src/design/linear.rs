@@ -134,9 +134,7 @@ pub fn linearise(
     let mut b = bench.clone();
     if opt.dry_friction == DryFriction::Removed {
         b.friction = viscous_only(&b.friction);
-        if let crate::bench::controller::ControllerSpec::Backstepping(s) = &mut b.controller {
-            s.model.dry_friction_n = Some(0.0);
-        }
+        b.controller.unit_mut().without_dry_friction();
     }
     b.valves.unit_mut().linearisable();
     b.sensors = SensorParams { position_resolution_m: 0.0, position_noise_m: 0.0, pressure_noise_pa: 0.0, ..b.sensors };

@@ -99,6 +99,11 @@ impl ControllerUnit for BacksteppingSpec {
         self.max_flow_kg_s
     }
 
+    /// The law's dry-friction compensation (44) uses its model's `Fs`: set to 0.
+    fn without_dry_friction(&mut self) {
+        self.model.dry_friction_n = Some(0.0);
+    }
+
     fn build(&self, ctx: &Context<'_>) -> Result<Built, SimError> {
         let s = self;
         let ctl = within("controller");

@@ -64,6 +64,10 @@ pub trait ControllerUnit {
     fn table_source_mut(&mut self) -> Option<&mut Option<TableSource>> {
         None
     }
+    /// Removes the dry friction from what the controller compensates (D5 of the design map's
+    /// linearisation, whose plant then has none either); nothing for a controller that
+    /// compensates none.
+    fn without_dry_friction(&mut self) {}
     /// Its own per-chamber flow limit (kg/s); infinite for controllers without one.
     fn max_flow_kg_s(&self) -> f64 {
         f64::INFINITY
