@@ -45,7 +45,7 @@ def test_batch_bad_input_is_flagged_or_refused():
         b.reset(position_m=0.1)
 
 
-gymnasium = pytest.importorskip("gymnasium")
+import gymnasium
 
 
 @pytest.mark.filterwarnings("ignore:.*symmetric and normalized space:UserWarning")

@@ -41,7 +41,7 @@ def test_design_map_of_the_realistic_bench_without_budget(tmp_path):
 
 
 def test_cli_design_writes_table_json_and_figure(tmp_path):
-    pytest.importorskip("matplotlib")
+    import matplotlib
     r = subprocess.run(
         [sys.executable, "-m", "pneu.cli", "design", "abry16_realistic", "--out", str(tmp_path),
          "--bcl-factors", "1,2", "--kcl", "1e5..6e6", "--points", "8"],

@@ -35,8 +35,8 @@ def _id(page: Path) -> str:
 
 @pytest.mark.parametrize("page", [p for p in PAGES if _blocks(p, "pycon")], ids=_id)
 def test_pycon_examples(page, tmp_path, monkeypatch):
-    pytest.importorskip("control")
-    pytest.importorskip("pandas")
+    import control
+    import pandas
     monkeypatch.chdir(tmp_path)
     text = "\n".join(_blocks(page, "pycon"))
     test = doctest.DocTestParser().get_doctest(text, {}, page.name, str(page), 0)
@@ -80,7 +80,7 @@ def test_python_blocks_run(monkeypatch, tmp_path):
     for dask-jobqueue's ``SLURMCluster``: a local cluster of two workers, the rest unchanged."""
     import types
 
-    distributed = pytest.importorskip("distributed")
+    import distributed
 
     class SLURMCluster(distributed.LocalCluster):  # type: ignore[misc]
         def __init__(self, **_kw: object) -> None:

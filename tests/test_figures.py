@@ -8,7 +8,7 @@ import re
 import numpy as np
 import pytest
 
-pytest.importorskip("matplotlib")
+import matplotlib
 
 import pneu  # noqa: E402
 from pneu import _pneu, figures  # noqa: E402

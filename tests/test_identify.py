@@ -77,7 +77,7 @@ def test_the_fitted_bench_predicts_a_held_out_scenario_better(abry16_fit, tmp_pa
     # the public face of the same replay, and its figure
     r = pneu.replay(held, ident.bench)
     assert r.errors["position_m"] == pytest.approx(after["position_m"])
-    pytest.importorskip("matplotlib")
+    import matplotlib
     assert r.plot(tmp_path / "held.png").stat().st_size > 10_000
 
 

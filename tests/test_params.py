@@ -54,7 +54,7 @@ def test_help_shows_units_defaults_and_the_equation():
 
 
 def test_mypy_sees_the_fields(tmp_path):
-    pytest.importorskip("mypy")
+    import mypy
     src = tmp_path / "typo.py"
     src.write_text("from pneu.params import BacksteppingParams\n"
                    "p = BacksteppingParams(kcl_n_per_mm=1.0)\n"

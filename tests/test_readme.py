@@ -67,7 +67,7 @@ def test_python_quick_start_runs(tmp_path, capsys):
 
 
 def test_design_map_section_gives_the_output_the_readme_shows(tmp_path, capsys):
-    pytest.importorskip("matplotlib")
+    import matplotlib
     blocks = _blocks("What your actuator can hold: the design map")
     assert [b[0] for b in blocks] == ["sh", "text", "python"]
     r = _pneu(blocks[0][1].strip(), tmp_path)
@@ -109,8 +109,8 @@ def test_spring_reach_section_gives_the_output_the_readme_shows(tmp_path):
 
 
 def test_identification_section_gives_the_output_the_readme_shows(tmp_path, capsys):
-    pytest.importorskip("scipy")
-    pytest.importorskip("matplotlib")
+    import scipy
+    import matplotlib
     blocks = _blocks("Identifying your actuator from its logs")
     assert [b[0] for b in blocks] == ["toml", "sh", "text", "python", "text"]
     (tmp_path / "real.toml").write_text(blocks[0][1])

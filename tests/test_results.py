@@ -13,12 +13,12 @@ def test_sim_result_labels_units_pandas_and_plot(tmp_path):
     assert units["position_m"] == "m" and units["pressure_p_pa"] == "Pa" and units["kcl_n_per_m"] == "N/m"
     assert units["qm_a_kg_s"] == "kg/s" and units["z3i_n_s"] == "N·s"
     assert "position_m" in r and r["position_m"].dtype == np.float64
-    pd = pytest.importorskip("pandas")
+    import pandas as pd
     df = r.to_pandas()
     assert isinstance(df, pd.DataFrame) and df.index.name == "time_s" and len(df) == len(r)
     assert df.attrs["units"]["pressure_p_pa"] == "Pa" and df.attrs["units"]["time_s"] == "s"
     assert set(df.attrs["units"]) == {"time_s", *df.columns}
-    pytest.importorskip("matplotlib")
+    import matplotlib
     import matplotlib
 
     matplotlib.use("Agg")
@@ -48,7 +48,7 @@ def test_the_report_reads_as_attributes_and_as_a_mapping():
 
 
 def test_save_picks_the_output_format_by_extension(tmp_path):
-    pd = pytest.importorskip("pandas")
+    import pandas as pd
     r = pneu.simulate("abry16_test2")
     r.save(tmp_path / "r.jsonl", every=50)
     back = pd.read_json(tmp_path / "r.jsonl", lines=True, precise_float=True)
@@ -93,7 +93,7 @@ def test_sim_result_is_python_control_like_pickles_and_iterates():
 
 
 def test_regulation_transfer_function_is_eq_49():
-    control = pytest.importorskip("control")
+    import control
     g = pneu.regulation_tf(125.0, 5e5)
     assert isinstance(g, control.TransferFunction)
     assert g.input_labels == ["fext_n"] and g.output_labels == ["z1_m"]

@@ -10,7 +10,7 @@ import pytest
 import pneu
 from pneu import studies
 
-pd = pytest.importorskip("pandas")
+import pandas as pd
 
 BENCH, SCENARIO = "abry16_realistic", "abry16_test1"
 #: the study the executors are compared on: the moving mass and the Coulomb friction (the two
@@ -101,7 +101,7 @@ def test_threads_give_the_serial_table(serial):
 
 
 def test_dask_local_cluster_gives_the_serial_table_bit_for_bit(serial):
-    distributed = pytest.importorskip("distributed")
+    import distributed
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=":0") as cluster, distributed.Client(cluster) as client:
         df = pneu.study(BENCH, SCENARIO, VARY, n=100, seed=11, executor=client)
@@ -138,7 +138,7 @@ grid = [6e5, 7e5]
 
 
 def test_cli_writes_the_api_table_to_parquet(tmp_path, capsys):
-    pytest.importorskip("pyarrow")
+    import pyarrow
     from pneu.cli import main
 
     f = tmp_path / "study.toml"

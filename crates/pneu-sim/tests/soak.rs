@@ -1,7 +1,7 @@
 //! Soak: \[Abry16\] test-5 motion (3 Hz, 5 mm sine under 1000 N) on the realistic bench for a
 //! long time, with no drift: air bookkeeping within 1e-9, no NaN, bounded tracking error.
-//! The 10-minute run is part of the suite; the hour is opt-in: `cargo test --release -p
-//! pneu-sim --test soak -- --ignored`.
+//! Both the 10-minute and the one-hour runs are part of the suite (the hour takes about 3 s
+//! in release).
 #![allow(clippy::unwrap_used)]
 
 mod common;
@@ -86,8 +86,8 @@ fn soak_ten_minutes() {
     soak(600.0);
 }
 
+/// One hour of simulated time runs in about 3 s in release, so CI runs it (it was ignored).
 #[test]
-#[ignore = "one hour of simulated time: run with --ignored"]
 fn soak_one_hour() {
     soak(3600.0);
 }
