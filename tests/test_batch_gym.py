@@ -83,8 +83,12 @@ def test_random_policy_runs_1e5_steps_finite_and_reproducible():
     assert np.array_equal(a, b) and ra == rb and ea == eb
     # 200-step episodes: each environment finishes at least 1563 // 201 = 7 of them
     assert ea >= 7 * 64
+    # another seed gives another rollout; compared over the same 50 steps, the first 50
+    # steps of seed 7 being those of its long run
+    a50, ra50, _ = _random_rollout(7, 50, 64)
     c, rc, _ = _random_rollout(8, 50, 64)
-    assert rc != ra
+    assert np.array_equal(a50, a[:50])
+    assert not np.array_equal(c, a50) and rc != ra50
 
 
 def test_env_reward_is_zero_on_target_and_terminates_at_the_stroke_end():

@@ -171,7 +171,9 @@ def test_single_valve_law_from_python_gives_one_voltage_that_realises_the_active
     v0, s = p.half_volume_m3, p.area_m2
     vp, vn = v0 + s * 1e-5, v0 - s * 1e-5
     qp, qn = table.flow(4e5, o.voltage_p_v), table.flow(4e5, 10.0 - o.voltage_p_v)
-    assert v0 * (qp / vp - qn / vn) == pytest.approx(o.qm_a_kg_s, rel=1e-6, abs=1e-9) or o.saturated
+    # inside the valve's range (-3.03 g/s at 4.28 V): the inverse is exact, not clipped
+    assert not o.saturated and 0.0 < o.voltage_p_v < 5.0
+    assert v0 * (qp / vp - qn / vn) == pytest.approx(o.qm_a_kg_s, rel=1e-9, abs=1e-12)
     many = c.step_many([1e-5, 2e-5], 0.0, 4e5, 4e5)
     assert math.isnan(many["voltage_n_v"][0]) and 0.0 <= many["voltage_p_v"][1] <= 10.0
     with pytest.raises(ValueError, match="single_valve needs the valve's flow table"):

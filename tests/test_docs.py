@@ -1,8 +1,11 @@
 """The documentation's examples run as written: every ``pycon`` block of docs/*.md is a
 doctest (its output compared, ``...`` an ellipsis), every ``console`` block's ``$ pneu ...``
 commands run in an empty folder, in page order, their output compared (a line ``...`` stands
-for any lines). ``sh`` blocks are install commands, which CI itself runs: only those listed
-here may appear. The site builds with ``mkdocs build --strict`` in scripts/test."""
+for any lines) and their exit code checked (0, or the ``[exit N]`` a block ends with).
+``python`` blocks run and assert their results; ``toml`` and ``json`` blocks are loaded by
+the reader they document and checked against what pneu itself writes. ``sh`` blocks are
+install commands, which CI itself runs: only those listed here may appear. The site builds
+with ``mkdocs build --strict`` in scripts/test."""
 
 import doctest
 import os
@@ -13,6 +16,8 @@ import sys
 from pathlib import Path
 
 import pytest
+
+import pneu
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 PAGES = sorted(p for p in DOCS.rglob("*.md"))
@@ -69,10 +74,14 @@ def test_console_examples(page, tmp_path):
         for cmd, want in cmds:
             args = shlex.split(cmd)
             assert args[0] == "pneu", cmd
+            code = 0
+            if want and re.fullmatch(r"\[exit \d+\]", want[-1]):
+                code = int(want.pop()[6:-1])
             r = subprocess.run([sys.executable, "-m", "pneu.cli", *args[1:]], cwd=tmp_path, capture_output=True,
                                text=True, check=False, env={**os.environ, "COLUMNS": "80"})
             got = (r.stdout + r.stderr).splitlines()
             assert _fnmatch_lines(want, got), f"{page.name}: `{cmd}` shows\n" + "\n".join(want) + "\nprints\n" + "\n".join(got)
+            assert r.returncode == code, f"{page.name}: `{cmd}` exits {r.returncode}, the page implies {code}"
 
 
 def test_python_blocks_run(monkeypatch, tmp_path):
@@ -93,9 +102,74 @@ def test_python_blocks_run(monkeypatch, tmp_path):
     monkeypatch.chdir(tmp_path)
     blocks = [(p, b) for p in PAGES for b in _blocks(p, "python")]
     assert blocks
+    assert [p.name for p, _ in blocks] == ["scale.md"]
     for page, block in blocks:
         exec(compile(block, str(page), "exec"), {"__name__": "__main__"})
-    assert (tmp_path / "mass_study.parquet").exists()
+    # the SLURM example's table: 200 finished runs, the masses drawn from N(125, 12.5): their
+    # mean within 4 standard errors (12.5/sqrt(200) = 0.88 kg) of 125 kg
+    import pandas
+
+    df = pandas.read_parquet(tmp_path / "mass_study.parquet")
+    assert len(df) == 200 and df["error"].isna().all()
+    assert abs(df["bench.cylinder.moving_mass_kg"].mean() - 125.0) < 4 * 12.5 / 200**0.5
+    assert (df["max_abs_dkcl_pct"] < 10.0).all()
+
+
+def test_toml_blocks_load_with_the_reader_they_document(tmp_path):
+    """The bench on the file-formats page loads as a bench and means what its comments say; the
+    study file on the scale page is, to the character, what ``--write-example`` writes, and
+    loads as a study."""
+    from pneu import studies
+
+    (bench_block,) = _blocks(DOCS / "files.md", "toml")
+    b = pneu.Bench.from_toml(bench_block, str(tmp_path / "my_bench.toml"))
+    base = pneu.Bench.load("abry16_realistic")
+    assert b.name == "my_bench" and b.supply.pressure_pa == 6e5
+    # everything it does not set comes from the bench it extends
+    assert b.cylinder.moving_mass_kg == base.cylinder.moving_mass_kg and b.valves.kind == base.valves.kind
+    b.check()
+    (study_block,) = _blocks(DOCS / "scale.md", "toml")
+    assert study_block == studies.EXAMPLE
+    (tmp_path / "study.toml").write_text(study_block)
+    st = studies.load(tmp_path / "study.toml")
+    assert (st["bench"], st["scenario"], st["n"], st["seed"]) == ("abry16_realistic", "abry16_test1", 500, 1)
+    assert list(st["vary"]) == ["bench.cylinder.moving_mass_kg", "bench.friction.coulomb_n", "kcl_n_per_m"]
+
+
+def _keys_within(doc: object, real: object, at: str = "") -> None:
+    """Every key the documented JSON shows exists at the same place in ``real``, with a value of
+    the same JSON type; ``"..."`` (as a key or a value) stands for anything."""
+    if doc == "...":
+        return
+    if isinstance(doc, dict):
+        assert isinstance(real, dict), f"{at}: documented an object, pneu writes {type(real).__name__}"
+        for k, v in doc.items():
+            if k != "...":
+                assert k in real, f"{at}: the docs show {k!r}, pneu writes {sorted(real)}"
+                _keys_within(v, real[k], f"{at}.{k}")
+    elif isinstance(doc, list):
+        assert isinstance(real, list) and real, f"{at}: documented a list"
+        for v in doc:
+            _keys_within(v, real[0], f"{at}[0]")
+    elif doc is None:
+        assert real is None, f"{at}: documented null, pneu writes {real!r}"
+    else:
+        assert type(doc) is type(real) or {type(doc), type(real)} <= {int, float}, f"{at}: {doc!r} against {real!r}"
+
+
+def test_json_blocks_are_what_pneu_writes(tmp_path):
+    """The ``summary.json`` on the file-formats page parses, and its layout is that of the file
+    ``pneu reproduce`` writes."""
+    import json
+
+    (block,) = _blocks(DOCS / "files.md", "json")
+    doc = json.loads(block)
+    r = subprocess.run([sys.executable, "-m", "pneu.cli", "reproduce", "--only", "abry16_test2", "--no-plots",
+                        "--out", str(tmp_path)], capture_output=True, text=True, check=False)
+    assert r.returncode == 0, r.stderr
+    real = json.loads((tmp_path / "summary.json").read_text())
+    assert doc["format"] == real["format"] and set(doc) == set(real)
+    _keys_within(doc, real)
 
 
 def test_sh_blocks_are_the_install_commands_ci_runs():

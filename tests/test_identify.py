@@ -46,6 +46,7 @@ def test_recovery_of_friction_dead_volume_heat_transfer_and_valve(abry16_fit):
     # bandwidth 10 %; the valve's gain and overlap have no stated bound and are held to 5 %.
     # Measured over sensor seeds 1-2: within 1.8 % everywhere
     tol = {"friction": 0.05, "cylinder": 0.05, "thermal": 0.15, "valves.natural_frequency_hz": 0.10, "valves": 0.05}
+    assert sorted(p.name for p in ident.parameters) == sorted(truth)
     for p in ident.parameters:
         t = truth[p.name]
         bound = tol.get(p.name, tol[p.name.split(".")[0]])
@@ -91,6 +92,7 @@ def test_zheng16_valve_delay_and_opening_time_are_recovered():
     ident = identify(log, b0, ["switching"], progress=lambda done, total: stages.append((done, total)))
     # the dead-time scan, the opening-time fit and its refit, each reported as it finishes
     assert stages == [(1, 3), (2, 3), (3, 3)]
+    assert sorted(p.name for p in ident.parameters) == sorted(truth)
     for p in ident.parameters:
         assert abs(p.value / truth[p.name] - 1) < 0.10, (p.name, p.value, truth[p.name])
         assert p.ci_low <= truth[p.name] <= p.ci_high, p
@@ -235,6 +237,7 @@ def test_valve_leakage_and_discharge_coefficient_are_recovered():
              "valves.discharge_coefficient": true.valves.discharge_coefficient}
     log = pneu.simulate(pneu.Scenario.from_toml(plan(b0, ["leakage", "nozzle"]), "plan.toml"), true)
     ident = identify(log, b0, "leakage,nozzle")
+    assert sorted(p.name for p in ident.parameters) == sorted(truth)
     for p in ident.parameters:
         assert abs(p.value / truth[p.name] - 1) < 0.05, (p.name, p.value, truth[p.name])
         assert p.ci_low <= truth[p.name] <= p.ci_high, p

@@ -63,7 +63,20 @@ def test_python_quick_start_runs(tmp_path, capsys):
     finally:
         os.chdir(cwd)
     assert (tmp_path / "test2.mcap").stat().st_size > 100_000
-    assert "nan" not in capsys.readouterr().out.lower()
+    printed = capsys.readouterr().out.splitlines()
+    assert len(printed) == 3, printed
+    # 1 mm toward +y at equal pressures: P vents at full flow (0 V), N fills (10 V), and z3 is
+    # the whole force the law asks for, Kcl*1 mm = 1000 N; no fault
+    up, un, z3, fault = printed[0].split()
+    assert (float(up), float(un), float(fault)) == (0.0, 10.0, 0.0)
+    assert float(z3) == pytest.approx(1e6 * 1e-3, rel=1e-9)
+    assert printed[1].startswith("<SimResult 'abry16_test2': 7500 samples, t = 0 .. 14.998 s;")
+    # eq. (43) minimal Bcl: C1 = C2 = Bcl/(2M), wn = sqrt(Kcl/M), zeta = sqrt(1 - M/Kcl)
+    c1, c2, wn, zeta = (float(x) for x in printed[2].split())
+    bcl = 2 * (125.0 * (5e5 - 125.0)) ** 0.5
+    assert (c1, c2) == (pytest.approx(bcl / 250.0, rel=1e-12), pytest.approx(bcl / 250.0, rel=1e-12))
+    assert wn == pytest.approx((5e5 / 125.0) ** 0.5, rel=1e-12)
+    assert zeta == pytest.approx((1 - 125.0 / 5e5) ** 0.5, rel=1e-12)
 
 
 def test_design_map_section_gives_the_output_the_readme_shows(tmp_path, capsys):

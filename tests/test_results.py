@@ -101,6 +101,8 @@ def test_regulation_transfer_function_is_eq_49():
     assert control.dcgain(g) == pytest.approx(-1 / 5e5, rel=1e-12)
     wn, zeta, _ = control.damp(g, doprint=False)
     assert wn[0] == pytest.approx((5e5 / 125.0) ** 0.5, rel=1e-9)
+    # Bcl at the (43) minimum 2*sqrt(M*(Kcl - M)): zeta = Bcl / (2*sqrt(M*Kcl)) = sqrt(1 - M/Kcl)
+    assert zeta[0] == pytest.approx((1 - 125.0 / 5e5) ** 0.5, rel=1e-9)
     with pytest.raises(ValueError, match="bcl_n_s_per_m"):
         pneu.regulation_tf(125.0, 1e5, 6.8e3)
     with pytest.raises(TypeError):

@@ -42,7 +42,7 @@ fn servo_init_validates_and_names_the_parameter() {
 }
 
 #[test]
-fn servo_steps_retunes_and_faults_like_the_rust_law() {
+fn servo_faults_to_the_safe_command_and_retunes_through_43() {
     let (t, np, nu, neutral) = table();
     let mut s = PneuServo { opaque: [0; PNEU_SERVO_WORDS] };
     let tp = t.as_ptr();
@@ -63,6 +63,58 @@ fn servo_steps_retunes_and_faults_like_the_rust_law() {
     assert_eq!(unsafe { pneu_servo_set_tuning(&mut s, 1e6, 0.0, &mut err) }, PNEU_OK);
     assert_eq!(err.code, PNEU_OK);
     assert_eq!(unsafe { pneu_servo_reset(&mut s) }, PNEU_OK);
+}
+
+#[test]
+fn servo_steps_bit_for_bit_as_the_rust_law() {
+    // the firmware workload (pneu_fw_common::capi_measurement: a position sweep, pressures
+    // that vary, one NaN at sample 700; position steps of 2 mm; Kcl to 1e6 N/m with minimal
+    // Bcl at sample 500) through the C calls and through pneu-core's ServoController
+    use pneu_core::control::{Backstepping, BacksteppingParams, Reference, ServoController};
+    let (t, np, nu, neutral) = table();
+    let tp = t.as_ptr();
+    let mut s = PneuServo { opaque: [0; PNEU_SERVO_WORDS] };
+    let p = servo_params();
+    let init =
+        unsafe { pneu_servo_init(&mut s, &p, tp, np, tp.add(np), nu, tp.add(np + nu), neutral, core::ptr::null_mut()) };
+    assert_eq!(init, PNEU_OK);
+    let law = Backstepping::new(BacksteppingParams::<f32>::default()).unwrap();
+    let mut rust = ServoController::new(law, pneu_core::flow::default_table::<f32>());
+    let (mut faults, mut moved) = (0, 0);
+    for k in 0..pneu_fw_common::CAPI_SAMPLES {
+        if k == 500 {
+            assert_eq!(unsafe { pneu_servo_set_tuning(&mut s, 1e6, 0.0, core::ptr::null_mut()) }, PNEU_OK);
+            rust.law_mut().set_tuning_min_damping(1e6).unwrap();
+        }
+        let yd = if (k / 250) % 2 == 1 { 0.002 } else { 0.0 };
+        let m = pneu_fw_common::capi_measurement(k, false);
+        let cm = PneuMeasurement {
+            position_m: m.position_m,
+            velocity_m_s: m.velocity_m_s,
+            pressure_p_pa: m.pressure_p_pa,
+            pressure_n_pa: m.pressure_n_pa,
+        };
+        let cr = PneuReference { position_m: yd, stiffness_n_per_m: 3e5, ..Default::default() };
+        let mut o = PneuServoOutput::default();
+        assert_eq!(unsafe { pneu_servo_step(&mut s, &cm, &cr, &mut o) }, PNEU_OK);
+        let w = rust.step(&m, &Reference { position_m: yd, stiffness_n_per_m: 3e5, ..Reference::default() });
+        let c = [o.voltage_p_v, o.voltage_n_v, o.qm_p_kg_s, o.qm_n_kg_s, o.z3_n, o.kpneu_n_per_m];
+        let r = [
+            w.voltage_p_v,
+            w.voltage_n_v,
+            w.law.flows.qm_p_kg_s,
+            w.law.flows.qm_n_kg_s,
+            w.law.errors.z3_n,
+            w.law.errors.kpneu_n_per_m,
+        ];
+        assert_eq!(c.map(f32::to_bits), r.map(f32::to_bits), "sample {k}: C {c:?}, Rust {r:?}");
+        assert_eq!((o.fault, o.saturated), (u32::from(w.law.fault.bits()), u8::from(w.law.saturated)), "sample {k}");
+        faults += usize::from(o.fault != 0);
+        moved += usize::from(o.voltage_p_v != 5.0);
+    }
+    // the workload reaches both the fault path (the NaN) and the law's own commands
+    assert_eq!(faults, 1);
+    assert!(moved > 900, "{moved} samples drove the valve");
 }
 
 #[test]

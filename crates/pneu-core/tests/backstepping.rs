@@ -117,8 +117,10 @@ proptest! {
         let tun = fl.c.tuning();
         let want = -tun.c1() * e.z1_m.powi(2) - tun.c2() * e.z2_m_s.powi(2) - p.c3_per_s * e.z3_n.powi(2) - p.c4_per_s * e.z4_n_per_m.powi(2);
         let dv = fl.ddt(x, t, lyap);
-        prop_assert!(want <= 0.0);
+        // the closed form holds along the loop's own flow (a finite difference of V, not the
+        // law's algebra), and so the measured dV/dt is not positive
         prop_assert!((dv - want).abs() <= 1e-6 * want.abs() + 1e-3, "dV {} want {}", dv, want);
+        prop_assert!(dv <= 1e-3, "dV/dt = {} > 0 at {:?}", dv, x);
     }
 }
 

@@ -454,11 +454,13 @@ mod tests {
         let o = &obs[..OBSERVATION_LEN];
         assert_eq!(o[4], 0.0);
         assert_eq!(o[5], 0.0);
-        // equal pressures: no pneumatic force; Kpneu is (14) at mid-stroke
+        // equal pressures: no pneumatic force; Kpneu is (14) at mid-stroke, written out from
+        // the bench file's numbers: k*S^2*(pP + pN)/V0 with S = 7.238e-3 m2 and
+        // V0 = 2e-5 + S*0.025 m3, k = 1.2 (the observation's index)
+        assert_eq!(o[6], o[7]);
         assert!(o[8].abs() < 1e-9);
-        let g = b.geometry();
-        let expect = g.kpneu_n_per_m(0.0, o[6], o[7], 1.2);
-        assert_eq!(o[9], expect);
-        assert!(expect > 1e5);
+        let (s, v0) = (7.238e-3_f64, 2e-5 + 7.238e-3 * 0.025);
+        let expect = 1.2 * s * s * (o[6] + o[7]) / v0;
+        assert!((o[9] - expect).abs() <= 1e-12 * expect, "Kpneu {} against {expect}", o[9]);
     }
 }

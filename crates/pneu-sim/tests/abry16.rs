@@ -24,7 +24,12 @@ fn test1_and_test2_keep_the_paper_precision_on_the_realistic_bench() {
         for m in ms {
             // the paper's claim: |dKcl| <= 10 %
             assert!(m.dkcl_pct.abs() <= 10.0, "{} Kcl {} F {}: {} %", sc.name, m.kcl_n_per_m, m.fext_n, m.dkcl_pct);
+            // ours: worst 0.28 % (test 1 at Kcl = 1e5) on the shipped seed, 0.36 % over sensor
+            // seeds 1-5; 0.5 % leaves the seed spread and fails on any real loss of precision
+            assert!(m.dkcl_pct.abs() <= 0.5, "{} Kcl {} F {}: {} %", sc.name, m.kcl_n_per_m, m.fext_n, m.dkcl_pct);
+            // settling: worst 0.184 s (seeds 1-5: 0.194 s); the paper's figures settle within 1 s
             assert!(m.settling_time_s < 1.0, "{} settles: {} s", sc.name, m.settling_time_s);
+            assert!(m.settling_time_s < 0.25, "{} settles: {} s", sc.name, m.settling_time_s);
         }
     }
 }
@@ -35,10 +40,14 @@ fn test2_force_error_transient_is_bounded() {
     // and no gains do better: C3 >= 300 limit-cycles on the 100 Hz valves at 500 Hz. Even a
     // controller that knew Fext exactly could not reach 20 % robustly here: with the ~3.2 ms
     // actuator lag (spool 2*zeta/wn = 2.2 ms + half a sample) the ideal closed-loop force
-    // lags by 16 % of Fext (benches/python/z3_bound.py), and sensor noise adds about 5 %.
-    // This bound pins today's behaviour so a regression shows.
+    // lags by 16.6 % of Fext (benches/python/z3_bound.py), and sensor noise adds about 5 %.
+    // The test pins that explained deviation from both sides: above the lag floor and the
+    // paper's 20 %, and inside the 41.6-52.2 % that sensor seeds 1-5 give (38-56 %).
     for m in measure(&bench("abry16_realistic"), &scenario("abry16_test2")) {
-        assert!(m.z3_peak_pct_of_fext < 60.0, "F {}: z3 peak {} %", m.fext_n, m.z3_peak_pct_of_fext);
+        let z3 = m.z3_peak_pct_of_fext;
+        assert!(z3 > 16.6, "F {}: z3 peak {z3} % is below the actuator-lag floor", m.fext_n);
+        assert!(z3 > 20.0, "F {}: z3 peak {z3} % now meets the paper's 20 %: update the docs", m.fext_n);
+        assert!((38.0..56.0).contains(&z3), "F {}: z3 peak {z3} %", m.fext_n);
     }
 }
 
@@ -81,8 +90,11 @@ fn force_observer_bench_settles_over_test6_with_bench_and_exact_sensors() {
     for b in [bench("abry16_realistic_with_observer"), exact] {
         let ms = sweep(&kcls, None, |&k| test6_point(&b, k));
         for m in &ms {
+            // the paper's claim, then ours: worst 0.35 % with bench sensors and 0.42 % with
+            // exact ones, settled by 0.288 s; 0.6 % and 0.4 s leave the seed spread of test 1
             assert!(m.dkcl_pct.abs() <= 10.0, "Kcl {}: {} %", m.kcl_n_per_m, m.dkcl_pct);
-            assert!(m.settling_time_s < 1.0, "Kcl {} settles in {} s", m.kcl_n_per_m, m.settling_time_s);
+            assert!(m.dkcl_pct.abs() <= 0.6, "Kcl {}: {} %", m.kcl_n_per_m, m.dkcl_pct);
+            assert!(m.settling_time_s < 0.4, "Kcl {} settles in {} s", m.kcl_n_per_m, m.settling_time_s);
         }
     }
 }
@@ -90,18 +102,34 @@ fn force_observer_bench_settles_over_test6_with_bench_and_exact_sensors() {
 #[test]
 fn test4_valve_work_falls_as_kpneu_nears_kcl() {
     let ms = measure(&bench("abry16_realistic"), &scenario("abry16_test4"));
+    let paper = [2.94, 1.97, 1.51]; // Table V, g/s
     let q: Vec<f64> = ms.iter().map(|m| m.qma_peak_g_per_s).collect();
-    assert!(q[0] > q[1] && q[1] > q[2], "peak |qmA| {q:?} (Table V: 2.94, 1.97, 1.51 g/s)");
-    for m in &ms {
+    // the paper's finding: less valve flow as Kpneu nears Kcl (on the shipped seed; on seed 5
+    // the last two tie within 0.01 g/s)
+    assert!(q[0] > q[1] && q[1] > q[2], "peak |qmA| {q:?} (Table V: {paper:?} g/s)");
+    for (m, p) in ms.iter().zip(paper) {
+        // the explained deviation: our peaks are 4.3-5.8x the paper's (3.5-5.8x over sensor
+        // seeds 1-5), as the bench's motor force step is sharper than the paper's hardware
+        let ratio = m.qma_peak_g_per_s / p;
+        assert!(
+            (3.3..6.2).contains(&ratio),
+            "Kpneu {}: |qmA| {} g/s, {ratio}x the paper",
+            m.kpneu_n_per_m,
+            m.qma_peak_g_per_s
+        );
+        // the paper's |dKcl| (4.3, 1.4, -0.6 %) is within 10 %; ours is 0.02 % (0.12 % over seeds)
         assert!(m.dkcl_pct.abs() <= 10.0);
+        assert!(m.dkcl_pct.abs() <= 0.15, "Kpneu {}: dKcl {} %", m.kpneu_n_per_m, m.dkcl_pct);
     }
 }
 
 #[test]
 fn test5_tracking_error_is_fext_over_kcl() {
     let m = measure(&bench("abry16_realistic"), &scenario("abry16_test5")).remove(0);
-    // 1000 N / 5e5 N/m = 2 mm, +-10 % (issue 4)
+    // the paper: the tracking error shifts by Fext/Kcl = 1000 N / 5e5 N/m = 2 mm (+-10 %, issue 4)
     assert!((m.deflection_m - 2e-3).abs() <= 0.2e-3, "deflection {} mm", 1e3 * m.deflection_m);
+    // ours: 2.0000-2.0005 mm over sensor seeds 1-5; 0.5 % of the closed form bounds it
+    assert!((m.deflection_m - 2e-3).abs() <= 1e-5, "deflection {} mm", 1e3 * m.deflection_m);
 }
 
 #[test]
@@ -110,9 +138,14 @@ fn test6_whole_range_within_ten_percent_and_settled() {
     let kcls = test6_kcls(41);
     let ms = sweep(&kcls, None, |&k| test6_point(&b, k));
     for m in &ms {
+        // the paper's claim (Fig. 16)
         assert!(m.dkcl_pct.abs() <= 10.0, "Kcl {}: {} %", m.kcl_n_per_m, m.dkcl_pct);
-        // no limit cycle: the response settles well inside the 2 s loaded window
-        assert!(m.settling_time_s < 1.0, "Kcl {} settles in {} s", m.kcl_n_per_m, m.settling_time_s);
+        // ours: worst 0.33 % (at 3e4 N/m, where the 17 mm deflection meets the most friction);
+        // 0.6 % leaves room for the sensor-seed spread seen in test 1 (0.28 -> 0.36 %)
+        assert!(m.dkcl_pct.abs() <= 0.6, "Kcl {}: {} %", m.kcl_n_per_m, m.dkcl_pct);
+        // no limit cycle: the response settles well inside the 2 s loaded window (worst
+        // 0.47 s, at 3e6 N/m where the overshoot is largest)
+        assert!(m.settling_time_s < 0.6, "Kcl {} settles in {} s", m.kcl_n_per_m, m.settling_time_s);
     }
     // identical results on one thread
     let serial = sweep(&kcls[..6], Some(1), |&k| test6_point(&b, k));

@@ -190,6 +190,13 @@ fn leaking_chamber_is_compensated() {
     let worst = y[a..b].iter().fold(0.0_f64, |m, v| m.max((v + 800.0 / 5e5).abs()));
     assert!(worst < 0.05e-3, "steady error with the leak {worst} m");
     assert_eq!(col(&tr, "fault_bits")[a..b].iter().sum::<f64>(), 0.0);
+    // Recovery: the leak closes at 5 s and the integral term unwinds what it held without the
+    // piston leaving the static deflection by more than 0.02 mm (measured 11 um), so the
+    // recovery time at that tolerance is zero; then the loop is back in control.
+    let after = y[idx(&tr, 5.0)..].iter().fold(0.0_f64, |m, v| m.max((v + 800.0 / 5e5).abs()));
+    assert!(after < 0.02e-3, "the piston moved {after} m when the leak closed");
+    assert_eq!(recovery_s(&tr, 5.0, 0.02e-3), 0.0);
+    assert_back_in_control(&tr, 5.0);
 }
 
 /// A mutant of the bench's controller that, once it has flagged a fault, stays in its safe

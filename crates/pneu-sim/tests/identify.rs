@@ -115,9 +115,10 @@ fn plans_run_on_their_benches_within_the_stroke() {
 
 #[test]
 fn the_force_balance_recovers_friction_from_a_noisy_log() {
-    // the friction stage alone, on the [Abry16] bench's plan with its sensor noise: the
-    // Stribeck law's four numbers +30 % in the plant. Tolerance 5 % (the issue's; measured
-    // 0.0-2.5 % over seeds 1-3)
+    // The friction stage alone, on the [Abry16] bench's plan with its sensor noise: the
+    // Stribeck law's four numbers +30 % in the plant. The fit runs in Python, and its 5 %
+    // tolerance is asserted there (tests/test_identify.py); here the force balance it fits:
+    // the true law's cost is 0.091x the bench's (the rest is sensor noise), bound 0.15x.
     let b0 = bench("abry16_realistic");
     let fr =
         ["friction.viscous_n_s_per_m", "friction.coulomb_n", "friction.static_n", "friction.stribeck_velocity_m_s"];
@@ -130,7 +131,7 @@ fn the_force_balance_recovers_friction_from_a_noisy_log() {
     let cost = |v: &[f64]| fb.residuals(&fr, v).unwrap().iter().map(|x| x * x).sum::<f64>();
     // the true law explains the balance better than the bench's
     let start: Vec<f64> = fr.iter().map(|p| b0.value(p).unwrap()).collect();
-    assert!(cost(&true_v) < 0.5 * cost(&start), "{} vs {}", cost(&true_v), cost(&start));
+    assert!(cost(&true_v) < 0.15 * cost(&start), "{} vs {}", cost(&true_v), cost(&start));
     assert!(fb.velocity_m_s.len() > 2000 && fb.min_speed_m_s >= 1e-3);
 }
 

@@ -102,14 +102,15 @@ fn pva_baseline_runs_in_the_same_loop_and_tracks_the_sine() {
     let tr = run(&b, &sc, &RunOptions::default()).unwrap().trace;
     assert!(col(&tr, "fault_bits").iter().all(|&x| x == 0.0));
     // no Kcl for PVA: the column is NaN, and the stiffness it shows is far above test 5's
-    // 5e5 N/m (the force integrates the active flow, so a constant load leaves little error)
+    // 5e5 N/m (the force integrates the active flow, so a constant load leaves little error):
+    // measured 3.7e8 N/m, a 2.7 um shift under 1000 N; at least 100x test 5's Kcl
     assert!(col(&tr, "kcl_n_per_m").iter().all(|x| x.is_nan()));
     let m = pneu_sim::metrics::stiffness(&tr, &sc).unwrap().remove(0);
-    assert!(m.kclm_n_per_m > 1e5, "PVA Kclm {}", m.kclm_n_per_m);
-    // tracking of the 3 Hz, 5 mm sine before the load: within 1 mm
+    assert!(m.kclm_n_per_m > 5e7, "PVA Kclm {}", m.kclm_n_per_m);
+    // tracking of the 3 Hz, 5 mm sine before the load: measured 0.34 mm worst, bound 0.45 mm
     let (y, yd) = (col(&tr, "position_m"), col(&tr, "ref_position_m"));
     let worst = (1000..2000).map(|i| (y[i] - yd[i]).abs()).fold(0.0, f64::max);
-    assert!(worst < 1e-3, "PVA tracking error {worst} m");
+    assert!(worst < 0.45e-3, "PVA tracking error {worst} m");
     // and a tuning schedule is refused for it
     let e = run(&b, &scenario("abry16_test1"), &RunOptions::default()).unwrap_err();
     assert!(e.to_string().contains("no such tuning"), "{e}");

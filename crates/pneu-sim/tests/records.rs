@@ -49,20 +49,25 @@ fn mcap_and_csv_logs_read_back() {
     let tr = common::run(&bench("abry16_ideal"), &sc);
     let bytes = to_mcap(&tr).unwrap();
     let mut n = 0;
+    let mut states = 0;
     let mut topics = std::collections::BTreeSet::new();
+    let y = tr.col("position_m").unwrap();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
         topics.insert(m.channel.topic.clone());
         assert_eq!(m.channel.message_encoding, "json");
         let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
-        if m.channel.topic == "/state" && m.sequence == 10 {
-            let y = v["position_m"].as_f64().unwrap();
-            assert_eq!(y, tr.col("position_m").unwrap()[10]);
-            assert_eq!(m.log_time, (tr.time_s[10] * 1e9).round() as u64);
+        if m.channel.topic == "/state" {
+            // every state message holds its sample's position, bit for bit, at its time
+            let k = m.sequence as usize;
+            assert_eq!(v["position_m"].as_f64().unwrap(), y[k], "sample {k}");
+            assert_eq!(m.log_time, (tr.time_s[k] * 1e9).round() as u64, "sample {k}");
+            states += 1;
         }
         n += 1;
     }
     assert!(topics.contains("/state") && topics.contains("/controller"));
+    assert_eq!(states, tr.len());
     assert_eq!(n, tr.len() * topics.len());
     let dir = std::env::temp_dir().join(format!("pneu-rec-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -71,6 +76,12 @@ fn mcap_and_csv_logs_read_back() {
     let csv = std::fs::read_to_string(dir.join("run.csv")).unwrap();
     assert_eq!(csv.lines().count(), tr.len() + 1);
     assert!(csv.starts_with("time_s,position_m,"));
+    // the CSV reads back bit for bit (shortest round-trip decimals)
+    for (k, line) in csv.lines().skip(1).enumerate() {
+        let mut f = line.split(',');
+        assert_eq!(f.next().unwrap().parse::<f64>().unwrap(), tr.time_s[k], "row {k}");
+        assert_eq!(f.next().unwrap().parse::<f64>().unwrap(), y[k], "row {k}");
+    }
     // no temporary file left behind
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2);
     std::fs::remove_dir_all(dir).unwrap();

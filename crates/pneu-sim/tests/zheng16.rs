@@ -12,15 +12,21 @@ fn exp1_one_valve_cycle_per_chamber_and_bounded_force_error() {
     let tr = run(&bench("zheng16_onoff"), &sc);
     let m = zheng16_metrics(&tr, &sc).unwrap();
     assert_eq!(m.valve_cycles, [1, 1]);
-    // measured 40 N RMS against a ±150 N spring force: the adiabatic fill leaves 14-21 %
-    // less air than aimed for once it cools (erratum Z9); 60 N pins that.
-    assert!(m.force_rms_error_n < 60.0, "RMS force error {} N", m.force_rms_error_n);
+    // The paper shows a "small" force error (Fig. 6) and gives no number. Ours: 36.7 N RMS
+    // against a ±150 N spring force (37.4 N on sensor seed 5). The explained deviation: the
+    // adiabatic fill leaves 21.6 % / 15.4 % less air than aimed for once it cools (erratum
+    // Z9). Pin both, with room for the seed spread only.
+    assert!(m.force_rms_error_n < 40.0, "RMS force error {} N", m.force_rms_error_n);
+    for e in &m.target_mass_error_pct[0] {
+        assert!((12.0..25.0).contains(e), "mass errors {:?}: the fill-heating deficit moved", m.target_mass_error_pct);
+    }
     assert!(mass_bookkeeping_error(&tr).unwrap() < 1e-9);
     // on the paper's isothermal model the masses are within 1 %, and what is left of the force
-    // error is the gas spring's own nonlinearity over ±10 mm (Z9): bound 20 N RMS
+    // error is the gas spring's own nonlinearity over ±10 mm (Z9): measured 0.19 / 0.43 % and
+    // 11.7 N RMS on every seed 1-5; bounds 0.6 % and 13 N
     let iso = zheng16_metrics(&run(&bench("zheng16_onoff_isothermal"), &sc), &sc).unwrap();
-    assert!(iso.target_mass_error_pct[0].iter().all(|e| *e < 1.0), "{:?}", iso.target_mass_error_pct);
-    assert!(iso.force_rms_error_n < 20.0, "isothermal RMS {} N", iso.force_rms_error_n);
+    assert!(iso.target_mass_error_pct[0].iter().all(|e| *e < 0.6), "{:?}", iso.target_mass_error_pct);
+    assert!(iso.force_rms_error_n < 13.0, "isothermal RMS {} N", iso.force_rms_error_n);
 }
 
 #[test]
@@ -33,8 +39,10 @@ fn exp2_delay_aware_reaches_targets_where_the_paper_horizon_falls_short() {
     let worst =
         |m: &pneu_sim::metrics::SpringMetrics| m.target_mass_error_pct.iter().flatten().fold(0.0_f64, |a, &b| a.max(b));
     assert_eq!(aware.target_mass_error_pct.len(), 2);
-    assert!(worst(&aware) < 5.0, "delay-aware worst mass error {}", worst(&aware));
-    assert!(worst(&paper) > 10.0, "paper horizon worst mass error {}", worst(&paper));
+    // measured 4.01 % and 19.1 % on every seed 1-5 (the paper horizon skips chamber b's
+    // second pulse, README); bounds 4.5 % and 15 %
+    assert!(worst(&aware) < 4.5, "delay-aware worst mass error {}", worst(&aware));
+    assert!(worst(&paper) > 15.0, "paper horizon worst mass error {}", worst(&paper));
 }
 
 #[test]
@@ -44,16 +52,26 @@ fn pid_baseline_matches_force_with_much_more_valve_work() {
     let pred =
         zheng16_metrics(&run(&bench("zheng16_onoff_isothermal"), &scenario("zheng16_exp1")), &scenario("zheng16_exp1"))
             .unwrap();
-    // comparable force error (both under 15 % of the 150 N force amplitude)...
+    // The paper: the PID force error is comparable (both under 15 % of the 150 N force
+    // amplitude)...
     assert!(
         pid.force_rms_error_n < 22.0 && pred.force_rms_error_n < 22.0,
         "{} {}",
         pid.force_rms_error_n,
         pred.force_rms_error_n
     );
-    // ...but the valve works continuously instead of one cycle per chamber
+    // ...ours: 2.1 N and 11.7 N on every seed 1-5 (the PID closes on the force, the predictive
+    // controller only on the masses); bounds 2.5 N and 13 N
+    assert!(
+        pid.force_rms_error_n < 2.5 && pred.force_rms_error_n < 13.0,
+        "{} {}",
+        pid.force_rms_error_n,
+        pred.force_rms_error_n
+    );
+    // ...but the valve works continuously instead of one cycle per chamber: duty 0.0282 against
+    // 0.0027 (10.4x), air 0.325 g against 0.183 g (1.78x)
     assert!(pid.valve_duty > 10.0 * pred.valve_duty, "duty pid {} vs predictive {}", pid.valve_duty, pred.valve_duty);
-    assert!(pid.supply_air_g > 1.5 * pred.supply_air_g, "air pid {} g vs {} g", pid.supply_air_g, pred.supply_air_g);
+    assert!(pid.supply_air_g > 1.6 * pred.supply_air_g, "air pid {} g vs {} g", pid.supply_air_g, pred.supply_air_g);
 }
 
 #[test]
@@ -68,8 +86,17 @@ fn energy_balance_predictor_holds_both_experiments_within_3_percent_of_the_targe
         let tr = run(&b, &sc);
         let m = zheng16_metrics(&tr, &sc).unwrap();
         assert_eq!(m.target_mass_error_pct.len(), commands, "{name}");
+        // measured worst 0.61 % (exp. 1) and 1.34 % (exp. 2) on seeds 1-5: bounds 1 % and 1.5 %
+        let tight = if commands == 1 { 1.0 } else { 1.5 };
         for e in m.target_mass_error_pct.iter().flatten() {
             assert!(*e < 3.0, "{name}: mass errors {:?}", m.target_mass_error_pct);
+            assert!(*e < tight, "{name}: mass errors {:?}", m.target_mass_error_pct);
+        }
+        if commands == 1 {
+            // the explained deviation (README): the right mass in the nearly adiabatic chambers
+            // gives a spring stiffer than the isothermal stiffness (11) that sized it, so the
+            // force RMS error is 52.5 N against the delay-aware predictor's 36.7 N
+            assert!((45.0..60.0).contains(&m.force_rms_error_n), "{name}: force RMS {} N", m.force_rms_error_n);
         }
         assert_eq!(m.valve_cycles, [commands as u32; 2], "{name}");
         assert!(mass_bookkeeping_error(&tr).unwrap() < 1e-9);
