@@ -197,3 +197,48 @@ def test_cli_names_the_extra_when_a_package_is_missing(tmp_path, capsys, monkeyp
     assert "pneu study: pneu study's Parquet output needs pyarrow: pip install 'pneu[study]'" in err
     # checked before any run: nothing was simulated, nothing written
     assert not (tmp_path / "s.parquet").exists()
+
+
+#: a 2 s scenario for a small cylinder: a 10 mm move at Kcl = 2e4 N/m, then a 30 N load step
+SMALL_MOVE = """name = "small_move"
+duration_s = 2.0
+force = [{ time_s = 0.0, force_n = 0.0 }, { time_s = 1.2, force_n = 30.0 }]
+tuning = [{ time_s = 0.0, kcl_n_per_m = 2e4 }]
+
+[position]
+kind = "min_jerk"
+moves = [{ start_s = 0.2, duration_s = 0.4, to_m = 0.01 }]
+
+[[windows]]
+base_s = [0.9, 1.2]
+loaded_s = [1.6, 2.0]
+transient_s = [1.2, 1.6]
+"""
+
+
+def test_a_study_over_mass_and_friction_never_fails_on_the_plant_step(tmp_path):
+    # issue 33: a 25 mm bore, 10 mm rod, 100 mm stroke, 1 kg, 7 bar cylinder from bench new,
+    # whose plant_step_s = "auto"; 100 runs with the mass and the Coulomb friction each drawn
+    # over 0.3-3x. The friction mode (b + Fs/v_eps)/M grows 3.3x at 0.3 kg, beyond RK4's
+    # bound for the 1 kg bench's step, so with that step fixed the light draws are refused.
+    b = pneu.Bench.new(bore_m=25e-3, rod_m=10e-3, stroke_m=0.1, mass_kg=1.0, supply_pa=7e5)
+    assert b.plant_step_s == "auto"
+    h1 = b.check()["plant_step_s"]
+    b.save(tmp_path / "auto.toml")
+    (tmp_path / "move.toml").write_text(SMALL_MOVE)
+    fc = b.friction.coulomb_n
+    vary = {"bench.cylinder.moving_mass_kg": studies.uniform(0.3, 3.0),
+            "bench.friction.coulomb_n": studies.uniform(0.3 * fc, 3.0 * fc)}
+    df = pneu.study(str(tmp_path / "auto.toml"), str(tmp_path / "move.toml"), vary, n=100, seed=1,
+                    executor="serial")
+    assert len(df) == 100
+    assert df["error"].isna().all(), df["error"].dropna().tolist()[:3]
+    # the control: the same study with the 1 kg bench's step written in
+    b.plant_step_s = h1
+    b.save(tmp_path / "fixed.toml")
+    fixed = pneu.study(str(tmp_path / "fixed.toml"), str(tmp_path / "move.toml"), vary, n=100, seed=1,
+                       executor="serial")
+    failed = fixed["error"].dropna()
+    assert len(failed) > 10 and all("plant_step_s" in e for e in failed), failed.tolist()[:3]
+    light = fixed["bench.cylinder.moving_mass_kg"][fixed["error"].notna()]
+    assert light.max() < 1.0  # only the lighter pistons

@@ -7,6 +7,7 @@
 use std::time::Instant;
 
 use pneu_sim::bench::Bench;
+use pneu_sim::bench::stability::PlantStep;
 use pneu_sim::metrics::stiffness;
 use pneu_sim::reproduce::KclSweep;
 use pneu_sim::scenario::Scenario;
@@ -48,13 +49,14 @@ fn main() {
     }
     println!("plant-step scaling (test 1, 25 s):");
     let sc = catalogue::scenario("abry16_test1").unwrap();
-    let reference: Vec<f64> = stiffness(&run(&Bench { plant_step_s: 2.5e-5, ..b.clone() }, &sc), &sc)
-        .unwrap()
-        .iter()
-        .map(|m| m.kclm_n_per_m)
-        .collect();
+    let reference: Vec<f64> =
+        stiffness(&run(&Bench { plant_step_s: PlantStep::Seconds(2.5e-5), ..b.clone() }, &sc), &sc)
+            .unwrap()
+            .iter()
+            .map(|m| m.kclm_n_per_m)
+            .collect();
     for h in [1e-4, 2.5e-4, 5e-4, 1e-3] {
-        let bh = Bench { plant_step_s: h, ..b.clone() };
+        let bh = Bench { plant_step_s: PlantStep::Seconds(h), ..b.clone() };
         let t = best_of(3, || {
             run(&bh, &sc);
         });

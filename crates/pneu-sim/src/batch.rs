@@ -218,7 +218,7 @@ impl BatchBench {
         }
         let inst = bench.instantiate()?;
         let ts = bench.controller.sample_period_s();
-        let substeps = crate::run::steps_per_sample(ts, bench.plant_step_s)?;
+        let substeps = crate::run::steps_per_sample(ts, bench.plant_step_for(ts)?)?;
         fn lanes<P: SimPlant<N>, const N: usize>(
             plant: P,
             n: usize,

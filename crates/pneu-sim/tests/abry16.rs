@@ -164,7 +164,13 @@ fn plant_step_converged_for_table_iii() {
     // halving the plant step changes the Table III results by less than 0.1 %
     let sc = scenario("abry16_test1");
     let a = measure(&bench("abry16_realistic"), &sc);
-    let b = measure(&pneu_sim::bench::Bench { plant_step_s: 5e-4, ..bench("abry16_realistic") }, &sc);
+    let b = measure(
+        &pneu_sim::bench::Bench {
+            plant_step_s: pneu_sim::bench::stability::PlantStep::Seconds(5e-4),
+            ..bench("abry16_realistic")
+        },
+        &sc,
+    );
     for (x, y) in a.iter().zip(&b) {
         let rel = (x.kclm_n_per_m - y.kclm_n_per_m).abs() / y.kclm_n_per_m;
         assert!(rel < 1e-3, "Kcl {}: {rel}", x.kcl_n_per_m);

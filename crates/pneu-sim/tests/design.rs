@@ -8,6 +8,7 @@ mod common;
 use common::{backstepping, bench};
 use pneu_sim::bench::controller::ControllerSpec;
 use pneu_sim::bench::cylinder::CylinderSpec;
+use pneu_sim::bench::stability::PlantStep;
 use pneu_sim::design::limits::{force_rate_per_newton, static_limits};
 use pneu_sim::design::linear::{DryFriction, LinearOptions, linearise};
 use pneu_sim::design::map::{Boundary, MapOptions, design_map};
@@ -53,7 +54,7 @@ fn static_limits_match_hand_calculations_on_two_cylinders() {
         ..b.cylinder
     };
     s.supply.pressure_pa = 6e5;
-    s.plant_step_s = 2e-4; // the lighter piston's friction mode needs a shorter step
+    s.plant_step_s = PlantStep::Seconds(2e-4); // the lighter piston's friction mode needs a shorter step
     backstepping(&mut s).kcl_n_per_m = 1e5;
     let ys = [-0.05, 0.0, 0.08];
     let l = static_limits(&s, &ys).unwrap();
@@ -109,7 +110,7 @@ fn force_rate_and_force_step_follow_the_closed_loop_response() {
 #[test]
 fn linearisation_recovers_the_designed_poles() {
     let mut b = bench("abry16_ideal");
-    b.plant_step_s = 1e-6;
+    b.plant_step_s = PlantStep::Seconds(1e-6);
     let s = backstepping(&mut b);
     s.sample_period_s = 1e-5;
     s.model.dry_friction_n = Some(0.0);

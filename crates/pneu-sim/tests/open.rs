@@ -6,6 +6,7 @@
 mod common;
 
 use common::{bench, col, scenario};
+use pneu_sim::bench::stability::PlantStep;
 use pneu_sim::bench::{ControllerSpec, controller::PredictiveSpec};
 use pneu_sim::{RunOptions, SimError, run};
 
@@ -158,12 +159,12 @@ fn runs_that_would_exhaust_memory_or_time_are_refused_before_they_start() {
     assert!(e.contains("dead time"), "{e}");
     // a 1e-300 s plant step would never end; a 1e-12 s sample period would be 1.5e13 samples
     let mut b = bench("abry16_realistic");
-    b.plant_step_s = 1e-300;
+    b.plant_step_s = PlantStep::Seconds(1e-300);
     let e = run(&b, &scenario("abry16_test2"), &RunOptions::default()).unwrap_err().to_string();
     assert!(e.contains("plant steps per controller sample"), "{e}");
     let mut b = bench("abry16_realistic");
     common::backstepping(&mut b).sample_period_s = 1e-12;
-    b.plant_step_s = 1e-12;
+    b.plant_step_s = PlantStep::Seconds(1e-12);
     let e = run(&b, &scenario("abry16_test2"), &RunOptions::default()).unwrap_err().to_string();
     assert!(e.contains("samples"), "{e}");
     // a 1e300 s scenario is refused promptly (its feasibility check is bounded too)
@@ -182,7 +183,7 @@ fn a_plant_step_beyond_rk4_stability_is_refused_and_bench_new_picks_a_stable_one
     }
     let e = b.instantiate().unwrap_err().to_string();
     assert!(e.contains("valve spool") && e.contains("plant_step_s"), "{e}");
-    b.plant_step_s = 5e-4;
+    b.plant_step_s = PlantStep::Seconds(5e-4);
     assert!(b.instantiate().is_ok());
     // the shipped benches sit inside the bound with their documented margins
     let g = bench("abry16_realistic").cylinder.geometry().unwrap();
@@ -200,7 +201,17 @@ fn a_plant_step_beyond_rk4_stability_is_refused_and_bench_new_picks_a_stable_one
         valve: pneu_sim::bench::new::ValveChoice::Servovalves,
         single_rod: false,
     };
-    assert_eq!(nb.bench().unwrap().plant_step_s, 2.5e-4);
+    // bench new asks for "auto": the step is chosen again whenever the bench changes
+    let mut b = nb.bench().unwrap();
+    assert_eq!(b.plant_step_s, PlantStep::Auto);
+    assert_eq!(b.plant_step().unwrap(), 2.5e-4);
+    // a piston a tenth as heavy makes the friction mode ten times stiffer: a shorter step
+    b.cylinder.moving_mass_kg = 0.8;
+    let g = b.cylinder.geometry().unwrap();
+    let worst = pneu_sim::bench::stability::modes(&b, &g)[0].rate_per_s;
+    let h = b.plant_step().unwrap();
+    assert!(h < 2.5e-4 && h * worst <= pneu_sim::bench::stability::RK4_BOUND, "h {h}, rate {worst}");
+    assert!(b.instantiate().is_ok());
 }
 
 #[test]

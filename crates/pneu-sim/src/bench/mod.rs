@@ -138,8 +138,9 @@ pub struct Bench {
     pub sensors: SensorParams,
     /// The controller.
     pub controller: ControllerSpec,
-    /// Plant integration step (s); the controller period must be a whole number of steps.
-    pub plant_step_s: f64,
+    /// Plant integration step (s), or `"auto"` for the largest stable one
+    /// ([`stability::PlantStep`]); the controller period must be a whole number of steps.
+    pub plant_step_s: stability::PlantStep,
     /// Initial chamber pressures `[P, N]` (Pa absolute). Default: both at the mean of supply
     /// and atmosphere.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -305,8 +306,9 @@ impl Bench {
         let s = self.supply();
         pneu_core::check::greater("pressure_pa", s.pressure_pa, s.atmosphere_pa, "").map_err(within("supply"))?;
         pneu_core::check::positive("atmosphere_pa", s.atmosphere_pa).map_err(within("supply"))?;
-        pneu_core::check::positive("plant_step_s", self.plant_step_s).map_err(within("bench"))?;
-        stability::check(self, &g)?;
+        let h = self.plant_step()?;
+        pneu_core::check::positive("plant_step_s", h).map_err(within("bench"))?;
+        stability::check(self, &g, h)?;
         self.sensors.check().map_err(within("sensors"))?;
         let valves: Valves = self.valves.build(&s).map_err(within("valves"))?;
         let ctx =

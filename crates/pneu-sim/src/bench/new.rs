@@ -7,6 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::bench::controller::{BacksteppingSpec, PidSpringSpec, PredictiveSpec};
+use crate::bench::stability::PlantStep;
 use crate::bench::{Bench, ControllerSpec, CylinderSpec, GasSpec, PlantModel, SupplySpec};
 use crate::error::SimError;
 use crate::plant::chamber::Thermal;
@@ -103,7 +104,7 @@ impl NewBench {
             ),
         };
         let imposed = !matches!(self.valve, ValveChoice::Servovalves);
-        let mut b = Bench {
+        let b = Bench {
             name: String::new(),
             description: format!(
                 "Written by `pneu bench new`: bore {} m, rod {} m, stroke {} m, {} kg, supply {} Pa absolute. \
@@ -147,13 +148,12 @@ impl NewBench {
             },
             sensors,
             controller,
-            plant_step_s: if imposed { 5e-5 } else { 1e-3 },
+            // the largest plant step inside RK4's stability for this cylinder's stiffest mode,
+            // chosen again whenever the bench changes (a study over its mass, say)
+            plant_step_s: PlantStep::Auto,
             initial_pressure_pa: if imposed { Some([101_325.0, 101_325.0]) } else { None },
             plant_model: PlantModel::Realistic,
         };
-        // the largest plant step inside RK4's stability for this cylinder's stiffest mode
-        let g = b.cylinder.geometry()?;
-        b.plant_step_s = crate::bench::stability::choose_step(&b, &g, b.controller.sample_period_s());
         b.instantiate()?;
         Ok(b)
     }

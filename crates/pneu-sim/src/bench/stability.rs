@@ -11,8 +11,12 @@
 //!   `tanh`), or `(b + Fs/vL)/M` (the model (5));
 //! - the wall heat exchange of the smallest charge (dead volume at the atmosphere):
 //!   `hA*(γ - 1)/(r*m)`.
+//!
+//! A bench gives its step in seconds or as `plant_step_s = "auto"` ([`PlantStep`]): then
+//! [`choose_step`] picks it from these modes each time the bench is built, so a study that
+//! varies the mass, the friction or the valves' bandwidth keeps every sampled bench stable.
 
-use serde::Serialize;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::bench::{Bench, Geometry, PlantModel};
 use crate::error::SimError;
@@ -64,15 +68,79 @@ pub fn modes(b: &Bench, g: &Geometry) -> Vec<Mode> {
     m
 }
 
-/// Refuses a plant step beyond [`RK4_BOUND`] for any mode.
-pub fn check(b: &Bench, g: &Geometry) -> Result<(), SimError> {
-    let h = b.plant_step_s;
+/// A bench's plant step: seconds, or `"auto"` for [`choose_step`]'s on each build.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PlantStep {
+    /// A fixed step (s); the controller period must be a whole number of them.
+    Seconds(f64),
+    /// The largest step inside RK4's stability for this bench's stiffest mode that divides
+    /// the controller period ([`choose_step`]), chosen again whenever the bench changes.
+    Auto,
+}
+
+impl Serialize for PlantStep {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            PlantStep::Seconds(h) => s.serialize_f64(*h),
+            PlantStep::Auto => s.serialize_str("auto"),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for PlantStep {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = PlantStep;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a plant step in seconds or \"auto\"")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<PlantStep, E> {
+                Ok(PlantStep::Seconds(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<PlantStep, E> {
+                Ok(PlantStep::Seconds(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<PlantStep, E> {
+                Ok(PlantStep::Seconds(v as f64))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<PlantStep, E> {
+                if v == "auto" {
+                    Ok(PlantStep::Auto)
+                } else {
+                    Err(E::invalid_value(serde::de::Unexpected::Str(v), &self))
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+impl Bench {
+    /// The plant step (s) this bench integrates with under its own controller: its
+    /// `plant_step_s`, or for `"auto"` [`choose_step`]'s for its modes and controller period.
+    pub fn plant_step(&self) -> Result<f64, SimError> {
+        self.plant_step_for(self.controller.sample_period_s())
+    }
+
+    /// [`Bench::plant_step`] under a controller sampled every `period_s` (s) (a controller of
+    /// the caller's own in place of the bench's).
+    pub fn plant_step_for(&self, period_s: f64) -> Result<f64, SimError> {
+        match self.plant_step_s {
+            PlantStep::Seconds(h) => Ok(h),
+            PlantStep::Auto => Ok(choose_step(self, &self.cylinder.geometry()?, period_s)),
+        }
+    }
+}
+
+/// Refuses a plant step `h` (s) beyond [`RK4_BOUND`] for any mode.
+pub fn check(b: &Bench, g: &Geometry, h: f64) -> Result<(), SimError> {
     for mode in modes(b, g) {
         if !(h * mode.rate_per_s <= RK4_BOUND) {
             let bound = RK4_BOUND / mode.rate_per_s;
             return Err(SimError::Mismatch(format!(
                 "plant_step_s = {h} s is beyond RK4's stability for the {} ({:.4e} 1/s): h*|λ| = {:.2} > {RK4_BOUND}; \
-                 take plant_step_s <= {bound:.3e} s (a divisor of the controller period)",
+                 take plant_step_s <= {bound:.3e} s (a divisor of the controller period), or plant_step_s = \"auto\"",
                 mode.name,
                 mode.rate_per_s,
                 h * mode.rate_per_s
@@ -83,7 +151,9 @@ pub fn check(b: &Bench, g: &Geometry) -> Result<(), SimError> {
 }
 
 /// The largest step of `1e-3, 5e-4, 2.5e-4, 1e-4, 5e-5, 2.5e-5, 1e-5` s that divides
-/// `period_s` and keeps every mode within [`RK4_BOUND`].
+/// `period_s` and keeps every mode within [`RK4_BOUND`]; when none does (a mode faster than
+/// 2.7e5 1/s, or a period none of them divides), `period_s/n` with the smallest whole `n`
+/// that does.
 pub fn choose_step(b: &Bench, g: &Geometry, period_s: f64) -> f64 {
     let worst = modes(b, g).first().map_or(0.0, |m| m.rate_per_s);
     for h in [1e-3, 5e-4, 2.5e-4, 1e-4, 5e-5, 2.5e-5, 1e-5] {
@@ -92,5 +162,7 @@ pub fn choose_step(b: &Bench, g: &Geometry, period_s: f64) -> f64 {
             return h;
         }
     }
-    1e-5
+    // finite and at most MAX_SUBSTEPS for any valid bench; a larger n is refused by the loop
+    let n = (period_s * worst / RK4_BOUND).ceil().clamp(1.0, 1e9);
+    period_s / n
 }

@@ -47,8 +47,10 @@ pub struct Summary {
     pub controller_model: Option<pneu_core::CylinderParams<f64>>,
     /// The plant's stiffest mode, against which the plant step is checked.
     pub stiffest_mode: Option<crate::bench::stability::Mode>,
-    /// The plant step (s).
+    /// The plant step (s), as given or as `"auto"` chose it.
     pub plant_step_s: f64,
+    /// `true` when the bench asks for `plant_step_s = "auto"`.
+    pub plant_step_auto: bool,
 }
 
 impl Bench {
@@ -80,7 +82,8 @@ impl Bench {
             capabilities: self.controller.capabilities(&self.valves),
             controller_model: model,
             stiffest_mode: crate::bench::stability::modes(self, &g).first().copied(),
-            plant_step_s: self.plant_step_s,
+            plant_step_s: self.plant_step()?,
+            plant_step_auto: self.plant_step_s == crate::bench::stability::PlantStep::Auto,
         })
     }
 }
@@ -109,8 +112,9 @@ impl Summary {
         s += &format!("  controller             {}\n", self.controller);
         if let Some(m) = self.stiffest_mode {
             s += &format!(
-                "  plant step             {} s ({}: {:.3e} 1/s, h*|λ| = {:.2})\n",
+                "  plant step             {} s ({}{}: {:.3e} 1/s, h*|λ| = {:.2})\n",
                 self.plant_step_s,
+                if self.plant_step_auto { "auto, for the " } else { "" },
                 m.name,
                 m.rate_per_s,
                 self.plant_step_s * m.rate_per_s

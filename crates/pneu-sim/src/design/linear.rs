@@ -220,7 +220,7 @@ impl<P: SimPlant<N>, C: Controller<f64> + Clone, const N: usize> LoopMap<P, C, N
             )));
         }
         let ts = ctl.sample_period_s();
-        let n_sub = ((ts / e.bench.plant_step_s).round() as usize).max(1);
+        let n_sub = ((ts / e.bench.plant_step_for(ts)?).round() as usize).max(1);
         let ctl_len = ctl.state(&mut []).unwrap_or(0);
         let y0 = e.opt.position_m;
         let refs = References {

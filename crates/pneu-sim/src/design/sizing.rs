@@ -249,9 +249,7 @@ pub fn candidate_bench(spec: &Spec, cyl: &CylinderEntry, stroke_m: f64, valve: &
         s.max_flow_kg_s = choked;
         s.kcl_n_per_m = spec.kcl_n_per_m.0;
     }
-    let geom = b.cylinder.geometry()?;
-    let period = b.controller.sample_period_s();
-    b.plant_step_s = crate::bench::stability::choose_step(&b, &geom, period);
+    b.plant_step_s = crate::bench::stability::PlantStep::Auto;
     Ok(b)
 }
 

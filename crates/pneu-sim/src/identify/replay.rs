@@ -329,7 +329,7 @@ impl Replayer {
         }
         let plant = Plant::new(bench.plant_params(&g), valves).map_err(crate::error::within("plant"))?;
         let ts = self.samples.period_s;
-        let n_sub = (ts / bench.plant_step_s).round().max(1.0) as usize;
+        let n_sub = (ts / bench.plant_step_for(ts)?).round().max(1.0) as usize;
         let s = &self.samples;
         let n = s.time_s.len();
         let y = s.get("position_m").unwrap_or(&[]);

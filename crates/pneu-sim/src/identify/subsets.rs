@@ -84,7 +84,7 @@ pub fn subset(bench: &Bench, group: &str) -> Result<Vec<FitParameter>, SimError>
             }
         },
         "valve" | "leakage" | "switching" | "nozzle" => {
-            bench.valves.unit().fit_parameters(group, bench.plant_step_s).map_err(|why| refuse(group, why))?
+            bench.valves.unit().fit_parameters(group, bench.plant_step()?).map_err(|why| refuse(group, why))?
         }
         other => {
             return Err(SimError::Unknown {

@@ -178,7 +178,7 @@ where
 {
     let sc = env.sc;
     let ts = ctl.sample_period_s();
-    let n_sub = steps_per_sample(ts, env.bench.plant_step_s)?;
+    let n_sub = steps_per_sample(ts, env.bench.plant_step_for(ts)?)?;
     let n_f = (sc.duration_s / ts).round();
     if !(n_f <= MAX_SAMPLES as f64) {
         return Err(SimError::Mismatch(format!(
