@@ -112,7 +112,7 @@ def test_benches_and_scenarios_are_editable_objects(tmp_path):
 def test_infeasible_and_mismatched_runs_are_refused_with_the_quantity(tmp_path):
     sc = pneu.Scenario.load("abry16_test2")
     sc.force[1]["force_n"] = 5000.0
-    with pytest.raises(ValueError, match="external force = 5000.*4342.8"):
+    with pytest.raises(ValueError, match="external force = 5000 N .*above the maximum 4343 N"):
         pneu.simulate(sc, "abry16_realistic")
     r = pneu.simulate(sc, "abry16_realistic", allow_infeasible=True)
     assert np.any(r["fault_bits"] != 0.0)  # pushed to the stop: the position flag

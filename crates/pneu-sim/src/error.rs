@@ -6,6 +6,24 @@ use std::path::PathBuf;
 
 use pneu_core::ParamError;
 
+/// Which side of a limit an infeasible value is on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Bound {
+    /// The value is below the least the bench can do.
+    Minimum,
+    /// The value is above the most the bench can do.
+    Maximum,
+}
+
+/// `x` with four significant digits, as a person reads it: `4343`, `0.02500`, `4.383e5`.
+pub fn sig4(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let e = x.abs().log10().floor();
+    if (-3.0..4.0).contains(&e) { format!("{x:.*}", (3.0 - e).max(0.0) as usize) } else { format!("{x:.3e}") }
+}
+
 /// A failed bench, scenario or run.
 #[derive(Debug)]
 #[non_exhaustive]
@@ -25,14 +43,20 @@ pub enum SimError {
     Infeasible {
         /// The quantity (`external force`, `Kpneu reference`, `position reference`).
         quantity: &'static str,
+        /// Its SI unit (`N`, `N/m`, `m`).
+        unit: &'static str,
         /// The requested value (SI).
         value: f64,
+        /// Which side of the limit the value is on.
+        bound: Bound,
         /// The limit it breaks (SI).
         limit: f64,
         /// When it is asked for (s).
         time_s: f64,
         /// Why the limit is what it is.
         reason: String,
+        /// What would make the scenario feasible.
+        fix: String,
     },
     /// The servovalve model gives no usable flow table at this supply.
     Table {
@@ -95,10 +119,17 @@ impl fmt::Display for SimError {
             SimError::Param(e) => write!(f, "invalid parameter: {e}"),
             SimError::In { part, source } => write!(f, "invalid parameter in [{part}]: {source}"),
             SimError::Mismatch(m) => write!(f, "mismatch: {m}"),
-            SimError::Infeasible { quantity, value, limit, time_s, reason } => write!(
+            SimError::Infeasible { quantity, unit, value, bound, limit, time_s, reason, fix } => write!(
                 f,
-                "infeasible scenario: {quantity} = {value} at t = {time_s} s is beyond the limit {limit} ({reason}); \
-                 pass allow_infeasible (--allow-infeasible) to run it anyway"
+                "infeasible scenario: {quantity} = {} {unit} at t = {} s is {} {} {unit} ({reason}). {fix}; \
+                 or pass allow_infeasible (--allow-infeasible) to run it anyway",
+                sig4(*value),
+                sig4(*time_s),
+                match bound {
+                    Bound::Minimum => "below the minimum",
+                    Bound::Maximum => "above the maximum",
+                },
+                sig4(*limit)
             ),
             SimError::Table { valve, supply_pa, pressure_pa, voltage_v } => write!(
                 f,
@@ -191,4 +222,24 @@ fn locate(text: &str, part: Option<&str>, field: &str) -> Option<usize> {
 /// Tags a parameter error with the part of the bench it comes from.
 pub(crate) fn within(part: &'static str) -> impl Fn(ParamError) -> SimError {
     move |source| SimError::In { part, source }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn sig4_gives_four_significant_digits() {
+        let cases = [
+            (4342.8, "4343"),
+            (-5000.0, "-5000"),
+            (0.025, "0.02500"),
+            (1.0, "1.000"),
+            (62569.0, "6.257e4"),
+            (438_000.0, "4.380e5"),
+            (1e-5, "1.000e-5"),
+            (0.0, "0"),
+        ];
+        for (x, want) in cases {
+            assert_eq!(super::sig4(x), want, "{x}");
+        }
+    }
 }

@@ -56,20 +56,42 @@ fn infeasible_scenarios_are_refused_by_name_and_run_when_allowed() {
     force.duration_s = 3.0;
     force.force[1].force_n = 5000.0;
     let e = run(&b, &force, &RunOptions::default()).unwrap_err();
-    assert!(e.to_string().contains("4342.8"), "{e}");
+    // four significant digits, the side of the limit, and what would carry it: a supply of
+    // 1e5 + 5000/7.238e-3 Pa, or 5000 N / 6e5 Pa of area
+    let msg = e.to_string();
+    assert!(msg.contains("external force = 5000 N at t = 1.000 s is above the maximum 4343 N"), "{msg}");
+    assert!(msg.contains("a supply above 7.908e5 Pa absolute, or an effective area above 0.008333 m²"), "{msg}");
     assert_eq!(infeasible(e), "external force");
+    let mut pull = force.clone();
+    pull.force[1].force_n = -5000.0;
+    let msg = run(&b, &pull, &RunOptions::default()).unwrap_err().to_string();
+    assert!(msg.contains("= -5000 N at t = 1.000 s is below the minimum -4343 N"), "{msg}");
     assert!(run(&b, &force, &allow).is_ok());
     // a Kpneu reference above 4.38e5 N/m, the reach at mid-stroke with both chambers at 7 bar
     let mut kpneu = scenario("abry16_test2");
     kpneu.duration_s = 1.0;
     kpneu.stiffness = vec![(0.0, 4.5e5)];
-    assert_eq!(infeasible(run(&b, &kpneu, &RunOptions::default()).unwrap_err()), "Kpneu reference");
+    let e = run(&b, &kpneu, &RunOptions::default()).unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.contains("Kpneu reference = 4.500e5 N/m at t = 0 s is above the maximum 4.380e5 N/m"), "{msg}");
+    // test 2 holds y = 0, so the band is (14) at mid-stroke: 6.257e4 .. 4.380e5 N/m
+    assert!(msg.contains("A [stiffness] reference between 6.257e4 and 4.380e5 N/m is reachable"), "{msg}");
+    assert_eq!(infeasible(e), "Kpneu reference");
     assert!(run(&b, &kpneu, &allow).is_ok());
+    // the user's own inputs are checked first: a position beyond the stroke at 0.5 s is
+    // reported before a Kpneu reference that is out of reach from 0 s
+    let mut both = kpneu.clone();
+    both.position = pneu_sim::scenario::PositionProfile::Hold { position_m: 0.03 };
+    assert_eq!(infeasible(run(&b, &both, &RunOptions::default()).unwrap_err()), "position reference");
     // a position reference beyond the 25 mm half stroke
     let mut pos = scenario("abry16_test5");
     pos.duration_s = 1.0;
     pos.position = pneu_sim::scenario::PositionProfile::Hold { position_m: 0.03 };
-    assert_eq!(infeasible(run(&b, &pos, &RunOptions::default()).unwrap_err()), "position reference");
+    let e = run(&b, &pos, &RunOptions::default()).unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.contains("position reference = 0.03000 m at t = 0 s is above the maximum 0.02500 m"), "{msg}");
+    assert!(msg.contains("or use a cylinder with a stroke longer than 0.06000 m"), "{msg}");
+    assert_eq!(infeasible(e), "position reference");
     // allowed, it runs: the controller flags the reference and holds the chambers closed
     let tr = run(&b, &pos, &allow).unwrap().trace;
     assert!(col(&tr, "fault_bits").iter().all(|&x| x == 8.0));
@@ -115,6 +137,41 @@ fn pva_baseline_runs_in_the_same_loop_and_tracks_the_sine() {
     // and a tuning schedule is refused for it
     let e = run(&b, &scenario("abry16_test1"), &RunOptions::default()).unwrap_err();
     assert!(e.to_string().contains("no such tuning"), "{e}");
+}
+
+#[test]
+fn a_full_stroke_move_with_no_reachable_constant_kpneu_says_so() {
+    // a 50 mm bore, 20 mm rod, 500 mm stroke cylinder: near the ends the chambers are so
+    // unequal that the least Kpneu (14) there exceeds the most at mid-stroke, so no constant
+    // reference serves a move from end to end, and the bench's default is out of reach
+    let nb = pneu_sim::bench::new::NewBench {
+        bore_m: 0.05,
+        rod_m: 0.02,
+        stroke_m: 0.5,
+        mass_kg: 8.0,
+        supply_pa: 6e5,
+        valve: pneu_sim::bench::new::ValveChoice::Servovalves,
+        single_rod: false,
+    };
+    let b = nb.bench().unwrap();
+    let g = b.cylinder.geometry().unwrap();
+    let k = b.polytropic_index();
+    let end = g.kpneu_range_n_per_m(0.24, 6e5, 1e5, k);
+    let mid = g.kpneu_range_n_per_m(0.0, 6e5, 1e5, k);
+    assert!(end.0 > mid.1, "ends {end:?}, mid-stroke {mid:?}");
+    let mut sc = scenario("abry16_test2");
+    sc.duration_s = 2.0;
+    sc.force.clear();
+    sc.stiffness.clear();
+    sc.tuning =
+        vec![pneu_sim::scenario::TuningStep { time_s: 0.0, kcl_n_per_m: 2e4, bcl_n_s_per_m: None, ramp_s: 0.0 }];
+    sc.windows.clear();
+    sc.position =
+        toml::from_str("kind = \"min_jerk\"\nmoves = [{ start_s = 0.2, duration_s = 1.0, to_m = 0.24 }]").unwrap();
+    let msg = run(&b, &sc, &RunOptions::default()).unwrap_err().to_string();
+    assert!(msg.contains("The scenario sets no Kpneu reference, so the bench's default"), "{msg}");
+    assert!(msg.contains("No constant reference is reachable over the whole motion"), "{msg}");
+    assert!(msg.contains("that follows the position"), "{msg}");
 }
 
 #[test]
