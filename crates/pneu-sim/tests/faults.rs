@@ -152,6 +152,13 @@ fn supply_drop_from_7_to_4_bar_degrades_gracefully() {
     // static deflection under 800 N at Kcl = 5e5 N/m is 1.6 mm; at 4 bar it stays within 0.5 mm of it
     let worst = y[idx(&tr, 2.5)..idx(&tr, 4.0)].iter().fold(0.0_f64, |m, v| m.max((v + 800.0 / 5e5).abs()));
     assert!(worst < 0.5e-3, "held within {worst} m at 4 bar");
+    let pmax = |a: f64, b: f64| {
+        let (pp, pn) = (col(&tr, "pressure_p_pa"), col(&tr, "pressure_n_pa"));
+        (idx(&tr, a)..idx(&tr, b)).map(|i| pp[i].max(pn[i])).fold(0.0_f64, f64::max)
+    };
+    // the drop is real: before it a chamber reaches 5.0 bar under the 300 N load; during it
+    // none passes the 4 bar supply (measured 3.99997 bar)
+    assert!(pmax(0.5, 2.0) > 4.5e5 && pmax(2.2, 4.0) <= 4e5, "{} {}", pmax(0.5, 2.0), pmax(2.2, 4.0));
     assert!(col(&tr, "fault_bits").iter().all(|&b| b == 0.0), "a supply drop is not measured: no flag");
     assert!(recovery_s(&tr, 4.0, 0.1e-3) < 0.5);
     assert_back_in_control(&tr, 4.0);
@@ -183,13 +190,20 @@ fn check_overforce(tr: &Trace) {
 
 #[test]
 fn leaking_chamber_is_compensated() {
-    // a 1 mm² leak from P to atmosphere (about 2 g/s at 4 bar): the integral term holds
+    // a 1 mm² leak from P to atmosphere (choked, about 0.95 g/s at 4 bar): the integral term holds
     let tr = run(&scenario(FaultKind::Leak(Leak { area_m2: 1e-6 }), 5.0));
     let y = col(&tr, "position_m");
     let (a, b) = (idx(&tr, 3.0), idx(&tr, 5.0));
     let worst = y[a..b].iter().fold(0.0_f64, |m, v| m.max((v + 800.0 / 5e5).abs()));
     assert!(worst < 0.05e-3, "steady error with the leak {worst} m");
     assert_eq!(col(&tr, "fault_bits")[a..b].iter().sum::<f64>(), 0.0);
+    let rate = |t0: f64, t1: f64| {
+        let m = col(&tr, "supply_air_kg");
+        (m[idx(&tr, t1)] - m[idx(&tr, t0)]) / (t1 - t0)
+    };
+    // the leak is real: the valves make it up with supply air, 1.03 g/s against 0.06 g/s
+    // before (the ~1 g/s a 1 mm² orifice passes at this chamber pressure)
+    assert!(rate(3.0, 5.0) > 0.8e-3 && rate(1.0, 2.0) < 0.1e-3, "{} {}", rate(1.0, 2.0), rate(3.0, 5.0));
     // Recovery: the leak closes at 5 s and the integral term unwinds what it held without the
     // piston leaving the static deflection by more than 0.02 mm (measured 11 um), so the
     // recovery time at that tolerance is zero; then the loop is back in control.

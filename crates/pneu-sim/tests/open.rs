@@ -214,6 +214,12 @@ fn runs_that_would_exhaust_memory_or_time_are_refused_before_they_start() {
     }
     let e = run(&b, &scenario("zheng16_exp1"), &RunOptions::default()).unwrap_err().to_string();
     assert!(e.contains("dead time"), "{e}");
+    // 300 s is 6e5 periods of 0.5 ms: beyond the 1e5 the line may hold
+    if let pneu_sim::plant::valves::ValveSpec::OnOff(v) = &mut b.valves {
+        v.delay_s = 300.0;
+    }
+    let e = run(&b, &scenario("zheng16_exp1"), &RunOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("is 600000 controller periods (at most 100000)"), "{e}");
     // a 1e-300 s plant step would never end; a 1e-12 s sample period would be 1.5e13 samples
     let mut b = bench("abry16_realistic");
     b.plant_step_s = PlantStep::Seconds(1e-300);
@@ -224,6 +230,12 @@ fn runs_that_would_exhaust_memory_or_time_are_refused_before_they_start() {
     b.plant_step_s = PlantStep::Seconds(1e-12);
     let e = run(&b, &scenario("abry16_test2"), &RunOptions::default()).unwrap_err().to_string();
     assert!(e.contains("samples"), "{e}");
+    // 1e4 s at 2 ms is 5e6 samples, one row more than MAX_ROWS with the initial row: refused
+    // before the run, with the way out
+    let mut sc = scenario("abry16_test2");
+    sc.duration_s = 1e4;
+    let e = run(&bench("abry16_realistic"), &sc, &RunOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("5000000 samples recorded every 1 would be more than 5000000 trace rows"), "{e}");
     // a 1e300 s scenario is refused promptly (its feasibility check is bounded too)
     let mut sc = scenario("abry16_test2");
     sc.duration_s = 1e300;

@@ -311,3 +311,31 @@ where
     }
     Ok(trace)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::steps_per_sample;
+
+    #[test]
+    fn the_period_must_be_a_whole_number_of_plant_steps_and_not_too_many() {
+        assert_eq!(steps_per_sample(2e-3, 1e-3).unwrap(), 2);
+        assert_eq!(steps_per_sample(2e-3, 2e-3).unwrap(), 1);
+        assert_eq!(steps_per_sample(2e-3, 2e-3 / 7.0).unwrap(), 7);
+        // 6.67 steps, 0.67 of one, 1.5 of one
+        for h in [3e-4, 3e-3, 1.5e-3] {
+            let e = steps_per_sample(2e-3, h).unwrap_err().to_string();
+            assert!(e.contains("whole number of plant steps"), "{h}: {e}");
+        }
+        // the tolerance is relative to the period: 1e-11 s over 2 ms (5e-9) is refused, 1e-13
+        // s (5e-11) is rounding
+        assert!(steps_per_sample(2e-3, (2e-3 + 1e-11) / 2.0).is_err());
+        assert_eq!(steps_per_sample(2e-3, (2e-3 + 1e-13) / 2.0).unwrap(), 2);
+        // at most MAX_SUBSTEPS steps per sample, that many allowed
+        assert_eq!(steps_per_sample(2e-3, 2e-3 / 100_000.0).unwrap(), super::MAX_SUBSTEPS);
+        let e = steps_per_sample(2e-3, 2e-3 / 100_001.0).unwrap_err().to_string();
+        assert!(e.contains("at most 100000"), "{e}");
+        for h in [0.0, -1e-3, f64::NAN] {
+            assert!(steps_per_sample(2e-3, h).unwrap_err().to_string().contains("plant_step_s"), "{h}");
+        }
+    }
+}
