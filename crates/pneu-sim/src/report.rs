@@ -67,10 +67,12 @@ pub struct RunReport {
     pub tracking_max_error_mm: Option<f64>,
     /// How the run ends once its inputs stop changing: oscillation amplitudes, the fraction
     /// of samples at a flow limit, and the verdict (settled, settling, limit cycle,
-    /// diverged); `None` when the inputs change too close to the end.
+    /// diverged); `None` when the inputs change too close to the end or the piston follows an
+    /// imposed motion, and then a note says which.
     #[serde(default)]
     pub oscillation: Option<crate::verdict::Oscillation>,
-    /// Notes on scenario parts the controller does not use.
+    /// Notes on the run: scenario parts the controller does not use, and why a verdict is
+    /// missing.
     pub notes: Vec<String>,
 }
 
@@ -97,9 +99,13 @@ impl RunReport {
         bench: &Bench,
         sc: &Scenario,
         trace: &Trace,
-        notes: Vec<String>,
+        mut notes: Vec<String>,
     ) -> Result<Self, SimError> {
         let st = stiffness(trace, sc)?;
+        let oscillation = crate::verdict::oscillation(trace, bench)?;
+        if oscillation.is_none() {
+            notes.extend(crate::verdict::no_verdict_reason(trace, bench).map(|why| format!("no verdict: {why}")));
+        }
         let sp = if sc.spring.is_empty() { None } else { Some(spring(trace, sc)?) };
         let air = trace.column(sig::SUPPLY_AIR).unwrap_or(&[]);
         let supply_air_g = 1e3 * (air.last().copied().unwrap_or(0.0) - air.first().copied().unwrap_or(0.0));
@@ -119,7 +125,7 @@ impl RunReport {
             supply_air_g,
             tracking_rms_error_mm: rms,
             tracking_max_error_mm: max,
-            oscillation: crate::verdict::oscillation(trace, bench)?,
+            oscillation,
             stiffness: st,
             spring: sp,
             notes,

@@ -28,6 +28,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::bench::Bench;
 use crate::error::SimError;
+use crate::plant::load::LoadKind;
 use crate::record::Trace;
 use crate::run::signals as sig;
 
@@ -146,11 +147,35 @@ pub fn noise_floor_m(bench: &Bench) -> f64 {
     5e-6_f64.max(s.position_noise_m + s.position_resolution_m)
 }
 
+/// Why `trace`, run on `bench`, has no verdict ([`oscillation`] gives `None`), in words for
+/// the report's notes; `None` when it has one.
+pub fn no_verdict_reason(trace: &Trace, bench: &Bench) -> Option<String> {
+    if matches!(bench.load, LoadKind::Imposed) {
+        return Some(
+            "the piston follows an imposed motion, so its position is not controlled and has no end-of-run \
+             verdict; the spring metrics judge the run"
+                .into(),
+        );
+    }
+    let end = *trace.time_s.last()?;
+    let last = last_change(trace);
+    (end - (last + SETTLE_S) < MIN_WINDOW_S).then(|| {
+        format!(
+            "the inputs change until t = {last:.3} s, which leaves less than {SETTLE_S} s + {MIN_WINDOW_S} s \
+             before the end at {end:.3} s for an end-of-run verdict"
+        )
+    })
+}
+
 /// The oscillation metrics and verdict of `trace`, run on `bench`; `None` when the inputs
-/// change too close to the end for a window.
+/// change too close to the end for a window, or when the piston follows an imposed motion
+/// ([`no_verdict_reason`] says which).
 pub fn oscillation(trace: &Trace, bench: &Bench) -> Result<Option<Oscillation>, SimError> {
     let t = &trace.time_s;
     let Some(&end) = t.last() else { return Ok(None) };
+    if matches!(bench.load, LoadKind::Imposed) {
+        return Ok(None);
+    }
     let from = last_change(trace) + SETTLE_S;
     if end - from < MIN_WINDOW_S {
         return Ok(None);

@@ -122,6 +122,7 @@ fn advance_is_n_rk4_steps_under_the_delayed_command() {
     let x0 = plant.rest_state(0.0, inst.initial_pressure_pa, None);
     let mut s =
         pneu_sim::plant::sampled::SampledPlant::new(&plant, x0, pneu_sim::plant::sensors::SensorParams::exact(), ts, 4);
+    assert_eq!((s.period_s(), s.plant_step_s()), (ts, ts / 4.0));
     let open = Command::OnOff {
         p: pneu_core::predictor::ValvePosition::Supply,
         n: pneu_core::predictor::ValvePosition::Exhaust,

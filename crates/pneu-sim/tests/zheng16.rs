@@ -102,3 +102,28 @@ fn energy_balance_predictor_holds_both_experiments_within_3_percent_of_the_targe
         assert!(mass_bookkeeping_error(&tr).unwrap() < 1e-9);
     }
 }
+
+#[test]
+fn a_run_without_a_verdict_says_why() {
+    // issue 33: a report never holds a null verdict without saying why. The [Zheng16] hand
+    // motion moves the piston (it was judged "diverged" by its position error); [Abry16] test 5's
+    // sine runs to the end, leaving no window after its inputs stop
+    let opt = pneu_sim::RunOptions::default();
+    let spring = pneu_sim::report::measure(&bench("zheng16_onoff"), &scenario("zheng16_exp1"), &opt).unwrap();
+    assert!(spring.oscillation.is_none());
+    assert!(
+        spring.notes.iter().any(|n| n.starts_with("no verdict: the piston follows an imposed motion")),
+        "{:?}",
+        spring.notes
+    );
+    let sine = pneu_sim::report::measure(&bench("abry16_realistic"), &scenario("abry16_test5"), &opt).unwrap();
+    assert!(sine.oscillation.is_none());
+    let note = sine.notes.iter().find(|n| n.starts_with("no verdict: the inputs change until t = ")).unwrap();
+    assert!(
+        note.contains("the inputs change until t = 7.998 s") && note.contains("before the end at 7.998 s"),
+        "{note}"
+    );
+    // and a run with a verdict has no such note
+    let held = pneu_sim::report::measure(&bench("abry16_realistic"), &scenario("abry16_test2"), &opt).unwrap();
+    assert!(held.oscillation.is_some() && held.notes.iter().all(|n| !n.starts_with("no verdict")));
+}
