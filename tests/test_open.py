@@ -6,6 +6,7 @@ file asks for a 20 mm min-jerk move, Kcl steps from 2e4 to 1e5 N/m with minimal 
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -150,3 +151,27 @@ def test_kcl_override_and_scenario_export(tmp_path):
 def test_capabilities_come_from_the_controller_unit(name, reference, tuning, tracks):
     caps = pneu.Bench.load(name).capabilities()
     assert caps == {"reference": reference, "tuning": tuning, "tracks_stiffness": tracks}
+
+
+def test_a_run_that_limit_cycles_warns_and_strict_fails_on_it(tmp_path):
+    # issue 33: the README's 50 mm / 8 kg bench at the 125 kg bench's Kcl = 5e5 N/m ends in a
+    # limit cycle (its design map marks it so); the run used to exit 0 with nothing said
+    b = pneu.Bench.new(bore_m=50e-3, rod_m=20e-3, stroke_m=0.1, mass_kg=8.0, supply_pa=6e5)
+    b.save(tmp_path / "mine.toml")
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    test = readme.split("A scenario, `my_test.toml`")[1].split("```toml\n")[1].split("```")[0]
+    (tmp_path / "my_test.toml").write_text(test)
+    ok = pneu.simulate(tmp_path / "my_test.toml", tmp_path / "mine.toml", strict=True)
+    assert ok.report.runs[0].warnings == []
+    with pytest.raises(pneu.StrictRunError, match="ends in a limit cycle") as e:
+        pneu.simulate(tmp_path / "my_test.toml", tmp_path / "mine.toml", kcl_n_per_m=5e5, strict=True)
+    # nothing is lost: the result rides on the error
+    assert len(e.value.result) == 4500 and e.value.warnings == e.value.result.report.runs[0].warnings
+    assert e.value.result.report.runs[0].oscillation.verdict == "limit_cycle"
+    out = _pneu("run", "my_test.toml", "--bench", "mine.toml", "--kcl", "5e5", "--strict", "--out", "o", cwd=tmp_path)
+    assert out.returncode == 1, out.stderr
+    assert "warning: the run ends in a limit cycle" in out.stdout and "--strict" in out.stderr
+    assert (tmp_path / "o" / "report.json").exists()  # written before the exit
+    # without --strict the same run exits 0, and says so
+    out = _pneu("run", "my_test.toml", "--bench", "mine.toml", "--kcl", "5e5", cwd=tmp_path)
+    assert out.returncode == 0 and "warning: the run ends in a limit cycle" in out.stdout

@@ -188,6 +188,9 @@ def _run(args: argparse.Namespace) -> int:
     except OSError as e:
         print(f"pneu run: {e}", file=sys.stderr)
         return 2
+    if args.strict and any(run["warnings"] for run in r.report["runs"]):
+        print("pneu run: --strict: the run finished with warnings", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -492,6 +495,9 @@ def main(argv: list[str] | None = None) -> int:
     u.add_argument("--kcl", type=float, help="closed-loop stiffness Kcl (N/m) for the whole run, replacing the scenario's schedule")
     u.add_argument("--bcl", type=_number_or_min, help="closed-loop damping Bcl (N*s/m) or 'min' (default), with --kcl")
     u.add_argument("--allow-infeasible", action="store_true", help="run a scenario beyond the bench's force, stiffness or stroke")
+    u.add_argument("--strict", action="store_true",
+                   help="exit 1 when the run finishes with a warning (a window far from its Kcl, a limit cycle); "
+                        "the report and logs are still written")
     u.add_argument("--out", help="folder for report.json, the MCAP and CSV logs and the figure")
     u.add_argument("--mcap", help="write the trace as MCAP")
     u.add_argument("--csv", help="write the trace as CSV")

@@ -211,12 +211,15 @@ def simulate(
     allow_infeasible: bool = False,
     kcl_n_per_m: float | None = None,
     bcl_n_s_per_m: float | None = None,
+    strict: bool = False,
 ) -> SimResult:
     """Run ``scenario`` on ``bench``. Each is a shipped name, a ``.toml`` path or an object
     (:class:`pneu.Bench`, :class:`pneu.Scenario`); without a bench, a shipped scenario runs on
     the bench ``pneu reproduce`` uses for it. ``kcl_n_per_m`` (and ``bcl_n_s_per_m``, default
     the (43) minimum) replace the scenario's tuning schedule. A scenario beyond the bench's
-    force, stiffness or stroke is refused with ``ValueError`` unless ``allow_infeasible``."""
+    force, stiffness or stroke is refused with ``ValueError`` unless ``allow_infeasible``.
+    The report's ``warnings`` judge the run (a window far from its ``Kcl``, a limit cycle);
+    with ``strict`` a run with any raises :class:`StrictRunError`, which holds the result."""
     from pneu.files import as_bench, as_scenario
 
     sc = as_scenario(scenario)
@@ -229,7 +232,20 @@ def simulate(
     report, trace = _pneu.simulate(sc._handle(), b._handle(), allow_infeasible, kcl_n_per_m, bcl_n_s_per_m)
     r = SimResult(trace, sc["name"])
     r.report = Record(json.loads(report))
+    warnings = [w for run in r.report["runs"] for w in run["warnings"]]
+    if strict and warnings:
+        raise StrictRunError(r, warnings)
     return r
+
+
+class StrictRunError(RuntimeError):
+    """A run with ``strict=True`` that finished with warnings. Nothing is lost: ``result`` is
+    the run's :class:`SimResult` (trace and report), ``warnings`` the report's warnings."""
+
+    def __init__(self, result: SimResult, warnings: list[str]) -> None:
+        super().__init__(f"{result.label}: " + "; ".join(warnings))
+        self.result = result
+        self.warnings = warnings
 
 
 def sweep_kcl(kcl_n_per_m: list[float], workers: int | None = None) -> list[tuple[float, SimResult]]:

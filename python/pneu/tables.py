@@ -186,4 +186,5 @@ def render_run(s: Mapping[str, Any]) -> str:
         if not r["stiffness"] and not r["spring"]:
             out.append(f"{head}: no measurement windows in the scenario")
         out += [f"note: {n}" for n in r["notes"]]
+        out += [f"warning: {w}" for w in r.get("warnings", [])]
     return "\n\n".join(out)

@@ -14,7 +14,8 @@
 //! - [`identify`]: from a recorded log to a bench that predicts it (logs, replay, friction
 //!   force balance, fit groups, excitation plans, measured flow tables);
 //! - [`catalogue`]: the papers' benches and scenarios as shipped TOML files, and
-//!   [`reproduce`] their tables; [`metrics`] and typed [`report`]s; MCAP/CSV [`record`]s.
+//!   [`reproduce`] their tables; [`metrics`] and typed [`report`]s with their [`verdict`] and
+//!   [`judge`]d warnings; MCAP/CSV [`record`]s.
 //!
 //! Erratum A10 (`EQUATIONS.md`): when the plant equals the controller's model, the integral
 //! term makes the measured closed-loop stiffness exactly the requested one; the paper's few
@@ -32,6 +33,7 @@ pub mod files;
 pub mod fit;
 pub mod identify;
 pub mod integrate;
+pub mod judge;
 pub mod metrics;
 pub mod plant;
 pub mod record;

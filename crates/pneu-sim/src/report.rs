@@ -74,6 +74,10 @@ pub struct RunReport {
     /// Notes on the run: scenario parts the controller does not use, and why a verdict is
     /// missing.
     pub notes: Vec<String>,
+    /// What the run warns about ([`crate::judge`]): a window whose stiffness is far from the
+    /// command, a run that ends in a limit cycle or diverges. Empty for a healthy run.
+    #[serde(default)]
+    pub warnings: Vec<String>,
 }
 
 /// One scenario's report: one or more runs of it.
@@ -125,6 +129,7 @@ impl RunReport {
             supply_air_g,
             tracking_rms_error_mm: rms,
             tracking_max_error_mm: max,
+            warnings: crate::judge::warnings(&st, oscillation.as_ref()),
             oscillation,
             stiffness: st,
             spring: sp,

@@ -126,11 +126,16 @@ pub fn reproduce(name: &str) -> Result<(Report, Vec<(String, Trace)>), SimError>
                     let out = run(&bench, &s, &opt)?;
                     let rr = RunReport::of(&r.label, &r.key, &bench, &s, &out.trace, out.notes)?;
                     let verdict = rr.oscillation.map(|o| o.verdict);
-                    Ok(rr.stiffness.into_iter().next().map(|m| crate::metrics::StiffnessMeasure { verdict, ..m }))
+                    let warnings: Vec<String> =
+                        rr.warnings.iter().map(|w| format!("Kcl = {} N/m: {w}", crate::error::sig4(k))).collect();
+                    let row =
+                        rr.stiffness.into_iter().next().map(|m| crate::metrics::StiffnessMeasure { verdict, ..m });
+                    Ok((row, warnings))
                 })
                 .into_iter()
                 .collect();
-                let rows: Vec<_> = rows?.into_iter().flatten().collect();
+                let (rows, warnings): (Vec<_>, Vec<_>) = rows?.into_iter().unzip();
+                let rows: Vec<_> = rows.into_iter().flatten().collect();
                 let mut rr = RunReport {
                     label: r.label.clone(),
                     key: r.key.clone(),
@@ -143,6 +148,7 @@ pub fn reproduce(name: &str) -> Result<(Report, Vec<(String, Trace)>), SimError>
                     tracking_max_error_mm: None,
                     oscillation: None,
                     notes: Vec::new(),
+                    warnings: warnings.into_iter().flatten().collect(),
                 };
                 rr.max_abs_dkcl_pct = max_abs(&rows);
                 rr.stiffness = rows;
