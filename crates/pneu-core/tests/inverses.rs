@@ -188,6 +188,12 @@ fn the_coupled_inverse_property_sees_every_branch() {
         }
     }
     assert!(seen[2] > 0 && seen[3] > 0, "low, high, neutral, exact: {seen:?}");
+    // at rest the law asks for qmA = 0 exactly, which the overlapped valve gives on the whole
+    // overlap [4.5, 5.5] V: the neutral voltage itself, not the overlap's edge
+    let mut c = one_valve(true);
+    let m = Measurement { position_m: 0.0, velocity_m_s: 0.0, pressure_p_pa: 4e5, pressure_n_pa: 4e5 };
+    let o = c.step(&m, &Reference { stiffness_n_per_m: 3e5, ..Reference::default() });
+    assert_eq!((o.law.at.qm_a_kg_s, o.voltage_v, o.status), (0.0, 5.0, InverseStatus::Exact));
     // a saturated law on the overlapped valve asks for the largest active flow, which the
     // valve gives on the whole flat stretch [8.5, 10] V (or [0, 1.5] V the other way): the voltage
     // nearest neutral, 8.5 V (1.5 V)

@@ -231,18 +231,24 @@ fn limits_give_the_force_priority_over_the_stiffness() {
     // (one chamber ends on its limit); only when no qmT can are both clamped, and then z3i
     // freezes. Kills the mutants of the inside test, of the feasible qmT range and of
     // `sanitize`.
-    for y in [2e-4, -2e-4] {
-        limits_at(meas(y, 0.0, 4e5, 3.8e5));
+    // mirrored states: P vents and N fills, then P fills and N vents
+    for (y, pp, pn) in [(2e-4, 4e5, 3.8e5), (-2e-4, 3.8e5, 4e5)] {
+        limits_at(meas(y, 0.0, pp, pn));
     }
 }
 
 /// [`limits_give_the_force_priority_over_the_stiffness`] at one measurement: with the error
 /// one way P vents and N fills (their lower and upper limits bind), the other way the reverse.
 fn limits_at(m: Measurement<f64>) {
-    let r = Reference { stiffness_rate_n_per_m_s: 0.0, ..kd(3e5) };
+    // the stiffness reference at the measured Kpneu: z4 = 0, so qmT is small and the chambers
+    // move in opposition (one fills, one vents) whichever way the error is
+    let kpneu = law_with(|_| {}).errors(&m, &kd(3e5)).kpneu_n_per_m;
+    let r = Reference { stiffness_rate_n_per_m_s: 0.0, ..kd(kpneu) };
     let free = law_with(|_| {}).step(&m, &r);
     let (qp, qn) = (free.flows.qm_p_kg_s, free.flows.qm_n_kg_s);
     assert!(!free.saturated && qp.abs() > 1e-4 && qn.abs() > 1e-4, "{qp} {qn}");
+    assert!(qp * qn < 0.0, "P and N in opposition: {qp} {qn}");
+    assert_eq!(qp < 0.0, m.position_m > 0.0, "P vents when the piston is too far toward +y");
     // 1. limits just outside the free flows: nothing changes
     let wide = FlowLimits { p_kg_s: (-qp.abs() * 1.01, qp.abs() * 1.01), n_kg_s: (-qn.abs() * 1.01, qn.abs() * 1.01) };
     let o = law_with(|_| {}).step_with_limits(&m, &r, &wide);
