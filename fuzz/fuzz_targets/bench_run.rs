@@ -4,6 +4,7 @@
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 use pneu_sim::bench::controller::ControllerSpec;
+use pneu_sim::bench::stability::PlantStep;
 use pneu_sim::plant::valves::{ProportionalSpec, ValveSpec};
 use pneu_sim::scenario::{ForceStep, Scenario};
 
@@ -15,7 +16,8 @@ fuzz_target!(|input: (u8, Vec<(u8, f64)>, f64)| {
         match i % 9 {
             0 => b.cylinder.moving_mass_kg = v,
             1 => b.supply.pressure_pa = v,
-            2 => b.plant_step_s = v,
+            // a negative value asks for "auto": the step the bench's modes allow
+            2 => b.plant_step_s = if v.is_sign_negative() { PlantStep::Auto } else { PlantStep::Seconds(v) },
             3 => b.sensors.position_noise_m = v,
             4 => b.initial_pressure_pa = Some([v, v]),
             5 => b.cylinder.stroke_m = v,
