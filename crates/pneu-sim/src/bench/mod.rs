@@ -10,6 +10,7 @@
 
 pub mod controller;
 pub mod cylinder;
+pub mod kpneu;
 pub mod new;
 pub mod paths;
 pub mod stability;
@@ -148,6 +149,10 @@ pub struct Bench {
     /// Which plant is integrated. Default `realistic`.
     #[serde(default)]
     pub plant_model: PlantModel,
+    /// The `Kpneu` reference of a scenario that sets none ([`kpneu::DefaultKpneu`]).
+    /// Default `mid_stroke`.
+    #[serde(default, skip_serializing_if = "kpneu::DefaultKpneu::is_mid_stroke")]
+    pub default_kpneu: kpneu::DefaultKpneu,
 }
 
 /// The plant a bench builds.
@@ -278,12 +283,20 @@ impl Bench {
         })
     }
 
-    /// The stiffness reference (N/m) a scenario without one uses: the bench's `Kpneu`
-    /// (\[Abry16\] (14)) at mid-stroke with both chambers at the mean of supply and atmosphere.
+    /// The stiffness reference (N/m) a scenario without one uses at mid-stroke: the bench's
+    /// `Kpneu` (\[Abry16\] (14)) at `y = 0` with both chambers at the mean of supply and
+    /// atmosphere.
     pub fn natural_stiffness(&self, g: &Geometry) -> f64 {
+        self.default_stiffness_at(g, 0.0, 0.0).0
+    }
+
+    /// The `Kpneu` reference (N/m) and its rate (N/m/s) a scenario without one tracks at
+    /// reference position `yd_m` (m) and velocity `vd_m_s` (m/s): \[Abry16\] (14) with both
+    /// chambers at the mean of supply and atmosphere, at mid-stroke or at `yd_m` as
+    /// `default_kpneu` says.
+    pub fn default_stiffness_at(&self, g: &Geometry, yd_m: f64, vd_m_s: f64) -> (f64, f64) {
         let pm = 0.5 * (self.supply.pressure_pa + self.supply.atmosphere_pa);
-        let (lo, _) = g.kpneu_range_n_per_m(0.0, pm, pm, self.polytropic_index());
-        lo
+        self.default_kpneu.at(g, pm, self.polytropic_index(), yd_m, vd_m_s)
     }
 
     /// The controller model (after overrides), for position controllers.

@@ -7,6 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::bench::controller::{BacksteppingSpec, PidSpringSpec, PredictiveSpec};
+use crate::bench::kpneu::DefaultKpneu;
 use crate::bench::stability::PlantStep;
 use crate::bench::{Bench, ControllerSpec, CylinderSpec, GasSpec, PlantModel, SupplySpec};
 use crate::error::SimError;
@@ -153,6 +154,7 @@ impl NewBench {
             plant_step_s: PlantStep::Auto,
             initial_pressure_pa: if imposed { Some([101_325.0, 101_325.0]) } else { None },
             plant_model: PlantModel::Realistic,
+            default_kpneu: DefaultKpneu::MidStroke,
         };
         b.instantiate()?;
         Ok(b)

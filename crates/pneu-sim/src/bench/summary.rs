@@ -35,8 +35,11 @@ pub struct Summary {
     pub polytropic_index: f64,
     /// `Kpneu` range at `-stroke/2 + 5 %`, mid-stroke and `+stroke/2 - 5 %`.
     pub kpneu: [KpneuAt; 3],
-    /// The default `Kpneu` reference of a scenario without one (N/m).
+    /// The default `Kpneu` reference of a scenario without one (N/m), at mid-stroke.
     pub natural_kpneu_n_per_m: f64,
+    /// Whether that default follows the reference position, and its value (N/m) at the two
+    /// ends the `kpneu` ranges are given at (`None`: a constant).
+    pub default_kpneu_at_ends_n_per_m: Option<[f64; 2]>,
     /// Valves and the command kind they take.
     pub valves: String,
     /// Controller and the command kind it produces.
@@ -77,6 +80,8 @@ impl Bench {
             polytropic_index: k,
             kpneu: [at(-h), at(0.0), at(h)],
             natural_kpneu_n_per_m: self.natural_stiffness(&g),
+            default_kpneu_at_ends_n_per_m: (!self.default_kpneu.is_mid_stroke())
+                .then(|| [-h, h].map(|y| self.default_stiffness_at(&g, y, 0.0).0)),
             valves: format!("{} ({} commands)", self.valves.name(), self.valves.kind().name()),
             controller: format!("{} ({} commands)", self.controller.name(), inst.controller.kind().name()),
             capabilities: self.controller.capabilities(&self.valves),
@@ -107,7 +112,15 @@ impl Summary {
                 k.position_m, k.min_n_per_m, k.max_n_per_m, self.polytropic_index
             );
         }
-        s += &format!("  default Kpneu ref      {:.4e} N/m\n", self.natural_kpneu_n_per_m);
+        match self.default_kpneu_at_ends_n_per_m {
+            None => s += &format!("  default Kpneu ref      {:.4e} N/m\n", self.natural_kpneu_n_per_m),
+            Some([lo, hi]) => {
+                s += &format!(
+                    "  default Kpneu ref      follows the position: {:.4e} N/m at mid-stroke, {:.4e} / {:.4e} at the ends above\n",
+                    self.natural_kpneu_n_per_m, lo, hi
+                )
+            }
+        }
         s += &format!("  valves                 {}\n", self.valves);
         s += &format!("  controller             {}\n", self.controller);
         if let Some(m) = self.stiffest_mode {

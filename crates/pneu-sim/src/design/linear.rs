@@ -139,7 +139,7 @@ pub fn linearise(
     b.valves.unit_mut().linearisable();
     b.sensors = SensorParams { position_resolution_m: 0.0, position_noise_m: 0.0, pressure_noise_pa: 0.0, ..b.sensors };
     let inst = b.instantiate()?;
-    let kd0 = b.natural_stiffness(&inst.geometry);
+    let kd0 = b.default_stiffness_at(&inst.geometry, opt.position_m, 0.0).0;
     let env = Env { bench: &b, tunings, opt, kd0, p0: inst.initial_pressure_pa };
     match inst.plant {
         BuiltPlant::Realistic(plant) => {

@@ -124,19 +124,13 @@ struct Env<'a> {
     bench: &'a Bench,
     sc: &'a Scenario,
     record_every: usize,
-    kd0: f64,
+    geometry: crate::bench::cylinder::Geometry,
     p0: [f64; 2],
 }
 
 impl<'a> Env<'a> {
     fn new(bench: &'a Bench, sc: &'a Scenario, opt: &RunOptions, inst: &Instance) -> Self {
-        Env {
-            bench,
-            sc,
-            record_every: opt.record_every.max(1),
-            kd0: bench.natural_stiffness(&inst.geometry),
-            p0: inst.initial_pressure_pa,
-        }
+        Env { bench, sc, record_every: opt.record_every.max(1), geometry: inst.geometry, p0: inst.initial_pressure_pa }
     }
 }
 
@@ -224,7 +218,7 @@ where
             }
         }
         let (yd, vd, ad, jd) = sc.position_at(t);
-        let (kd, dkd) = sc.stiffness_at(t, env.kd0);
+        let (kd, dkd) = sc.stiffness_at(t, |y, v| env.bench.default_stiffness_at(&env.geometry, y, v));
         let spring = sc.spring_at(t);
         let refs = References {
             motion: Reference {

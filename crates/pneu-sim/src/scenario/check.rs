@@ -247,7 +247,7 @@ fn check_stiffness(sc: &Scenario, bench: &Bench, g: &Geometry, times: &CheckTime
     let mut first_bad = None;
     for t in times.iter() {
         let y = sc.position.at(t).0;
-        let kd = sc.stiffness_at(t, kd0).0;
+        let kd = sc.stiffness_at(t, |y, v| bench.default_stiffness_at(g, y, v)).0;
         let (lo, hi) = g.kpneu_range_n_per_m(y, ps, patm, k);
         (lo_all, hi_all) = (lo_all.max(lo), hi_all.min(hi));
         if first_bad.is_none() && !(kd >= lo && kd <= hi) {
@@ -258,7 +258,8 @@ fn check_stiffness(sc: &Scenario, bench: &Bench, g: &Geometry, times: &CheckTime
     let whose = if sc.stiffness.is_empty() {
         format!(
             "The scenario sets no Kpneu reference, so the bench's default ({} N/m, (14) at mid-stroke with both \
-             chambers at the mean pressure) applies. ",
+             chambers at the mean pressure) applies; `default_kpneu = \"follows_position\"` in the bench makes \
+             it follow the reference position, reachable over the whole stroke. ",
             sig4(kd0)
         )
     } else {

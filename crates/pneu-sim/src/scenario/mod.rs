@@ -157,12 +157,19 @@ impl Scenario {
         self.position.at(t_s)
     }
 
-    /// The `Kpneu` reference and its rate at `t_s` (piecewise linear); `default` without
-    /// points.
-    pub fn stiffness_at(&self, t_s: f64, default: f64) -> (f64, f64) {
+    /// The `Kpneu` reference (N/m) and its rate (N/m/s) at `t_s`: piecewise linear through the
+    /// `[stiffness]` points; without points, `default(yd, vd)` at the reference position
+    /// and velocity (the bench's [`crate::bench::Bench::default_stiffness_at`]).
+    pub fn stiffness_at(&self, t_s: f64, default: impl Fn(f64, f64) -> (f64, f64)) -> (f64, f64) {
         let pts = &self.stiffness;
         match pts.iter().position(|&(t, _)| t > t_s) {
-            None => (pts.last().map_or(default, |p| p.1), 0.0),
+            None => match pts.last() {
+                Some(p) => (p.1, 0.0),
+                None => {
+                    let (yd, vd, _, _) = self.position_at(t_s);
+                    default(yd, vd)
+                }
+            },
             Some(0) => (pts[0].1, 0.0),
             Some(i) => {
                 let ((t0, k0), (t1, k1)) = (pts[i - 1], pts[i]);
