@@ -12,8 +12,8 @@
 //!   gives `ΔKcl = (Kcl - Kclm)/Kcl` (53);
 //! - **static**: the largest external-force step (L5) of [`super::limits`].
 //!
-//! Per `Bcl` multiple, the boundary is the first unstable `Kcl`: for the linear method found
-//! by bisection on `ρ = 1` to 0.5 % in `Kcl`, for the simulation by [`SIM_BISECTIONS`]
+//! Per `Bcl` multiple, the boundary is the first unstable `Kcl` above the lowest stable one:
+//! for the linear method found by bisection on `ρ = 1` to 0.5 % in `Kcl`, for the simulation by [`SIM_BISECTIONS`]
 //! bisections between the first grid point above the lowest settled one that oscillates or
 //! diverges and the point before it. (At the low end of the
 //! grid a soft loop may hunt by a few noise floors against stick-slip friction; the map shows
@@ -27,6 +27,13 @@ use super::probe::{PROBE_STEP_S, Probe};
 use crate::bench::Bench;
 use crate::error::SimError;
 use crate::verdict::{Verdict, noise_floor_m};
+
+/// The largest scaled fixed-point residual of a linearisation the map reads: above it the
+/// Newton search found no rest point, the Jacobian is taken where the loop is not at rest,
+/// and its `ρ` says nothing (the map shows NaN and counts the point). Measured: rest points
+/// found are at 1e-12 to 1.2e-2 (the \[Abry16\] bench, where the search starts from the bench's
+/// own tuning), failed searches at 0.13 to 80 (small new benches without dry friction).
+pub const REST_TOLERANCE: f64 = 5e-2;
 
 /// Bisections of the simulated boundary between two grid points: 5 narrow a 26 % grid step
 /// to under 1 %.
@@ -71,9 +78,10 @@ pub struct MapPoint {
     pub bcl_n_s_per_m: f64,
     /// `Bcl` over the (43) minimum.
     pub bcl_factor: f64,
-    /// `ρ` of the linearised loop without dry friction.
+    /// `ρ` of the linearised loop without dry friction; NaN where no rest point was found
+    /// ([`REST_TOLERANCE`]).
     pub rho_without_dry_friction: f64,
-    /// `ρ` with dry friction at its small-signal slope.
+    /// `ρ` with dry friction at its small-signal slope; NaN likewise.
     pub rho_small_signal: f64,
     /// Frequency (Hz) of the least damped mode (without dry friction).
     pub dominant_mode_hz: f64,
@@ -101,6 +109,9 @@ pub struct Boundary {
     pub linear_small_signal_kcl: Option<f64>,
     /// The nonlinear probe runs.
     pub simulated_kcl: Option<f64>,
+    /// Grid points of this row whose linearisation found no rest point, without dry
+    /// friction and with it: a linear column reads none when every point is such.
+    pub linear_without_rest_point: [usize; 2],
 }
 
 /// A tuning the paper tested on this bench.
@@ -186,8 +197,8 @@ pub fn design_map_with_progress(
             kcl_n_per_m: k,
             bcl_n_s_per_m: b,
             bcl_factor: f,
-            rho_without_dry_friction: removed[i].spectral_radius,
-            rho_small_signal: small[i].spectral_radius,
+            rho_without_dry_friction: at_rest(&removed[i]),
+            rho_small_signal: at_rest(&small[i]),
             dominant_mode_hz: dominant_oscillation_hz(&removed[i]),
             verdict: s.verdict,
             position_amplitude_m: s.amplitude_m,
@@ -200,15 +211,25 @@ pub fn design_map_with_progress(
     for &f in &opt.bcl_factors {
         let row: Vec<&MapPoint> = points.iter().filter(|p| p.bcl_factor == f).collect();
         let linear = |df: DryFriction, rho: fn(&MapPoint) -> f64| -> Result<Option<f64>, SimError> {
-            let Some(i) = row.iter().position(|p| rho(p) >= 1.0) else { return Ok(None) };
-            if i == 0 {
-                return Ok(Some(row[0].kcl_n_per_m));
-            }
+            // the first unstable point above the first stable one: a soft loop at the low end
+            // of the grid can have a slow unstable mode (the integrator against the
+            // friction's slope) that is not the boundary the map is after
+            let Some(first_stable) = row.iter().position(|p| rho(p) < 1.0) else {
+                let any_unstable = row.iter().any(|p| rho(p) >= 1.0);
+                return Ok(any_unstable.then_some(row[0].kcl_n_per_m));
+            };
+            let Some(i) = row[first_stable..].iter().position(|p| rho(p) >= 1.0).map(|i| first_stable + i) else {
+                return Ok(None);
+            };
             let (mut lo, mut hi) = (row[i - 1].kcl_n_per_m, row[i].kcl_n_per_m);
             while hi / lo > 1.005 {
                 let mid = (lo * hi).sqrt();
                 let b = f * limits.min_bcl_n_s_per_m(mid);
                 let l = lin(df, &[(mid, Some(b))])?;
+                // a midpoint without a rest point ends the bisection where it stands
+                if !at_rest(&l[0]).is_finite() {
+                    break;
+                }
                 if l[0].stable() { lo = mid } else { hi = mid }
             }
             Ok(Some((lo * hi).sqrt()))
@@ -217,7 +238,12 @@ pub fn design_map_with_progress(
         // diverges, refined by bisection between it and the point before (a slow creep,
         // "settling", is not instability)
         let unstable = |v: Verdict| matches!(v, Verdict::LimitCycle | Verdict::Diverged);
-        let first = row.iter().position(|p| p.verdict == Verdict::Settled);
+        // (without a settled point, the first settling one: a small cylinder's loop may creep
+        // against stick-slip friction over the whole probe and still be stable)
+        let first = row
+            .iter()
+            .position(|p| p.verdict == Verdict::Settled)
+            .or_else(|| row.iter().position(|p| p.verdict == Verdict::Settling));
         let simulated = match first.and_then(|a| row[a..].iter().position(|p| unstable(p.verdict)).map(|i| a + i)) {
             None => None,
             Some(i) => {
@@ -236,6 +262,10 @@ pub fn design_map_with_progress(
             linear_without_dry_friction_kcl: linear(DryFriction::Removed, |p| p.rho_without_dry_friction)?,
             linear_small_signal_kcl: linear(DryFriction::SmallSignal, |p| p.rho_small_signal)?,
             simulated_kcl: simulated,
+            linear_without_rest_point: [
+                row.iter().filter(|p| p.rho_without_dry_friction.is_nan()).count(),
+                row.iter().filter(|p| p.rho_small_signal.is_nan()).count(),
+            ],
         });
     }
     progress(total, total);
@@ -248,6 +278,11 @@ pub fn design_map_with_progress(
         boundaries,
         tested: tested_points(bench)?,
     })
+}
+
+/// `ρ` of `l`, NaN if its rest point was not found ([`REST_TOLERANCE`]).
+fn at_rest(l: &Linearisation) -> f64 {
+    if l.fixed_point_residual <= REST_TOLERANCE { l.spectral_radius } else { f64::NAN }
 }
 
 /// The frequency (Hz) of the largest oscillatory mode; 0 if every mode is real.

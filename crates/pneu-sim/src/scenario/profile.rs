@@ -29,7 +29,8 @@ pub enum PositionProfile {
         /// Position (m).
         position_m: f64,
     },
-    /// `y = A*sin(2π f (t - start))` from `start_s`, 0 before.
+    /// `y = A*sin(2π f (t - start))` from `start_s`, 0 before; after `cycles` periods (if
+    /// given) the reference holds where the sine ended (2.75 cycles end at rest at `-A`).
     Sine {
         /// Amplitude (m).
         amplitude_m: f64,
@@ -37,6 +38,9 @@ pub enum PositionProfile {
         frequency_hz: f64,
         /// Start time (s).
         start_s: f64,
+        /// Periods before the reference holds (> 0); absent: until the end of the run.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        cycles: Option<f64>,
     },
     /// `y = centre - A*cos(2π f (t - start))` from `start_s`, resting at `centre - A` before
     /// (a hand moving the piston back and forth from rest, \[Zheng16\] Sec. 4).
@@ -102,11 +106,14 @@ impl PositionProfile {
         use std::f64::consts::PI;
         match self {
             PositionProfile::Hold { position_m } => (*position_m, 0.0, 0.0, 0.0),
-            PositionProfile::Sine { amplitude_m: a, frequency_hz, start_s } => {
+            PositionProfile::Sine { amplitude_m: a, frequency_hz, start_s, cycles } => {
                 if t_s < *start_s {
                     return (0.0, 0.0, 0.0, 0.0);
                 }
                 let w = 2.0 * PI * frequency_hz;
+                if let Some(n) = cycles.filter(|&n| t_s - start_s >= n / frequency_hz) {
+                    return (a * (2.0 * PI * n).sin(), 0.0, 0.0, 0.0);
+                }
                 let th = w * (t_s - start_s);
                 (a * th.sin(), a * w * th.cos(), -a * w * w * th.sin(), -a * w * w * w * th.cos())
             }
@@ -176,6 +183,9 @@ impl PositionProfile {
                     }
                 }
                 Ok(())
+            }
+            PositionProfile::Sine { cycles: Some(n), .. } if !(*n > 0.0 && n.is_finite()) => {
+                Err(format!("sine cycles = {n} must be > 0"))
             }
             _ => Ok(()),
         }
