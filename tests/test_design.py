@@ -122,3 +122,22 @@ def test_spring_region_of_the_onoff_bench_from_python_and_cli(tmp_path):
     assert out.returncode == 0, out.stderr
     assert "Spring region of zheng16_onoff" in out.stdout and "one shortest valve pulse" in out.stdout
     assert json.loads((tmp_path / "design_zheng16_onoff.json").read_text())["reach"]
+
+
+def test_bench_new_is_commissioned_on_its_own_map_and_the_file_says_how(tmp_path):
+    """`pneu bench new` writes the tuning its design map verifies, with the reasons as comments."""
+    out = tmp_path / "c.toml"
+    r = subprocess.run([sys.executable, "-m", "pneu.cli", "bench", "new", "--bore", "0.05", "--rod", "0.02",
+                        "--stroke", "0.3", "--mass", "12", "--supply", "6e5", str(out)],
+                       capture_output=True, text=True, check=False)
+    assert r.returncode == 0, r.stderr
+    text = out.read_text()
+    assert "# Kcl and Bcl chosen by `pneu bench new`" in text and "verified by a 12 s probe: settled" in text
+    b = pneu.Bench.load(out)
+    c = pneu.Bench.new(bore_m=0.05, rod_m=0.02, stroke_m=0.3, mass_kg=12.0, supply_pa=6e5).commissioning
+    assert c["verified"] and c["margin"] >= 2.0
+    # the file holds the chosen Kcl (not the 125 kg bench's 5e5), and it is the one reported
+    assert b.controller.kcl_n_per_m == c["kcl_n_per_m"] != 5e5
+    # the long stroke: no constant Kpneu is reachable everywhere, so the reference follows
+    assert b.default_kpneu == "follows_position"
+    assert c["kpneu_band_n_per_m"][0] > c["kpneu_band_n_per_m"][1]

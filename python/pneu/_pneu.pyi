@@ -165,8 +165,10 @@ def bench_new(
     supply_pa: float,
     valve: str = "servovalves",
     single_rod: bool = False,
-) -> str:
-    """A complete bench TOML for a cylinder (SI units, supply in Pa absolute)."""
+    name: str = "",
+) -> tuple[str, str, str]:
+    """A complete bench for a cylinder (SI units, supply in Pa absolute), commissioned on its
+    own design map: ``(toml_with_comments, commissioning_text, commissioning_json)``."""
 
 def design_map(
     bench_json: str,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 from typing import Any, Sequence
@@ -361,11 +362,16 @@ def _bench(args: argparse.Namespace) -> int:
     try:
         if args.action == "new":
             b = Bench.new(bore_m=args.bore, rod_m=args.rod, stroke_m=args.stroke, mass_kg=args.mass,
-                          supply_pa=args.supply, valve=args.valve, single_rod=args.single_rod)
-            b.name = Path(args.file).stem
-            b.save(args.file)
+                          supply_pa=args.supply, valve=args.valve, single_rod=args.single_rod,
+                          name=Path(args.file).stem)
+            _pneu.write_text(os.fspath(args.file), b.new_text)
             print(f"wrote {args.file}")
             print(b.check_text(), end="")
+            print("commissioning (also as comments in the file):")
+            print(b.commissioning_text, end="")
+            if b.commissioning["grid_points"] and not b.commissioning["verified"]:
+                print(f"pneu bench new: warning: no tuning of {args.file} was verified; run pneu design on it",
+                      file=sys.stderr)
             return 0
         if args.action == "check":
             print(Bench.load(args.name).check_text(), end="")

@@ -6,6 +6,7 @@ use pyo3::types::{PyDict, PyList};
 
 use pneu_sim::bench::Bench;
 use pneu_sim::bench::new::{NewBench, ValveChoice};
+use pneu_sim::design::commission::{commented_toml, commission};
 use pneu_sim::design::map::MapOptions;
 use pneu_sim::design::sizing::{Catalogue, Spec};
 use pneu_sim::record::{Signal, Trace};
@@ -310,10 +311,14 @@ fn bench_check(json: &str) -> PyResult<(String, String)> {
     Ok((to_json(&s)?, s.render()))
 }
 
-/// A complete bench TOML for a user's cylinder (`pneu bench new`).
+/// A complete bench for a user's cylinder (`pneu bench new`), commissioned on its own design
+/// map (`pneu_sim::design::commission`): `(toml_with_comments, commissioning_text,
+/// commissioning_json)`.
 #[pyfunction]
-#[pyo3(signature = (bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve = "servovalves", single_rod = false))]
+#[pyo3(signature = (bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve = "servovalves", single_rod = false, name = ""))]
+#[allow(clippy::too_many_arguments)]
 fn bench_new(
+    py: Python<'_>,
     bore_m: f64,
     rod_m: f64,
     stroke_m: f64,
@@ -321,10 +326,14 @@ fn bench_new(
     supply_pa: f64,
     valve: &str,
     single_rod: bool,
-) -> PyResult<String> {
+    name: &str,
+) -> PyResult<(String, String, String)> {
     let valve = ValveChoice::named(valve).map_err(error::sim)?;
-    let b = NewBench { bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve, single_rod }.bench().map_err(error::sim)?;
-    Ok(b.to_toml())
+    let mut b =
+        NewBench { bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve, single_rod }.bench().map_err(error::sim)?;
+    b.name = name.to_string();
+    let c = py.detach(|| commission(&mut b, None)).map_err(error::sim)?;
+    Ok((commented_toml(&b, &c), c.render(), to_json(&c)?))
 }
 
 /// The scenario, bench and options of `measure` (a study's run: a new document each time).

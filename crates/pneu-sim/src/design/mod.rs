@@ -1,5 +1,6 @@
 //! What a bench can achieve, before and without a long simulation: the design map of
 //! \[Abry16\] Sec. VIII and XI.
+//! - [`commission`]: the default tuning of a new bench from its own map, verified;
 //! - [`limits`]: force capacity, reachable Kpneu, minimum Bcl, force rate and the largest
 //!   force step (static, from the cylinder, supply and valves);
 //! - [`linear`]: the sampled-data loop linearised about its rest point, its eigenvalues and
@@ -12,6 +13,7 @@
 //! - [`spring`]: the \[Zheng16\] spring's reachable `(K, xe)` and the stiffness step of one
 //!   valve pulse.
 
+pub mod commission;
 pub mod limits;
 pub mod linear;
 pub mod map;
