@@ -141,7 +141,7 @@ pub fn commission(bench: &mut Bench, threads: Option<usize>) -> Result<Commissio
     // and no lower than the Kcl whose probe deflection Fext/Kcl is a quarter of the half
     // stroke: a softer loop is pushed into its end stop, which says nothing of stability
     let floor = 4.0 * probe_force_n / g.half_stroke_m;
-    let (mut lo, mut hi) = (w(GRID_HZ.0).max(floor), w(GRID_HZ.1).max(2.0 * floor));
+    let (lo, mut hi) = (w(GRID_HZ.0).max(floor), w(GRID_HZ.1).max(2.0 * floor));
     let n = 25;
     let map_over = |lo: f64, hi: f64| {
         let opt = MapOptions {
