@@ -96,6 +96,16 @@ pub struct Report {
 }
 
 impl RunReport {
+    /// Measures a [`crate::Run`]: [`RunReport::of`] with its notes, and a run that stopped
+    /// early ([`crate::run::external`]) warned of where and why.
+    pub fn of_run(label: &str, key: &str, bench: &Bench, sc: &Scenario, run: &crate::Run) -> Result<Self, SimError> {
+        let mut r = Self::of(label, key, bench, sc, &run.trace, run.notes.clone())?;
+        if let Some(s) = &run.stopped {
+            r.warnings.insert(0, format!("the run stopped early: {s}"));
+        }
+        Ok(r)
+    }
+
     /// Measures a finished run.
     pub fn of(
         label: &str,

@@ -164,6 +164,15 @@ impl CommandKind {
         }
     }
 
+    /// Every kind, in declaration order.
+    pub const ALL: [CommandKind; 4] =
+        [CommandKind::Servo, CommandKind::OnOff, CommandKind::Proportional, CommandKind::Flows];
+
+    /// The kind whose [`CommandKind::name`] is `name`.
+    pub fn named(name: &str) -> Option<CommandKind> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
+    }
+
     /// Names, with units, of [`Command::values`]; the proportional command has one value.
     pub const fn column_names(self) -> &'static [&'static str] {
         match self {

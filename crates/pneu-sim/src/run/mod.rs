@@ -5,10 +5,13 @@
 //! sense, inject sensor faults, step the controller, inject valve faults, delay the command
 //! by the valves' dead time, record, integrate.
 
+pub mod external;
 pub mod faults;
 pub mod signals;
 
-use pneu_core::control::{Controller, Reference, References, SpringCommand};
+use pneu_core::control::{Command, CommandKind, Controller, Measurement, Reference, References, SpringCommand};
+
+use external::{ExternalController, Stopped};
 
 use crate::bench::controller::ControllerVisitor;
 use crate::bench::{Bench, BuiltPlant, Instance};
@@ -56,6 +59,9 @@ pub struct Run {
     pub trace: Trace,
     /// Notes on scenario parts this bench's controller does not use.
     pub notes: Vec<String>,
+    /// Where the run stopped early, if a run-time controller failed
+    /// ([`external`]); the trace ends at the sample before.
+    pub stopped: Option<Stopped>,
 }
 
 /// Runs `scenario` on `bench`: builds and checks both, then the loop.
@@ -76,7 +82,7 @@ pub fn run_built(bench: &Bench, inst: Instance, scenario: &Scenario, opt: &RunOp
             inst.controller.accept(Loop::<_, { crate::plant::model_plant::MODEL_STATE_LEN }> { plant, env: &env })
         }
     }?;
-    Ok(Run { trace, notes })
+    Ok(Run { trace: trace.0, notes, stopped: None })
 }
 
 /// Runs `scenario` on `bench`'s plant, sensors and valves with a controller of your own in
@@ -98,13 +104,170 @@ pub fn run_controller<C: Controller<f64> + Clone>(
         )));
     }
     let env = Env::new(bench, &sc, opt, &inst);
-    let trace = match inst.plant {
-        BuiltPlant::Realistic(plant) => simulate::<_, _, { crate::plant::STATE_LEN }>(plant, controller, &env),
+    let ctl = Native(controller);
+    let (trace, _) = match inst.plant {
+        BuiltPlant::Realistic(plant) => simulate::<_, _, { crate::plant::STATE_LEN }>(plant, ctl, &env),
+        BuiltPlant::Model(plant) => simulate::<_, _, { crate::plant::model_plant::MODEL_STATE_LEN }>(plant, ctl, &env),
+    }?;
+    Ok(Run { trace, notes, stopped: None })
+}
+
+/// Runs `scenario` on `bench`'s plant, sensors and valves with a controller given at run time
+/// ([`external`]) in place of the bench's. Its command kind must be what the bench's valves
+/// take. A step that fails stops the run there: the trace holds the samples before it and
+/// [`Run::stopped`] says where and why. A tuning schedule the controller does not take is
+/// noted.
+pub fn run_external(
+    bench: &Bench,
+    scenario: &Scenario,
+    opt: &RunOptions,
+    controller: &mut dyn ExternalController,
+) -> Result<Run, SimError> {
+    let inst = bench.instantiate()?;
+    let (sc, mut notes) = check_scenario(bench, &inst, scenario, opt)?;
+    let kind = controller.command_kind();
+    if kind != inst.controller.kind() {
+        return Err(SimError::Mismatch(format!(
+            "the controller commands {}, the bench's valves take {}",
+            kind.name(),
+            inst.controller.kind().name()
+        )));
+    }
+    let period = controller.sample_period_s();
+    if !(period > 0.0 && period.is_finite()) {
+        return Err(SimError::Mismatch(format!("the controller's sample_period_s = {period} must be > 0 s")));
+    }
+    let env = Env::new(bench, &sc, opt, &inst);
+    let mut ctl = External { ctl: controller, tuning: None, untuned: false };
+    if let Err(reason) = ctl.ctl.reset() {
+        return Err(SimError::Mismatch(format!("the controller's reset failed: {reason}")));
+    }
+    let (trace, stopped) = match inst.plant {
+        BuiltPlant::Realistic(plant) => simulate::<_, _, { crate::plant::STATE_LEN }>(plant, &mut ctl, &env),
         BuiltPlant::Model(plant) => {
-            simulate::<_, _, { crate::plant::model_plant::MODEL_STATE_LEN }>(plant, controller, &env)
+            simulate::<_, _, { crate::plant::model_plant::MODEL_STATE_LEN }>(plant, &mut ctl, &env)
         }
     }?;
-    Ok(Run { trace, notes })
+    if ctl.untuned {
+        notes.push("the scenario's tuning schedule was not used: the controller has no set_tuning(kcl, bcl)".into());
+    }
+    Ok(Run { trace, notes, stopped })
+}
+
+/// What the loop needs of a controller: a built-in one ([`Native`], which cannot fail) or one
+/// given at run time ([`External`]).
+trait LoopCtl {
+    fn kind(&self) -> CommandKind;
+    fn term_names(&self) -> Result<Vec<&'static str>, SimError>;
+    fn period(&self) -> f64;
+    fn tuning(&self) -> Option<(f64, f64)>;
+    fn retune(&mut self, kcl: f64, bcl: Option<f64>) -> Result<(), SimError>;
+    fn reset(&mut self) -> Result<(), String>;
+    fn step(
+        &mut self,
+        t: f64,
+        m: &Measurement<f64>,
+        r: &References<f64>,
+        terms: &mut [f64],
+    ) -> Result<Command<f64>, String>;
+}
+
+/// A built-in controller in the loop.
+struct Native<C>(C);
+
+impl<C: Controller<f64>> LoopCtl for Native<C> {
+    fn kind(&self) -> CommandKind {
+        C::COMMAND
+    }
+    fn term_names(&self) -> Result<Vec<&'static str>, SimError> {
+        Ok(C::TERM_NAMES.to_vec())
+    }
+    fn period(&self) -> f64 {
+        self.0.sample_period_s()
+    }
+    fn tuning(&self) -> Option<(f64, f64)> {
+        self.0.tuning()
+    }
+    fn retune(&mut self, kcl: f64, bcl: Option<f64>) -> Result<(), SimError> {
+        self.0.set_tuning(kcl, bcl).map_err(crate::error::within("tuning"))
+    }
+    fn reset(&mut self) -> Result<(), String> {
+        self.0.reset();
+        Ok(())
+    }
+    #[inline]
+    fn step(
+        &mut self,
+        _t: f64,
+        m: &Measurement<f64>,
+        r: &References<f64>,
+        terms: &mut [f64],
+    ) -> Result<Command<f64>, String> {
+        Ok(self.0.step(m, r, terms).command)
+    }
+}
+
+/// A run-time controller in the loop, with the tuning it accepted.
+struct External<'a> {
+    ctl: &'a mut dyn ExternalController,
+    tuning: Option<(f64, f64)>,
+    untuned: bool,
+}
+
+impl LoopCtl for &mut External<'_> {
+    fn kind(&self) -> CommandKind {
+        self.ctl.command_kind()
+    }
+    fn term_names(&self) -> Result<Vec<&'static str>, SimError> {
+        let names = self.ctl.term_names();
+        if names.len() > signals::MAX_EXTERNAL_TERMS {
+            return Err(SimError::Mismatch(format!(
+                "the controller names {} terms (at most {})",
+                names.len(),
+                signals::MAX_EXTERNAL_TERMS
+            )));
+        }
+        let mut out: Vec<&'static str> = Vec::with_capacity(names.len());
+        for n in &names {
+            let s = signals::external_term(n).map_err(SimError::Mismatch)?;
+            if out.contains(&s) {
+                return Err(SimError::Mismatch(format!("the controller names the term {n:?} twice")));
+            }
+            out.push(s);
+        }
+        Ok(out)
+    }
+    fn period(&self) -> f64 {
+        self.ctl.sample_period_s()
+    }
+    fn tuning(&self) -> Option<(f64, f64)> {
+        self.tuning
+    }
+    fn retune(&mut self, kcl: f64, bcl: Option<f64>) -> Result<(), SimError> {
+        match self.ctl.set_tuning(kcl, bcl) {
+            Ok(true) => self.tuning = Some((kcl, bcl.unwrap_or(f64::NAN))),
+            Ok(false) => self.untuned = true,
+            Err(reason) => return Err(SimError::Mismatch(format!("the controller's set_tuning failed: {reason}"))),
+        }
+        Ok(())
+    }
+    fn reset(&mut self) -> Result<(), String> {
+        self.ctl.reset()
+    }
+    fn step(
+        &mut self,
+        t: f64,
+        m: &Measurement<f64>,
+        r: &References<f64>,
+        terms: &mut [f64],
+    ) -> Result<Command<f64>, String> {
+        let v = self.ctl.step(t, m, r, terms)?;
+        let kind = self.ctl.command_kind();
+        kind.from_values(v).ok_or_else(|| {
+            let n = kind.column_names().len();
+            format!("the command {:?} ({}) is not a {} command", &v[..n], kind.column_names().join(", "), kind.name())
+        })
+    }
 }
 
 /// The loop on one plant, waiting for its controller.
@@ -114,9 +277,9 @@ struct Loop<'a, P, const N: usize> {
 }
 
 impl<P: SimPlant<N>, const N: usize> ControllerVisitor for Loop<'_, P, N> {
-    type Output = Result<Trace, SimError>;
+    type Output = Result<(Trace, Option<Stopped>), SimError>;
     fn visit<C: Controller<f64> + Clone>(self, c: C) -> Self::Output {
-        simulate(self.plant, c, self.env)
+        simulate(self.plant, Native(c), self.env)
     }
 }
 
@@ -165,13 +328,14 @@ pub(crate) fn steps_per_sample(ts: f64, h: f64) -> Result<usize, SimError> {
     Ok(n as usize)
 }
 
-fn simulate<P, C, const N: usize>(mut plant: P, mut ctl: C, env: &Env<'_>) -> Result<Trace, SimError>
+/// The loop: the trace, and where it stopped early if the controller failed.
+fn simulate<P, C, const N: usize>(mut plant: P, mut ctl: C, env: &Env<'_>) -> Result<(Trace, Option<Stopped>), SimError>
 where
     P: SimPlant<N>,
-    C: Controller<f64>,
+    C: LoopCtl,
 {
     let sc = env.sc;
-    let ts = ctl.sample_period_s();
+    let ts = ctl.period();
     let n_sub = steps_per_sample(ts, env.bench.plant_step_for(ts)?)?;
     let n_f = (sc.duration_s / ts).round();
     if !(n_f <= MAX_SAMPLES as f64) {
@@ -198,12 +362,15 @@ where
     let mut sp = SampledPlant::new(&plant, x0, env.bench.sensors, ts, n_sub);
     let base = plant.clone();
     let mut plant_key: (Option<u64>, Option<u64>) = (None, None);
-    let signals = signals::columns(C::COMMAND, C::TERM_NAMES);
+    let kind = ctl.kind();
+    let names = ctl.term_names()?;
+    let signals = signals::columns(kind, &names);
     let width = signals.len();
-    let n_cmd = C::COMMAND.column_names().len();
+    let n_cmd = kind.column_names().len();
     let mut trace = Trace::new(signals, n / env.record_every + 1);
     let mut row = vec![0.0; width];
-    let mut terms = vec![0.0; C::TERM_NAMES.len()];
+    let mut terms = vec![0.0; names.len()];
+    let mut stopped = None;
     let mut tuned: Option<(u64, u64)> = None;
     let faults = faults::Faults::new(&sc.faults);
     let mut open = false;
@@ -213,7 +380,7 @@ where
         if let Some((kcl, bcl)) = sc.tuning_at(t + 0.5 * ts) {
             let key = (kcl.to_bits(), bcl.map_or(u64::MAX, f64::to_bits));
             if tuned != Some(key) {
-                ctl.set_tuning(kcl, bcl).map_err(crate::error::within("tuning"))?;
+                ctl.retune(kcl, bcl)?;
                 tuned = Some(key);
             }
         }
@@ -242,15 +409,19 @@ where
         let mut m = sp.measure(&plant);
         faults.sensors(t, &mut m);
         let window = sc.open_loop_at(t);
-        if open && window.is_none() {
-            ctl.reset();
-        }
+        let reset = if open && window.is_none() { ctl.reset() } else { Ok(()) };
         open = window.is_some();
-        let out = ctl.step(&m, &refs, &mut terms);
+        let out = match reset.and_then(|()| ctl.step(t, &m, &refs, &mut terms)) {
+            Ok(c) => c,
+            Err(reason) => {
+                stopped = Some(Stopped { sample: k, time_s: t, reason });
+                break;
+            }
+        };
         // the command sent: the controller's, or the open-loop window's (checked beforehand)
         let sent = window
-            .and_then(|w| C::COMMAND.from_values([w.command[0], w.command.get(1).copied().unwrap_or(0.0)]))
-            .unwrap_or(out.command);
+            .and_then(|w| kind.from_values([w.command[0], w.command.get(1).copied().unwrap_or(0.0)]))
+            .unwrap_or(out);
         let mut cmd = sent;
         faults.valves(t, &mut cmd);
         let held = sp.hold(cmd);
@@ -303,7 +474,7 @@ where
         };
         sp.integrate(&plant, t, held, load)?;
     }
-    Ok(trace)
+    Ok((trace, stopped))
 }
 
 #[cfg(test)]

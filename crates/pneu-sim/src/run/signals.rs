@@ -114,12 +114,41 @@ pub const TAIL: [(&str, &str); 7] = [
 ];
 
 /// The columns of a run whose controller commands `kind` and logs `terms`.
-pub fn columns(kind: CommandKind, terms: &'static [&'static str]) -> Vec<Signal> {
+pub fn columns(kind: CommandKind, terms: &[&'static str]) -> Vec<Signal> {
     let mut v: Vec<Signal> = HEAD.iter().map(|&(name, group)| Signal { name, group }).collect();
     v.extend(kind.column_names().iter().map(|&name| Signal { name, group: "command" }));
     v.extend(terms.iter().map(|&name| Signal { name, group: "controller" }));
     v.extend(TAIL.iter().map(|&(name, group)| Signal { name, group }));
     v
+}
+
+/// Most terms a run-time controller may name ([`crate::run::external`]).
+pub const MAX_EXTERNAL_TERMS: usize = 64;
+/// Longest term name (bytes) a run-time controller may give.
+pub const MAX_TERM_NAME: usize = 64;
+
+static INTERNED: std::sync::Mutex<Vec<&'static str>> = std::sync::Mutex::new(Vec::new());
+
+/// The run-time controller term `name` as a signal name: each distinct name is stored once
+/// for the life of the process, so that traces keep `&'static str` names. A name must be
+/// 1 to [`MAX_TERM_NAME`] bytes of `[a-z0-9_]`, not a fixed column or a command's.
+pub fn external_term(name: &str) -> Result<&'static str, String> {
+    let ok = !name.is_empty()
+        && name.len() <= MAX_TERM_NAME
+        && name.bytes().all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'_');
+    if !ok {
+        return Err(format!("term name {name:?} must be 1 to {MAX_TERM_NAME} characters of a-z, 0-9 and _"));
+    }
+    if let Some(s) = known(name).filter(|s| s.group != "controller") {
+        return Err(format!("term name {name:?} is a {} column of every run", s.group));
+    }
+    let mut v = INTERNED.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some(s) = v.iter().find(|s| **s == name) {
+        return Ok(s);
+    }
+    let s: &'static str = Box::leak(name.to_string().into_boxed_str());
+    v.push(s);
+    Ok(s)
 }
 
 /// A trace read back from named columns (a pickle, a file), each name resolved by [`known`].
@@ -141,7 +170,11 @@ pub fn known(name: &str) -> Option<Signal> {
     // every registered controller type's terms: a new controller is known with no edit here
     let terms =
         crate::bench::Built::term_names().into_iter().flatten().map(|&name| Signal { name, group: "controller" });
-    fixed.chain(commands).chain(terms).find(|s| s.name == name)
+    let found = fixed.chain(commands).chain(terms).find(|s| s.name == name);
+    found.or_else(|| {
+        let v = INTERNED.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        v.iter().find(|s| **s == name).map(|&name| Signal { name, group: "controller" })
+    })
 }
 
 #[cfg(test)]
