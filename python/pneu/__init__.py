@@ -34,6 +34,7 @@ from pneu.files import Bench, Scenario
 from pneu.results import (ScenarioReport, SimResult, SpringMetrics, StiffnessMeasure, StrictRunError, reproduce, simulate,
                           sweep_kcl)
 from pneu.tuning import regulation_tf
+from pneu.controllers import ControllerError
 from pneu.studies import study
 from pneu.batch import BatchBench
 
@@ -71,6 +72,7 @@ __all__ = [
     "SpringMetrics",
     "StiffnessMeasure",
     "StrictRunError",
+    "ControllerError",
     "Trace",
     "Tuning",
     "__version__",

@@ -154,6 +154,51 @@ def bench_to_toml(json: str) -> str:
 def scenario_to_toml(json: str) -> str:
     """A scenario (JSON) as TOML."""
 
+@final
+class LoopMeasurement:
+    """What a Python controller's ``step`` is given: this sample's measurement (SI, Pa absolute)."""
+
+    @property
+    def position_m(self) -> float: ...
+    @property
+    def velocity_m_s(self) -> float: ...
+    @property
+    def pressure_p_pa(self) -> float: ...
+    @property
+    def pressure_n_pa(self) -> float: ...
+
+@final
+class LoopReferences:
+    """What a Python controller's ``step`` is given: this sample's references (SI; the spring
+    command's fields are NaN without one)."""
+
+    @property
+    def position_m(self) -> float: ...
+    @property
+    def velocity_m_s(self) -> float: ...
+    @property
+    def acceleration_m_s2(self) -> float: ...
+    @property
+    def jerk_m_s3(self) -> float: ...
+    @property
+    def stiffness_n_per_m(self) -> float: ...
+    @property
+    def stiffness_rate_n_per_m_s(self) -> float: ...
+    @property
+    def spring_stiffness_n_per_m(self) -> float: ...
+    @property
+    def spring_equilibrium_m(self) -> float: ...
+
+def simulate_with(
+    scenario: ParsedScenario,
+    bench: BuiltBench,
+    controller: Any,
+    allow_infeasible: bool = False,
+    kcl: float | None = None,
+    bcl: float | None = None,
+) -> tuple[str, Trace, tuple[int, float, str] | None, BaseException | None]:
+    """Run with a Python controller (``pneu.controllers``): ``(report_json, trace, stopped, error)``."""
+
 def bench_check(json: str) -> tuple[str, str]:
     """Validate a bench (JSON): ``(summary_json, summary_text)`` with areas, volumes, force capacity, Kpneu range."""
 

@@ -212,6 +212,7 @@ def simulate(
     kcl_n_per_m: float | None = None,
     bcl_n_s_per_m: float | None = None,
     strict: bool = False,
+    controller: Any = None,
 ) -> SimResult:
     """Run ``scenario`` on ``bench``. Each is a shipped name, a ``.toml`` path or an object
     (:class:`pneu.Bench`, :class:`pneu.Scenario`); without a bench, a shipped scenario runs on
@@ -219,7 +220,10 @@ def simulate(
     the (43) minimum) replace the scenario's tuning schedule. A scenario beyond the bench's
     force, stiffness or stroke is refused with ``ValueError`` unless ``allow_infeasible``.
     The report's ``warnings`` judge the run (a window far from its ``Kcl``, a limit cycle);
-    with ``strict`` a run with any raises :class:`StrictRunError`, which holds the result."""
+    with ``strict`` a run with any raises :class:`StrictRunError`, which holds the result.
+    ``controller``: an object of the :mod:`pneu.controllers` protocol runs in place of the
+    bench's controller (the scenario's tuning goes to its optional ``set_tuning``); if it fails
+    the run stops there and :class:`pneu.controllers.ControllerError` holds the result so far."""
     from pneu.files import as_bench, as_scenario
 
     sc = as_scenario(scenario)
@@ -229,9 +233,18 @@ def simulate(
             raise ValueError(f"give a bench for scenario {sc['name']!r} (pneu.bench_names() lists the shipped ones)")
         bench = name
     b = as_bench(bench)
-    report, trace = _pneu.simulate(sc._handle(), b._handle(), allow_infeasible, kcl_n_per_m, bcl_n_s_per_m)
+    stopped = None
+    if controller is None:
+        report, trace = _pneu.simulate(sc._handle(), b._handle(), allow_infeasible, kcl_n_per_m, bcl_n_s_per_m)
+    else:
+        report, trace, stopped, cause = _pneu.simulate_with(sc._handle(), b._handle(), controller, allow_infeasible,
+                                                            kcl_n_per_m, bcl_n_s_per_m)
     r = SimResult(trace, sc["name"])
     r.report = Record(json.loads(report))
+    if stopped is not None:
+        from pneu.controllers import ControllerError
+
+        raise ControllerError(r, *stopped) from cause
     warnings = [w for run in r.report["runs"] for w in run["warnings"]]
     if strict and warnings:
         raise StrictRunError(r, warnings)

@@ -5,6 +5,7 @@
 mod batch;
 mod control;
 mod error;
+mod external;
 mod flow;
 mod identify;
 mod params;
@@ -23,6 +24,7 @@ fn _pneu(m: &Bound<'_, PyModule>) -> PyResult<()> {
     batch::register(m)?;
     flow::register(m)?;
     identify::register(m)?;
+    external::register(m)?;
     m.add_function(wrap_pyfunction!(params::default_params, m)?)?;
     Ok(())
 }

@@ -370,6 +370,33 @@ fn simulate(
     Ok((report.to_json(), PyTrace::new(py, out.trace)))
 }
 
+/// Runs a parsed scenario on a built bench with a Python object as the controller
+/// (`pneu.loop`'s protocol): `(report_json, Trace, stopped, error)`. `stopped` is `None`, or
+/// `(sample, time_s, reason)` where the controller failed and the run stopped (the trace
+/// holds the samples before it); `error` is the Python exception it raised, if any.
+#[pyfunction]
+#[pyo3(signature = (scenario, bench, controller, allow_infeasible = false, kcl = None, bcl = None))]
+#[allow(clippy::type_complexity)]
+fn simulate_with(
+    py: Python<'_>,
+    scenario: &PyParsedScenario,
+    bench: &PyBuiltBench,
+    controller: Bound<'_, PyAny>,
+    allow_infeasible: bool,
+    kcl: Option<f64>,
+    bcl: Option<f64>,
+) -> PyResult<(String, PyTrace, Option<(usize, f64, String)>, Option<PyErr>)> {
+    let opt = RunOptions { allow_infeasible, tuning: kcl.map(|k| (k, bcl)), ..RunOptions::default() };
+    let (sc, b) = (&scenario.scenario, &bench.bench);
+    let mut ctl = crate::external::PyController::new(controller)?;
+    let out = pneu_sim::run::run_external(b, sc, &opt, &mut ctl).map_err(error::sim)?;
+    let rr = RunReport::of_run(&sc.name, "", b, sc, &out).map_err(error::sim)?;
+    let mut report = Report::new(&sc.name, sc, Default::default());
+    report.runs.push(rr);
+    let stopped = out.stopped.map(|s| (s.sample, s.time_s, s.reason));
+    Ok((report.to_json(), PyTrace::new(py, out.trace), stopped, ctl.error.take()))
+}
+
 /// Runs a scenario (JSON) on a bench (JSON) and returns only its report (JSON), the trace
 /// dropped once measured: one run of a study. Arguments as for `simulate`.
 #[pyfunction]
@@ -472,6 +499,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bench_check, m)?)?;
     m.add_function(wrap_pyfunction!(bench_new, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_with, m)?)?;
     m.add_function(wrap_pyfunction!(measure, m)?)?;
     m.add_function(wrap_pyfunction!(design_map, m)?)?;
     m.add_function(wrap_pyfunction!(size, m)?)?;
