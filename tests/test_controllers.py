@@ -131,3 +131,21 @@ def test_a_controller_that_does_not_fit_is_refused_before_the_run():
         pneu.simulate(HOLD, "abry16_realistic", controller=BadTerm())
     with pytest.raises(ValueError, match="kp_v_per_m = -1.0 must be finite and >= 0"):
         PositionPid(-1.0, 0.0, 0.0, 0.0, 7.238e-3)
+
+
+def test_a_study_runs_a_python_controller_in_worker_processes_as_it_runs_serially():
+    pytest.importorskip("pandas")
+    sc = pneu.Scenario.load("abry16_test5")
+    sc.duration_s = 1.5
+    pid = PositionPid(area_m2=python_pid.AREA_M2, **python_pid.GAINS)
+    vary = {"bench.cylinder.moving_mass_kg": [100.0, 125.0, 150.0]}
+    serial = pneu.study("abry16_realistic", sc, vary, executor="serial", controller=pid, progress=False)
+    procs = pneu.study("abry16_realistic", sc, vary, executor="processes", workers=2, controller=pid,
+                       progress=False)
+    assert list(serial["error"]) == [None] * 3
+    # the controller pickled to the workers and ran afresh for each run: the same numbers
+    assert list(serial["tracking_rms_error_mm"]) == list(procs["tracking_rms_error_mm"])
+    # and it is the Python controller, not the bench's law: the built-in run differs
+    law = pneu.study("abry16_realistic", sc, vary, executor="serial", progress=False)
+    assert all(abs(a - b) > 0.1 for a, b in zip(serial["tracking_rms_error_mm"], law["tracking_rms_error_mm"]))
+    assert pid.integral == 0.0, "the caller's object is not stepped"

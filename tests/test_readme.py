@@ -167,6 +167,16 @@ def test_quick_start_tune_block_is_what_pneu_tune_prints(tmp_path):
 # every README section with examples, and the test that runs them (the Rust quick start is a
 # doctest of pneu-core: crates/pneu-core/src/lib.rs, ReadmeDoctests; Set-up is what .ci/run
 # and scripts/test run; Layout is a listing)
+def test_python_controller_example_runs(capsys):
+    py = [b for lang, b in _blocks("Your own controller in the loop") if lang == "python"]
+    assert len(py) == 1
+    exec(compile(py[0], "README controller", "exec"), {})
+    err, warnings = capsys.readouterr().out.strip().split(" ", 1)
+    # the PID's last tracking error: inside its 1.6 mm peak on the 5 mm sine (RMS 0.99 mm),
+    # with 0.4 mm to spare, and a run with no warning
+    assert abs(float(err)) < 2e-3 and warnings == "[]"
+
+
 COVERED = {
     "Set-up": "CI",
     "The papers' results beside ours": test_results_tables_are_what_pneu_reproduce_prints,
@@ -175,6 +185,7 @@ COVERED = {
     "Sizing from a specification": test_sizing_section_gives_the_output_the_readme_shows,
     "The spring's reach ([Zheng16])": test_spring_reach_section_gives_the_output_the_readme_shows,
     "Identifying your actuator from its logs": test_identification_section_gives_the_output_the_readme_shows,
+    "Your own controller in the loop": test_python_controller_example_runs,
     "Quick start": test_python_quick_start_runs,
     "Layout": "listing",
 }

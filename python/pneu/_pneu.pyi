@@ -199,6 +199,16 @@ def simulate_with(
 ) -> tuple[str, Trace, tuple[int, float, str] | None, BaseException | None]:
     """Run with a Python controller (``pneu.controllers``): ``(report_json, trace, stopped, error)``."""
 
+def measure_with(
+    scenario_json: str,
+    bench_json: str,
+    controller: Any,
+    allow_infeasible: bool = False,
+    kcl: float | None = None,
+    bcl: float | None = None,
+) -> tuple[str, str | None]:
+    """``measure`` with a Python controller: ``(report_json, stopped)``."""
+
 def bench_check(json: str) -> tuple[str, str]:
     """Validate a bench (JSON): ``(summary_json, summary_text)`` with areas, volumes, force capacity, Kpneu range."""
 

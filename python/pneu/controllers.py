@@ -29,8 +29,10 @@ sample, its time, the reason, and the run's :class:`~pneu.SimResult` up to the s
 whose report warns of the stop; the Python exception is its ``__cause__``. Nothing recorded is
 lost, and the plant never integrates a command that was not given.
 
-The cost is one Python call per sample, about 1 to 2 µs of overhead on top of what ``step``
-itself does (``BENCHMARKS.md``, "Python controller in the loop").
+The cost is one Python call per sample: 1.2 µs per sample more than the built-in law for a
+no-op controller, 2.2 µs for :class:`PositionPid`, so a 25 s run at 500 Hz takes 1.8x and 2.4x
+the built-in run (``benches/python/python_controller_cost.py``; ``BENCHMARKS.md``, "Python
+controller in the loop").
 """
 
 from __future__ import annotations

@@ -18,6 +18,7 @@ Varied keys name a field of the bench or of the scenario by its path in the docu
 from __future__ import annotations
 
 import concurrent.futures
+import copy
 import itertools
 import json
 import math
@@ -239,9 +240,11 @@ def _targets(bench: dict[str, Any], scenario: dict[str, Any], keys: Sequence[str
 
 
 def run_chunk(bench_json: str, scenario_json: str, keys: list[str], rows: list[list[float]],
-              allow_infeasible: bool = False) -> tuple[list[tuple[Union[str, None], Union[str, None]]], float]:
+              allow_infeasible: bool = False,
+              controller: Any = None) -> tuple[list[tuple[Union[str, None], Union[str, None]]], float]:
     """Runs one chunk of a study (in a worker): per row, ``(report JSON, None)`` or
-    ``(None, error)``, and the seconds the runs took."""
+    ``(None, error)`` (``(report JSON, reason)`` for a Python controller that stopped the run),
+    and the seconds the runs took. A ``controller`` is copied afresh for each run."""
     bench, scenario = json.loads(bench_json), json.loads(scenario_json)
     targets = _targets(bench, scenario, keys)
     out: list[tuple[Union[str, None], Union[str, None]]] = []
@@ -257,11 +260,16 @@ def run_chunk(bench_json: str, scenario_json: str, keys: list[str], rows: list[l
             else:
                 doc, field, is_int = t
                 doc[field] = int(round(v)) if is_int else float(v)
+        sc_doc = json.dumps(scenario) if vary_scenario else scenario_json
+        b_doc = json.dumps(bench) if vary_bench else bench_json
         try:
-            report = _pneu.measure(json.dumps(scenario) if vary_scenario else scenario_json,
-                                   json.dumps(bench) if vary_bench else bench_json, allow_infeasible,
-                                   tuning.get("kcl_n_per_m"), tuning.get("bcl_n_s_per_m"))
-            out.append((report, None))
+            if controller is None:
+                report = _pneu.measure(sc_doc, b_doc, allow_infeasible, tuning.get("kcl_n_per_m"),
+                                       tuning.get("bcl_n_s_per_m"))
+                out.append((report, None))
+            else:
+                out.append(_pneu.measure_with(sc_doc, b_doc, copy.deepcopy(controller), allow_infeasible,
+                                              tuning.get("kcl_n_per_m"), tuning.get("bcl_n_s_per_m")))
         except (ValueError, _pneu.SimulationError) as e:
             out.append((None, str(e)))
     return out, time.perf_counter() - t0
@@ -329,6 +337,7 @@ def study(
     chunk_size: int | None = None,
     allow_infeasible: bool = False,
     progress: bool = True,
+    controller: Any = None,
 ) -> Any:
     """Runs ``scenario`` on variants of ``bench`` and returns a DataFrame: one row per run in
     sample order, the varied parameters first (named by their keys), then ``error`` (``None``
@@ -341,6 +350,10 @@ def study(
     of them, default one per CPU), ``"threads"``, ``"serial"``, a ``concurrent.futures.Executor``
     or a ``dask.distributed.Client``. The table is the same for every executor. Runs go out in
     chunks of ``chunk_size`` (default: four chunks per worker, at most 256 runs).
+
+    ``controller``: a Python controller (:mod:`pneu.controllers`) in place of the bench's, copied
+    afresh for each run; with processes or Dask it must pickle. A run it stops has the reason
+    in ``error`` and its metrics up to the stop.
 
     ``df.attrs`` holds ``bench``, ``scenario``, ``seed`` and ``timing``: ``wall_s``, ``run_s``
     (the runs' own time, summed), ``workers``, ``chunks`` and ``overhead_pct``, the share of the
@@ -370,12 +383,12 @@ def study(
     try:
         if pool is None:
             for i, c in enumerate(chunks):
-                results[i] = run_chunk(bench_json, scenario_json, keys, c, allow_infeasible)
+                results[i] = run_chunk(bench_json, scenario_json, keys, c, allow_infeasible, controller)
                 done += len(c)
                 if counter:
                     counter(done, total)
         else:
-            futures = {pool.submit(run_chunk, bench_json, scenario_json, keys, c, allow_infeasible): i
+            futures = {pool.submit(run_chunk, bench_json, scenario_json, keys, c, allow_infeasible, controller): i
                        for i, c in enumerate(chunks)}
             for f in concurrent.futures.as_completed(futures):
                 i = futures[f]

@@ -397,6 +397,25 @@ fn simulate_with(
     Ok((report.to_json(), PyTrace::new(py, out.trace), stopped, ctl.error.take()))
 }
 
+/// `measure` with a Python controller: `(report_json, stopped)`, `stopped` the reason a
+/// failed controller stopped the run (the report warns of it too).
+#[pyfunction]
+#[pyo3(signature = (scenario_json, bench_json, controller, allow_infeasible = false, kcl = None, bcl = None))]
+fn measure_with(
+    scenario_json: &str,
+    bench_json: &str,
+    controller: Bound<'_, PyAny>,
+    allow_infeasible: bool,
+    kcl: Option<f64>,
+    bcl: Option<f64>,
+) -> PyResult<(String, Option<String>)> {
+    let (sc, b, opt) = run_args(scenario_json, bench_json, allow_infeasible, kcl, bcl)?;
+    let mut ctl = crate::external::PyController::new(controller)?;
+    let out = pneu_sim::run::run_external(&b, &sc, &opt, &mut ctl).map_err(error::sim)?;
+    let r = RunReport::of_run(&sc.name, "", &b, &sc, &out).map_err(error::sim)?;
+    Ok((to_json(&r)?, out.stopped.map(|s| s.to_string())))
+}
+
 /// Runs a scenario (JSON) on a bench (JSON) and returns only its report (JSON), the trace
 /// dropped once measured: one run of a study. Arguments as for `simulate`.
 #[pyfunction]
@@ -500,6 +519,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bench_new, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_with, m)?)?;
+    m.add_function(wrap_pyfunction!(measure_with, m)?)?;
     m.add_function(wrap_pyfunction!(measure, m)?)?;
     m.add_function(wrap_pyfunction!(design_map, m)?)?;
     m.add_function(wrap_pyfunction!(size, m)?)?;
