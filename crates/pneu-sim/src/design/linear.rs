@@ -65,12 +65,40 @@ pub struct LinearOptions {
     pub settle_s: f64,
     /// How the dry friction enters (D5).
     pub dry_friction: DryFriction,
+    /// Also return the loop broken at the valve command ([`OpenLoop`]).
+    pub open_loop: bool,
 }
 
 impl Default for LinearOptions {
     fn default() -> Self {
-        LinearOptions { position_m: 0.0, settle_s: 1.0, dry_friction: DryFriction::Removed }
+        LinearOptions { position_m: 0.0, settle_s: 1.0, dry_friction: DryFriction::Removed, open_loop: false }
     }
+}
+
+/// The loop broken at the valve command (D7), about the same rest point: with `w` the
+/// command perturbation the valves receive and `u` the controller's command perturbation,
+///
+/// ```text
+/// x[k+1] = A x[k] + B w[k],   u[k] = C x[k]
+/// ```
+///
+/// over the acting states. Closing it, `w = u`, gives the loop's `J = A + B C`. `B` is
+/// `dF/dw`, `C` is `du/ds` (the command at sample `k` depends on the state at `k` only, so
+/// there is no direct term), both by central differences like `J`, and `A = J - B C`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct OpenLoop {
+    /// `A`, row by row.
+    pub a: Vec<Vec<f64>>,
+    /// `B`, row by row (one column per command value).
+    pub b: Vec<Vec<f64>>,
+    /// `C`, row by row (one row per command value).
+    pub c: Vec<Vec<f64>>,
+    /// The command values (inputs `w` and outputs `u`), with their units.
+    pub commands: Vec<String>,
+    /// The command at the rest point (the operating point of `w` and `u`).
+    pub command_at_rest: Vec<f64>,
+    /// The sample period (s).
+    pub sample_period_s: f64,
 }
 
 /// The two readings of dry friction that bracket its describing-function gain (D5).
@@ -115,6 +143,8 @@ pub struct Linearisation {
     pub states: Vec<String>,
     /// `|F(s*) - s*|`, scaled by each state's magnitude: how exactly the rest point was found.
     pub fixed_point_residual: f64,
+    /// The loop broken at the valve command, when [`LinearOptions::open_loop`] asks for it.
+    pub open_loop: Option<OpenLoop>,
 }
 
 impl Linearisation {
@@ -208,6 +238,7 @@ struct LoopMap<P, C, const N: usize> {
     ts: f64,
     ctl_len: usize,
     delay_len: usize,
+    open: bool,
 }
 
 impl<P: SimPlant<N>, C: Controller<f64> + Clone, const N: usize> LoopMap<P, C, N> {
@@ -230,7 +261,7 @@ impl<P: SimPlant<N>, C: Controller<f64> + Clone, const N: usize> LoopMap<P, C, N
         let x = plant.rest_state(y0, e.p0, None);
         let sp = SampledPlant::new(&plant, x, e.bench.sensors, ts, n_sub);
         let delay_len = sp.delay.pending().count();
-        Ok(LoopMap { sp, refs, kind, ts, ctl_len, delay_len, plant, ctl })
+        Ok(LoopMap { sp, refs, kind, ts, ctl_len, delay_len, plant, ctl, open: e.opt.open_loop })
     }
 
     /// Names of the flat state's components, in [`LoopMap::pack`]'s order (for messages
@@ -286,12 +317,76 @@ impl<P: SimPlant<N>, C: Controller<f64> + Clone, const N: usize> LoopMap<P, C, N
 
     /// One controller sample, as the run loop does it.
     fn sample(&mut self) {
+        self.sample_with([0.0, 0.0]);
+    }
+
+    /// One sample with `w` added to the controller's command (the loop broken there, D7).
+    fn sample_with(&mut self, w: [f64; 2]) {
         let m = self.sp.measure(&self.plant);
         let mut terms = [0.0; 0];
         let out = self.ctl.step(&m, &self.refs, &mut terms);
+        let v = out.command.values();
+        let cmd = self.kind.continuous([v[0] + w[0], v[1] + w[1]]).unwrap_or(out.command);
         // a state that goes non-finite stays in the map's output, where the fixed-point search
         // and the Jacobian report it (`linearisation`)
-        let _ = self.sp.advance(&self.plant, 0.0, out.command, LoadDrive::Force(0.0));
+        let _ = self.sp.advance(&self.plant, 0.0, cmd, LoadDrive::Force(0.0));
+    }
+
+    /// The controller's command at state `s` (what it would send at this sample).
+    fn command_at(&self, s: &[f64]) -> [f64; 2] {
+        let mut c = self.clone();
+        c.unpack(s);
+        let m = c.sp.measure(&c.plant);
+        let mut terms = [0.0; 0];
+        c.ctl.step(&m, &c.refs, &mut terms).command.values()
+    }
+
+    /// The loop broken at the command about `s` over the states `keep`, with `jr` its `J` (D7).
+    fn open_loop(&self, s: &[f64], keep: &[usize], jr: &DMatrix<f64>) -> OpenLoop {
+        let n_cmd = self.kind.column_names().len();
+        let m = keep.len();
+        let u0 = self.command_at(s);
+        let mut b = DMatrix::zeros(m, n_cmd);
+        for i in 0..n_cmd {
+            let d = 1e-4 * u0[i].abs().max(1e-3);
+            let mut w = [0.0; 2];
+            w[i] = d;
+            let mut c = self.clone();
+            c.unpack(s);
+            c.sample_with(w);
+            let up = c.pack();
+            w[i] = -d;
+            let mut c = self.clone();
+            c.unpack(s);
+            c.sample_with(w);
+            let dn = c.pack();
+            for (r, &k) in keep.iter().enumerate() {
+                b[(r, i)] = (up[k] - dn[k]) / (2.0 * d);
+            }
+        }
+        let mut cm = DMatrix::zeros(n_cmd, m);
+        let mut sp = s.to_vec();
+        for (q, &k) in keep.iter().enumerate() {
+            let d = 1e-6 * s[k].abs() + 1e-9;
+            sp[k] = s[k] + d;
+            let up = self.command_at(&sp);
+            sp[k] = s[k] - d;
+            let dn = self.command_at(&sp);
+            sp[k] = s[k];
+            for i in 0..n_cmd {
+                cm[(i, q)] = (up[i] - dn[i]) / (2.0 * d);
+            }
+        }
+        let a = jr - &b * &cm;
+        let rows = |x: &DMatrix<f64>| (0..x.nrows()).map(|r| x.row(r).iter().copied().collect()).collect();
+        OpenLoop {
+            a: rows(&a),
+            b: rows(&b),
+            c: rows(&cm),
+            commands: self.kind.column_names().iter().map(|s| s.to_string()).collect(),
+            command_at_rest: u0[..n_cmd].to_vec(),
+            sample_period_s: self.ts,
+        }
     }
 
     fn map(&self, s: &[f64]) -> Vec<f64> {
@@ -406,8 +501,10 @@ impl<P: SimPlant<N>, C: Controller<f64> + Clone, const N: usize> LoopMap<P, C, N
             .collect();
         modes.sort_by(|a, b| b.magnitude.total_cmp(&a.magnitude));
         let (kcl, bcl) = self.ctl.tuning().unwrap_or((f64::NAN, f64::NAN));
+        let open_loop = self.open.then(|| self.open_loop(&s, &keep, &jr));
         self.unpack(&s);
         Ok(Linearisation {
+            open_loop,
             kcl_n_per_m: kcl,
             bcl_n_s_per_m: bcl,
             spectral_radius: modes.first().map_or(0.0, |m| m.magnitude),

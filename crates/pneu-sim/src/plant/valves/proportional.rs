@@ -66,6 +66,10 @@ impl ValveModel for ProportionalValve {
         CommandKind::Proportional
     }
 
+    fn dead_time_s(&self) -> f64 {
+        self.valve.dead_time_s()
+    }
+
     fn idle_command(&self) -> Command<f64> {
         Command::Proportional { voltage_v: self.valve.model().params().neutral_voltage_v }
     }

@@ -38,6 +38,15 @@ pub struct ServovalveSpec {
     pub damping_ratio: f64,
     /// Leakage area always open on both orifices (m²). Default 2e-8.
     pub leakage_area_m2: f64,
+    /// Dead time (s) between a command and the spool's response: a fieldbus or a driver's
+    /// latency, rounded to whole controller periods by the loop. Default 0 (left out of the
+    /// file).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub dead_time_s: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl Default for ServovalveSpec {
@@ -55,6 +64,7 @@ impl Default for ServovalveSpec {
             natural_frequency_hz: p.natural_frequency_hz,
             damping_ratio: p.damping_ratio,
             leakage_area_m2: p.leakage_area_m2,
+            dead_time_s: p.dead_time_s,
         }
     }
 }
@@ -76,6 +86,7 @@ impl ServovalveSpec {
             natural_frequency_hz: self.natural_frequency_hz,
             damping_ratio: self.damping_ratio,
             leakage_area_m2: self.leakage_area_m2,
+            dead_time_s: self.dead_time_s,
         }
     }
 }
@@ -94,6 +105,8 @@ pub struct ServovalvePlantParams {
     /// Leakage area always open on both orifices (m²). Default 2e-8 (*assumption:* about
     /// 1 % of full flow at neutral, typical of a zero-lap spool valve).
     pub leakage_area_m2: f64,
+    /// Dead time (s) before the spool responds to a command. Default 0.
+    pub dead_time_s: f64,
 }
 
 impl Default for ServovalvePlantParams {
@@ -103,6 +116,7 @@ impl Default for ServovalvePlantParams {
             natural_frequency_hz: 100.0,
             damping_ratio: 0.7,
             leakage_area_m2: 2e-8,
+            dead_time_s: 0.0,
         }
     }
 }
@@ -124,6 +138,7 @@ impl Servovalve {
         pneu_core::check::positive("natural_frequency_hz", p.natural_frequency_hz)?;
         pneu_core::check::positive("damping_ratio", p.damping_ratio)?;
         pneu_core::check::non_negative("leakage_area_m2", p.leakage_area_m2)?;
+        pneu_core::check::non_negative("dead_time_s", p.dead_time_s)?;
         Ok(Servovalve { p, model, nozzle, wn: 2.0 * std::f64::consts::PI * p.natural_frequency_hz })
     }
 
@@ -225,6 +240,10 @@ impl ServovalveSpec {
 impl ValveModel for Servovalve {
     fn kind(&self) -> CommandKind {
         CommandKind::Servo
+    }
+
+    fn dead_time_s(&self) -> f64 {
+        self.p.dead_time_s
     }
 
     fn idle_command(&self) -> Command<f64> {
