@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
@@ -177,6 +178,18 @@ def test_python_controller_example_runs(capsys):
     assert abs(float(err)) < 2e-3 and warnings == "[]"
 
 
+def test_linearised_loop_example_runs(capsys):
+    pytest.importorskip("control")
+    py = [b for lang, b in _blocks("The linearised loop in your toolchain") if lang == "python"]
+    assert len(py) == 1
+    scope: dict = {}
+    exec(compile(py[0], "README linear", "exec"), scope)
+    gm, dm = (float(x) for x in capsys.readouterr().out.split())
+    # the figures the text quotes
+    assert (gm, dm) == (1.33, 0.42)
+    assert np.abs(scope["closed"].poles()).max() < 1.0
+
+
 COVERED = {
     "Set-up": "CI",
     "The papers' results beside ours": test_results_tables_are_what_pneu_reproduce_prints,
@@ -185,6 +198,7 @@ COVERED = {
     "Sizing from a specification": test_sizing_section_gives_the_output_the_readme_shows,
     "The spring's reach ([Zheng16])": test_spring_reach_section_gives_the_output_the_readme_shows,
     "Identifying your actuator from its logs": test_identification_section_gives_the_output_the_readme_shows,
+    "The linearised loop in your toolchain": test_linearised_loop_example_runs,
     "Your own controller in the loop": test_python_controller_example_runs,
     "Quick start": test_python_quick_start_runs,
     "Layout": "listing",

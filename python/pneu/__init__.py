@@ -35,6 +35,7 @@ from pneu.results import (ScenarioReport, SimResult, SpringMetrics, StiffnessMea
                           sweep_kcl)
 from pneu.tuning import regulation_tf
 from pneu.controllers import ControllerError
+from pneu.linear import linearize, margins
 from pneu.studies import study
 from pneu.batch import BatchBench
 
@@ -73,6 +74,8 @@ __all__ = [
     "StiffnessMeasure",
     "StrictRunError",
     "ControllerError",
+    "linearize",
+    "margins",
     "Trace",
     "Tuning",
     "__version__",

@@ -209,6 +209,15 @@ def measure_with(
 ) -> tuple[str, str | None]:
     """``measure`` with a Python controller: ``(report_json, stopped)``."""
 
+def linear_loop(
+    bench_json: str,
+    kcl: float,
+    bcl: float | None = None,
+    dry_friction: str = "small_signal",
+    position_m: float = 0.0,
+) -> str:
+    """The loop linearised at ``(kcl, bcl)`` with the loop broken at the valve command (JSON)."""
+
 def bench_check(json: str) -> tuple[str, str]:
     """Validate a bench (JSON): ``(summary_json, summary_text)`` with areas, volumes, force capacity, Kpneu range."""
 

@@ -222,11 +222,44 @@ def _design(args: argparse.Namespace) -> int:
         wrote = [str(out / f"design_{r.bench}.json")]
         if _have_matplotlib("design"):
             wrote.append(str(r.plot(out)))
+        if args.margins is not None and b.capabilities()["reference"] != "spring":
+            wrote += _margins(b, args.margins, out)
     except (ValueError, OSError) as e:
         print(f"pneu design: {e}", file=sys.stderr)
         return 2
     print(f"wrote {' and '.join(wrote)}")
     return 0
+
+
+def _margins(b: Any, kcl: float, out: Path) -> list[str]:
+    """Prints the margins of ``b``'s loop at ``kcl`` (minimal Bcl; 0: the bench's own Kcl) and
+    its closed-loop poles beside the law's designed ones; draws the Bode plot."""
+    from pneu import linear
+
+    k = kcl or float(b["controller"]["kcl_n_per_m"])
+    sys = linear.linearize(b, k)
+    m = linear.margins(sys)
+    print(f"\nloop broken at the valve command, Kcl = {k:.4g} N/m, Bcl minimal "
+          f"({sys.nstates} states, sampled at {1 / sys.dt:g} Hz; closed loop "
+          f"{'stable' if next(iter(m.values()))['closed_loop_stable'] else 'UNSTABLE'}):\n")
+    print("| channel | gain margin | phase margin [deg] | gain crossover [Hz] | delay margin [ms] | delay margin [samples] |")
+    print("| --- | --- | --- | --- | --- | --- |")
+    for name, x in m.items():
+        print(f"| {name} | {x['gain_margin']:.3g} | {x['phase_margin_deg']:.1f} | {x['gain_crossover_hz']:.1f} | "
+              f"{1e3 * x['delay_margin_s']:.3g} | {x['delay_margin_samples']:.2f} |")
+    designed = linear.designed_poles(b, k)
+    if designed:
+        cl = linear.poles(sys)
+        print("\nthe law's designed poles [1/s] and the nearest closed-loop pole of the bench:")
+        for name, ps in designed.items():
+            for p in ps:
+                near = min(cl, key=lambda q: abs(q - p))
+                print(f"  {name:<9} {p.real:10.1f} {p.imag:+10.1f}j   bench {near.real:10.1f} {near.imag:+10.1f}j")
+    wrote = []
+    if _have_matplotlib("design --margins"):
+        path = out / f"bode_{b['name'] or 'bench'}.png"
+        wrote.append(linear.bode_plot(sys, path, f"{b['name']}: loop broken at the valve command, Kcl = {k:.4g} N/m"))
+    return wrote
 
 
 def _study(args: argparse.Namespace) -> int:
@@ -519,6 +552,10 @@ def main(argv: list[str] | None = None) -> int:
     d.add_argument("--points", type=int, default=25, help="Kcl values with --kcl (default 25)")
     d.add_argument("--bcl-factors", help="Bcl as multiples of the (43) minimum, comma-separated (default 1,1.5,2,3)")
     d.add_argument("--probe-force", type=float, help="the probe's external-force step (N), default 200")
+    d.add_argument("--margins", type=float, nargs="?", const=0.0, metavar="KCL",
+                   help="also the loop broken at the valve command at KCL (N/m; default the bench's Kcl), minimal "
+                        "Bcl: gain, phase and delay margins per channel, the closed-loop poles beside the law's "
+                        "designed ones, and bode_BENCH.png (needs the control extra)")
     d.set_defaults(func=_design)
     st = sub.add_parser("study", help="Monte Carlo or grid study: a scenario on many variants of a bench "
                                       "(a study TOML), every run's metrics to Parquet")

@@ -433,6 +433,36 @@ fn measure(
     to_json(&r)
 }
 
+/// The loop of a bench (JSON) linearised at `(kcl, bcl)` (N/m, N·s/m; `bcl = None`: the (43)
+/// minimum) about rest position `position_m`, dry friction `"small_signal"` or `"removed"`,
+/// with the loop broken at the valve command: `pneu_sim::design::linear::Linearisation` as
+/// JSON.
+#[pyfunction]
+#[pyo3(signature = (bench_json, kcl, bcl = None, dry_friction = "small_signal", position_m = 0.0))]
+fn linear_loop(
+    py: Python<'_>,
+    bench_json: &str,
+    kcl: f64,
+    bcl: Option<f64>,
+    dry_friction: &str,
+    position_m: f64,
+) -> PyResult<String> {
+    use pneu_sim::design::linear::{DryFriction, LinearOptions, linearise};
+    let df = match dry_friction {
+        "small_signal" => DryFriction::SmallSignal,
+        "removed" => DryFriction::Removed,
+        other => {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "dry_friction = {other:?}: choose \"small_signal\" or \"removed\""
+            )));
+        }
+    };
+    let b = bench_of(bench_json)?;
+    let opt = LinearOptions { dry_friction: df, position_m, open_loop: true, ..LinearOptions::default() };
+    let l = py.detach(|| linearise(&b, &[(kcl, bcl)], &opt)).map_err(error::sim)?;
+    to_json(&l[0])
+}
+
 /// The design map of a bench (JSON) over `kcl` (N/m) and `bcl_factors` (multiples of the
 /// (43) minimum), with its probe; `None` takes the defaults. `progress(done, total)` is
 /// called as probe runs finish. Returns the map as JSON.
@@ -520,6 +550,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_with, m)?)?;
     m.add_function(wrap_pyfunction!(measure_with, m)?)?;
+    m.add_function(wrap_pyfunction!(linear_loop, m)?)?;
     m.add_function(wrap_pyfunction!(measure, m)?)?;
     m.add_function(wrap_pyfunction!(design_map, m)?)?;
     m.add_function(wrap_pyfunction!(size, m)?)?;
