@@ -71,6 +71,11 @@ pub struct RunReport {
     /// imposed motion, and then a note says which.
     #[serde(default)]
     pub oscillation: Option<crate::verdict::Oscillation>,
+    /// For a position-controlled run whose reference moves until the end: how it tracks over
+    /// its last window, with its verdict (healthy, limit cycle, chatter, saturated, diverged;
+    /// [`crate::tracking`]), in place of `oscillation`.
+    #[serde(default)]
+    pub tracking: Option<crate::tracking::Tracking>,
     /// Notes on the run: scenario parts the controller does not use, and why a verdict is
     /// missing.
     pub notes: Vec<String>,
@@ -117,8 +122,17 @@ impl RunReport {
     ) -> Result<Self, SimError> {
         let st = stiffness(trace, sc)?;
         let oscillation = crate::verdict::oscillation(trace, bench)?;
+        let tracking = crate::tracking::tracking(trace, bench)?;
         if oscillation.is_none() {
-            notes.extend(crate::verdict::no_verdict_reason(trace, bench).map(|why| format!("no verdict: {why}")));
+            let why = crate::verdict::no_verdict_reason(trace, bench);
+            notes.extend(why.map(|why| match &tracking {
+                None => format!("no verdict: {why}"),
+                Some(t) => format!(
+                    "no end-of-run verdict ({why}); judged instead by its tracking from t = {} s: {}",
+                    crate::error::sig4(t.from_s),
+                    t.verdict.name()
+                ),
+            }));
         }
         let sp = if sc.spring.is_empty() { None } else { Some(spring(trace, sc)?) };
         let air = trace.column(sig::SUPPLY_AIR).unwrap_or(&[]);
@@ -139,8 +153,9 @@ impl RunReport {
             supply_air_g,
             tracking_rms_error_mm: rms,
             tracking_max_error_mm: max,
-            warnings: crate::judge::warnings(&st, oscillation.as_ref()),
+            warnings: crate::judge::warnings(&st, oscillation.as_ref(), tracking.as_ref()),
             oscillation,
+            tracking,
             stiffness: st,
             spring: sp,
             notes,

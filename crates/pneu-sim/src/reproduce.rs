@@ -147,6 +147,7 @@ pub fn reproduce(name: &str) -> Result<(Report, Vec<(String, Trace)>), SimError>
                     tracking_rms_error_mm: None,
                     tracking_max_error_mm: None,
                     oscillation: None,
+                    tracking: None,
                     notes: Vec::new(),
                     warnings: warnings.into_iter().flatten().collect(),
                 };

@@ -167,6 +167,28 @@ pub fn no_verdict_reason(trace: &Trace, bench: &Bench) -> Option<String> {
     })
 }
 
+/// The fraction of `trace`'s samples from index `a` on at a flow limit: a chamber's valve
+/// flow at 95 % of the largest its valve (or the controller's limit) passes at that
+/// chamber's pressure.
+pub fn flow_limit_fraction(trace: &Trace, bench: &Bench, a: usize) -> Result<f64, SimError> {
+    let t = &trace.time_s;
+    let valves = bench.valves.build(&bench.supply()).map_err(crate::error::within("valves"))?;
+    let cap = bench.controller.unit().max_flow_kg_s();
+    let (pp, pn) = (trace.col(sig::PRESSURE_P)?, trace.col(sig::PRESSURE_N)?);
+    let (qp, qn) = (trace.col(sig::VALVE_FLOW_P)?, trace.col(sig::VALVE_FLOW_N)?);
+    let tk = bench.supply.temperature_k;
+    let at_limit = |i: usize| {
+        let lim = valves.max_flows([pp[i], pn[i]], tk);
+        [(qp[i], lim[0]), (qn[i], lim[1])].iter().any(|&(q, (fill, exhaust))| {
+            let l = if q >= 0.0 { fill.min(cap) } else { exhaust.min(cap) };
+            q.abs() >= 0.95 * l
+        })
+    };
+    let n = t.len().saturating_sub(a);
+    let limited = (a..t.len()).filter(|&i| at_limit(i)).count();
+    Ok(limited as f64 / n.max(1) as f64)
+}
+
 /// The oscillation metrics and verdict of `trace`, run on `bench`; `None` when the inputs
 /// change too close to the end for a window, or when the piston follows an imposed motion
 /// ([`no_verdict_reason`] says which).
@@ -188,21 +210,7 @@ pub fn oscillation(trace: &Trace, bench: &Bench) -> Result<Option<Oscillation>, 
     let (amp_a, amp_b) = (half_range(&e[a..mid]), half_range(&e[mid..]));
     let geometry = bench.cylinder.geometry()?;
     let half = geometry.half_stroke_m;
-    let valves = bench.valves.build(&bench.supply()).map_err(crate::error::within("valves"))?;
-    let cap = bench.controller.unit().max_flow_kg_s();
-    let (pp, pn) = (trace.col(sig::PRESSURE_P)?, trace.col(sig::PRESSURE_N)?);
-    let (qp, qn) = (trace.col(sig::VALVE_FLOW_P)?, trace.col(sig::VALVE_FLOW_N)?);
-    let tk = bench.supply.temperature_k;
-    let at_limit = |i: usize| {
-        let lim = valves.max_flows([pp[i], pn[i]], tk);
-        [(qp[i], lim[0]), (qn[i], lim[1])].iter().any(|&(q, (fill, exhaust))| {
-            let l = if q >= 0.0 { fill.min(cap) } else { exhaust.min(cap) };
-            q.abs() >= 0.95 * l
-        })
-    };
-    let n = t.len() - a;
-    let limited = (a..t.len()).filter(|&i| at_limit(i)).count();
-    let fraction = limited as f64 / n.max(1) as f64;
+    let fraction = flow_limit_fraction(trace, bench, a)?;
     let floor = noise_floor_m(bench);
     let peak = y[a..].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let verdict = if !(peak < 0.95 * half) || amp_b > 0.2 * half || (amp_b > 3.0 * amp_a && amp_b > 0.05 * half) {
