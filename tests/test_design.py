@@ -132,7 +132,7 @@ def test_bench_new_is_commissioned_on_its_own_map_and_the_file_says_how(tmp_path
                        capture_output=True, text=True, check=False)
     assert r.returncode == 0, r.stderr
     text = out.read_text()
-    assert "# Kcl and Bcl chosen by `pneu bench new`" in text and "verified by a 12 s probe: settled" in text
+    assert "# Kcl and Bcl chosen by `pneu bench new`" in text and "verified by a 12 s run with the probe's force step: settled" in text
     b = pneu.Bench.load(out)
     c = pneu.Bench.new(bore_m=0.05, rod_m=0.02, stroke_m=0.3, mass_kg=12.0, supply_pa=6e5).commissioning
     assert c["verified"] and c["margin"] >= 2.0

@@ -73,9 +73,7 @@ fn judged(b: &Bench, sc: &Scenario, opt: &RunOptions) -> RunReport {
     RunReport::of(&b.name, "", b, sc, &out.trace, out.notes).unwrap()
 }
 
-/// `held`: the default tuning's run must be settled with every window within 5 % (the
-/// issue's acceptance); without it, only the commissioning and the 3x run are checked.
-fn accept(name: &str, mut b: Bench, held: bool) {
+fn accept(name: &str, mut b: Bench) {
     b.name = name.into();
     let c = commission(&mut b, None).unwrap();
     assert!(c.verified, "{name}: not verified\n{}", c.comment());
@@ -91,12 +89,10 @@ fn accept(name: &str, mut b: Bench, held: bool) {
     let v = r.oscillation.as_ref().map(|o| o.verdict);
     assert_eq!(r.stiffness.len(), 2);
     assert!(r.warnings.is_empty(), "{name}: {:?}", r.warnings);
-    if held {
-        assert_eq!(v, Some(Verdict::Settled), "{name}: {r:?}");
-        for m in &r.stiffness {
-            // the issue's acceptance: |dKcl| <= 5 % in every window
-            assert!(m.dkcl_pct.abs() <= 5.0, "{name}: Kcl {} dKcl {} %", m.kcl_n_per_m, m.dkcl_pct);
-        }
+    assert_eq!(v, Some(Verdict::Settled), "{name}: {r:?}");
+    for m in &r.stiffness {
+        // the issue's acceptance: |dKcl| <= 5 % in every window
+        assert!(m.dkcl_pct.abs() <= 5.0, "{name}: Kcl {} dKcl {} %", m.kcl_n_per_m, m.dkcl_pct);
     }
     // three times the simulated boundary: judged unstable, and a warning says so
     let k3 = 3.0 * c.simulated_kcl.unwrap();
@@ -118,17 +114,35 @@ fn a_50_mm_300_mm_stroke_12_kg_cylinder_on_6_bar_is_commissioned() {
     commission(&mut c, None).unwrap();
     // on this long stroke no constant Kpneu is reachable everywhere: the reference follows
     assert_eq!(c.default_kpneu, DefaultKpneu::FollowsPosition);
-    accept("c50_300_12kg", b, true);
+    accept("c50_300_12kg", b);
 }
 
 #[test]
-fn a_25_mm_100_mm_stroke_1_kg_cylinder_on_7_bar_is_commissioned_but_not_yet_held_off_centre() {
-    // Not met yet (issue 33): verified by the 12 s probe at mid-stroke (dKcl 0.33 %), but at
-    // the hold 10 mm off centre the 1 kg loop at minimal Bcl overshoots its force steps by
-    // 100-110 %, hunts by 40 µm against stick-slip friction ("settling") and measures
-    // dKcl = 5.6 / 3.7 %. No warning (both windows within 10 %); the probe does not judge
-    // overshoot, which is what the commissioning should also bound.
-    accept("c25_100_1kg", new_bench(0.025, 0.01, 0.1, 1.0, 7e5), false);
+fn a_25_mm_100_mm_stroke_1_kg_cylinder_on_7_bar_is_honestly_not_verified() {
+    // Not met yet (issue 33): at minimal Bcl this 1 kg loop overshoots its force steps (105 %
+    // at 1.96e4 N/m, 27 % at 1.15e4) and below that hunts by 30-90 µm against its 10 N
+    // stick-slip friction ("settling"), so no candidate passes the verification, and more
+    // Bcl makes the overshoot worse (the valves and the 500 Hz sample cannot follow). The
+    // bench says so instead of passing off a tuning.
+    let mut b = new_bench(0.025, 0.01, 0.1, 1.0, 7e5);
+    b.name = "c25_100_1kg".into();
+    let c = commission(&mut b, None).unwrap();
+    assert!(!c.verified);
+    let text = commented_toml(&b, &c);
+    assert!(
+        text.contains("#   NOT VERIFIED: no Kcl on the map settles within 5 % with at most 25 % overshoot"),
+        "{text}"
+    );
+    let failed = c.verify_verdict != Some(Verdict::Settled) || c.verify_overshoot_pct > 25.0;
+    assert!(failed, "{c:?}");
+    // the file still holds a starting point at least a factor 2 inside the boundary
+    assert!(c.margin.unwrap() >= 2.0);
+    // and three times the simulated boundary is flagged as before
+    let sc = acceptance_scenario(&b, &c);
+    let k3 = 3.0 * c.simulated_kcl.unwrap();
+    let opt = RunOptions { tuning: Some((k3, None)), allow_infeasible: true, ..RunOptions::default() };
+    let r3 = judged(&b, &sc, &opt);
+    assert!(r3.warnings.iter().any(|w| w.contains("limit cycle") || w.contains("diverge")), "{:?}", r3.warnings);
 }
 
 #[test]
@@ -141,5 +155,5 @@ fn the_abry16_cylinder_written_anew_is_commissioned_near_the_papers_tuning() {
     assert!((c.kcl_n_per_m / 5e5 - 1.0).abs() < 0.26, "{}", c.kcl_n_per_m);
     assert_eq!(c.default_kpneu, DefaultKpneu::MidStroke, "a short stroke keeps the constant");
     b.name = "abry16_new".into();
-    accept("abry16_new", b, true);
+    accept("abry16_new", b);
 }

@@ -116,11 +116,15 @@ fn a_run_without_a_verdict_says_why() {
         "{:?}",
         spring.notes
     );
+    // the sine has no end-of-run verdict, and says it is judged by its tracking instead
     let sine = pneu_sim::report::measure(&bench("abry16_realistic"), &scenario("abry16_test5"), &opt).unwrap();
-    assert!(sine.oscillation.is_none());
-    let note = sine.notes.iter().find(|n| n.starts_with("no verdict: the inputs change until t = ")).unwrap();
+    assert!(sine.oscillation.is_none() && sine.tracking.is_some());
+    let note =
+        sine.notes.iter().find(|n| n.starts_with("no end-of-run verdict (the inputs change until t = ")).unwrap();
     assert!(
-        note.contains("the inputs change until t = 7.998 s") && note.contains("before the end at 7.998 s"),
+        note.contains("the inputs change until t = 7.998 s")
+            && note.contains("before the end at 7.998 s")
+            && note.ends_with("judged instead by its tracking from t = 5.998 s: healthy"),
         "{note}"
     );
     // and a run with a verdict has no such note

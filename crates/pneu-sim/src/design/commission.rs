@@ -30,7 +30,6 @@
 use serde::Serialize;
 
 use super::map::{DesignMap, MapOptions, design_map};
-use super::probe::Probe;
 use crate::bench::kpneu::DefaultKpneu;
 use crate::bench::{Bench, ControllerSpec};
 use crate::error::SimError;
@@ -43,8 +42,12 @@ pub const GAIN_MARGIN: f64 = 2.0;
 /// The stiffness error (53) the chosen tuning must hold (%): the acceptance of the paper's
 /// Fig. 16 sweep, halved.
 pub const DKCL_PCT: f64 = 5.0;
-/// The verification probe's duration (s).
+/// The verification run's duration (s).
 pub const VERIFY_S: f64 = 12.0;
+/// The largest overshoot (%) of the deflection under the verification's force step: the
+/// (43) minimum is designed critically damped, so a larger one says the real loop (valves,
+/// sampling) is too slow for this `Kcl`.
+pub const OVERSHOOT_PCT: f64 = 25.0;
 
 /// How the default tuning of a bench was found.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -87,6 +90,8 @@ pub struct Commissioning {
     pub verify_verdict: Option<Verdict>,
     /// Its `ΔKcl` (%).
     pub verify_dkcl_pct: f64,
+    /// Its overshoot (%) of the deflection under the force step.
+    pub verify_overshoot_pct: f64,
     /// Whether the chosen tuning passed the rule (margin, settled, `ΔKcl`).
     pub verified: bool,
     /// The design map at minimal `Bcl` the choice came from.
@@ -131,6 +136,7 @@ pub fn commission(bench: &mut Bench, threads: Option<usize>) -> Result<Commissio
         margin: None,
         verify_verdict: None,
         verify_dkcl_pct: f64::NAN,
+        verify_overshoot_pct: f64::NAN,
         verified: false,
         map: None,
     };
@@ -191,15 +197,13 @@ pub fn commission(bench: &mut Bench, threads: Option<usize>) -> Result<Commissio
     // longer verification decides)
     let candidate = |p: &&super::map::MapPoint| within(p) || p.verdict == Verdict::Settling;
     let candidates: Vec<f64> =
-        map.points.iter().filter(candidate).map(|p| p.kcl_n_per_m).filter(|&k| k <= cap).rev().take(4).collect();
-    let verify = Probe::new(probe_force_n, VERIFY_S)?;
+        map.points.iter().filter(candidate).map(|p| p.kcl_n_per_m).filter(|&k| k <= cap).rev().take(6).collect();
     let min_bcl = |k: f64| map.limits.min_bcl_n_s_per_m(k);
     for &k in &candidates {
-        let r = verify.run(bench, k, min_bcl(k))?;
+        let r = verify(bench, probe_force_n, k, min_bcl(k))?;
         c.kcl_n_per_m = k;
-        c.verify_verdict = Some(r.verdict);
-        c.verify_dkcl_pct = r.dkcl_pct;
-        if r.verdict == Verdict::Settled && r.dkcl_pct.abs() <= DKCL_PCT {
+        (c.verify_verdict, c.verify_dkcl_pct, c.verify_overshoot_pct) = (Some(r.0), r.1, r.2);
+        if r.0 == Verdict::Settled && r.1.abs() <= DKCL_PCT && r.2 <= OVERSHOOT_PCT {
             c.verified = true;
             break;
         }
@@ -222,6 +226,34 @@ pub fn commission(bench: &mut Bench, threads: Option<usize>) -> Result<Commissio
     }
     c.map = Some(map);
     Ok(c)
+}
+
+/// The verification run at `(kcl, bcl)`: at rest, a force step of `force_n` at 1 s, measured
+/// in one window (52)-(53) and judged at the end: `(verdict, ΔKcl (%), overshoot (%))`; a run
+/// driven non-finite has diverged.
+fn verify(bench: &Bench, force_n: f64, kcl: f64, bcl: f64) -> Result<(Verdict, f64, f64), SimError> {
+    use crate::scenario::{ForceStep, MeasureWindow, Scenario};
+    let mut sc = Scenario::from_toml(&format!("name = \"verify\"\nduration_s = {VERIFY_S:?}\n"), "<verify>".as_ref())?;
+    sc.force =
+        vec![ForceStep { time_s: 0.0, force_n: 0.0, ramp_s: 0.0 }, ForceStep { time_s: 1.0, force_n, ramp_s: 0.0 }];
+    sc.windows = vec![MeasureWindow {
+        base_s: (0.5, 1.0),
+        loaded_s: (VERIFY_S - 1.0, VERIFY_S),
+        transient_s: (1.0, 3.0),
+        label: None,
+        paper_dkcl_pct: None,
+        paper_qma_peak_g_per_s: None,
+    }];
+    let opt = crate::RunOptions { allow_infeasible: true, tuning: Some((kcl, Some(bcl))), ..Default::default() };
+    let out = match crate::run(bench, &sc, &opt) {
+        Ok(o) => o,
+        Err(SimError::NonFinite { .. }) => return Ok((Verdict::Diverged, f64::NAN, f64::NAN)),
+        Err(e) => return Err(e),
+    };
+    let v = crate::verdict::oscillation(&out.trace, bench)?.map_or(Verdict::Diverged, |o| o.verdict);
+    let m = crate::metrics::stiffness(&out.trace, &sc)?;
+    let (dkcl, overshoot) = m.first().map_or((f64::NAN, f64::NAN), |m| (m.dkcl_pct, m.overshoot_pct));
+    Ok((v, dkcl, overshoot))
 }
 
 /// `x` rounded down to three significant digits.
@@ -302,19 +334,23 @@ impl Commissioning {
         if self.verified {
             s += &format!(
                 "#   Kcl = {:.3e} N/m, Bcl = {:.4e} N*s/m (the minimum): {} below the lowest boundary ({}),\n\
-                 #   verified by a {VERIFY_S} s probe: {verdict}, dKcl = {:+.2} %.\n",
+                 #   verified by a {VERIFY_S} s run with the probe's force step: {verdict}, dKcl = {:+.2} %, \
+                 overshoot {:.0} %.\n",
                 self.kcl_n_per_m,
                 self.bcl_n_s_per_m,
                 self.margin.map_or("no boundary on the grid".to_string(), |m| format!("a factor {m:.2}")),
                 self.boundary_from,
-                self.verify_dkcl_pct
+                self.verify_dkcl_pct,
+                self.verify_overshoot_pct
             );
         } else {
             s += &format!(
-                "#   NOT VERIFIED: no Kcl on the map settles within {DKCL_PCT} % a factor {GAIN_MARGIN} below the lowest\n\
-                 #   boundary; Kcl = {:.3e} N/m is a starting point (last probe: {verdict}). Run `pneu design` on this\n\
-                 #   file and see what limits it.\n",
-                self.kcl_n_per_m
+                "#   NOT VERIFIED: no Kcl on the map settles within {DKCL_PCT} % with at most {OVERSHOOT_PCT} % overshoot a \
+                 factor {GAIN_MARGIN}\n\
+                 #   below the lowest boundary; Kcl = {:.3e} N/m is a starting point (last run: {verdict}, dKcl = \
+                 {:+.2} %, overshoot {:.0} %).\n\
+                 #   Run `pneu design` on this file and see what limits it.\n",
+                self.kcl_n_per_m, self.verify_dkcl_pct, self.verify_overshoot_pct
             );
         }
         s
