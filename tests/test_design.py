@@ -141,3 +141,35 @@ def test_bench_new_is_commissioned_on_its_own_map_and_the_file_says_how(tmp_path
     # the long stroke: no constant Kpneu is reachable everywhere, so the reference follows
     assert b.default_kpneu == "follows_position"
     assert c["kpneu_band_n_per_m"][0] > c["kpneu_band_n_per_m"][1]
+
+
+def test_tune_recommends_a_verified_bcl_and_names_the_limit_where_none_holds(tmp_path):
+    """`pneu tune BENCH`: the Bcl per Kcl for a force step and an overshoot, verified on the
+    bench, and where nothing meets it, the binding limit with numbers."""
+    from pneu.design import tune
+
+    rows = tune("abry16_realistic", [1e5, 6.32e5, 1.59e6, 4e6], force_n=500.0, overshoot_pct=25.0)
+    met = [r for r in rows if r["bcl_n_s_per_m"] is not None]
+    # the paper's range holds at the (43) minimum: 0-7 % overshoot, |dKcl| under 0.5 %
+    assert [r["kcl_n_per_m"] for r in met] == [1e5, 6.32e5]
+    for r in met:
+        assert r["bcl_factor"] == 1.0 and r["verdict"] == "settled"
+        assert r["overshoot_pct"] <= 25.0 and abs(r["dkcl_pct"]) <= 5.0
+        assert r["bcl_n_s_per_m"] == pytest.approx(pneu.tuning.min_damping(125.0, r["kcl_n_per_m"]), rel=1e-12)
+    high, top = rows[2], rows[3]
+    # at 1.59e6 N/m the overshoot (44 %) is the dynamics' and no single change fixes it
+    assert high["overshoot_pct"] > 25.0 and high["binding"].startswith("dynamics: at Bcl = 1 x the minimum, overshoot")
+    assert "lower Kcl" in high["binding"]
+    # at 4e6 N/m the valves' force rate binds: a 500 N step against 341 N, 47 % larger orifices
+    assert top["binding"].startswith("valve flow: the 500 N step needs 47 % more force rate")
+    assert "supply_area_m2 >= 2.771e-05" in top["binding"] or "supply_area_m2 >= 2.771e-5" in top["binding"]
+    # the CLI prints the table and exits 1 when some Kcl misses the specification
+    r = subprocess.run([sys.executable, "-m", "pneu.cli", "tune", "abry16_realistic", "--kcl", "1e5..6.32e5",
+                        "--points", "2", "--force", "500"], capture_output=True, text=True, check=False)
+    assert r.returncode == 0, r.stderr
+    assert "| 1e+05 | 7067 | 1 | settled |" in r.stdout
+    bad = subprocess.run([sys.executable, "-m", "pneu.cli", "tune", "abry16_realistic", "--kcl", "1e5..6e5"],
+                         capture_output=True, text=True, check=False)
+    assert bad.returncode == 2 and "--force" in bad.stderr
+    with pytest.raises(ValueError, match="Kcl values above the moving mass"):
+        tune("abry16_realistic", [100.0], force_n=500.0)

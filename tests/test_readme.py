@@ -190,11 +190,32 @@ def test_linearised_loop_example_runs(capsys):
     assert np.abs(scope["closed"].poles()).max() < 1.0
 
 
+def test_commissioning_path_runs_every_step(tmp_path):
+    pytest.importorskip("control")
+    blocks = _blocks("Commissioning your cylinder: the whole path")
+    assert [b[0] for b in blocks] == ["sh"]
+    cmds = [c for c in blocks[0][1].strip().splitlines()]
+    assert [c.split()[1] for c in cmds] == ["bench", "tune", "design", "run"]
+    # the scenario of the walk-through above
+    (tmp_path / "my_test.toml").write_text(_blocks("Your own actuator, from files")[2][1])
+    rcs = []
+    for c in cmds:
+        r = _pneu(c, tmp_path)
+        rcs.append(r.returncode)
+        assert r.returncode in (0, 1), (c, r.stderr)
+    text = (tmp_path / "my12kg.toml").read_text()
+    assert "verified by a 12 s run" in text and 'default_kpneu = "follows_position"' in text
+    assert (tmp_path / "my12kg-design" / "bode_my12kg.png").exists()
+    assert (tmp_path / "my12kg-run" / "report.json").exists()
+    assert rcs[0] == 0 and rcs[2] == 0 and rcs[3] == 0
+
+
 COVERED = {
     "Set-up": "CI",
     "The papers' results beside ours": test_results_tables_are_what_pneu_reproduce_prints,
     "Your own actuator, from files": test_walk_through_gives_the_output_the_readme_shows,
     "What your actuator can hold: the design map": test_design_map_section_gives_the_output_the_readme_shows,
+    "Commissioning your cylinder: the whole path": test_commissioning_path_runs_every_step,
     "Sizing from a specification": test_sizing_section_gives_the_output_the_readme_shows,
     "The spring's reach ([Zheng16])": test_spring_reach_section_gives_the_output_the_readme_shows,
     "Identifying your actuator from its logs": test_identification_section_gives_the_output_the_readme_shows,

@@ -218,6 +218,9 @@ def linear_loop(
 ) -> str:
     """The loop linearised at ``(kcl, bcl)`` with the loop broken at the valve command (JSON)."""
 
+def tune_bench(bench_json: str, kcl: list[float], force_n: float, overshoot_pct: float) -> str:
+    """``pneu tune BENCH``: the Bcl per Kcl for a force step and an overshoot, verified (JSON rows)."""
+
 def bench_check(json: str) -> tuple[str, str]:
     """Validate a bench (JSON): ``(summary_json, summary_text)`` with areas, volumes, force capacity, Kpneu range."""
 

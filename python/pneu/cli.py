@@ -15,10 +15,43 @@ from pneu._pneu import Tuning
 from pneu.tables import render, render_run
 
 
+def _tune_bench(args: argparse.Namespace) -> int:
+    """``pneu tune BENCH --kcl FROM..TO --force F [--overshoot P]``: the verified Bcl per Kcl."""
+    from pneu.design import tune
+    from pneu.files import Bench
+
+    try:
+        lo, hi = _kcl_range(args.kcl) if ".." in args.kcl else (float(args.kcl), float(args.kcl))
+        n = args.points if hi > lo else 1
+        kcl = [lo * (hi / lo) ** (i / (n - 1)) for i in range(n)] if n > 1 else [lo]
+        if args.force is None:
+            raise ValueError("give the force step the loop must take: --force N")
+        rows = tune(Bench.load(args.bench), kcl, args.force, args.overshoot)
+    except (ValueError, OSError, argparse.ArgumentTypeError) as e:
+        print(f"pneu tune: {e}", file=sys.stderr)
+        return 2
+    print(f"{args.bench}: Bcl for a {args.force:g} N force step, |dKcl| <= 5 %, overshoot <= {args.overshoot:g} %"
+          " (each verified by a 12 s run)\n")
+    print("| Kcl [N/m] | Bcl [N*s/m] | Bcl / minimum | verdict | dKcl [%] | overshoot [%] |")
+    print("| --- | --- | --- | --- | --- | --- |")
+    for r in rows:
+        bcl = "-" if r["bcl_n_s_per_m"] is None else f"{r['bcl_n_s_per_m']:.4g}"
+        fac = "-" if r["bcl_factor"] is None else f"{r['bcl_factor']:g}"
+        print(f"| {r['kcl_n_per_m']:.3g} | {bcl} | {fac} | {r['verdict']} | {r['dkcl_pct']:.2f} | {r['overshoot_pct']:.0f} |")
+    missed = [r for r in rows if r["bcl_n_s_per_m"] is None]
+    for r in missed:
+        print(f"\nKcl = {r['kcl_n_per_m']:.3g} N/m: {r['binding']}")
+    if missed:
+        print(f"\n{len(missed)} of {len(rows)} Kcl values do not meet the specification")
+    return 0 if not missed else 1
+
+
 def _tune(args: argparse.Namespace) -> int:
+    if args.bench is not None:
+        return _tune_bench(args)
     bcl = None if args.bcl == "min" else float(args.bcl)
     try:
-        t = Tuning(args.mass, args.kcl, bcl)
+        t = Tuning(args.mass, float(args.kcl), bcl)
     except ValueError as e:
         print(f"pneu tune: {e}", file=sys.stderr)
         return 2
@@ -250,10 +283,11 @@ def _margins(b: Any, kcl: float, out: Path) -> list[str]:
     designed = linear.designed_poles(b, k)
     if designed:
         cl = linear.poles(sys)
-        print("\nthe law's designed poles [1/s] and the nearest closed-loop pole of the bench:")
+        print("\nthe law's designed poles [1/s] and the nearest closed-loop pole of the bench (each used once):")
         for name, ps in designed.items():
             for p in ps:
                 near = min(cl, key=lambda q: abs(q - p))
+                cl.remove(near)
                 print(f"  {name:<9} {p.real:10.1f} {p.imag:+10.1f}j   bench {near.real:10.1f} {near.imag:+10.1f}j")
     wrote = []
     if _have_matplotlib("design --margins"):
@@ -516,8 +550,13 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="pneu", description="pneu: electro-pneumatic actuator toolkit")
     p.add_argument("--version", action="version", version=f"pneu {_pneu.__version__}")
     sub = p.add_subparsers(dest="command", required=True)
-    t = sub.add_parser("tune", help="(Kcl, Bcl) -> C1, C2, wn, xi, eq. (36)-(50) of [Abry16]")
-    t.add_argument("--kcl", type=float, required=True, help="closed-loop stiffness Kcl (N/m)")
+    t = sub.add_parser("tune", help="(Kcl, Bcl) -> C1, C2, wn, xi, eq. (36)-(50) of [Abry16]; with a BENCH, the Bcl "
+                                    "per Kcl that meets a force step and an overshoot, verified, and what limits it")
+    t.add_argument("bench", nargs="?", help="a shipped bench or a bench .toml: recommend Bcl per Kcl on it")
+    t.add_argument("--kcl", required=True, help="closed-loop stiffness Kcl (N/m); with a BENCH, a range FROM..TO")
+    t.add_argument("--force", type=float, help="with a BENCH: the external-force step the loop must take (N)")
+    t.add_argument("--overshoot", type=float, default=25.0, help="with a BENCH: the overshoot allowed (%%), default 25")
+    t.add_argument("--points", type=int, default=7, help="with a BENCH: Kcl values over the range (default 7)")
     t.add_argument("--bcl", type=_number_or_min, default="min", help="closed-loop damping Bcl (N*s/m) or 'min'")
     t.add_argument("--mass", type=float, default=125.0, help="moving mass M (kg), default 125")
     t.set_defaults(func=_tune)

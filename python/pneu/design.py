@@ -179,3 +179,21 @@ def design(
         progress,
     )
     return DesignMap(json.loads(text))
+
+
+def tune(bench: "Bench | str | os.PathLike[str]", kcl_n_per_m: Sequence[float], force_n: float,
+         overshoot_pct: float = 25.0) -> list[dict[str, Any]]:
+    """``pneu tune BENCH``: for each ``Kcl`` (N/m), the smallest ``Bcl`` (N·s/m; searched at 1,
+    1.25, 1.5, 2 and 3 times the (43) minimum) whose 12 s verification run with an
+    external-force step of ``force_n`` (N) settles with ``|ΔKcl|`` (53) within 5 % and at most
+    ``overshoot_pct`` overshoot. Rows: ``kcl_n_per_m``, ``bcl_n_s_per_m`` and ``bcl_factor``
+    (``None`` where nothing meets it), the run's ``verdict``, ``dkcl_pct``, ``overshoot_pct``,
+    and ``binding``: where nothing meets it, the limit that binds in words with numbers (force
+    capacity, valve flow with the orifice area that would do, or the dynamics with the
+    changes that would: sample rate, spool overlap, friction, spool bandwidth)."""
+    from pneu.files import as_bench
+
+    b = as_bench(bench)
+    rows: list[dict[str, Any]] = json.loads(_pneu.tune_bench(b._json(), [float(k) for k in kcl_n_per_m],
+                                                             float(force_n), float(overshoot_pct)))
+    return rows

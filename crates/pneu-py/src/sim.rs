@@ -463,6 +463,18 @@ fn linear_loop(
     to_json(&l[0])
 }
 
+/// `pneu tune BENCH`: the `Bcl` per `Kcl` (N/m) for an external-force step `force_n` (N)
+/// and an allowed overshoot (%), verified on the bench (JSON), with the limit that binds
+/// where none meets it: `pneu_sim::design::tune::TuneRow`s as JSON.
+#[pyfunction]
+fn tune_bench(py: Python<'_>, bench_json: &str, kcl: Vec<f64>, force_n: f64, overshoot_pct: f64) -> PyResult<String> {
+    use pneu_sim::design::tune::{TuneSpec, tune};
+    let b = bench_of(bench_json)?;
+    let spec = TuneSpec { kcl_n_per_m: kcl, force_n, overshoot_pct };
+    let rows = py.detach(|| tune(&b, &spec)).map_err(error::sim)?;
+    to_json(&rows)
+}
+
 /// The design map of a bench (JSON) over `kcl` (N/m) and `bcl_factors` (multiples of the
 /// (43) minimum), with its probe; `None` takes the defaults. `progress(done, total)` is
 /// called as probe runs finish. Returns the map as JSON.
@@ -551,6 +563,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_with, m)?)?;
     m.add_function(wrap_pyfunction!(measure_with, m)?)?;
     m.add_function(wrap_pyfunction!(linear_loop, m)?)?;
+    m.add_function(wrap_pyfunction!(tune_bench, m)?)?;
     m.add_function(wrap_pyfunction!(measure, m)?)?;
     m.add_function(wrap_pyfunction!(design_map, m)?)?;
     m.add_function(wrap_pyfunction!(size, m)?)?;

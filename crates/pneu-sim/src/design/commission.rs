@@ -231,7 +231,7 @@ pub fn commission(bench: &mut Bench, threads: Option<usize>) -> Result<Commissio
 /// The verification run at `(kcl, bcl)`: at rest, a force step of `force_n` at 1 s, measured
 /// in one window (52)-(53) and judged at the end: `(verdict, ΔKcl (%), overshoot (%))`; a run
 /// driven non-finite has diverged.
-fn verify(bench: &Bench, force_n: f64, kcl: f64, bcl: f64) -> Result<(Verdict, f64, f64), SimError> {
+pub(crate) fn verify(bench: &Bench, force_n: f64, kcl: f64, bcl: f64) -> Result<(Verdict, f64, f64), SimError> {
     use crate::scenario::{ForceStep, MeasureWindow, Scenario};
     let mut sc = Scenario::from_toml(&format!("name = \"verify\"\nduration_s = {VERIFY_S:?}\n"), "<verify>".as_ref())?;
     sc.force =

@@ -10,6 +10,8 @@
 //! - [`probe`]: the short nonlinear run both use to confirm a tuning;
 //! - [`sizing`]: the catalogue cylinders and valves that meet a specification, ranked by
 //!   margin, with the limit that binds;
+//! - [`tune`]: the `Bcl` per `Kcl` for a specification, and the limit that binds where none
+//!   meets it;
 //! - [`spring`]: the \[Zheng16\] spring's reachable `(K, xe)` and the stiffness step of one
 //!   valve pulse.
 
@@ -20,3 +22,4 @@ pub mod map;
 pub mod probe;
 pub mod sizing;
 pub mod spring;
+pub mod tune;
