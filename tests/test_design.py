@@ -173,3 +173,18 @@ def test_tune_recommends_a_verified_bcl_and_names_the_limit_where_none_holds(tmp
     assert bad.returncode == 2 and "--force" in bad.stderr
     with pytest.raises(ValueError, match="Kcl values above the moving mass"):
         tune("abry16_realistic", [100.0], force_n=500.0)
+
+
+def test_every_empty_cell_of_the_design_table_says_why():
+    """Issue 33, part 4: no bare "-" in the boundary table; each reason has its legend line."""
+    b = pneu.Bench.new(bore_m=0.025, rod_m=0.01, stroke_m=0.1, mass_kg=1.0, supply_pa=7e5, name="one")
+    table = pneu.design(b).table()
+    rows = [line for line in table.splitlines()
+            if line.startswith("| ") and not line.startswith(("| Bcl", "| ---"))]
+    cells = [c.strip() for r in rows for c in r.strip("|").split("|")]
+    assert len(rows) == 4 and "-" not in cells
+    # this 1 kg loop's linearisation is unstable over the whole default grid at 1.5x Bcl and up,
+    # and none of its probes settles within the 5 µm floor (stick-slip creep)
+    assert "< 3.00e+04" in cells and "none settled" in cells
+    for mark in ("< K", "none settled"):
+        assert f'"{mark}":' in table

@@ -69,14 +69,50 @@ class DesignMap:
             "| ΔKcl within 5 % | within 10 % |",
             "| --- | --- | --- | --- | --- | --- |",
         ]
-        fmt = lambda v: "-" if v is None else f"{v:.2e}"  # noqa: E731
+        fmt = lambda v: f"{v:.2e}"  # noqa: E731
+        reasons: set[str] = set()
+
+        def why(value: float | None, reason: str) -> str:
+            if value is not None:
+                return fmt(value)
+            reasons.add(">" if reason.startswith(">") else reason)
+            return reason
+
         for b in self.boundaries:
             f = b["bcl_factor"]
             row = [p for p in self.points if p["bcl_factor"] == f]
+            top = f"> {row[-1]['kcl_n_per_m']:.2e}"
+            norest = b.get("linear_without_rest_point", [0, 0])
+
+            def linear(value: float | None, key: str, i: int) -> str:
+                if value is None and norest[i] == len(row):
+                    return why(None, "no rest point")
+                rho = [_num(p[key]) for p in row]
+                if value is not None and not any(r < 1.0 for r in rho):
+                    reasons.add("<")
+                    return f"< {row[0]['kcl_n_per_m']:.2e}"
+                return why(value, top if any(r < 1.0 for r in rho) else "no rest point")
+
+            settles = any(p["verdict"] in ("settled", "settling") for p in row)
+            sim = why(b["simulated_kcl"], top if settles else "none settles")
+            reach = [why(_reach(row, pct), "none settled") for pct in (5.0, 10.0)]
             lines.append(
-                f"| {f:g} | {fmt(b['linear_without_dry_friction_kcl'])} | {fmt(b['linear_small_signal_kcl'])} "
-                f"| {fmt(b['simulated_kcl'])} | {fmt(_reach(row, 5.0))} | {fmt(_reach(row, 10.0))} |"
+                f"| {f:g} | {linear(b['linear_without_dry_friction_kcl'], 'rho_without_dry_friction', 0)} "
+                f"| {linear(b['linear_small_signal_kcl'], 'rho_small_signal', 1)} | {sim} | {reach[0]} | {reach[1]} |"
             )
+        legend = {
+            ">": "\"> K\": the whole grid up to K holds (pneu design --kcl FROM..TO widens it)",
+            "<": "\"< K\": the linearisation is unstable (or found no rest point) at every Kcl of the row from K "
+                 "up, so its boundary, if any, lies below the grid (pneu design --kcl FROM..TO lowers it)",
+            "no rest point": "\"no rest point\": the linearisation found no rest point at any Kcl of the row, so ρ says "
+                             "nothing there",
+            "none settles": "\"none settles\": no probe of the row settles or creeps, so there is no stable start for "
+                            "the boundary",
+            "none settled": "\"none settled\": no probe of the row settles within the noise floor (a soft loop creeping "
+                            "against stick-slip friction, or an unstable one)",
+        }
+        if reasons:
+            lines += [""] + [legend[r] for r in sorted(reasons) if r in legend]
         return "\n".join(lines)
 
     def to_json(self) -> str:
