@@ -31,10 +31,9 @@ from pneu.sizing import Sizing, size
 from pneu.identify import Identification, Replay, identify, replay
 from pneu.flow_table import TableFit, fit_table, read_table
 from pneu.files import Bench, Scenario
-from pneu.results import (ScenarioReport, SimResult, SpringMetrics, StiffnessMeasure, StrictRunError, reproduce, simulate,
-                          sweep_kcl)
+from pneu.results import (ControllerError, ScenarioReport, SimResult, SpringMetrics, StiffnessMeasure, StrictRunError,
+                          reproduce, simulate, sweep_kcl)
 from pneu.tuning import regulation_tf
-from pneu.controllers import ControllerError
 from pneu.linear import linearize, margins
 from pneu.studies import study
 from pneu.batch import BatchBench

@@ -37,12 +37,10 @@ controller in the loop").
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Protocol, Sequence, Union, runtime_checkable
+from typing import Any, Protocol, Sequence, Union, runtime_checkable
 
 from pneu import _pneu
-
-if TYPE_CHECKING:
-    from pneu.results import SimResult
+from pneu.results import ControllerError
 
 LoopMeasurement = _pneu.LoopMeasurement
 LoopReferences = _pneu.LoopReferences
@@ -62,18 +60,6 @@ class Controller(Protocol):
 
     def step(self, t_s: float, m: Any, r: Any) -> Union[Sequence[float], tuple[Sequence[float], Sequence[float]]]:
         """The command for this sample (and optionally the terms named by ``term_names``)."""
-
-
-class ControllerError(RuntimeError):
-    """A run whose Python controller failed at ``sample`` (0-based, at ``time_s`` s), for
-    ``reason``. ``result`` is the run up to the sample before, with its report."""
-
-    def __init__(self, result: "SimResult", sample: int, time_s: float, reason: str) -> None:
-        super().__init__(f"{result.label}: the controller failed at sample {sample} (t = {time_s} s): {reason}")
-        self.result = result
-        self.sample = sample
-        self.time_s = time_s
-        self.reason = reason
 
 
 class PositionPid:

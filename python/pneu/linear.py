@@ -65,6 +65,17 @@ def linearize(bench: Union[Any, str, "os.PathLike[str]"], kcl_n_per_m: float, bc
     return sys
 
 
+def _channel(sys: Any, tin: np.ndarray, tout: np.ndarray) -> Any:
+    """The SISO loop of one channel (negative feedback): its input direction ``tin`` opened,
+    every other direction closed, ``w = (I - P) u + tin w_ch``, and ``u_ch = tout u``."""
+    import control as ct
+
+    a, b, c = np.asarray(sys.A), np.asarray(sys.B), -np.asarray(sys.C)
+    p_in = tin @ np.linalg.pinv(tin)
+    a_i = a + b @ (np.eye(b.shape[1]) - p_in) @ c
+    return ct.ss(a_i, b @ tin, -(tout @ c), np.zeros((1, 1)), dt=float(sys.dt))
+
+
 def _channels(sys: Any) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """Input and output maps of each physical channel: ``(t_in (n x 1), t_out (1 x n))``."""
     n = sys.ninputs
@@ -126,18 +137,12 @@ def margins(sys: Any) -> dict[str, dict[str, float]]:
     margin over crossover frequency) and ``delay_margin_samples``; ``closed_loop_stable`` says
     whether the loop as linearised is stable (the margins mean little if not)."""
     require("control", "pneu.margins", extra="control")
-    import control as ct
-
     dt = float(sys.dt)
     a, b, c = np.asarray(sys.A), np.asarray(sys.B), -np.asarray(sys.C)
     closed = bool(np.abs(np.linalg.eigvals(a + b @ c)).max() < 1.0)
     out: dict[str, dict[str, float]] = {}
     for name, (tin, tout) in _channels(sys).items():
-        # open this channel's input direction, keep the others closed: w = (I - P) u + tin w_ch
-        p_in = tin @ np.linalg.pinv(tin)
-        a_i = a + b @ (np.eye(b.shape[1]) - p_in) @ c
-        siso = ct.ss(a_i, b @ tin, -(tout @ c), np.zeros((1, 1)), dt=dt)
-        m = _siso_margins(siso, dt)
+        m = _siso_margins(_channel(sys, tin, tout), dt)
         m["delay_margin_samples"] = m["delay_margin_s"] / dt
         m["closed_loop_stable"] = closed
         out[name] = m
@@ -187,18 +192,13 @@ def bode_plot(sys: Any, path: Union[str, "os.PathLike[str]"], title: str = "") -
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import control as ct
 
-    dt = float(sys.dt)
-    nyq = 0.5 / dt
+    nyq = 0.5 / float(sys.dt)
     f = np.geomspace(1e-3 * nyq, nyq, 4000)
-    a, b, c = np.asarray(sys.A), np.asarray(sys.B), -np.asarray(sys.C)
     m = margins(sys)
     fig, ax = plt.subplots(2, 1, figsize=(9.5, 6.0), sharex=True)
     for name, (tin, tout) in _channels(sys).items():
-        p_in = tin @ np.linalg.pinv(tin)
-        siso = ct.ss(a + b @ (np.eye(b.shape[1]) - p_in) @ c, b @ tin, -(tout @ c), np.zeros((1, 1)), dt=dt)
-        resp = frequency_response(siso, f)[:, 0, 0]
+        resp = frequency_response(_channel(sys, tin, tout), f)[:, 0, 0]
         mm = m[name]
         label = (f"{name}: gain margin {mm['gain_margin']:.2f}, phase margin {mm['phase_margin_deg']:.1f}°, "
                  f"delay margin {1e3 * mm['delay_margin_s']:.2f} ms ({mm['delay_margin_samples']:.2f} samples)")

@@ -223,7 +223,7 @@ def simulate(
     with ``strict`` a run with any raises :class:`StrictRunError`, which holds the result.
     ``controller``: an object of the :mod:`pneu.controllers` protocol runs in place of the
     bench's controller (the scenario's tuning goes to its optional ``set_tuning``); if it fails
-    the run stops there and :class:`pneu.controllers.ControllerError` holds the result so far."""
+    the run stops there and :class:`ControllerError` holds the result so far."""
     from pneu.files import as_bench, as_scenario
 
     sc = as_scenario(scenario)
@@ -242,13 +242,24 @@ def simulate(
     r = SimResult(trace, sc["name"])
     r.report = Record(json.loads(report))
     if stopped is not None:
-        from pneu.controllers import ControllerError
-
         raise ControllerError(r, *stopped) from cause
     warnings = [w for run in r.report["runs"] for w in run["warnings"]]
     if strict and warnings:
         raise StrictRunError(r, warnings)
     return r
+
+
+class ControllerError(RuntimeError):
+    """A run whose Python controller (:mod:`pneu.controllers`) failed at ``sample``
+    (0-based, at ``time_s`` s), for ``reason``. ``result`` is the run up to the sample before,
+    with its report."""
+
+    def __init__(self, result: SimResult, sample: int, time_s: float, reason: str) -> None:
+        super().__init__(f"{result.label}: the controller failed at sample {sample} (t = {time_s} s): {reason}")
+        self.result = result
+        self.sample = sample
+        self.time_s = time_s
+        self.reason = reason
 
 
 class StrictRunError(RuntimeError):

@@ -169,7 +169,7 @@ fn largest_outside(x: &[f64], mask: &[bool]) -> (f64, usize) {
 /// change until the end (where [`crate::verdict::oscillation`] gives none); `None` otherwise,
 /// or when the window holds fewer than 64 samples.
 pub fn tracking(trace: &Trace, bench: &Bench) -> Result<Option<Tracking>, SimError> {
-    if matches!(bench.load, LoadKind::Imposed) || crate::verdict::oscillation(trace, bench)?.is_some() {
+    if matches!(bench.load, LoadKind::Imposed) || crate::verdict::end_window(trace, bench).is_some() {
         return Ok(None);
     }
     let t = &trace.time_s;

@@ -147,6 +147,18 @@ pub fn noise_floor_m(bench: &Bench) -> f64 {
     5e-6_f64.max(s.position_noise_m + s.position_resolution_m)
 }
 
+/// The end-of-run window `(from, end)` (s) of `trace` on `bench`: [`SETTLE_S`] after its last
+/// input change to its end; `None` when that is shorter than [`MIN_WINDOW_S`], the trace is
+/// empty, or the piston follows an imposed motion.
+pub fn end_window(trace: &Trace, bench: &Bench) -> Option<(f64, f64)> {
+    let end = *trace.time_s.last()?;
+    if matches!(bench.load, LoadKind::Imposed) {
+        return None;
+    }
+    let from = last_change(trace) + SETTLE_S;
+    (end - from >= MIN_WINDOW_S).then_some((from, end))
+}
+
 /// Why `trace`, run on `bench`, has no verdict ([`oscillation`] gives `None`), in words for
 /// the report's notes; `None` when it has one.
 pub fn no_verdict_reason(trace: &Trace, bench: &Bench) -> Option<String> {
@@ -194,14 +206,7 @@ pub fn flow_limit_fraction(trace: &Trace, bench: &Bench, a: usize) -> Result<f64
 /// ([`no_verdict_reason`] says which).
 pub fn oscillation(trace: &Trace, bench: &Bench) -> Result<Option<Oscillation>, SimError> {
     let t = &trace.time_s;
-    let Some(&end) = t.last() else { return Ok(None) };
-    if matches!(bench.load, LoadKind::Imposed) {
-        return Ok(None);
-    }
-    let from = last_change(trace) + SETTLE_S;
-    if end - from < MIN_WINDOW_S {
-        return Ok(None);
-    }
+    let Some((from, end)) = end_window(trace, bench) else { return Ok(None) };
     let a = t.partition_point(|&x| x < from);
     let mid = t.partition_point(|&x| x < 0.5 * (from + end));
     let (y, yd) = (trace.col(sig::POSITION)?, trace.col(sig::REF_POSITION)?);

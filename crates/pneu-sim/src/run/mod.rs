@@ -74,15 +74,8 @@ pub fn run(bench: &Bench, scenario: &Scenario, opt: &RunOptions) -> Result<Run, 
 pub fn run_built(bench: &Bench, inst: Instance, scenario: &Scenario, opt: &RunOptions) -> Result<Run, SimError> {
     let (sc, notes) = check_scenario(bench, &inst, scenario, opt)?;
     let env = Env::new(bench, &sc, opt, &inst);
-    let trace = match inst.plant {
-        BuiltPlant::Realistic(plant) => {
-            inst.controller.accept(Loop::<_, { crate::plant::STATE_LEN }> { plant, env: &env })
-        }
-        BuiltPlant::Model(plant) => {
-            inst.controller.accept(Loop::<_, { crate::plant::model_plant::MODEL_STATE_LEN }> { plant, env: &env })
-        }
-    }?;
-    Ok(Run { trace: trace.0, notes, stopped: None })
+    let (trace, _) = inst.controller.accept(Loop { plant: inst.plant, env: &env })?;
+    Ok(Run { trace, notes, stopped: None })
 }
 
 /// Runs `scenario` on `bench`'s plant, sensors and valves with a controller of your own in
@@ -96,20 +89,30 @@ pub fn run_controller<C: Controller<f64> + Clone>(
 ) -> Result<Run, SimError> {
     let inst = bench.instantiate()?;
     let (sc, notes) = check_scenario(bench, &inst, scenario, opt)?;
-    if C::COMMAND != inst.controller.kind() {
-        return Err(SimError::Mismatch(format!(
-            "the controller commands {}, the bench's valves take {}",
-            C::COMMAND.name(),
-            inst.controller.kind().name()
-        )));
-    }
+    check_kind(C::COMMAND, &inst)?;
     let env = Env::new(bench, &sc, opt, &inst);
-    let ctl = Native(controller);
-    let (trace, _) = match inst.plant {
-        BuiltPlant::Realistic(plant) => simulate::<_, _, { crate::plant::STATE_LEN }>(plant, ctl, &env),
-        BuiltPlant::Model(plant) => simulate::<_, _, { crate::plant::model_plant::MODEL_STATE_LEN }>(plant, ctl, &env),
-    }?;
+    let (trace, _) = loop_on(inst.plant, Native(controller), &env)?;
     Ok(Run { trace, notes, stopped: None })
+}
+
+/// Refuses a controller whose command kind is not what the bench's valves take.
+fn check_kind(kind: CommandKind, inst: &Instance) -> Result<(), SimError> {
+    if kind == inst.controller.kind() {
+        return Ok(());
+    }
+    Err(SimError::Mismatch(format!(
+        "the controller commands {}, the bench's valves take {}",
+        kind.name(),
+        inst.controller.kind().name()
+    )))
+}
+
+/// The loop of `ctl` on whichever plant the bench built.
+fn loop_on<C: LoopCtl>(plant: BuiltPlant, ctl: C, env: &Env<'_>) -> Result<(Trace, Option<Stopped>), SimError> {
+    match plant {
+        BuiltPlant::Realistic(p) => simulate::<_, _, { crate::plant::STATE_LEN }>(p, ctl, env),
+        BuiltPlant::Model(p) => simulate::<_, _, { crate::plant::model_plant::MODEL_STATE_LEN }>(p, ctl, env),
+    }
 }
 
 /// Runs `scenario` on `bench`'s plant, sensors and valves with a controller given at run time
@@ -125,14 +128,7 @@ pub fn run_external(
 ) -> Result<Run, SimError> {
     let inst = bench.instantiate()?;
     let (sc, mut notes) = check_scenario(bench, &inst, scenario, opt)?;
-    let kind = controller.command_kind();
-    if kind != inst.controller.kind() {
-        return Err(SimError::Mismatch(format!(
-            "the controller commands {}, the bench's valves take {}",
-            kind.name(),
-            inst.controller.kind().name()
-        )));
-    }
+    check_kind(controller.command_kind(), &inst)?;
     let period = controller.sample_period_s();
     if !(period > 0.0 && period.is_finite()) {
         return Err(SimError::Mismatch(format!("the controller's sample_period_s = {period} must be > 0 s")));
@@ -142,12 +138,7 @@ pub fn run_external(
     if let Err(reason) = ctl.ctl.reset() {
         return Err(SimError::Mismatch(format!("the controller's reset failed: {reason}")));
     }
-    let (trace, stopped) = match inst.plant {
-        BuiltPlant::Realistic(plant) => simulate::<_, _, { crate::plant::STATE_LEN }>(plant, &mut ctl, &env),
-        BuiltPlant::Model(plant) => {
-            simulate::<_, _, { crate::plant::model_plant::MODEL_STATE_LEN }>(plant, &mut ctl, &env)
-        }
-    }?;
+    let (trace, stopped) = loop_on(inst.plant, &mut ctl, &env)?;
     if ctl.untuned {
         notes.push("the scenario's tuning schedule was not used: the controller has no set_tuning(kcl, bcl)".into());
     }
@@ -270,16 +261,16 @@ impl LoopCtl for &mut External<'_> {
     }
 }
 
-/// The loop on one plant, waiting for its controller.
-struct Loop<'a, P, const N: usize> {
-    plant: P,
+/// The loop on the bench's plant, waiting for its controller.
+struct Loop<'a> {
+    plant: BuiltPlant,
     env: &'a Env<'a>,
 }
 
-impl<P: SimPlant<N>, const N: usize> ControllerVisitor for Loop<'_, P, N> {
+impl ControllerVisitor for Loop<'_> {
     type Output = Result<(Trace, Option<Stopped>), SimError>;
     fn visit<C: Controller<f64> + Clone>(self, c: C) -> Self::Output {
-        simulate(self.plant, Native(c), self.env)
+        loop_on(self.plant, Native(c), self.env)
     }
 }
 
