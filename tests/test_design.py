@@ -188,3 +188,19 @@ def test_every_empty_cell_of_the_design_table_says_why():
     assert "< 3.00e+04" in cells and "none settled" in cells
     for mark in ("< K", "none settled"):
         assert f'"{mark}":' in table
+
+
+def test_design_margins_without_python_control_names_the_extra_and_exits_2(tmp_path):
+    code = f"""
+import sys, importlib.abc
+class Block(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path, target=None):
+        if name == "control" or name.startswith("control."):
+            raise ImportError("blocked")
+sys.meta_path.insert(0, Block())
+from pneu.cli import main
+sys.argv = ["pneu", "design", "abry16_realistic", "--bcl-factors", "1", "--margins", "--out", {str(tmp_path)!r}]
+sys.exit(main())
+"""
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
+    assert r.returncode == 2 and "pip install 'pneu[control]'" in r.stderr, r.stderr

@@ -257,7 +257,7 @@ def _design(args: argparse.Namespace) -> int:
             wrote.append(str(r.plot(out)))
         if args.margins is not None and b.capabilities()["reference"] != "spring":
             wrote += _margins(b, args.margins, out)
-    except (ValueError, OSError) as e:
+    except (ValueError, OSError, ImportError) as e:
         print(f"pneu design: {e}", file=sys.stderr)
         return 2
     print(f"wrote {' and '.join(wrote)}")
