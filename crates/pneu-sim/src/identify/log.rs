@@ -553,6 +553,7 @@ fn check_record_lengths(b: &[u8], start: usize, in_chunk: bool) -> Result<(), St
             return Err(format!("the record at byte {i} claims {len} bytes; {rest} remain"));
         }
         let body = &b[i + 9..i + 9 + len as usize];
+        check_prefixed_fields(b[i], body).map_err(|e| format!("the record at byte {i}: {e}"))?;
         if b[i] == 0x06 {
             // chunk: start, end, uncompressed size (u64 each), crc (u32), compression
             // (u32-prefixed string), records (u64-prefixed)
@@ -575,6 +576,48 @@ fn check_record_lengths(b: &[u8], start: usize, in_chunk: bool) -> Result<(), St
             }
         }
         i += 9 + len as usize;
+    }
+    Ok(())
+}
+
+/// The u32-prefixed fields (strings, bytes, maps) an MCAP record of opcode `op` begins with,
+/// after `start` fixed bytes: `(start, fields, maps)` where the last `maps` of the fields are
+/// maps of u32-prefixed strings. The `mcap` reader (0.26) reserves a prefix's length before
+/// it reads the bytes, so a corrupt prefix would ask for up to 4 GiB (found by the
+/// `identify_logs` fuzz target): each must fit in its record.
+fn prefixed_layout(op: u8) -> Option<(usize, usize, usize)> {
+    match op {
+        0x01 => Some((0, 2, 0)),  // header: profile, library
+        0x03 => Some((2, 3, 0)),  // schema: id; name, encoding, data
+        0x04 => Some((4, 3, 1)),  // channel: id, schema id; topic, encoding, metadata
+        0x09 => Some((16, 2, 0)), // attachment: log and create time; name, media type
+        0x0C => Some((0, 2, 1)),  // metadata: name, metadata
+        _ => None,
+    }
+}
+
+fn u32_at(b: &[u8], at: usize) -> Option<usize> {
+    b.get(at..at.checked_add(4)?).map(|x| u32::from_le_bytes([x[0], x[1], x[2], x[3]]) as usize)
+}
+
+/// Checks that the u32-prefixed fields of a record of opcode `op` fit in its `body`.
+fn check_prefixed_fields(op: u8, body: &[u8]) -> Result<(), String> {
+    let Some((start, fields, maps)) = prefixed_layout(op) else { return Ok(()) };
+    let mut at = start;
+    for f in 0..fields {
+        let n = u32_at(body, at).ok_or("truncated field")?;
+        let end = (at + 4).checked_add(n).filter(|e| *e <= body.len());
+        let end =
+            end.ok_or_else(|| format!("a field claims {n} bytes; {} remain", body.len().saturating_sub(at + 4)))?;
+        if f >= fields - maps {
+            // a map: key and value strings, each u32-prefixed, inside its byte length
+            let mut j = at + 4;
+            while j < end {
+                let k = u32_at(body, j).filter(|k| j + 4 + k <= end).ok_or("a map entry overruns its map")?;
+                j += 4 + k;
+            }
+        }
+        at = end;
     }
     Ok(())
 }
@@ -602,6 +645,36 @@ mod tests {
 
     fn p() -> &'static Path {
         Path::new("log.csv")
+    }
+
+    #[test]
+    fn a_field_length_beyond_its_record_is_refused_before_the_reader_reserves_it() {
+        // a schema record whose name claims 0xFFFF0000 bytes (the identify_logs fuzz finding:
+        // the mcap reader reserved 4 GiB for it)
+        let mut b = MCAP_MAGIC.to_vec();
+        let body = [1u8, 0, 0x00, 0x00, 0xFF, 0xFF, 0, 0, 0, 0];
+        b.push(0x03);
+        b.extend_from_slice(&(body.len() as u64).to_le_bytes());
+        b.extend_from_slice(&body);
+        b.extend_from_slice(MCAP_MAGIC);
+        let e = Log::from_mcap_bytes(&b, Path::new("x.mcap"), &ColumnMap::identity(), 1e5).unwrap_err().to_string();
+        assert!(e.contains("a field claims 4294901760 bytes"), "{e}");
+        // a channel whose metadata map holds an entry longer than the map
+        let mut c = MCAP_MAGIC.to_vec();
+        let mut body = vec![1u8, 0, 1, 0];
+        for s in ["/t", "json"] {
+            body.extend_from_slice(&(s.len() as u32).to_le_bytes());
+            body.extend_from_slice(s.as_bytes());
+        }
+        body.extend_from_slice(&8u32.to_le_bytes());
+        body.extend_from_slice(&1000u32.to_le_bytes());
+        body.extend_from_slice(b"abcd");
+        c.push(0x04);
+        c.extend_from_slice(&(body.len() as u64).to_le_bytes());
+        c.extend_from_slice(&body);
+        c.extend_from_slice(MCAP_MAGIC);
+        let e = Log::from_mcap_bytes(&c, Path::new("x.mcap"), &ColumnMap::identity(), 1e5).unwrap_err().to_string();
+        assert!(e.contains("a map entry overruns its map"), "{e}");
     }
 
     #[test]
