@@ -5,7 +5,8 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use pneu_fw_common::{abry16_closed_loop, abry16_single_valve_loop, capi_workload, zheng16_replay};
+use pneu_core::control::BacksteppingParams;
+use pneu_fw_common::{abry16_closed_loop, abry16_single_valve_loop, capi_workload, single_rod_params, zheng16_replay};
 use pneu_sim::{RunOptions, catalogue, run};
 
 fn main() {
@@ -48,8 +49,9 @@ fn main() {
 
     // the host run of the same code in the same precision
     let host_table = pneu_core::flow::FlowTable::new(np, nu, table.as_slice(), 5.0).expect("valid table");
-    let d_abry = abry16_closed_loop(host_table.clone(), |s, m, r| s.step(m, r));
-    let d_single = abry16_single_valve_loop(host_table, |s, m, r| s.step(m, r));
+    let d_abry = abry16_closed_loop(BacksteppingParams::default(), host_table.clone(), |s, m, r| s.step(m, r));
+    let d_single = abry16_single_valve_loop(host_table.clone(), |s, m, r| s.step(m, r));
+    let d_rod = abry16_closed_loop(single_rod_params(), host_table, |s, m, r| s.step(m, r));
     let d_zheng = zheng16_replay(&seq, command_at);
 
     let mut src = String::new();
@@ -75,6 +77,7 @@ fn main() {
     let _ = writeln!(src, "pub const EXPECTED_ABRY16: u64 = 0x{:016x};", d_abry.0);
     let _ = writeln!(src, "pub const EXPECTED_ZHENG16: u64 = 0x{:016x};", d_zheng.0);
     let _ = writeln!(src, "pub const EXPECTED_SINGLE_VALVE: u64 = 0x{:016x};", d_single.0);
+    let _ = writeln!(src, "pub const EXPECTED_SINGLE_ROD: u64 = 0x{:016x};", d_rod.0);
     let c = capi_workload();
     let _ =
         writeln!(src, "pub const EXPECTED_CAPI: [u64; 3] = [0x{:016x}, 0x{:016x}, 0x{:016x}];", c[0].0, c[1].0, c[2].0);

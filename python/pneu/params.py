@@ -32,8 +32,8 @@ class _Params:
 
 @dataclasses.dataclass
 class CylinderParams(_Params):
-    """Parameters of the symmetric cylinder and its air supply (all SI, pressures
-    absolute).
+    """Parameters of the cylinder and its air supply (all SI, pressures absolute):
+    symmetric unless ``area_n_m2`` or ``half_volume_n_m3`` says otherwise.
 
     The defaults are the [Abry16] bench (Sec. II, Table I). Values that the paper does
     not give are marked *assumption* with their reason.
@@ -43,10 +43,11 @@ class CylinderParams(_Params):
     Parameters
     ----------
     area_m2 : float, default 0.007238
-        Piston effective area ``S`` (m²). Default 7.238e-3: 100 mm piston, 28 mm rod
-        (Table I).
+        Piston effective area ``S`` (m²), on the P side ``SP`` for a single-rod
+        cylinder. Default 7.238e-3: 100 mm piston, 28 mm rod (Table I).
     half_volume_m3 : float, default 0.00020095
-        Half volume ``V0`` including the dead volume (m³), eq. (2); must exceed
+        Half volume ``V0`` including the dead volume (m³), eq. (2): the mid-stroke
+        volume of chamber P, ``V0P``, for a single-rod cylinder; must exceed
         ``S*ymax``. Default 2.0095e-4 = ``S*ymax`` + 2.0e-5. Assumption: the paper
         does not give the dead volume; 20 cm³ per chamber (ports of a cylinder whose
         servovalves are mounted directly on it, Sec. II). With ``k`` = 1.2 the
@@ -80,6 +81,13 @@ class CylinderParams(_Params):
         Supply pressure (Pa absolute). Default 7e5 (7 bar absolute, Sec. II).
     exhaust_pressure_pa : float, default 100000.0
         Exhaust (atmospheric) pressure (Pa absolute). Default 1e5.
+    area_n_m2 : Optional[float], default None
+        Area on the N side ``SN`` (m²) of a single-rod cylinder, ``<= area_m2`` (the
+        rod is in chamber N; for the rod in P, swap the chamber names). Default
+        ``None``: ``SN = S``.
+    half_volume_n_m3 : Optional[float], default None
+        Mid-stroke volume of chamber N ``V0N`` (m³), including its dead volume; must
+        exceed ``SN*ymax``. Default ``None``: ``V0N = V0``.
     """
 
     area_m2: float = 0.007238
@@ -94,6 +102,8 @@ class CylinderParams(_Params):
     temperature_k: float = 293.0
     supply_pressure_pa: float = 700000.0
     exhaust_pressure_pa: float = 100000.0
+    area_n_m2: Optional[float] = None
+    half_volume_n_m3: Optional[float] = None
 
 
 @dataclasses.dataclass

@@ -58,11 +58,13 @@
 // 8-byte words of a [`PneuServo`].
 #define PNEU_SERVO_WORDS 320
 
-// The \[Abry16\] symmetric cylinder and its supply (`pneu_core::CylinderParams`).
+// The \[Abry16\] cylinder, symmetric or single-rod, and its supply
+// (`pneu_core::CylinderParams`).
 typedef struct {
-  // Piston area `S` (m²).
+  // Piston area `S` (m²): the P side's `SP` on a single-rod cylinder.
   float area_m2;
-  // Half volume `V0`, dead volume included (m³), eq. (2); > `S*ymax`.
+  // Half volume `V0`, dead volume included (m³), eq. (2); > `S*ymax`: chamber P's
+  // mid-stroke volume `V0P` on a single-rod cylinder.
   float half_volume_m3;
   // Half stroke `ymax` (m).
   float half_stroke_m;
@@ -84,6 +86,10 @@ typedef struct {
   float supply_pressure_pa;
   // Exhaust pressure (Pa absolute).
   float exhaust_pressure_pa;
+  // Area on the N (rod) side `SN` (m²), `<= area_m2`; 0 for a symmetric cylinder.
+  float area_n_m2;
+  // Chamber N's mid-stroke volume `V0N` (m³), > `SN*ymax`; 0 for `V0N = V0`.
+  float half_volume_n_m3;
 } PneuCylinderParams;
 
 // The \[Abry16\] backstepping law (`pneu_core::control::BacksteppingParams`).

@@ -10,13 +10,15 @@ use pneu_core::flow::NozzleParams;
 use pneu_core::spring::{SpringParams, StiffnessAt};
 use pneu_core::thermal::ChamberThermal;
 
-/// The \[Abry16\] symmetric cylinder and its supply (`pneu_core::CylinderParams`).
+/// The \[Abry16\] cylinder, symmetric or single-rod, and its supply
+/// (`pneu_core::CylinderParams`).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PneuCylinderParams {
-    /// Piston area `S` (m²).
+    /// Piston area `S` (m²): the P side's `SP` on a single-rod cylinder.
     pub area_m2: f32,
-    /// Half volume `V0`, dead volume included (m³), eq. (2); > `S*ymax`.
+    /// Half volume `V0`, dead volume included (m³), eq. (2); > `S*ymax`: chamber P's
+    /// mid-stroke volume `V0P` on a single-rod cylinder.
     pub half_volume_m3: f32,
     /// Half stroke `ymax` (m).
     pub half_stroke_m: f32,
@@ -38,6 +40,10 @@ pub struct PneuCylinderParams {
     pub supply_pressure_pa: f32,
     /// Exhaust pressure (Pa absolute).
     pub exhaust_pressure_pa: f32,
+    /// Area on the N (rod) side `SN` (m²), `<= area_m2`; 0 for a symmetric cylinder.
+    pub area_n_m2: f32,
+    /// Chamber N's mid-stroke volume `V0N` (m³), > `SN*ymax`; 0 for `V0N = V0`.
+    pub half_volume_n_m3: f32,
 }
 
 /// The \[Abry16\] backstepping law (`pneu_core::control::BacksteppingParams`).
@@ -185,19 +191,23 @@ pub struct PneuPidSpringParams {
     pub max_velocity_m_s: f32,
 }
 
-/// `From` both ways between a C struct and the pneu-core struct it mirrors, field for field.
-/// The Rust side is built with every field named, so a field added in pneu-core fails to
-/// compile here until the C struct (and this list) has it too.
+/// `From` both ways between a C struct and the pneu-core struct it mirrors, field for field;
+/// the fields after `optional` are `Option`s on the Rust side, 0 for none on the C side (see
+/// [`opt`]). The Rust side is built with every field named, so a field added in pneu-core
+/// fails to compile here until the C struct (and this list) has it too.
 macro_rules! mirror {
     ($c:ident, $r:ty, [$($f:ident),* $(,)?]) => {
+        mirror!($c, $r, [$($f),*], optional []);
+    };
+    ($c:ident, $r:ty, [$($f:ident),* $(,)?], optional [$($o:ident),* $(,)?]) => {
         impl From<&$c> for $r {
             fn from(c: &$c) -> Self {
-                Self { $($f: c.$f),* }
+                Self { $($f: c.$f,)* $($o: opt(c.$o),)* }
             }
         }
         impl From<&$r> for $c {
             fn from(r: &$r) -> Self {
-                $c { $($f: r.$f),* }
+                $c { $($f: r.$f,)* $($o: r.$o.unwrap_or(0.0),)* }
             }
         }
     };
@@ -218,8 +228,9 @@ mirror!(
         gas_constant_j_kg_k,
         temperature_k,
         supply_pressure_pa,
-        exhaust_pressure_pa
-    ]
+        exhaust_pressure_pa,
+    ],
+    optional [area_n_m2, half_volume_n_m3]
 );
 
 /// `0` for none, any other value for some: how the C structs carry an `Option`.

@@ -2,6 +2,7 @@
 //! nothing usable after a failed init, the safe command on a bad measurement.
 // the C boundary: every call is through raw pointers
 #![allow(unsafe_code)]
+#![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
 use pneu::*;
 
@@ -67,18 +68,44 @@ fn servo_faults_to_the_safe_command_and_retunes_through_43() {
 
 #[test]
 fn servo_steps_bit_for_bit_as_the_rust_law() {
-    // the firmware workload (pneu_fw_common::capi_measurement: a position sweep, pressures
-    // that vary, one NaN at sample 700; position steps of 2 mm; Kcl to 1e6 N/m with minimal
-    // Bcl at sample 500) through the C calls and through pneu-core's ServoController
-    use pneu_core::control::{Backstepping, BacksteppingParams, Reference, ServoController};
+    steps_as_the_rust_law(pneu_core::control::BacksteppingParams::<f32>::default());
+}
+
+#[test]
+fn servo_takes_both_areas_of_a_single_rod_cylinder() {
+    // area_n_m2 and half_volume_n_m3 in PneuCylinderParams: the law on the generalised A-T
+    // transform, bit for bit as in Rust
+    let p = pneu_fw_common::single_rod_params();
+    let c = PneuCylinderParams::from(&p.cylinder);
+    assert_eq!((c.area_n_m2, c.half_volume_n_m3), (7.238e-3, p.cylinder.half_volume_n_m3.unwrap()));
+    steps_as_the_rust_law(p);
+    // and a rod side larger than the cap side is refused by name
     let (t, np, nu, neutral) = table();
     let tp = t.as_ptr();
     let mut s = PneuServo { opaque: [0; PNEU_SERVO_WORDS] };
-    let p = servo_params();
+    let mut err = PneuError::ok();
+    let mut bad = servo_params();
+    bad.cylinder.area_n_m2 = 2.0 * bad.cylinder.area_m2;
+    let code = unsafe { pneu_servo_init(&mut s, &bad, tp, np, tp.add(np), nu, tp.add(np + nu), neutral, &mut err) };
+    assert_eq!(code, PNEU_INVALID_PARAMETER);
+    assert!(err.text().starts_with("area_n_m2 = "), "{}", err.text());
+}
+
+/// The firmware workload (`pneu_fw_common::capi_measurement`: a position sweep, pressures
+/// that vary, one NaN at sample 700; position steps of 2 mm; Kcl to 1e6 N/m with minimal Bcl
+/// at sample 500) through the C calls and through pneu-core's ServoController, the C side's
+/// cylinder built from `rust`'s.
+fn steps_as_the_rust_law(rust: pneu_core::control::BacksteppingParams<f32>) {
+    use pneu_core::control::{Backstepping, Reference, ServoController};
+    let (t, np, nu, neutral) = table();
+    let tp = t.as_ptr();
+    let mut s = PneuServo { opaque: [0; PNEU_SERVO_WORDS] };
+    let mut p = servo_params();
+    p.cylinder = (&rust.cylinder).into();
     let init =
         unsafe { pneu_servo_init(&mut s, &p, tp, np, tp.add(np), nu, tp.add(np + nu), neutral, core::ptr::null_mut()) };
     assert_eq!(init, PNEU_OK);
-    let law = Backstepping::new(BacksteppingParams::<f32>::default()).unwrap();
+    let law = Backstepping::new(rust).unwrap();
     let mut rust = ServoController::new(law, pneu_core::flow::default_table::<f32>());
     let (mut faults, mut moved) = (0, 0);
     for k in 0..pneu_fw_common::CAPI_SAMPLES {

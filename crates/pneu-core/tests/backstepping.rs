@@ -4,12 +4,23 @@
 use pneu_core::control::{Backstepping, BacksteppingParams, Fault, Measurement, Reference, ServoController};
 use pneu_core::flow::{InverseStatus, default_table};
 use pneu_core::reference::{Sine, StiffnessRamp};
-use pneu_core::transform::from_at;
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 
 fn law() -> Backstepping<f64> {
     Backstepping::new(BacksteppingParams::default()).unwrap()
+}
+
+/// The \[Abry16\] bench's law on a single-rod cylinder: 100 mm bore, 28 mm rod, 20 and 30 cm³
+/// dead volumes.
+fn single_rod_params() -> BacksteppingParams<f64> {
+    let mut p = BacksteppingParams::<f64>::default();
+    let (sp, sn) = (std::f64::consts::FRAC_PI_4 * 0.1 * 0.1, 7.238e-3);
+    p.cylinder.area_m2 = sp;
+    p.cylinder.half_volume_m3 = sp * 0.025 + 2e-5;
+    p.cylinder.area_n_m2 = Some(sn);
+    p.cylinder.half_volume_n_m3 = Some(sn * 0.025 + 3e-5);
+    p
 }
 
 fn reference(t: f64) -> Reference<f64> {
@@ -39,7 +50,7 @@ impl Flow {
         let e = self.c.errors(&m, &r);
         let at = self.c.law(&m, &r, &e, x[4]);
         let (vp, vn) = cyl.volumes(x[0]);
-        let q = from_at(cyl.params().half_volume_m3, vp, vn, at);
+        let q = cyl.transform().from_at(vp, vn, at);
         let (dpp, dpn) = cyl.pressure_rates(x[0], x[1], x[2], x[3], q);
         [x[1], cyl.acceleration(x[1], cyl.force(x[2], x[3]), 0.0), dpp, dpn, e.z3_n]
     }
@@ -65,6 +76,28 @@ impl Flow {
     }
 }
 
+/// Checks the closed-loop error dynamics of (28) and (31) at state `x` and time `t` for the
+/// law built from `p` (see `error_dynamics_follow_the_design` for the tolerances).
+fn error_dynamics(p: BacksteppingParams<f64>, x: [f64; 5], t: f64) -> Result<(), TestCaseError> {
+    let fl = Flow { c: Backstepping::new(p).unwrap() };
+    let z3i = x[4];
+    let e = fl.errors(x, t);
+    let m = p.cylinder.mass_kg;
+    let dz3 = fl.ddt(x, t, |s, tt| fl.errors(s, tt).z3_n);
+    let want3 = -e.z2_m_s / m - p.c3_per_s * e.z3_n - p.ki_per_s2 * z3i;
+    // tight enough to see the small coupling term -z2/M (of order 1e-4..2e-3 N/s)
+    let scale3 = (p.c3_per_s * e.z3_n).abs() + (p.ki_per_s2 * z3i).abs();
+    prop_assert!((dz3 - want3).abs() <= 1e-11 * scale3 + 2e-5, "dz3 {} want {} diff {}", dz3, want3, dz3 - want3);
+    let dz4 = fl.ddt(x, t, |s, tt| fl.errors(s, tt).z4_n_per_m);
+    let want4 = -p.c4_per_s * e.z4_n_per_m;
+    prop_assert!((dz4 - want4).abs() <= 1e-6 * (want4.abs() + 1e5), "dz4 {} want {}", dz4, want4);
+    // dKpneu/dt = dKd/dt - C4*z4
+    let dk = fl.ddt(x, t, |s, tt| fl.errors(s, tt).kpneu_n_per_m);
+    let want_k = reference(t).stiffness_rate_n_per_m_s - p.c4_per_s * e.z4_n_per_m;
+    prop_assert!((dk - want_k).abs() <= 1e-6 * (want_k.abs() + 1e5));
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 256, rng_seed: RngSeed::Fixed(42), failure_persistence: None, ..ProptestConfig::default() })]
 
@@ -78,23 +111,18 @@ proptest! {
         pp in 1.5e5_f64..6.5e5, pn in 1.5e5_f64..6.5e5, z3i in -5.0_f64..5.0, t in 0.1_f64..9.0,
     ) {
         let v = if vneg { -vabs } else { vabs };
-        let fl = Flow { c: law() };
-        let x = [y, v, pp, pn, z3i];
-        let e = fl.errors(x, t);
-        let p = BacksteppingParams::<f64>::default();
-        let m = p.cylinder.mass_kg;
-        let dz3 = fl.ddt(x, t, |s, tt| fl.errors(s, tt).z3_n);
-        let want3 = -e.z2_m_s / m - p.c3_per_s * e.z3_n - p.ki_per_s2 * z3i;
-        // tight enough to see the small coupling term -z2/M (of order 1e-4..2e-3 N/s)
-        let scale3 = (p.c3_per_s * e.z3_n).abs() + (p.ki_per_s2 * z3i).abs();
-        prop_assert!((dz3 - want3).abs() <= 1e-11 * scale3 + 2e-5, "dz3 {} want {} diff {}", dz3, want3, dz3 - want3);
-        let dz4 = fl.ddt(x, t, |s, tt| fl.errors(s, tt).z4_n_per_m);
-        let want4 = -p.c4_per_s * e.z4_n_per_m;
-        prop_assert!((dz4 - want4).abs() <= 1e-6 * (want4.abs() + 1e5), "dz4 {} want {}", dz4, want4);
-        // dKpneu/dt = dKd/dt - C4*z4
-        let dk = fl.ddt(x, t, |s, tt| fl.errors(s, tt).kpneu_n_per_m);
-        let want_k = reference(t).stiffness_rate_n_per_m_s - p.c4_per_s * e.z4_n_per_m;
-        prop_assert!((dk - want_k).abs() <= 1e-6 * (want_k.abs() + 1e5));
+        error_dynamics(BacksteppingParams::default(), [y, v, pp, pn, z3i], t)?;
+    }
+
+    /// The same design holds on a single-rod cylinder, whose law solves (31) on the general
+    /// stiffness channel (`pneu_core::cylinder` docs): same tolerances, same reasons.
+    #[test]
+    fn single_rod_error_dynamics_follow_the_design(
+        y in -0.02_f64..0.02, vabs in 0.006_f64..0.3, vneg in any::<bool>(),
+        pp in 1.5e5_f64..6.5e5, pn in 1.5e5_f64..6.5e5, z3i in -5.0_f64..5.0, t in 0.1_f64..9.0,
+    ) {
+        let v = if vneg { -vabs } else { vabs };
+        error_dynamics(single_rod_params(), [y, v, pp, pn, z3i], t)?;
     }
 
     /// Lyapunov function V = (z1² + z2² + z3² + Ki*z3i² + z4²)/2 of \[Abry16\] Sec. VI has

@@ -111,11 +111,19 @@ fn a_controller_that_does_not_fit_the_valves_is_refused_naming_both() {
     common::backstepping(&mut b).table = Some(pneu_sim::bench::TableSource::Default);
     let e = b.instantiate().unwrap_err().to_string();
     assert!(e.contains("table") && e.contains("servovalves"), "{e}");
-    // a single-rod cylinder for the symmetric [Abry16] model
+    // a single-rod cylinder is no longer refused for the [Abry16] law (issue 27): its model
+    // carries both areas and mid-stroke volumes
     let mut b = bench("abry16_realistic");
     b.cylinder.area_n_m2 = Some(6e-3);
+    b.instantiate().unwrap();
+    let m = b.controller_model().unwrap().unwrap();
+    assert_eq!((m.area_m2, m.area_n_m2), (7.238e-3, Some(6e-3)));
+    assert_eq!(m.half_volume_n_m3, Some(2e-5 + 6e-3 * 0.025));
+    // ... and a rod in chamber P (SN > SP) is refused by name, with the fix
+    let mut b = bench("abry16_realistic");
+    b.cylinder.area_n_m2 = Some(8e-3);
     let e = b.instantiate().unwrap_err().to_string();
-    assert!(e.contains("symmetric cylinder"), "{e}");
+    assert!(e.contains("area_n_m2") && e.contains("SN <= SP"), "{e}");
 }
 
 #[test]

@@ -12,7 +12,7 @@ use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio};
 use pneu_core::control::{Backstepping, BacksteppingParams, Measurement, Reference, ServoController};
 use pneu_core::flow::FlowTable;
-use pneu_fw_common::{abry16_closed_loop, capi_workload, zheng16_replay};
+use pneu_fw_common::{abry16_closed_loop, capi_workload, single_rod_params, zheng16_replay};
 
 #[allow(dead_code, unused_imports)] // the probes use the other tables
 mod data {
@@ -167,6 +167,13 @@ fn pid_cost<T: pneu_core::Real>(timer: &timing::Timer) -> Option<Cost> {
     Some(Cost { steps, stack })
 }
 
+/// Writes `what`'s digest beside the host's and says whether they match.
+fn matches(out: &mut impl core::fmt::Write, what: core::fmt::Arguments<'_>, got: u64, host: u64) -> bool {
+    let ok = got == host;
+    let _ = writeln!(out, "{what}: digest {got:016x}, host {host:016x}: {}", if ok { "MATCH" } else { "MISMATCH" });
+    ok
+}
+
 #[entry]
 fn main() -> ! {
     let mut out = match hio::hstdout() {
@@ -243,7 +250,7 @@ fn main() -> ! {
     // 3. the [Abry16] closed loop, each step timed
     let table1 = table.clone();
     let mut steps = timing::Stats::default();
-    let d1 = abry16_closed_loop(table, |s, m, r| match &timer {
+    let d1 = abry16_closed_loop(BacksteppingParams::default(), table, |s, m, r| match &timer {
         Some(tm) => {
             let (o, n) = tm.measure(|| s.step(m, r));
             steps.add(n);
@@ -256,16 +263,10 @@ fn main() -> ! {
         let _ =
             writeln!(out, "instructions per step: mean {} max {} (closed loop, {n} steps)", steps.mean(), steps.max());
     }
-    let ok1 = d1.0 == data::EXPECTED_ABRY16;
-    let _ = writeln!(
-        out,
-        "abry16 closed loop ({n} samples): digest {:016x}, host {:016x}: {}",
-        d1.0,
-        data::EXPECTED_ABRY16,
-        if ok1 { "MATCH" } else { "MISMATCH" }
-    );
+    let ok1 = matches(&mut out, format_args!("abry16 closed loop ({n} samples)"), d1.0, data::EXPECTED_ABRY16);
 
     // 3b. the same loop with the law on one 5/3 valve, each step timed
+    let table2 = table1.clone();
     let mut steps1 = timing::Stats::default();
     let d1b = pneu_fw_common::abry16_single_valve_loop(table1, |s, m, r| match &timer {
         Some(tm) => {
@@ -283,26 +284,18 @@ fn main() -> ! {
             steps1.max()
         );
     }
-    let ok1b = d1b.0 == data::EXPECTED_SINGLE_VALVE;
-    let _ = writeln!(
-        out,
-        "abry16 single-valve loop ({n} samples): digest {:016x}, host {:016x}: {}",
-        d1b.0,
-        data::EXPECTED_SINGLE_VALVE,
-        if ok1b { "MATCH" } else { "MISMATCH" }
-    );
+    let ok1b =
+        matches(&mut out, format_args!("abry16 single-valve loop ({n} samples)"), d1b.0, data::EXPECTED_SINGLE_VALVE);
+
+    // 3c. the same loop on a single-rod cylinder (the generalised A-T transform)
+    let d1c = abry16_closed_loop(single_rod_params(), table2, |s, m, r| s.step(m, r));
+    let ok1c =
+        matches(&mut out, format_args!("abry16 single-rod loop ({n} samples)"), d1c.0, data::EXPECTED_SINGLE_ROD);
 
     // 4. the [Zheng16] predictive controller on the recorded sequence
     let d2 = zheng16_replay(&data::SEQ, data::COMMAND_AT);
-    let ok2 = d2.0 == data::EXPECTED_ZHENG16;
-    let _ = writeln!(
-        out,
-        "zheng16 replay ({} samples): digest {:016x}, host {:016x}: {}",
-        data::SEQ.len() / 4,
-        d2.0,
-        data::EXPECTED_ZHENG16,
-        if ok2 { "MATCH" } else { "MISMATCH" }
-    );
+    let seq = data::SEQ.len() / 4;
+    let ok2 = matches(&mut out, format_args!("zheng16 replay ({seq} samples)"), d2.0, data::EXPECTED_ZHENG16);
     // 5. the workload the C example repeats through the C interface (crates/pneu-c)
     let d3 = capi_workload();
     let mut ok3 = true;
@@ -316,6 +309,6 @@ fn main() -> ! {
             if m { "MATCH" } else { "MISMATCH" }
         );
     }
-    debug::exit(if ok1 && ok1b && ok2 && ok3 { debug::EXIT_SUCCESS } else { debug::EXIT_FAILURE });
+    debug::exit(if ok1 && ok1b && ok1c && ok2 && ok3 { debug::EXIT_SUCCESS } else { debug::EXIT_FAILURE });
     loop {}
 }

@@ -2,7 +2,8 @@
 //! expected digests: the same source, the same `libm`, IEEE `f32` on both sides, so the
 //! digests must match bit for bit.
 //!
-//! - [`abry16_closed_loop`]: the \[Abry16\] backstepping controller with the flow-table inverse
+//! - [`abry16_closed_loop`]: the \[Abry16\] backstepping controller with the flow-table inverse,
+//!   on the paper's cylinder or on a single-rod one ([`single_rod_params`]),
 //!   in closed loop with a small on-target plant (the controller's model (1)-(5), flows from
 //!   the same table's forward map, RK4 at 4 substeps per 2 ms sample).
 //! - [`abry16_single_valve_loop`]: the same loop with the law on one 5/3 valve.
@@ -64,10 +65,25 @@ fn reference(k: usize) -> Reference<f32> {
     }
 }
 
-/// Runs the \[Abry16\] closed loop; `on_step(k, &servo, &m, &r)` is called before each sample
-/// (used by the firmware to time and measure the controller). Returns the digest of every
-/// voltage and flow command.
+/// The \[Abry16\] law's parameters on a single-rod cylinder: the paper's 100 mm bore with its
+/// 28 mm rod on one side only (areas 7854 / 7238 mm²), dead volumes 20 and 30 cm³.
+pub fn single_rod_params() -> BacksteppingParams<f32> {
+    let mut p = BacksteppingParams::<f32>::default();
+    let (sp, sn) = (core::f32::consts::FRAC_PI_4 * 0.1 * 0.1, 7.238e-3);
+    p.cylinder.area_m2 = sp;
+    p.cylinder.half_volume_m3 = sp * 0.025 + 2e-5;
+    p.cylinder.area_n_m2 = Some(sn);
+    p.cylinder.half_volume_n_m3 = Some(sn * 0.025 + 3e-5);
+    p
+}
+
+/// Runs the \[Abry16\] closed loop of the law built from `params` (the paper's
+/// `BacksteppingParams::default()`, or [`single_rod_params`]: the plant is the law's own
+/// cylinder model); `on_step(k, &servo, &m, &r)` is called before each sample (used by the
+/// firmware to time and measure the controller). Returns the digest of every voltage and flow
+/// command.
 pub fn abry16_closed_loop<S: AsRef<[f32]>>(
+    params: BacksteppingParams<f32>,
     table: FlowTable<f32, S>,
     mut on_step: impl FnMut(
         &mut ServoController<f32, S>,
@@ -75,7 +91,7 @@ pub fn abry16_closed_loop<S: AsRef<[f32]>>(
         &Reference<f32>,
     ) -> pneu_core::control::ServoOutput<f32>,
 ) -> Digest {
-    let law = match Backstepping::new(BacksteppingParams::<f32>::default()) {
+    let law = match Backstepping::new(params) {
         Ok(l) => l,
         Err(_) => return Digest(0),
     };

@@ -22,7 +22,7 @@ use crate::control::signals::{Command, CommandKind, Control, Measurement, Measur
 use crate::control::tuning::{Tuning, min_damping};
 use crate::cylinder::{Cylinder, CylinderParams};
 use crate::error::{ParamError, non_negative, positive};
-use crate::transform::{AtFlows, ChamberFlows, from_at};
+use crate::transform::{AtFlows, ChamberFlows};
 
 /// Parameters of the backstepping controller (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -423,12 +423,16 @@ impl<T: Real> Backstepping<T> {
     fn with_total_flow(&self, m: &Measurement<T>, r: &Reference<T>, e: &Errors<T>, qma: T) -> AtFlows<T> {
         let k = self.cyl.constants();
         let (y, v) = (m.position_m, m.velocity_m_s);
+        let want = r.stiffness_rate_n_per_m_s - self.c4 * e.z4_n_per_m;
+        if !self.cyl.is_symmetric() {
+            // (31) on the general stiffness channel: D + GA*qmA + GT*qmT = dKd/dt - C4*z4
+            let ch = self.cyl.stiffness_channel(y, v, m.pressure_p_pa, m.pressure_n_pa);
+            let qmt = (want - ch.drift - ch.gain_active * qma) / ch.gain_total;
+            return AtFlows { qm_a_kg_s: qma, qm_t_kg_s: qmt };
+        }
         // (31)
         let (vp, vn) = self.cyl.volumes(y);
-        let qmt = (k.a2 * e.fpneu_n * v + vn * vp * (r.stiffness_rate_n_per_m_s - self.c4 * e.z4_n_per_m)
-            - k.a1 * e.kpneu_n_per_m * v * y
-            + k.b2 * y * qma)
-            / k.b3;
+        let qmt = (k.a2 * e.fpneu_n * v + vn * vp * want - k.a1 * e.kpneu_n_per_m * v * y + k.b2 * y * qma) / k.b3;
         AtFlows { qm_a_kg_s: qma, qm_t_kg_s: qmt }
     }
 
@@ -478,11 +482,11 @@ impl<T: Real> Backstepping<T> {
                 ..BacksteppingOutput::default()
             };
         }
-        let v0 = self.cyl.params().half_volume_m3;
+        let tr = self.cyl.transform();
         let (vp, vn) = self.cyl.volumes(m.position_m);
         let (plo, phi) = sanitize(lim.p_kg_s, self.qmax);
         let (nlo, nhi) = sanitize(lim.n_kg_s, self.qmax);
-        let want = from_at(v0, vp, vn, at);
+        let want = tr.from_at(vp, vn, at);
         let inside =
             |q: ChamberFlows<T>| q.qm_p_kg_s >= plo && q.qm_p_kg_s <= phi && q.qm_n_kg_s >= nlo && q.qm_n_kg_s <= nhi;
         let (flows, saturated, force_saturated) =
@@ -490,13 +494,11 @@ impl<T: Real> Backstepping<T> {
                 (want, false, false)
             } else {
                 // range of qmT keeping both chambers feasible for this qmA, from (32)
-                let two_v0 = T::TWO * v0;
                 let qa = at.qm_a_kg_s;
-                let lo = (two_v0 * plo / vp - qa).max(two_v0 * nlo / vn + qa);
-                let hi = (two_v0 * phi / vp - qa).min(two_v0 * nhi / vn + qa);
+                let (lo, hi) = tr.total_flow_range(vp, vn, qa, (plo, phi), (nlo, nhi));
                 if lo <= hi && qa.is_finite() {
                     let qt = at.qm_t_kg_s.clamp_to(lo, hi);
-                    let q = from_at(v0, vp, vn, AtFlows { qm_a_kg_s: qa, qm_t_kg_s: qt });
+                    let q = tr.from_at(vp, vn, AtFlows { qm_a_kg_s: qa, qm_t_kg_s: qt });
                     // rounding may leave q a few ulps outside: clamp (does not change qmA materially)
                     (
                         ChamberFlows {

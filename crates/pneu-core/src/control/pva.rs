@@ -69,7 +69,7 @@ use crate::control::signals::{Command, CommandKind, Control, Measurement, Measur
 use crate::cylinder::{Cylinder, CylinderParams};
 use crate::error::{ParamError, finite, positive};
 use crate::flow::FlowTable;
-use crate::transform::{AtFlows, from_at};
+use crate::transform::AtFlows;
 
 /// Parameters of the PVA law (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -103,7 +103,14 @@ impl<T: Real> PvaParams<T> {
     pub fn pole_placement(cylinder: CylinderParams<T>, w_rad_s: T) -> Self {
         let c = &cylinder;
         let pm = (c.supply_pressure_pa + c.exhaust_pressure_pa) / T::TWO;
-        let k0 = c.polytropic_index * c.area_m2 * c.area_m2 * T::TWO * pm / c.half_volume_m3;
+        let k0 = match (c.area_n_m2, c.half_volume_n_m3) {
+            (None, None) => c.polytropic_index * c.area_m2 * c.area_m2 * T::TWO * pm / c.half_volume_m3,
+            (sn, v0n) => {
+                // (14) at y = 0 for a single-rod cylinder: k*pm*(SP²/V0P + SN²/V0N)
+                let (sn, v0n) = (sn.unwrap_or(c.area_m2), v0n.unwrap_or(c.half_volume_m3));
+                c.polytropic_index * pm * (c.area_m2 * c.area_m2 / c.half_volume_m3 + sn * sn / v0n)
+            }
+        };
         let (m, b) = (c.mass_kg, c.viscous_n_s_per_m);
         let three = T::from_f64(3.0);
         PvaParams {
@@ -209,27 +216,25 @@ impl<T: Real, S: AsRef<[T]>> Controller<T> for Pva<T, S> {
             u += c.mass_kg * rf.jerk_m_s3 + c.viscous_n_s_per_m * rf.acceleration_m_s2 + kpneu * rf.velocity_m_s;
         }
         let qma = u / self.cyl.constants().b1;
-        let v0 = c.half_volume_m3;
+        let tr = self.cyl.transform();
         let (vp, vn) = self.cyl.volumes(m.position_m);
-        // (P5): the mean pressure toward the middle of supply and exhaust
+        // (P5): the mean pressure toward the middle of supply and exhaust. At rest a total flow
+        // raises it at k*r*T*qmT*(1/aP + 1/aN)/(4*V0r): 2*V0r/(k*r*T) per (Pa/s) when symmetric.
         let pm = (c.supply_pressure_pa + c.exhaust_pressure_pa) / T::TWO;
         let krt = c.polytropic_index * c.gas_constant_j_kg_k * c.temperature_k;
         let p_mean = (m.pressure_p_pa + m.pressure_n_pa) / T::TWO;
-        let qmt_want = T::TWO * v0 / krt * self.p.mean_pressure_rate_per_s * (pm - p_mean);
+        let h = T::TWO / (T::ONE / tr.alpha_p + T::ONE / tr.alpha_n);
+        let qmt_want = T::TWO * tr.v0_m3 / krt * self.p.mean_pressure_rate_per_s * (pm - p_mean) * h;
         // the range of qmT that keeps both chambers inside their reach for this qmA, from (32)
         let qmax = self.p.max_flow_kg_s;
         let lim = |(lo, hi): (T, T)| (lo.max(-qmax).min(T::ZERO), hi.min(qmax).max(T::ZERO));
         let ((plo, phi), (nlo, nhi)) =
             (lim(self.table.flow_range(m.pressure_p_pa)), lim(self.table.flow_range(m.pressure_n_pa)));
-        let two_v0 = T::TWO * v0;
-        let lo = (two_v0 * plo / vp - qma).max(two_v0 * nlo / vn + qma);
-        let hi = (two_v0 * phi / vp - qma).min(two_v0 * nhi / vn + qma);
+        let (lo, hi) = tr.total_flow_range(vp, vn, qma, (plo, phi), (nlo, nhi));
         let qmt = if lo <= hi { qmt_want.clamp_to(lo, hi) } else { (lo + hi) / T::TWO };
-        let q = from_at(v0, vp, vn, AtFlows { qm_a_kg_s: qma, qm_t_kg_s: qmt });
+        let q = tr.from_at(vp, vn, AtFlows { qm_a_kg_s: qma, qm_t_kg_s: qmt });
         let (qp, qn) = (q.qm_p_kg_s.clamp_to(plo, phi), q.qm_n_kg_s.clamp_to(nlo, nhi));
-        let qma_done =
-            crate::transform::to_at(v0, vp, vn, crate::transform::ChamberFlows { qm_p_kg_s: qp, qm_n_kg_s: qn })
-                .qm_a_kg_s;
+        let qma_done = tr.to_at(vp, vn, crate::transform::ChamberFlows { qm_p_kg_s: qp, qm_n_kg_s: qn }).qm_a_kg_s;
         let (cp, cn) = (self.table.voltage(m.pressure_p_pa, qp), self.table.voltage(m.pressure_n_pa, qn));
         let (up, un) = (cp.voltage_v, cn.voltage_v);
         if !(up.is_finite() && un.is_finite() && qma.is_finite()) {

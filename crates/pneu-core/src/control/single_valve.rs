@@ -37,7 +37,7 @@ use crate::control::fault::Fault;
 use crate::control::signals::{Command, CommandKind, Control, Measurement, Reference, References};
 use crate::error::ParamError;
 use crate::flow::{FlowTable, InverseStatus};
-use crate::transform::{ChamberFlows, to_at};
+use crate::transform::ChamberFlows;
 
 /// What one [`SingleValveController`] sample returns.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -118,14 +118,14 @@ impl<T: Real, S: AsRef<[T]>> SingleValveController<T, S> {
             return safe(law);
         }
         let cyl = self.law.cylinder();
-        let v0 = cyl.params().half_volume_m3;
+        let tr = cyl.transform();
         let (vp, vn) = cyl.volumes(m.position_m);
-        let target = to_at(v0, vp, vn, law.flows).qm_a_kg_s;
+        let target = tr.to_at(vp, vn, law.flows).qm_a_kg_s;
         let u = t.voltages_v();
         let nu = u.len();
         // (S1), (S2) at column j
         let flows = |j: usize| ChamberFlows { qm_p_kg_s: t.row_at(&rp, j), qm_n_kg_s: t.row_at(&rn, nu - 1 - j) };
-        let a = |j: usize| to_at(v0, vp, vn, flows(j)).qm_a_kg_s;
+        let a = |j: usize| tr.to_at(vp, vn, flows(j)).qm_a_kg_s;
         let at_voltage = |voltage_v: T, status: InverseStatus, j: usize, s: T| {
             let (f0, f1) = (flows(j), flows((j + 1).min(nu - 1)));
             let valve_flows = ChamberFlows {
@@ -223,9 +223,9 @@ mod tests {
             let o = c.step(&m, &r);
             assert!(!o.law.fault.is_fault());
             let (vp, vn) = c.law().cylinder().volumes(m.position_m);
-            let v0 = c.law().cylinder().params().half_volume_m3;
-            let want = to_at(v0, vp, vn, o.law.flows).qm_a_kg_s;
-            let got = to_at(v0, vp, vn, o.valve_flows).qm_a_kg_s;
+            let tr = c.law().cylinder().transform();
+            let want = tr.to_at(vp, vn, o.law.flows).qm_a_kg_s;
+            let got = tr.to_at(vp, vn, o.valve_flows).qm_a_kg_s;
             if o.status == InverseStatus::Exact {
                 exact += 1;
                 assert!((got - want).abs() <= 1e-9 * want.abs().max(1e-3), "{k}: {got} vs {want}");

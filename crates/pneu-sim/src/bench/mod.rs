@@ -233,18 +233,13 @@ impl Bench {
         }
     }
 
-    /// The symmetric-cylinder model a position controller derives from the plant, before its
-    /// overrides; an error for an asymmetric cylinder.
-    pub fn cylinder_model(&self, g: &Geometry) -> Result<CylinderParams<f64>, String> {
-        if g.area_p_m2 != g.area_n_m2 || g.dead_volume_p_m3 != g.dead_volume_n_m3 {
-            return Err(format!(
-                "the [Abry16] model needs a symmetric cylinder (through_rod = true, equal dead volumes); \
-                 this one has areas {:.6e}/{:.6e} m² and dead volumes {:.6e}/{:.6e} m³",
-                g.area_p_m2, g.area_n_m2, g.dead_volume_p_m3, g.dead_volume_n_m3
-            ));
-        }
+    /// The cylinder model a position controller derives from the plant, before its overrides:
+    /// the plant's areas and mid-stroke volumes, symmetric when they are equal (the fields
+    /// `area_n_m2`, `half_volume_n_m3` then stay unset).
+    pub fn cylinder_model(&self, g: &Geometry) -> CylinderParams<f64> {
+        let symmetric = g.area_p_m2 == g.area_n_m2 && g.dead_volume_p_m3 == g.dead_volume_n_m3;
         let (dry, vl) = self.friction.model_dry();
-        Ok(CylinderParams {
+        CylinderParams {
             area_m2: g.area_p_m2,
             half_volume_m3: g.dead_volume_p_m3 + g.area_p_m2 * g.half_stroke_m,
             half_stroke_m: g.half_stroke_m,
@@ -257,7 +252,9 @@ impl Bench {
             temperature_k: self.supply.temperature_k,
             supply_pressure_pa: self.supply.pressure_pa,
             exhaust_pressure_pa: self.supply.atmosphere_pa,
-        })
+            area_n_m2: (!symmetric).then_some(g.area_n_m2),
+            half_volume_n_m3: (!symmetric).then_some(g.dead_volume_n_m3 + g.area_n_m2 * g.half_stroke_m),
+        }
     }
 
     /// The \[Zheng16\] spring model of the cylinder.
@@ -303,11 +300,11 @@ impl Bench {
     pub fn controller_model(&self) -> Result<Option<CylinderParams<f64>>, SimError> {
         let g = self.cylinder.geometry()?;
         let valves = self.valves.build(&self.supply()).map_err(within("valves"))?;
-        self.controller.model(&controller::Context {
+        Ok(self.controller.model(&controller::Context {
             model: self.cylinder_model(&g),
             spring: self.spring_model(&g),
             valves: &valves,
-        })
+        }))
     }
 
     /// Validates every part and builds the plant and the controller. A controller that does

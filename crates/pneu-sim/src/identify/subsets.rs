@@ -4,7 +4,7 @@
 //! | group | parameters |
 //! | --- | --- |
 //! | `friction` | viscous, Coulomb, static, Stribeck velocity (or the model law's three) |
-//! | `dead_volumes` | the chambers' dead volumes (one shared value on a symmetric cylinder, whose \[Abry16\] model needs them equal) |
+//! | `dead_volumes` | the chambers' dead volumes (one shared value on a symmetric cylinder, which the fit keeps symmetric; one each on a single-rod cylinder) |
 //! | `thermal` | the heat-transfer coefficient `hA`, or the polytropic index |
 //! | `valve` | servovalve: supply and exhaust areas (its gain), overlap, spool bandwidth; on/off: area |
 //! | `leakage` | the valve's leakage area |

@@ -6,12 +6,11 @@ use pneu_core::control::{Backstepping, BacksteppingParams, ServoController, Sing
 use serde::{Deserialize, Serialize};
 
 use super::table::{TableSource, table};
-use super::{Built, Capabilities, Context, ControllerUnit, ModelOverrides, ReferenceKind, mismatch, model_of};
+use super::{Built, Capabilities, Context, ControllerUnit, ModelOverrides, ReferenceKind, mismatch};
 use crate::error::SimError;
 use crate::error::within;
 use crate::plant::valves::{ValveSpec, Valves};
 
-const NAME: &str = "backstepping";
 
 /// The \[Abry16\] backstepping law. Defaults: core's [`BacksteppingParams`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -107,7 +106,7 @@ impl ControllerUnit for BacksteppingSpec {
     fn build(&self, ctx: &Context<'_>) -> Result<Built, SimError> {
         let s = self;
         let ctl = within("controller");
-        let cylinder = model_of(NAME, ctx, &s.model)?;
+        let cylinder = s.model.apply(ctx.model);
         let mut p = BacksteppingParams {
             cylinder,
             kcl_n_per_m: s.kcl_n_per_m,

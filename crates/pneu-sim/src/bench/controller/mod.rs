@@ -209,9 +209,9 @@ controllers! {
 
 /// What building a controller needs from the bench.
 pub struct Context<'a> {
-    /// The controller's model of the symmetric cylinder, derived from the plant (before
-    /// overrides); an error saying why when the cylinder is not symmetric.
-    pub model: Result<CylinderParams<f64>, String>,
+    /// The controller's model of the cylinder, symmetric or single-rod, derived from the plant
+    /// (before overrides).
+    pub model: CylinderParams<f64>,
     /// The spring model of the cylinder (\[Zheng16\] (1)-(19)).
     pub spring: SpringParams<f64>,
     /// The plant's validated valves.
@@ -251,12 +251,6 @@ impl ModelOverrides {
     }
 }
 
-/// The cylinder model of controller `name`: the plant's with `overrides` applied.
-fn model_of(name: &str, ctx: &Context<'_>, overrides: &ModelOverrides) -> Result<CylinderParams<f64>, SimError> {
-    let m = ctx.model.clone().map_err(|e| SimError::Mismatch(format!("controller {name}: {e}")))?;
-    Ok(overrides.apply(m))
-}
-
 fn mismatch(controller: &str, wants: &str, valves: &Valves) -> SimError {
     SimError::Mismatch(format!(
         "controller {controller} needs {wants}, but the bench's valves are {} (they take {} commands)",
@@ -283,11 +277,8 @@ impl ControllerSpec {
 
     /// The controller's model of the cylinder, derived from the plant with the overrides
     /// applied (controllers with a cylinder model only).
-    pub fn model(&self, ctx: &Context<'_>) -> Result<Option<CylinderParams<f64>>, SimError> {
-        match self.unit().model_overrides() {
-            Some(o) => model_of(self.name(), ctx, o).map(Some),
-            None => Ok(None),
-        }
+    pub fn model(&self, ctx: &Context<'_>) -> Option<CylinderParams<f64>> {
+        self.unit().model_overrides().map(|o| o.apply(ctx.model))
     }
 
     /// Builds the controller for the bench's valves.

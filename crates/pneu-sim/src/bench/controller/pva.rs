@@ -5,12 +5,11 @@ use pneu_core::control::{Pva, PvaParams};
 use serde::{Deserialize, Serialize};
 
 use super::table::{TableSource, table};
-use super::{Built, Capabilities, Context, ControllerUnit, ModelOverrides, ReferenceKind, mismatch, model_of};
+use super::{Built, Capabilities, Context, ControllerUnit, ModelOverrides, ReferenceKind, mismatch};
 use crate::error::SimError;
 use crate::error::within;
 use crate::plant::valves::{ValveSpec, Valves};
 
-const NAME: &str = "pva";
 
 /// The industrial PVA baseline. Gains from pole placement at `bandwidth_rad_s` unless given.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -91,7 +90,7 @@ impl ControllerUnit for PvaSpec {
     fn build(&self, ctx: &Context<'_>) -> Result<Built, SimError> {
         let s = self;
         let ctl = within("controller");
-        let cylinder = model_of(NAME, ctx, &s.model)?;
+        let cylinder = s.model.apply(ctx.model);
         let mut p = PvaParams::pole_placement(cylinder, s.bandwidth_rad_s);
         p.kp_n_per_m_s = s.kp_n_per_m_s.unwrap_or(p.kp_n_per_m_s);
         p.kv_n_per_m = s.kv_n_per_m.unwrap_or(p.kv_n_per_m);
