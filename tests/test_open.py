@@ -67,8 +67,8 @@ def test_new_actuator_from_files_through_the_cli_and_python(tmp_path):
     r = _pneu("bench", "new", "--bore", "50e-3", "--rod", "20e-3", "--stroke", "0.1", "--mass", "8",
               "--supply", "6e5", "my_cylinder.toml", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
-    # 5 bar over the 16.5 cm² annulus of a through-rod cylinder
-    assert "822.5 N" in r.stdout
+    # 5 bar over the 19.6 cm² bore pushing, over the rod side's 16.5 cm² annulus pulling
+    assert "+979.1 N (P side) / -822.5 N (N side)" in r.stdout
     (tmp_path / "my_test.toml").write_text(SCENARIO)
     r = _pneu("run", "my_test.toml", "--bench", "my_cylinder.toml", "--out", "out",
               "--csv", "my_test.csv", "--mcap", "my_test.mcap", cwd=tmp_path)

@@ -48,8 +48,8 @@ def test_walk_through_gives_the_output_the_readme_shows(tmp_path, capsys):
     # the measured stiffnesses of the run, within 10 % of 2e4, 5e4, 1e5 N/m
     kclm = [float(x) for x in printed[0].strip("[]").split(",")]
     assert all(abs(k - want) < 0.1 * want for k, want in zip(kclm, [2e4, 5e4, 1e5])), kclm
-    # the comment's figure: (5e5 - 101325) Pa on the 16.49 cm² annulus
-    assert float(printed[1]) == pytest.approx((5e5 - 101_325.0) * 1.649336e-3, rel=1e-6)
+    # the comment's figure: (5e5 - 101325) Pa on the single-rod cylinder's 19.63 cm² bore
+    assert float(printed[1]) == pytest.approx((5e5 - 101_325.0) * np.pi / 4 * 0.05**2, rel=1e-9)
     assert f"{round(float(printed[1]))} N" in blocks[5][1]
     assert (tmp_path / "my_cylinder_5bar.toml").exists()
 

@@ -231,7 +231,7 @@ def bench_new(
     mass_kg: float,
     supply_pa: float,
     valve: str = "servovalves",
-    single_rod: bool = False,
+    through_rod: bool = False,
     name: str = "",
 ) -> tuple[str, str, str]:
     """A complete bench for a cylinder (SI units, supply in Pa absolute), commissioned on its

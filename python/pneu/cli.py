@@ -429,7 +429,7 @@ def _bench(args: argparse.Namespace) -> int:
     try:
         if args.action == "new":
             b = Bench.new(bore_m=args.bore, rod_m=args.rod, stroke_m=args.stroke, mass_kg=args.mass,
-                          supply_pa=args.supply, valve=args.valve, single_rod=args.single_rod,
+                          supply_pa=args.supply, valve=args.valve, through_rod=args.through_rod,
                           name=Path(args.file).stem)
             _pneu.write_text(os.fspath(args.file), b.new_text)
             print(f"wrote {args.file}")
@@ -636,7 +636,10 @@ def main(argv: list[str] | None = None) -> int:
     x.add_argument("--supply", type=float, required=True, help="supply pressure (Pa absolute)")
     x.add_argument("--valve", choices=_pneu.bench_new_valves(), default="servovalves",
                    help="servovalves: [Abry16] backstepping (default); on_off: [Zheng16] predictive; proportional: PID spring")
-    x.add_argument("--single-rod", action="store_true", help="a single-rod cylinder (spring controllers only)")
+    x.add_argument("--through-rod", action="store_true",
+                   help="a through-rod (symmetric) cylinder, as [Abry16]'s; the default is single-rod, the rod in chamber N")
+    # the default since the [Abry16] law took single-rod cylinders; accepted so that old scripts run
+    x.add_argument("--single-rod", action="store_true", help=argparse.SUPPRESS)
     x.add_argument("file", help="the bench file to write")
     b.set_defaults(func=_bench)
     i = sub.add_parser("identify", help="fit a bench to a recorded log (CSV or MCAP), or write the excitation plan that makes one",

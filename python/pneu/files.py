@@ -159,15 +159,16 @@ class Bench(_Document):
 
     @classmethod
     def new(cls, *, bore_m: float, rod_m: float, stroke_m: float, mass_kg: float, supply_pa: float,
-            valve: str = "servovalves", single_rod: bool = False, name: str = "") -> "Bench":
+            valve: str = "servovalves", through_rod: bool = False, name: str = "") -> "Bench":
         """A complete bench for a cylinder from its data-sheet numbers (``pneu bench new``),
-        SI units, supply in Pa absolute. Its default tuning comes from its own design map:
+        SI units, supply in Pa absolute. The cylinder is single-rod (the rod in chamber N, as
+        ISO 15552 and ISO 6432 cylinders are) unless ``through_rod``. Its default tuning comes from its own design map:
         ``Kcl`` a factor >= 2 below the lowest stability boundary, ``Bcl`` the (43) minimum,
         verified by a 12 s probe, and a ``Kpneu`` reference reachable over the whole stroke.
         How it was found is in ``commissioning`` (a dict: the boundaries, the margin, the
         verification's verdict and ``dKcl``) and ``commissioning_text``; ``new_text`` is the
         TOML with that as comments (what ``pneu bench new`` writes)."""
-        text, words, found = _pneu.bench_new(bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve, single_rod, name)
+        text, words, found = _pneu.bench_new(bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve, through_rod, name)
         b = cls.from_toml(text)
         object.__setattr__(b, "commissioning", json.loads(found))
         object.__setattr__(b, "commissioning_text", words)

@@ -315,7 +315,7 @@ fn bench_check(json: &str) -> PyResult<(String, String)> {
 /// map (`pneu_sim::design::commission`): `(toml_with_comments, commissioning_text,
 /// commissioning_json)`.
 #[pyfunction]
-#[pyo3(signature = (bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve = "servovalves", single_rod = false, name = ""))]
+#[pyo3(signature = (bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve = "servovalves", through_rod = false, name = ""))]
 #[allow(clippy::too_many_arguments)]
 fn bench_new(
     py: Python<'_>,
@@ -325,12 +325,12 @@ fn bench_new(
     mass_kg: f64,
     supply_pa: f64,
     valve: &str,
-    single_rod: bool,
+    through_rod: bool,
     name: &str,
 ) -> PyResult<(String, String, String)> {
     let valve = ValveChoice::named(valve).map_err(error::sim)?;
     let mut b =
-        NewBench { bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve, single_rod }.bench().map_err(error::sim)?;
+        NewBench { bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve, through_rod }.bench().map_err(error::sim)?;
     b.name = name.to_string();
     let c = py.detach(|| commission(&mut b, None)).map_err(error::sim)?;
     Ok((commented_toml(&b, &c), c.render(), to_json(&c)?))

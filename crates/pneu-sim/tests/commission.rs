@@ -21,7 +21,7 @@ fn new_bench(bore: f64, rod: f64, stroke: f64, mass: f64, supply: f64) -> Bench 
         mass_kg: mass,
         supply_pa: supply,
         valve: ValveChoice::Servovalves,
-        single_rod: false,
+        through_rod: true,
     }
     .bench()
     .unwrap()

@@ -159,7 +159,7 @@ fn a_full_stroke_move_with_no_reachable_constant_kpneu_says_so() {
         mass_kg: 8.0,
         supply_pa: 6e5,
         valve: pneu_sim::bench::new::ValveChoice::Servovalves,
-        single_rod: false,
+        through_rod: true,
     };
     let b = nb.bench().unwrap();
     let g = b.cylinder.geometry().unwrap();
@@ -276,7 +276,7 @@ fn a_plant_step_beyond_rk4_stability_is_refused_and_bench_new_picks_a_stable_one
         mass_kg: 8.0,
         supply_pa: 6e5,
         valve: pneu_sim::bench::new::ValveChoice::Servovalves,
-        single_rod: false,
+        through_rod: true,
     };
     // bench new asks for "auto": the step is chosen again whenever the bench changes
     let mut b = nb.bench().unwrap();

@@ -58,9 +58,9 @@ pub struct NewBench {
     pub supply_pa: f64,
     /// The valves (and so the controller).
     pub valve: ValveChoice,
-    /// A single-rod cylinder (the rod in chamber N) rather than a through-rod one. The
-    /// \[Abry16\] law models a symmetric cylinder, so servovalve benches need `false`.
-    pub single_rod: bool,
+    /// A through-rod (symmetric) cylinder, as \[Abry16\]'s, rather than the single-rod one
+    /// (the rod in chamber N) that ISO 15552 and ISO 6432 cylinders are and `false` gives.
+    pub through_rod: bool,
 }
 
 impl NewBench {
@@ -116,7 +116,7 @@ impl NewBench {
             cylinder: CylinderSpec {
                 bore_m: Some(self.bore_m),
                 rod_m: Some(self.rod_m),
-                through_rod: !self.single_rod,
+                through_rod: self.through_rod,
                 area_p_m2: None,
                 area_n_m2: None,
                 stroke_m: self.stroke_m,

@@ -148,6 +148,13 @@ pub fn commission(bench: &mut Bench, threads: Option<usize>) -> Result<Commissio
     // stroke: a softer loop is pushed into its end stop, which says nothing of stability
     let floor = 4.0 * probe_force_n / g.half_stroke_m;
     let (lo, mut hi) = (w(GRID_HZ.0).max(floor), w(GRID_HZ.1).max(2.0 * floor));
+    // the linear readings settle the loop at the bench's own tuning before they look for its
+    // rest point at each Kcl; the tuning a new bench starts from may limit-cycle on this
+    // cylinder (it is what commissioning replaces), so settle at the grid's softest point
+    if let ControllerSpec::Backstepping(s) = &mut bench.controller {
+        s.kcl_n_per_m = lo;
+        s.bcl_n_s_per_m = None;
+    }
     let n = 25;
     let map_over = |lo: f64, hi: f64| {
         let opt = MapOptions {
@@ -209,7 +216,7 @@ pub fn commission(bench: &mut Bench, threads: Option<usize>) -> Result<Commissio
         }
     }
     if candidates.is_empty() {
-        // nothing passes: the lowest settled point, else the controller's own default
+        // nothing passes: the lowest settled point, else the grid's softest
         let settled = map.points.iter().find(|p| p.verdict == Verdict::Settled).map(|p| p.kcl_n_per_m);
         c.kcl_n_per_m = settled.unwrap_or(match &bench.controller {
             ControllerSpec::Backstepping(s) => s.kcl_n_per_m,

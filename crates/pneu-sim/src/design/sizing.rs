@@ -222,7 +222,7 @@ pub fn candidate_bench(spec: &Spec, cyl: &CylinderEntry, stroke_m: f64, valve: &
         mass_kg: spec.mass_kg,
         supply_pa: spec.supply_pa,
         valve: ValveChoice::Servovalves,
-        single_rod: false,
+        through_rod: false,
     }
     .bench()?;
     b.name = format!("size_{:.0}mm_{}", 1e3 * cyl.bore_m, valve.name.split_whitespace().nth(1).unwrap_or("valve"));
