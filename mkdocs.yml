@@ -16,6 +16,7 @@ nav:
   - Your actuator, step by step: workflow.md
   - Model reference:
       - "[Abry16] servo-pneumatic position and stiffness control": model/abry16.md
+      - "[Abry16] on a single-rod cylinder": model/single_rod.md
       - "[Zheng16] variable-stiffness spring": model/zheng16.md
       - The simulated bench: model/simulator.md
       - Beyond the papers: model/beyond.md

@@ -57,26 +57,32 @@ def render(name: str, s: dict[str, Any]) -> str:
     if name == "abry16_test1":
         pva_run = _run(s, "pva")
         pva = pva_run["stiffness"] or [{} for _ in rows]
+        rod = _run(s, "single_rod")["stiffness"] or [{} for _ in rows]
         return _table(
-            "[Abry16] Table III - test 1: Fext = 500 N, Kcl stepped in real time, Bcl minimal (last column: the PVA baseline's Kclm)",
-            ["Kcl [N/m]", "Kclm [N/m]", "paper dKcl [%]", "ours dKcl [%]", "diff [pt]", "PVA Kclm [N/m]"],
+            "[Abry16] Table III - test 1: Fext = 500 N, Kcl stepped in real time, Bcl minimal (last columns: the PVA "
+            "baseline's Kclm; the law on a single-rod cylinder)",
+            ["Kcl [N/m]", "Kclm [N/m]", "paper dKcl [%]", "ours dKcl [%]", "diff [pt]", "PVA Kclm [N/m]",
+             "single-rod dKcl [%]"],
             [[_f(r["kcl_n_per_m"], "{:.3g}"), _f(r["kclm_n_per_m"], "{:.4g}"), _f(r["paper_dkcl_pct"]),
-              _f(r["dkcl_pct"]), _f(r["dkcl_pct"] - r["paper_dkcl_pct"]), _f(p.get("kclm_n_per_m"), "{:.3g}")]
-             for r, p in zip(rows, pva)],
+              _f(r["dkcl_pct"]), _f(r["dkcl_pct"] - r["paper_dkcl_pct"]), _f(p.get("kclm_n_per_m"), "{:.3g}"),
+              _f(d.get("dkcl_pct"))]
+             for r, p, d in zip(rows, pva, rod)],
         ) + "\n\n" + _versus("test 1 (25 s)", main, pva_run, _run(s, "single_valve"))
     if name == "abry16_test2":
         obs = _run(s, "observer")["stiffness"] or [{} for _ in rows]
         siso = _run(s, "single_valve")["stiffness"] or [{} for _ in rows]
+        rod = _run(s, "single_rod")["stiffness"] or [{} for _ in rows]
         below = _f(paper.get("z3_peak_pct_of_fext_below"), "< {:.0f}")
         return _table(
             "[Abry16] Table IV - test 2: Kcl = 5e5 N/m, force steps (last columns: with the Fext observer; "
-            "on one 5/3 valve)",
+            "on one 5/3 valve; on a single-rod cylinder)",
             ["Fext [N]", "paper dKcl [%]", "ours dKcl [%]", "diff [pt]", "paper |z3| [% Fext]", "ours |z3| [% Fext]",
-             "observer |z3| [% Fext]", "5/3 dKcl [%]", "5/3 |z3| [% Fext]"],
+             "observer |z3| [% Fext]", "5/3 dKcl [%]", "5/3 |z3| [% Fext]", "single-rod dKcl [%]"],
             [[_f(r["fext_n"], "{:.0f}"), _f(r["paper_dkcl_pct"]), _f(r["dkcl_pct"]),
               _f(r["dkcl_pct"] - r["paper_dkcl_pct"]), below, _pct(r["z3_peak_pct_of_fext"]),
-              _pct(o.get("z3_peak_pct_of_fext")), _f(v.get("dkcl_pct")), _pct(v.get("z3_peak_pct_of_fext"))]
-             for r, o, v in zip(rows, obs, siso)],
+              _pct(o.get("z3_peak_pct_of_fext")), _f(v.get("dkcl_pct")), _pct(v.get("z3_peak_pct_of_fext")),
+              _f(d.get("dkcl_pct"))]
+             for r, o, v, d in zip(rows, obs, siso, rod)],
         )
     if name == "abry16_test3":
         return _table(
@@ -110,6 +116,8 @@ def render(name: str, s: dict[str, Any]) -> str:
     if name == "abry16_test6":
         siso_run = _run(s, "single_valve")
         siso = siso_run["stiffness"]
+        rod_run = _run(s, "single_rod")
+        rod = rod_run["stiffness"]
 
         def at3(r: list[dict[str, Any]]) -> str:
             return " / ".join(_f(r[i]["dkcl_pct"]) for i in (0, len(r) // 2, -1)) if r else "-"
@@ -118,14 +126,15 @@ def render(name: str, s: dict[str, Any]) -> str:
             return _pct(max(x["z3_peak_pct_of_fext"] for x in r)) if r else "-"
 
         return _table(
-            f"[Abry16] Fig. 16 - test 6: {len(rows)} Kcl from 3e4 to 3e6 N/m, Bcl minimal (last column: the law on one "
-            "5/3 valve)",
-            ["quantity", "paper", "ours", "one 5/3 valve"],
+            f"[Abry16] Fig. 16 - test 6: {len(rows)} Kcl from 3e4 to 3e6 N/m, Bcl minimal (last columns: the law on one "
+            "5/3 valve; on a single-rod cylinder)",
+            ["quantity", "paper", "ours", "one 5/3 valve", "single-rod cylinder"],
             [["max |dKcl| [%]", _f(paper.get("max_abs_dkcl_pct_below"), "< {:g}"), _f(main["max_abs_dkcl_pct"]),
-              _f(siso_run.get("max_abs_dkcl_pct"))],
-             ["dKcl at 3e4 / 3e5 / 3e6 [%]", "-", at3(rows), at3(siso)],
-             ["largest |z3| [% Fext]", "-", z3(rows), z3(siso)],
-             ["runs settled / settling / limit cycle / diverged", "-", _verdicts(rows), _verdicts(siso) if siso else "-"]],
+              _f(siso_run.get("max_abs_dkcl_pct")), _f(rod_run.get("max_abs_dkcl_pct"))],
+             ["dKcl at 3e4 / 3e5 / 3e6 [%]", "-", at3(rows), at3(siso), at3(rod)],
+             ["largest |z3| [% Fext]", "-", z3(rows), z3(siso), z3(rod)],
+             ["runs settled / settling / limit cycle / diverged", "-", _verdicts(rows), _verdicts(siso) if siso else "-",
+              _verdicts(rod) if rod else "-"]],
         )
     if name in ("zheng16_exp1", "zheng16_exp2"):
         keys = ("", "paper_horizon", "energy_balance", "isothermal_plant")

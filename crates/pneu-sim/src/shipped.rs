@@ -16,6 +16,7 @@ pub const BENCHES: &[(&str, &str)] = files!("benches":
     "abry16_realistic_with_observer",
     "abry16_pva",
     "abry16_single_valve",
+    "abry16_single_rod",
     "abry16_ideal",
     "zheng16_onoff",
     "zheng16_onoff_paper",
