@@ -138,3 +138,26 @@ def test_flow_table_takes_flat_or_grid_flows_and_names_a_wrong_shape():
         pneu.FlowTable(p, u, grid[:, :-1])
     with pytest.raises(ValueError, match="flows_kg_s has length 272, expected 273"):
         pneu.FlowTable(p, u, q[:-1])
+
+
+def test_bench_and_scenario_fields_are_checked_at_assignment():
+    # a misspelled field or a wrongly typed value is refused when it is set, naming the field
+    # and the fields that exist; the document keeps its value
+    b = pneu.Bench.load("abry16_realistic")
+    with pytest.raises(AttributeError, match=r"bench field cylinder.bore_mm: unknown field `bore_mm`, expected one of `bore_m`"):
+        b.cylinder.bore_mm = 40
+    assert "bore_mm" not in b.cylinder.to_dict()
+    with pytest.raises(TypeError, match=r'bench field cylinder.moving_mass_kg: invalid type: string "12", expected f64'):
+        b.cylinder.moving_mass_kg = "12"
+    assert b.cylinder.moving_mass_kg == 125.0
+    b.cylinder.moving_mass_kg = 80.0  # a good value is taken
+    assert b.check()["controller_model"]["mass_kg"] == 80.0
+    # a number in the wrong unit parses; it is refused when the bench is checked, naming the
+    # field the user wrote and the SI value it probably meant
+    b.cylinder.stroke_m = 50.0
+    with pytest.raises(ValueError, match=r"stroke_m = 50 m is beyond any cylinder's \(at most 10 m\): did you mean 50 mm = 0.05 m\?"):
+        b.check()
+    sc = pneu.Scenario.load("abry16_test1")
+    with pytest.raises(TypeError, match="scenario field duration_s: invalid type"):
+        sc.duration_s = "long"
+    assert sc.duration_s == 25.0

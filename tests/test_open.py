@@ -102,10 +102,11 @@ def test_benches_and_scenarios_are_editable_objects(tmp_path):
     sc.save(tmp_path / "s.toml")
     r = pneu.simulate(tmp_path / "s.toml", again)
     assert len(r) == 1000
-    # a misspelled field is refused when the object is written out, naming it
-    b.cylinder.moving_mas_kg = 3.0
-    with pytest.raises(ValueError, match="moving_mas_kg"):
-        b.to_toml()
+    # a misspelled field is refused when it is set, naming it (issue 31: it used to be
+    # refused only when the object was written out)
+    with pytest.raises(AttributeError, match="moving_mas_kg"):
+        b.cylinder.moving_mas_kg = 3.0
+    b.to_toml()
     with pytest.raises(AttributeError, match="bore_mm"):
         _ = b.cylinder.bore_mm
 

@@ -224,6 +224,9 @@ def tune_bench(bench_json: str, kcl: list[float], force_n: float, overshoot_pct:
 def bench_check(json: str) -> tuple[str, str]:
     """Validate a bench (JSON): ``(summary_json, summary_text)`` with areas, volumes, force capacity, Kpneu range."""
 
+def document_field_error(kind: str, json: str) -> tuple[str, str] | None:
+    """The field of a bench or scenario document (JSON) that does not parse: ``(path, message)``."""
+
 def bench_new(
     bore_m: float,
     rod_m: float,

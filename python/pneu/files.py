@@ -1,7 +1,8 @@
 """Benches and scenarios as editable objects: ``Bench.load(path)``, ``Scenario.load(path)``,
 ``.to_toml()``, ``.save(path)``. The document is the TOML file's content as nested sections
-with attribute access (``b.cylinder.bore_m = 0.05``); pneu-sim parses and validates it (unknown
-fields are refused, naming the field) whenever it is written out or run. SI units, absolute Pa.
+with attribute access (``b.cylinder.bore_m = 0.05``). A field that does not exist or a value of
+the wrong type is refused when it is set, naming the field; pneu-sim validates the values
+whenever the document is checked, written out or run. SI units, absolute Pa.
 """
 
 from __future__ import annotations
@@ -54,20 +55,43 @@ def as_path(source: Any, suffix: str = "") -> Iterator[str]:
 
 
 class Section:
-    """A table of a bench or scenario document: attribute and item access to its fields."""
+    """A table of a bench or scenario document: attribute and item access to its fields. A
+    field set to a name the document does not have, or to a value of the wrong type, is
+    refused at once, naming the field and the fields that exist (``AttributeError``,
+    ``TypeError``); a value out of its range is refused when the document is checked, saved or
+    run (``ValueError``)."""
 
-    def __init__(self, data: dict[str, Any]) -> None:
+    # defaults for a document restored by pickle (``__setstate__`` sets only the data)
+    _root: "_Document | None" = None
+    _path: tuple[str, ...] = ()
+
+    def __init__(self, data: dict[str, Any], root: "_Document | None" = None, path: tuple[str, ...] = ()) -> None:
         object.__setattr__(self, "_data", data)
+        object.__setattr__(self, "_root", root)
+        object.__setattr__(self, "_path", path)
 
     def __getattr__(self, name: str) -> Any:
         try:
             v = self._data[name]
         except KeyError:
             raise AttributeError(f"no field {name!r}; fields: {sorted(self._data)}") from None
-        return Section(v) if isinstance(v, dict) else v
+        return Section(v, self._document(), self._path + (name,)) if isinstance(v, dict) else v
+
+    def _document(self) -> "_Document | None":
+        """The bench or scenario this section belongs to (``None`` for a detached one)."""
+        return self if isinstance(self, _Document) else self._root
 
     def __setattr__(self, name: str, value: Any) -> None:
+        had, old = name in self._data, self._data.get(name)
         self._data[name] = value._data if isinstance(value, Section) else value
+        doc = self._document()
+        error = doc._field_error(self._path + (name,)) if doc is not None else None
+        if error is not None:
+            if had:
+                self._data[name] = old
+            else:
+                del self._data[name]
+            raise error
 
     def __getitem__(self, name: str) -> Any:
         return self.__getattr__(name)
@@ -92,6 +116,23 @@ def _is_path(s: PathLike) -> bool:
 
 class _Document(Section):
     _kind = ""
+
+    def _field_error(self, path: tuple[str, ...]) -> Exception | None:
+        """The error of the field at ``path`` (or inside it) if the document no longer parses
+        there: the misspelled name or the wrong type, in the user's terms."""
+        found = _pneu.document_field_error(self._kind, self._json())
+        if found is None:
+            return None
+        at, message = found
+        dotted = ".".join(path)
+        if not (at == dotted or at.startswith(dotted + ".") or at.startswith(dotted + "[")):
+            return None  # wrong elsewhere already: reported when the document is checked
+        text = f"{self._kind} field {at}: {message}"
+        if message.startswith("unknown field"):
+            return AttributeError(text)
+        if message.startswith("invalid type"):
+            return TypeError(text)
+        return ValueError(text)
     #: the Rust parser of the document kind (JSON -> handle)
     _parse: Callable[[str], Any]
 
@@ -143,6 +184,8 @@ class _Document(Section):
 
 class Bench(_Document):
     """A bench: one actuator, its supply, valves, load, sensors and controller."""
+
+    _kind = "bench"
 
     @classmethod
     def load(cls, name_or_path: Union[PathLike, Any]) -> "Bench":
@@ -200,6 +243,8 @@ class Bench(_Document):
 
 class Scenario(_Document):
     """A scenario: the experiment run on a bench."""
+
+    _kind = "scenario"
 
     @classmethod
     def load(cls, name_or_path: Union[PathLike, Any]) -> "Scenario":

@@ -40,6 +40,14 @@ fn accessors_return_the_parameters_they_name() {
     let b = c.bounds();
     assert_eq!(b.max_pressure_pa, 2.0 * p.cylinder.supply_pressure_pa);
     assert_eq!((b.half_stroke_m, b.max_velocity_m_s), (p.cylinder.half_stroke_m, 5.0));
+    // the floor: a hundredth of the exhaust pressure, 1 kPa; 3 bar given as 3 is a fault
+    assert_eq!(b.min_pressure_pa, 0.01 * p.cylinder.exhaust_pressure_pa);
+    let mut c = c;
+    let bar =
+        pneu_core::control::Measurement { position_m: 0.0, velocity_m_s: 0.0, pressure_p_pa: 3.0, pressure_n_pa: 3.0 };
+    let out = c.step(&bar, &pneu_core::control::Reference { stiffness_n_per_m: 3e5, ..Default::default() });
+    assert_eq!(out.fault, pneu_core::control::Fault::PRESSURE_OUT_OF_RANGE);
+    assert_eq!((out.flows.qm_p_kg_s, out.flows.qm_n_kg_s), (0.0, 0.0));
 }
 
 #[test]

@@ -186,6 +186,19 @@ impl PyParsedScenario {
     }
 }
 
+/// The field of a bench or scenario document (`kind`: `bench` or `scenario`) that does not
+/// parse, as `(dotted path, message)`, or `None` when the document parses (its values are
+/// checked later, when it is built).
+#[pyfunction]
+fn document_field_error(kind: &str, json: &str) -> PyResult<Option<(String, String)>> {
+    use pneu_sim::files::parse_json_at;
+    Ok(match kind {
+        "bench" => parse_json_at::<Bench>(json).err(),
+        "scenario" => parse_json_at::<Scenario>(json).err(),
+        _ => return Err(error::invalid(format!("document kind {kind:?}: give bench or scenario"))),
+    })
+}
+
 /// The valve choices of `pneu bench new --valve`.
 #[pyfunction]
 fn bench_new_valves() -> Vec<&'static str> {
@@ -199,7 +212,7 @@ fn bench_counts() -> (usize, usize) {
 }
 
 fn scenario_of(json: &str) -> PyResult<Scenario> {
-    serde_json::from_str(json).map_err(|e| error::invalid(format!("scenario: {e}")))
+    Scenario::from_json(json).map_err(error::sim)
 }
 
 /// The unit a signal name's suffix declares (`position_m` -> `m`), or `""`.
@@ -543,6 +556,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyParsedScenario>()?;
     m.add_function(wrap_pyfunction!(bench_counts, m)?)?;
     m.add_function(wrap_pyfunction!(bench_new_valves, m)?)?;
+    m.add_function(wrap_pyfunction!(document_field_error, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_names, m)?)?;
     m.add_function(wrap_pyfunction!(unit_of, m)?)?;
     m.add_function(wrap_pyfunction!(bench_names, m)?)?;

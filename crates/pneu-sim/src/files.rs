@@ -23,6 +23,29 @@ pub(crate) fn to_toml_text<T: Serialize>(v: &T) -> String {
     toml::to_string_pretty(v).unwrap_or_else(|e| format!("# serialisation failed: {e}\n"))
 }
 
+/// Parses a document given as JSON (what the Python objects hold) into `T`, or says which
+/// field is wrong: `(path, message)`, the path dotted (`cylinder.bore_mm`, `force[1].time_s`;
+/// `.` for the whole document).
+pub fn parse_json_at<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, (String, String)> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let inner = e.inner().to_string();
+        // serde_json ends its message with the position in the (one-line) text: not the user's
+        let message = inner.rsplit_once(" at line ").map_or(inner.as_str(), |(m, _)| m).to_string();
+        (e.path().to_string(), message)
+    })
+}
+
+/// [`parse_json_at`] with the error as a [`SimError`] labelled `what`
+/// (`bench: cylinder.bore_mm: unknown field ...`).
+pub(crate) fn parse_json<T: serde::de::DeserializeOwned>(text: &str, what: &str) -> Result<T, SimError> {
+    parse_json_at(text).map_err(|(path, message)| SimError::Parse {
+        path: what.into(),
+        line: None,
+        message: if path == "." { message } else { format!("{path}: {message}") },
+    })
+}
+
 /// Parses TOML text into `T`, with the line of the error.
 pub(crate) fn parse<T: serde::de::DeserializeOwned>(text: &str, path: &Path) -> Result<T, SimError> {
     toml::from_str::<T>(text).map_err(|e| {

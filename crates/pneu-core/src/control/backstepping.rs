@@ -338,16 +338,13 @@ impl<T: Real> Backstepping<T> {
         self.observer.as_ref()
     }
 
-    /// The plausibility bounds of a measurement: the model's stroke, twice its supply
-    /// pressure, `max_velocity_m_s`.
+    /// The plausibility bounds of a measurement ([`MeasurementBounds::of`]): the model's
+    /// stroke, pressures from a hundredth of its exhaust to twice its supply,
+    /// `max_velocity_m_s`.
     #[inline]
     pub fn bounds(&self) -> MeasurementBounds<T> {
         let p = self.cyl.params();
-        MeasurementBounds {
-            half_stroke_m: p.half_stroke_m,
-            max_pressure_pa: T::TWO * p.supply_pressure_pa,
-            max_velocity_m_s: self.vmax,
-        }
+        MeasurementBounds::of(p.half_stroke_m, p.supply_pressure_pa, p.exhaust_pressure_pa, self.vmax)
     }
 
     /// Checks a measurement (see [`MeasurementBounds::check`]) and a reference (finite, `yd`

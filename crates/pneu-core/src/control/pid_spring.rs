@@ -93,11 +93,12 @@ pub struct PidSpring<T> {
 impl<T: Real> PidSpring<T> {
     /// Validates the spring, the PID, `B >= 0` and the voltage map.
     pub fn new(p: PidSpringParams<T>) -> Result<Self, ParamError> {
-        let bounds = MeasurementBounds {
-            half_stroke_m: p.spring.stroke_m * T::HALF,
-            max_pressure_pa: T::TWO * p.spring.supply_pressure_pa,
-            max_velocity_m_s: positive("max_velocity_m_s", p.max_velocity_m_s)?,
-        };
+        let bounds = MeasurementBounds::of(
+            p.spring.stroke_m * T::HALF,
+            p.spring.supply_pressure_pa,
+            p.spring.atmospheric_pressure_pa,
+            positive("max_velocity_m_s", p.max_velocity_m_s)?,
+        );
         Ok(PidSpring {
             bounds,
             spring: Spring::new(p.spring)?,

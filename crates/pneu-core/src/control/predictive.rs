@@ -350,11 +350,13 @@ impl<T: Real> PredictiveController<T> {
     }
 
     fn check(&self, m: &Measurement<T>) -> Fault {
-        MeasurementBounds {
-            half_stroke_m: self.p.spring.stroke_m * T::HALF,
-            max_pressure_pa: T::TWO * self.p.spring.supply_pressure_pa,
-            max_velocity_m_s: self.p.max_velocity_m_s,
-        }
+        let s = &self.p.spring;
+        MeasurementBounds::of(
+            s.stroke_m * T::HALF,
+            s.supply_pressure_pa,
+            s.atmospheric_pressure_pa,
+            self.p.max_velocity_m_s,
+        )
         .check(m)
     }
 

@@ -170,11 +170,7 @@ impl<T: Real, S: AsRef<[T]>> Pva<T, S> {
 
     fn bounds(&self) -> MeasurementBounds<T> {
         let c = self.cyl.params();
-        MeasurementBounds {
-            half_stroke_m: c.half_stroke_m,
-            max_pressure_pa: T::TWO * c.supply_pressure_pa,
-            max_velocity_m_s: self.p.max_velocity_m_s,
-        }
+        MeasurementBounds::of(c.half_stroke_m, c.supply_pressure_pa, c.exhaust_pressure_pa, self.p.max_velocity_m_s)
     }
 }
 

@@ -231,23 +231,43 @@ pub struct Control<T> {
 pub struct MeasurementBounds<T> {
     /// Half stroke `ymax` (m): `|y| >= ymax` is out of range.
     pub half_stroke_m: T,
-    /// Largest plausible pressure (Pa absolute), typically twice the supply: `p <= 0` or
-    /// `p > max` is out of range.
+    /// Smallest plausible pressure (Pa absolute), typically a hundredth of the exhaust
+    /// (atmospheric) pressure, 1 kPa: `p < min` is out of range. A chamber expanding against a
+    /// closed valve can fall below the atmosphere, but not to a near vacuum; a pressure given in
+    /// bar, MPa, kPa or psi where Pa is asked (3 for 3e5) falls far below it.
+    pub min_pressure_pa: T,
+    /// Largest plausible pressure (Pa absolute), typically twice the supply: `p > max` is out
+    /// of range.
     pub max_pressure_pa: T,
     /// Largest plausible velocity magnitude (m/s).
     pub max_velocity_m_s: T,
 }
 
 impl<T: Real> MeasurementBounds<T> {
-    /// The faults of measurement `m`: non-finite values, pressures outside `(0, max]`, a
-    /// position at or beyond the stroke, a velocity above its bound.
+    /// The bounds every controller of pneu uses: `|y| < ymax` (m), pressures from a hundredth of
+    /// `exhaust_pa` to twice `supply_pa` (Pa absolute), `|v| <= max_velocity_m_s` (m/s).
+    #[inline]
+    pub fn of(half_stroke_m: T, supply_pa: T, exhaust_pa: T, max_velocity_m_s: T) -> Self {
+        MeasurementBounds {
+            half_stroke_m,
+            min_pressure_pa: exhaust_pa * T::from_f64(0.01),
+            max_pressure_pa: T::TWO * supply_pa,
+            max_velocity_m_s,
+        }
+    }
+
+    /// The faults of measurement `m`: non-finite values, pressures outside `[min, max]` (and
+    /// never `<= 0`), a position at or beyond the stroke, a velocity above its bound.
     ///
     /// ```
     /// use pneu_core::control::{Fault, Measurement, MeasurementBounds};
-    /// let b = MeasurementBounds { half_stroke_m: 0.025, max_pressure_pa: 14e5, max_velocity_m_s: 5.0 };
+    /// let b = MeasurementBounds::of(0.025, 7e5, 1e5, 5.0);
     /// let m = Measurement { position_m: 0.03, velocity_m_s: 0.0, pressure_p_pa: 4e5, pressure_n_pa: f64::NAN };
     /// let f = b.check(&m);
     /// assert!(f.contains(Fault::POSITION_OUT_OF_RANGE) && f.contains(Fault::NON_FINITE_MEASUREMENT));
+    /// // 4 bar given as 4: below the 1 kPa floor
+    /// let bar = Measurement { position_m: 0.0, velocity_m_s: 0.0, pressure_p_pa: 4.0, pressure_n_pa: 4e5 };
+    /// assert_eq!(b.check(&bar), Fault::PRESSURE_OUT_OF_RANGE);
     /// ```
     pub fn check(&self, m: &Measurement<T>) -> Fault {
         let mut f = Fault::NONE;
@@ -255,7 +275,7 @@ impl<T: Real> MeasurementBounds<T> {
         if !vals.iter().all(|x| x.is_finite()) {
             f |= Fault::NON_FINITE_MEASUREMENT;
         }
-        let bad_p = |x: T| x.is_finite() && !(x > T::ZERO && x <= self.max_pressure_pa);
+        let bad_p = |x: T| x.is_finite() && !(x > T::ZERO && x >= self.min_pressure_pa && x <= self.max_pressure_pa);
         if bad_p(m.pressure_p_pa) || bad_p(m.pressure_n_pa) {
             f |= Fault::PRESSURE_OUT_OF_RANGE;
         }

@@ -94,14 +94,27 @@ fn mismatch(m: &str) -> SimError {
     SimError::Mismatch(format!("[cylinder]: {m}"))
 }
 
+/// `v` (m, or m² when `square`) checked against the largest a cylinder has, `max`: beyond it,
+/// an error naming the field that says which unit the number was probably given in.
+fn plausible(field: &str, v: f64, max: f64, square: bool) -> Result<f64, SimError> {
+    if v <= max {
+        return Ok(v);
+    }
+    let (unit, scale, mm) = if square { ("m²", 1e6, "mm²") } else { ("m", 1e3, "mm") };
+    let hint =
+        if v / scale <= max { format!(": did you mean {v} {mm} = {} {unit}?", v / scale) } else { String::new() };
+    Err(mismatch(&format!("{field} = {v} {unit} is beyond any cylinder's (at most {max} {unit}){hint}")))
+}
+
 impl CylinderSpec {
     /// Derives the areas and volumes, refusing an ambiguous or incomplete description.
     pub fn geometry(&self) -> Result<Geometry, SimError> {
         let (ap, an) = match (self.bore_m, self.area_p_m2, self.area_n_m2) {
             (Some(d), None, None) => {
-                let d = positive("bore_m", d)?;
+                let d = plausible("bore_m", positive("bore_m", d)?, 1.0, false)?;
                 let r = self.rod_m.unwrap_or(0.0);
                 pneu_core::check::non_negative("rod_m", r).map_err(crate::error::within("cylinder"))?;
+                let r = plausible("rod_m", r, 1.0, false)?;
                 if r >= d {
                     return Err(mismatch(&format!("rod_m = {r} must be smaller than bore_m = {d}")));
                 }
@@ -113,11 +126,12 @@ impl CylinderSpec {
                 if self.rod_m.is_some() || self.through_rod {
                     return Err(mismatch("give the rod with bore_m, not with effective areas"));
                 }
-                (positive("area_p_m2", a)?, positive("area_n_m2", b)?)
+                let a = plausible("area_p_m2", positive("area_p_m2", a)?, 1.0, true)?;
+                (a, plausible("area_n_m2", positive("area_n_m2", b)?, 1.0, true)?)
             }
             _ => return Err(mismatch("give either bore_m (and rod_m) or both area_p_m2 and area_n_m2")),
         };
-        let half = positive("stroke_m", self.stroke_m)? / 2.0;
+        let half = plausible("stroke_m", positive("stroke_m", self.stroke_m)?, 10.0, false)? / 2.0;
         let dead = |vol: Option<f64>, len: Option<f64>, area: f64, side: &str| -> Result<(f64, f64), SimError> {
             match (vol, len) {
                 (Some(v), None) => {
@@ -203,6 +217,24 @@ mod tests {
             leak_p_to_atmosphere_m2: 0.0,
             leak_n_to_atmosphere_m2: 0.0,
         }
+    }
+
+    #[test]
+    fn a_length_in_millimetres_is_named_with_its_si_value() {
+        let e = CylinderSpec { bore_m: Some(40.0), ..spec() }.geometry().unwrap_err().to_string();
+        assert!(
+            e.contains("bore_m = 40 m is beyond any cylinder's (at most 1 m): did you mean 40 mm = 0.04 m?"),
+            "{e}"
+        );
+        let e = CylinderSpec { stroke_m: 200.0, ..spec() }.geometry().unwrap_err().to_string();
+        assert!(e.contains("stroke_m = 200 m") && e.contains("did you mean 200 mm = 0.2 m?"), "{e}");
+        let areas =
+            CylinderSpec { bore_m: None, rod_m: None, area_p_m2: Some(1963.5), area_n_m2: Some(1.6e-3), ..spec() };
+        let e = areas.geometry().unwrap_err().to_string();
+        assert!(e.contains("area_p_m2 = 1963.5 m²") && e.contains("did you mean 1963.5 mm² = 0.0019635 m²?"), "{e}");
+        // no hint when no unit makes the number a cylinder's
+        let e = CylinderSpec { bore_m: Some(4e6), ..spec() }.geometry().unwrap_err().to_string();
+        assert!(e.ends_with("(at most 1 m)"), "{e}");
     }
 
     #[test]

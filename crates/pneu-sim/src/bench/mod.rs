@@ -388,11 +388,7 @@ impl Bench {
     /// A bench from its JSON form (as the Python package holds it), not yet validated.
     pub fn from_json(text: &str) -> Result<Self, SimError> {
         PARSES.fetch_add(1, Ordering::Relaxed);
-        serde_json::from_str(text).map_err(|e| SimError::Parse {
-            path: "bench".into(),
-            line: None,
-            message: e.to_string(),
-        })
+        crate::files::parse_json(text, "bench")
     }
 
     /// Makes the files a bench names (a flow table's CSV) relative to `dir`, the bench file's

@@ -222,6 +222,12 @@ impl Scenario {
         self.spring.iter().take_while(|c| c.time_s <= t_s).last().copied()
     }
 
+    /// Parses a scenario from its JSON document (what `pneu.Scenario` holds); the error names
+    /// the field by its path.
+    pub fn from_json(text: &str) -> Result<Self, SimError> {
+        crate::files::parse_json(text, "scenario")
+    }
+
     /// Parses a scenario from TOML text; `path` labels errors and anchors waveform files.
     pub fn from_toml(text: &str, path: &Path) -> Result<Self, SimError> {
         let mut sc: Scenario = crate::files::parse(text, path)?;
