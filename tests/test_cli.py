@@ -4,6 +4,8 @@ choices, errors that name them."""
 import subprocess
 import sys
 
+import pytest
+
 import pneu
 
 
@@ -58,3 +60,47 @@ def test_one_pneu_run_parses_and_builds_the_bench_once(tmp_path, monkeypatch, ca
     r = pneu.simulate("abry16_test5", b)
     assert _pneu.bench_counts() == (n[0] + 1, n[1] + 1)
     assert r.report.runs[0].bench.hash != pneu.simulate("abry16_test5", "abry16_realistic").report.runs[0].bench.hash
+
+
+def test_identify_help_lists_the_signals_and_units_as_the_readme_says():
+    signals, units = pneu._pneu.log_signals()
+    out = _pneu("identify", "--help").stdout
+    flat = " ".join(out.split())  # argparse wraps the help text
+    for s in signals:
+        assert s in flat, s
+    assert "bar_g" in flat and "psi" in flat
+
+
+def test_a_closed_pipe_ends_quietly():
+    # `pneu size ... | head -1`: the reader goes away before pneu writes; pneu stops without
+    # a traceback (exit 1, as Python's documentation advises for a broken pipe)
+    for args in (["tune", "--kcl", "5e5"],
+                 ["size", "--mass", "20", "--max-force", "800", "--kcl", "1e4..5e5", "--supply", "6e5", "--top", "3"]):
+        with subprocess.Popen([sys.executable, "-m", "pneu.cli", *args], stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True) as p:
+            assert p.stdout is not None and p.stderr is not None
+            p.stdout.close()
+            err = p.stderr.read()
+            code = p.wait()
+        assert code == 1, (args, err)
+        assert "Traceback" not in err and "BrokenPipe" not in err, (args, err)
+
+
+def test_size_lists_the_smallest_design_that_meets_first():
+    from pneu.sizing import size
+
+    spec = dict(mass_kg=125, max_force_n=1500, force_step_n=500, kcl_n_per_m=(1e5, 1.5e6), supply_pa=7e5)
+    r = size(**spec)
+    meets = [c["meets"] for c in r.candidates]
+    # the designs that meet first, then the rest; among them the bore rises, then the valve
+    # class; the rest nearest to meeting first
+    assert meets == sorted(meets, reverse=True) and 0 < sum(meets) < len(meets)
+    keys = [(c["bore_m"], c["valve_sonic_conductance_m3_s_pa"]) for c in r.meeting]
+    assert keys == sorted(keys)
+    rest = [c["margin"] for c in r.candidates if not c["meets"]]
+    assert rest == sorted(rest, reverse=True)
+    # by margin, the largest smallest margin first
+    m = [c["margin"] for c in r.sorted("margin").candidates]
+    assert m == sorted(m, reverse=True)
+    with pytest.raises(ValueError, match="give one of size, margin"):
+        r.sorted("price")

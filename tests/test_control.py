@@ -104,6 +104,32 @@ def test_parity_python_stepped_controller_reproduces_the_rust_runner():
         c2.step_many(z, z, z, z, z, z, z, z, z, np.zeros(3))
 
 
+@pytest.mark.parametrize("bench", ["abry16_realistic", "abry16_single_valve", "abry16_single_rod"])
+def test_bench_controller_gives_the_runs_commands_bit_for_bit(bench):
+    # the controller a bench describes (its characterised table, tuning, model and gains),
+    # stepped on a run's own measurements and references, gives that run's commands; the
+    # realistic bench's noisy sensors and 100 Hz spools included. Test 2 holds Kcl at the
+    # bench's 5e5 N/m, so no retuning is needed.
+    b = pneu.Bench.load(bench)
+    ctl = b.build_controller()
+    assert isinstance(ctl, pneu.Backstepping)
+    a = pneu.simulate("abry16_test2", b)
+    # test 2 holds y = 0: the reference's derivatives are 0, step_many's defaults
+    out = ctl.step_many(**{k: a[f"meas_{k}"] for k in ("position_m", "velocity_m_s", "pressure_p_pa", "pressure_n_pa")},
+                        ref_position_m=a["ref_position_m"], ref_stiffness_n_per_m=a["ref_stiffness_n_per_m"])
+    for name in ("qm_a_kg_s", "z3_n"):
+        assert np.array_equal(out[name], a[name]), name
+    if bench == "abry16_single_valve":
+        # one valve: its voltage is voltage_p_v of the controller, voltage_v of the run
+        assert np.array_equal(out["voltage_p_v"], a["voltage_v"])
+    else:
+        assert np.array_equal(out["voltage_p_v"], a["voltage_p_v"])
+        assert np.array_equal(out["voltage_n_v"], a["voltage_n_v"])
+    # a controller without a Python class says so
+    with pytest.raises(ValueError, match="pva has no Python class"):
+        pneu.Bench.load("abry16_pva").build_controller()
+
+
 def test_step_many_defaults_are_step_defaults():
     import inspect
 

@@ -154,6 +154,13 @@ def test_results_tables_are_what_pneu_reproduce_prints(tmp_path):
     assert r.returncode == 0, r.stderr
     tables = r.stdout[: r.stdout.rindex("\nwrote ")]
     assert tables == blocks[0][1].rstrip("\n") + "\n", "README tables differ from `pneu reproduce`; paste its output"
+    # the size of the logs the README states, against what this run wrote: within 10 %
+    written = sum(f.stat().st_size for f in (tmp_path / "out" / "mcap").iterdir()) / 1e6
+    pairs = re.findall(r"MCAP logs \((\d+) MB|writes (\d+) MB of logs", README)
+    stated = [float(a or b) for a, b in pairs]
+    assert len(stated) == 2, stated
+    for mb in stated:
+        assert abs(mb / written - 1) <= 0.10, f"the README states {mb} MB of logs; pneu reproduce wrote {written:.1f} MB"
 
 
 def test_quick_start_tune_block_is_what_pneu_tune_prints(tmp_path):

@@ -120,6 +120,8 @@ class BuiltBench:
     def __new__(cls, json: str) -> Self: ...
     def json(self) -> str: ...
     def to_toml(self) -> str: ...
+    def controller_parts(self) -> tuple[str, str, tuple[list[float], list[float], list[float], float] | None]:
+        """The controller this bench builds: ``(kind, params_json, table)``."""
 
 @final
 class ParsedScenario:
@@ -464,6 +466,9 @@ class ForceBalance:
     def residuals_many(
         self, paths: list[str], values: "numpy.typing.NDArray[numpy.float64]", threads: int
     ) -> "numpy.typing.NDArray[numpy.float64]": ...
+
+def log_signals() -> tuple[list[str], str]:
+    """The signals a log's columns may be mapped to, and the units they may be given in."""
 
 def fit_parameters(bench_json: str, groups: list[str]) -> str:
     """The fit groups' parameters on a bench, as JSON."""

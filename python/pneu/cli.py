@@ -12,6 +12,7 @@ from typing import Any, Sequence
 from pneu import _pneu, progress
 from pneu._optional import require
 from pneu._pneu import Tuning
+from pneu.sizing import ORDERS
 from pneu.tables import render, render_run
 
 
@@ -346,7 +347,7 @@ def _size(args: argparse.Namespace) -> int:
     bcl = "min" if args.bcl == "min" else args.bcl.rstrip("x")
     try:
         r = size(mass_kg=args.mass, max_force_n=args.max_force, kcl_n_per_m=args.kcl, supply_pa=args.supply,
-                 bcl=bcl, force_step_n=args.step, stroke_m=args.stroke, catalogue=args.catalogue)
+                 bcl=bcl, force_step_n=args.step, stroke_m=args.stroke, catalogue=args.catalogue, order=args.sort)
     except (ValueError, OSError) as e:
         print(f"pneu size: {e}", file=sys.stderr)
         return 2
@@ -608,7 +609,7 @@ def main(argv: list[str] | None = None) -> int:
     st.add_argument("--scheduler", help="a Dask scheduler's address (tcp://host:8786): run on that cluster")
     st.add_argument("--write-example", action="store_true", help="write an example study file to FILE and stop")
     st.set_defaults(func=_study)
-    z = sub.add_parser("size", help="the catalogue cylinders and valves that meet a specification, ranked by margin")
+    z = sub.add_parser("size", help="the catalogue cylinders and valves that meet a specification, smallest first")
     z.add_argument("--mass", type=float, required=True, help="moving mass (kg)")
     z.add_argument("--max-force", type=float, required=True, help="largest external force (N)")
     z.add_argument("--kcl", type=_kcl_range, required=True, help="Kcl range FROM..TO (N/m)")
@@ -618,6 +619,9 @@ def main(argv: list[str] | None = None) -> int:
     z.add_argument("--stroke", type=float, help="shortest stroke (m); default from the deflection at the softest Kcl")
     z.add_argument("--catalogue", help="a TOML file of more cylinders and valves (the shape of the shipped sizing.toml)")
     z.add_argument("--top", type=int, default=10, help="candidates to list (default 10)")
+    z.add_argument("--sort", choices=ORDERS, default="size",
+                   help="size (default): the designs that meet first, smallest bore then valve class; margin: the "
+                        "largest smallest margin first; force, flow, dynamics: that margin first")
     z.set_defaults(func=_size)
     b = sub.add_parser("bench", help="list, show, export, create or check a bench")
     bsub = b.add_subparsers(dest="action", required=True)
@@ -651,8 +655,10 @@ def main(argv: list[str] | None = None) -> int:
     i.add_argument("--fit", required=True,
                    help="comma-separated groups: " + ", ".join(_pneu.fit_groups()))
     i.add_argument("--out", default="pneu-identify", help="folder for fitted.toml, report.md, report.json, replay.png")
+    signals, units = _pneu.log_signals()
     i.add_argument("--column", action="append", metavar="NAME=SIGNAL[:UNIT]",
-                   help="map a log column to a pneu signal, e.g. 'x [mm]=position_m:mm' or 'p1=pressure_p_pa:bar_g' (repeat)")
+                   help="map a log column to a pneu signal, e.g. 'x [mm]=position_m:mm' or 'p1=pressure_p_pa:bar_g' "
+                        f"(repeat). Signals: {', '.join(signals)}. Units: {units}")
     i.add_argument("--segment", type=float, default=0.2, help="replay segment (s), default 0.2")
     i.set_defaults(func=_identify)
     sc = sub.add_parser("scenario", help="list, show or export a shipped scenario")
@@ -679,7 +685,15 @@ def main(argv: list[str] | None = None) -> int:
         p.error(f"unrecognized arguments: {' '.join(extra)}")
     if extra:
         args.args += extra
-    return int(args.func(args))
+    try:
+        code = int(args.func(args))
+        sys.stdout.flush()
+    except BrokenPipeError:
+        # the reader closed the pipe (`pneu size ... | head -1`): stop quietly, as a Unix tool
+        # does; stdout goes to /dev/null so that the interpreter's last flush cannot raise again
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
+    return code
 
 
 if __name__ == "__main__":

@@ -6,6 +6,8 @@ the strict JSON the Rust constructor validates); every method runs in Rust.
 
 from __future__ import annotations
 
+import dataclasses
+import json
 from typing import Any
 
 import numpy as np
@@ -91,3 +93,24 @@ class Spring(_pneu.Spring):
 
     def __new__(cls, params: Any = None) -> "Spring":
         return super().__new__(cls, to_json(params if params is not None else SpringParams()))
+
+
+def _dataclass(cls: Any, d: dict[str, Any]) -> Any:
+    """The parameter dataclass ``cls`` with the values of ``d`` (a Rust struct as JSON), nested
+    dataclasses included; every field of ``cls`` must be in ``d``."""
+    default = cls()
+    kw = {}
+    for f in dataclasses.fields(cls):
+        v, inner = d[f.name], getattr(default, f.name)
+        kw[f.name] = _dataclass(type(inner), v) if dataclasses.is_dataclass(inner) else v
+    return cls(**kw)
+
+
+def from_bench_parts(kind: str, params_json: str, table: Any) -> Any:
+    """The controller a built bench describes, from its parts (``BuiltBench.controller_parts``):
+    what :meth:`pneu.Bench.build_controller` returns."""
+    d = json.loads(params_json)
+    if kind == "predictive":
+        return PredictiveController(_dataclass(PredictiveParams, d))
+    t = None if table is None else _pneu.FlowTable(*table)
+    return Backstepping(_dataclass(BacksteppingParams, d), table=t, single_valve=kind == "single_valve")

@@ -233,6 +233,19 @@ class Bench(_Document):
         """The same as readable lines."""
         return _pneu.bench_check(self._json())[1]
 
+    def build_controller(self) -> Any:
+        """The controller this bench describes (its ``[controller]`` section is ``.controller``),
+        as its Python class, built as the bench builds it for a run: :class:`pneu.Backstepping`
+        with the bench's tuning, its cylinder model (derived from the plant, with
+        ``[controller.model]``'s overrides), its gains and its
+        flow table characterised at the bench's supply (one 5/3 valve's for a single-valve
+        bench; none on ideal valves), or :class:`pneu.PredictiveController`. Stepped on a run's
+        measurements and references it gives the run's commands. Other controllers raise
+        ``ValueError``."""
+        from pneu.control import from_bench_parts
+
+        return from_bench_parts(*self._handle().controller_parts())
+
     def capabilities(self) -> dict[str, Any]:
         """What the bench's controller can do on its valves, as its Rust unit states it:
         ``reference`` (``"position"`` or ``"spring"``), ``tuning`` (takes a ``(Kcl, Bcl)``

@@ -12,15 +12,43 @@ from dataclasses import dataclass
 from typing import Any
 
 
+#: The orders ``Sizing.sorted`` and ``pneu size --sort`` offer: ``size`` (the designs that meet
+#: the specification first, smallest bore, then smallest valve class, by its ISO 6358 sonic
+#: conductance: what a buyer wants; then the others, nearest to meeting it first), ``margin``
+#: (largest smallest margin first) and ``force``, ``flow``, ``dynamics`` (that margin, largest
+#: first).
+ORDERS = ("size", "margin", "force", "flow", "dynamics")
+
+
+def _key(order: str) -> Any:
+    field = "margin" if order in ("size", "margin") else f"{order}_margin"
+
+    def by_margin(c: dict[str, Any]) -> float:
+        x = c[field]
+        return -x if x is not None and not math.isnan(x) else math.inf
+
+    if order == "size":
+        return lambda c: (0, c["bore_m"], c["valve_sonic_conductance_m3_s_pa"]) if c["meets"] else (1, by_margin(c))
+    return by_margin
+
+
 @dataclass(frozen=True)
 class Sizing:
-    """The candidates, best margin first. Each is a dict: ``standard``, ``bore_m``, ``rod_m``,
-    ``stroke_m``, ``valve``, ``force_margin``, ``flow_margin``, ``dynamics_margin`` (each
-    ``achieved/required - 1``), ``unstable_from_kcl_n_per_m``, ``verdicts`` (probe runs at both
-    ends of the ``Kcl`` range), ``margin`` (the smallest), ``binding`` and ``meets``."""
+    """The candidates, in the order asked of :func:`size` (default: the designs that meet the
+    specification first, smallest first). Each is a dict: ``standard``, ``bore_m``, ``rod_m``,
+    ``stroke_m``, ``valve``, ``valve_sonic_conductance_m3_s_pa``, ``force_margin``,
+    ``flow_margin``, ``dynamics_margin`` (each ``achieved/required - 1``),
+    ``unstable_from_kcl_n_per_m``, ``verdicts`` (probe runs at both ends of the ``Kcl``
+    range), ``margin`` (the smallest), ``binding`` and ``meets``."""
 
     spec: dict[str, Any]
     candidates: list[dict[str, Any]]
+
+    def sorted(self, order: str) -> "Sizing":
+        """The same candidates in another order (one of :data:`ORDERS`)."""
+        if order not in ORDERS:
+            raise ValueError(f"order {order!r}: give one of {', '.join(ORDERS)}")
+        return Sizing(self.spec, sorted(self.candidates, key=_key(order)))
 
     @property
     def meeting(self) -> list[dict[str, Any]]:
@@ -50,7 +78,7 @@ class Sizing:
         if n:
             lines.append(f"\n{n} of {len(self.candidates)} cylinder-valve pairs meet the specification.")
         else:
-            best = self.candidates[0]
+            best = sorted(self.candidates, key=_key("margin"))[0]
             lines.append(
                 f"\nNo pair of the {len(self.candidates)} meets the specification; the best "
                 f"({1e3 * best['bore_m']:.0f} mm, {best['valve']}) is bound by {best['binding']} "
@@ -69,13 +97,15 @@ def size(
     force_step_n: float | None = None,
     stroke_m: float | None = None,
     catalogue: str | os.PathLike[str] | None = None,
+    order: str = "size",
 ) -> Sizing:
     """Checks every cylinder and valve of the shipped catalogue (plus ``catalogue``, a TOML file of
     the same shape) against the specification: a moving mass (kg), the largest external force (N),
     the ``Kcl`` range ``(lo, hi)`` (N/m), the supply (Pa absolute), ``bcl`` (``"min"`` or a
     multiple of the (43) minimum), the force step to answer within the flow limit (default the
-    largest force) and a shortest stroke (m). Raises ``ValueError`` for an impossible
-    specification."""
+    largest force) and a shortest stroke (m). ``order`` is one of :data:`ORDERS` (default
+    ``size``: the smallest design that meets the specification first). Raises ``ValueError``
+    for an impossible specification."""
     from pneu import _pneu
 
     factor = 1.0 if bcl == "min" else float(bcl)
@@ -89,4 +119,4 @@ def size(
         "stroke_m": None if stroke_m is None else float(stroke_m),
     }
     text = _pneu.size(json.dumps(spec), None if catalogue is None else os.fspath(catalogue))
-    return Sizing(spec, json.loads(text))
+    return Sizing(spec, json.loads(text)).sorted(order)

@@ -233,6 +233,13 @@ impl PyForceBalance {
 
 /// The parameters of the fit groups on a bench (JSON): a list of `{name, paths, start,
 /// lower, upper}` as JSON.
+/// The signals a log's columns may be mapped to (`pneu_sim::identify::log::SIGNALS`) and the
+/// units they may be given in (`UNITS`, as text).
+#[pyfunction]
+fn log_signals() -> (Vec<&'static str>, &'static str) {
+    (pneu_sim::identify::log::SIGNALS.to_vec(), pneu_sim::identify::log::UNITS)
+}
+
 #[pyfunction]
 fn fit_parameters(bench_json: &str, groups: Vec<String>) -> PyResult<String> {
     let b = bench_of(bench_json)?;
@@ -307,6 +314,7 @@ fn fit_groups() -> Vec<&'static str> {
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyReplayer>()?;
     m.add_class::<PyForceBalance>()?;
+    m.add_function(wrap_pyfunction!(log_signals, m)?)?;
     m.add_function(wrap_pyfunction!(fit_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(identify_plan, m)?)?;
     m.add_function(wrap_pyfunction!(fit_groups, m)?)?;

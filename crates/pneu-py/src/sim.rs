@@ -159,6 +159,32 @@ impl PyBuiltBench {
     fn to_toml(&self) -> String {
         self.bench.to_toml()
     }
+
+    /// The controller this bench builds, as the parts its Python class takes: `(kind,
+    /// params_json, table)`, `kind` one of `backstepping` (ideal flow sources, no table),
+    /// `servo` (with the table), `single_valve` (one 5/3 valve's table) or `predictive`;
+    /// `table` is `(pressures_pa, voltages_v, flows_kg_s, neutral_voltage_v)` or `None`.
+    #[allow(clippy::type_complexity)]
+    fn controller_parts(&self) -> PyResult<(&'static str, String, Option<(Vec<f64>, Vec<f64>, Vec<f64>, f64)>)> {
+        use pneu_sim::bench::controller::Built;
+        let table = |t: &pneu_core::flow::FlowTable<f64, Vec<f64>>| {
+            Some((t.pressures_pa().to_vec(), t.voltages_v().to_vec(), t.flows_kg_s().to_vec(), t.neutral_voltage_v()))
+        };
+        Ok(match &self.instance.controller {
+            Built::Law(c) => ("backstepping", to_json(&c.params())?, None),
+            Built::Servo(c) => ("servo", to_json(&c.law().params())?, table(c.table())),
+            Built::SingleValve(c) => ("single_valve", to_json(&c.law().params())?, table(c.table())),
+            Built::Predictive(c) => ("predictive", to_json(c.params())?, None),
+            _ => {
+                return Err(error::invalid(format!(
+                    "bench {}: its controller {} has no Python class; Bench.build_controller() gives the \
+                     backstepping (servovalves, one 5/3 valve, ideal valves) and predictive controllers",
+                    self.bench.name,
+                    self.bench.controller.name()
+                )));
+            }
+        })
+    }
 }
 
 /// A scenario parsed once (`pneu.Scenario` keeps one, as `pneu.Bench` keeps a built bench).

@@ -195,6 +195,8 @@ pub struct Candidate {
     pub stroke_m: f64,
     /// Valve name.
     pub valve: String,
+    /// The valve's ISO 6358 sonic conductance `C` (m³/(s·Pa)): its flow class.
+    pub valve_sonic_conductance_m3_s_pa: f64,
     /// Force margin.
     pub force_margin: f64,
     /// Flow margin.
@@ -268,6 +270,7 @@ pub fn check_candidate(spec: &Spec, cyl: &CylinderEntry, valve: &ValveEntry) -> 
         rod_m: cyl.rod_m,
         stroke_m: f64::NAN,
         valve: valve.name.clone(),
+        valve_sonic_conductance_m3_s_pa: valve.sonic_conductance_m3_s_pa,
         force_margin: f64::NAN,
         flow_margin: f64::NAN,
         dynamics_margin: f64::NAN,
