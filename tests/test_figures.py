@@ -91,3 +91,20 @@ def test_the_quantities_the_papers_discuss_are_shown(drawn):
     widths = [float(w) for w in re.findall(r"(\d+) ms", zoom)]
     assert widths and all(5 <= w <= 100 for w in widths), zoom
     assert {"pressure [bar abs]", "air mass [g]"} <= ylabels(kept["zheng16_fig14.png"])
+
+
+def test_no_text_is_clipped(drawn):
+    # every title, label, tick label and legend entry that is drawn lies inside its figure as
+    # saved (the legends stand right of the axes, where a long label could run off the canvas)
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    _, kept = drawn
+    for name, fig in kept.items():
+        # the saved figure was closed: draw it again on its own canvas (its layout is kept)
+        canvas = FigureCanvasAgg(fig)
+        canvas.draw()
+        tight = fig.get_tightbbox(canvas.get_renderer())  # inches, of what is drawn
+        w, h = fig.get_size_inches()
+        # a hundredth of an inch (one pixel at the figures' 100 dpi) of slack
+        assert tight.x0 >= -0.01 and tight.y0 >= -0.01 and tight.x1 <= w + 0.01 and tight.y1 <= h + 0.01, (
+            name, tight.bounds, (w, h))
