@@ -75,9 +75,34 @@ fn bench_step<T: Real>(c: &mut Criterion, name: &str) {
     });
 }
 
+/// The law on a single-rod cylinder (the general stiffness channel of `pneu_core::cylinder`)
+/// beside the symmetric law on the same inputs, for the same-run ratio.
+fn bench_single_rod(c: &mut Criterion) {
+    let mut p = BacksteppingParams::<f64>::default();
+    let (sp, sn) = (std::f64::consts::FRAC_PI_4 * 0.1 * 0.1, 7.238e-3);
+    p.cylinder.area_m2 = sp;
+    p.cylinder.half_volume_m3 = sp * 0.025 + 2e-5;
+    p.cylinder.area_n_m2 = Some(sn);
+    p.cylinder.half_volume_n_m3 = Some(sn * 0.025 + 3e-5);
+    let mut single = Backstepping::new(p).expect("valid single-rod cylinder");
+    let mut symmetric = Backstepping::new(BacksteppingParams::<f64>::default()).expect("defaults are valid");
+    let pre: Vec<_> = (0..1024).map(inputs::<f64>).collect();
+    let mut k = 0usize;
+    for (name, law) in [("symmetric", &mut symmetric), ("single_rod", &mut single)] {
+        c.bench_function(&format!("backstepping_step_{name}_precomputed_inputs_f64"), |b| {
+            b.iter(|| {
+                k = k.wrapping_add(1);
+                let (m, r) = &pre[k & 1023];
+                black_box(law.step(black_box(m), black_box(r)))
+            })
+        });
+    }
+}
+
 fn benches(c: &mut Criterion) {
     bench_step::<f64>(c, "f64");
     bench_step::<f32>(c, "f32");
+    bench_single_rod(c);
     let t = default_table::<f64>();
     c.bench_function("table_inverse_f64", |b| b.iter(|| black_box(t.voltage(black_box(4.3e5), black_box(0.004)))));
 }
