@@ -161,3 +161,12 @@ def test_bench_and_scenario_fields_are_checked_at_assignment():
     with pytest.raises(TypeError, match="scenario field duration_s: invalid type"):
         sc.duration_s = "long"
     assert sc.duration_s == 25.0
+
+
+def test_flow_table_from_csv_given_a_path_names_the_reader_of_files(tmp_path):
+    p = tmp_path / "table.csv"
+    p.write_text(pneu.FlowTable.default().to_csv())
+    with pytest.raises(ValueError, match=r"takes the CSV text; pneu.read_table\(path\) reads a file"):
+        pneu.FlowTable.from_csv(str(p))
+    # the reader of files takes it, and the text parses as before
+    assert pneu.read_table(p).to_csv() == pneu.FlowTable.from_csv(p.read_text()).to_csv()

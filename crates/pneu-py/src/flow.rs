@@ -54,11 +54,20 @@ impl PyFlowTable {
     fn default() -> Self {
         PyFlowTable(default_table::<f64>().to_owned_table())
     }
-    /// Parses the CSV format (`pressure_pa,voltage_v,mass_flow_kg_s`); errors give the line.
+    /// Parses the CSV format (`pressure_pa,voltage_v,mass_flow_kg_s`) from its text; errors give
+    /// the line. A file is read by `pneu.read_table(path)`, which the error names when the text
+    /// looks like a path (one line, no comma).
     #[staticmethod]
     #[pyo3(signature = (text, neutral_voltage_v=5.0))]
     fn from_csv(text: &str, neutral_voltage_v: f64) -> PyResult<Self> {
-        FlowTable::from_csv(text, neutral_voltage_v).map(PyFlowTable).map_err(|e| error::invalid(e.to_string()))
+        FlowTable::from_csv(text, neutral_voltage_v).map(PyFlowTable).map_err(|e| {
+            let hint = if text.contains('\n') || text.contains(',') {
+                ""
+            } else {
+                " (FlowTable.from_csv takes the CSV text; pneu.read_table(path) reads a file, in any column order)"
+            };
+            error::invalid(format!("{e}{hint}"))
+        })
     }
     fn to_csv(&self) -> String {
         self.0.to_csv()
