@@ -78,12 +78,7 @@ fn bench_step<T: Real>(c: &mut Criterion, name: &str) {
 /// The law on a single-rod cylinder (the general stiffness channel of `pneu_core::cylinder`)
 /// beside the symmetric law on the same inputs, for the same-run ratio.
 fn bench_single_rod(c: &mut Criterion) {
-    let mut p = BacksteppingParams::<f64>::default();
-    let (sp, sn) = (std::f64::consts::FRAC_PI_4 * 0.1 * 0.1, 7.238e-3);
-    p.cylinder.area_m2 = sp;
-    p.cylinder.half_volume_m3 = sp * 0.025 + 2e-5;
-    p.cylinder.area_n_m2 = Some(sn);
-    p.cylinder.half_volume_n_m3 = Some(sn * 0.025 + 3e-5);
+    let p = BacksteppingParams { cylinder: pneu_core::CylinderParams::single_rod_example(), ..Default::default() };
     let mut single = Backstepping::new(p).expect("valid single-rod cylinder");
     let mut symmetric = Backstepping::new(BacksteppingParams::<f64>::default()).expect("defaults are valid");
     let pre: Vec<_> = (0..1024).map(inputs::<f64>).collect();

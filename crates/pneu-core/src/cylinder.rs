@@ -119,6 +119,24 @@ impl<T: Real> Default for CylinderParams<T> {
     }
 }
 
+impl<T: Real> CylinderParams<T> {
+    /// A single-rod example: the \[Abry16\] bench (the defaults) with its 28 mm rod on one side
+    /// only, so `SP` is the 100 mm bore's 7854 mm² and `SN` the paper's 7238 mm², and dead
+    /// volumes of 20 cm³ (P) and 30 cm³ (N). The single-rod cylinder of the tests, the
+    /// benchmarks and the firmware workload.
+    pub fn single_rod_example() -> Self {
+        let f = T::from_f64;
+        let (sp, sn, ymax) = (f(core::f64::consts::FRAC_PI_4) * f(0.1) * f(0.1), f(7.238e-3), f(0.025));
+        CylinderParams {
+            area_m2: sp,
+            half_volume_m3: sp * ymax + f(2e-5),
+            area_n_m2: Some(sn),
+            half_volume_n_m3: Some(sn * ymax + f(3e-5)),
+            ..CylinderParams::default()
+        }
+    }
+}
+
 /// The constants of the strict-feedback model (15) of \[Abry16\], with `S = Sr` and `V0 = V0r`
 /// (see [`crate::transform`]). `B1` holds for any cylinder; `A1`, `A2`, `B2`, `B3` are the
 /// symmetric cylinder's (a single-rod cylinder's stiffness channel is
@@ -466,13 +484,7 @@ mod tests {
     /// A single-rod cylinder: the \[Abry16\] bench's 100 mm bore with its 28 mm rod on one
     /// side only, 20 and 30 cm³ dead volumes.
     fn single_rod() -> Cylinder<f64> {
-        let mut p = CylinderParams::<f64>::default();
-        let (sp, sn) = (core::f64::consts::FRAC_PI_4 * 0.1 * 0.1, 7.238e-3);
-        p.area_m2 = sp;
-        p.half_volume_m3 = sp * 0.025 + 2e-5;
-        p.area_n_m2 = Some(sn);
-        p.half_volume_n_m3 = Some(sn * 0.025 + 3e-5);
-        Cylinder::new(p).unwrap()
+        Cylinder::new(CylinderParams::single_rod_example()).unwrap()
     }
 
     #[test]

@@ -11,16 +11,9 @@ fn law() -> Backstepping<f64> {
     Backstepping::new(BacksteppingParams::default()).unwrap()
 }
 
-/// The \[Abry16\] bench's law on a single-rod cylinder: 100 mm bore, 28 mm rod, 20 and 30 cm³
-/// dead volumes.
+/// The \[Abry16\] bench's law on `CylinderParams::single_rod_example`.
 fn single_rod_params() -> BacksteppingParams<f64> {
-    let mut p = BacksteppingParams::<f64>::default();
-    let (sp, sn) = (std::f64::consts::FRAC_PI_4 * 0.1 * 0.1, 7.238e-3);
-    p.cylinder.area_m2 = sp;
-    p.cylinder.half_volume_m3 = sp * 0.025 + 2e-5;
-    p.cylinder.area_n_m2 = Some(sn);
-    p.cylinder.half_volume_n_m3 = Some(sn * 0.025 + 3e-5);
-    p
+    BacksteppingParams { cylinder: pneu_core::CylinderParams::single_rod_example(), ..BacksteppingParams::default() }
 }
 
 fn reference(t: f64) -> Reference<f64> {

@@ -68,13 +68,7 @@ fn reference(k: usize) -> Reference<f32> {
 /// The \[Abry16\] law's parameters on a single-rod cylinder: the paper's 100 mm bore with its
 /// 28 mm rod on one side only (areas 7854 / 7238 mm²), dead volumes 20 and 30 cm³.
 pub fn single_rod_params() -> BacksteppingParams<f32> {
-    let mut p = BacksteppingParams::<f32>::default();
-    let (sp, sn) = (core::f32::consts::FRAC_PI_4 * 0.1 * 0.1, 7.238e-3);
-    p.cylinder.area_m2 = sp;
-    p.cylinder.half_volume_m3 = sp * 0.025 + 2e-5;
-    p.cylinder.area_n_m2 = Some(sn);
-    p.cylinder.half_volume_n_m3 = Some(sn * 0.025 + 3e-5);
-    p
+    BacksteppingParams { cylinder: pneu_core::CylinderParams::single_rod_example(), ..BacksteppingParams::default() }
 }
 
 /// Runs the \[Abry16\] closed loop of the law built from `params` (the paper's
