@@ -5,11 +5,12 @@
 //! sense, inject sensor faults, step the controller, inject valve faults, delay the command
 //! by the valves' dead time, record, integrate.
 
+pub mod drive;
 pub mod external;
 pub mod faults;
 pub mod signals;
 
-use pneu_core::control::{Command, CommandKind, Controller, Measurement, Reference, References, SpringCommand};
+use pneu_core::control::{Command, CommandKind, Controller, Measurement, References};
 
 use external::{ExternalController, Stopped};
 
@@ -303,7 +304,9 @@ fn check_scenario(
     Ok((sc, notes))
 }
 
-pub(crate) fn steps_per_sample(ts: f64, h: f64) -> Result<usize, SimError> {
+/// The RK4 sub-steps per controller period `ts` (s) of a plant step `h` (s): `ts/h`, refused
+/// unless a whole number (to 1e-9 relative) and at most [`MAX_SUBSTEPS`].
+pub fn steps_per_sample(ts: f64, h: f64) -> Result<usize, SimError> {
     pneu_core::check::positive("plant_step_s", h).map_err(crate::error::within("bench"))?;
     let n = (ts / h).round().max(1.0);
     if ((n * h - ts) / ts).abs() > 1e-9 {
@@ -368,29 +371,18 @@ where
     for k in 0..n {
         let t = k as f64 * ts;
         // real-time retuning, at the sample nearest each step
-        if let Some((kcl, bcl)) = sc.tuning_at(t + 0.5 * ts) {
+        if let Some((kcl, bcl)) = drive::tuning_at(sc, t, ts) {
             let key = (kcl.to_bits(), bcl.map_or(u64::MAX, f64::to_bits));
             if tuned != Some(key) {
                 ctl.retune(kcl, bcl)?;
                 tuned = Some(key);
             }
         }
-        let (yd, vd, ad, jd) = sc.position_at(t);
-        let (kd, dkd) = sc.stiffness_at(t, |y, v| env.bench.default_stiffness_at(&env.geometry, y, v));
-        let spring = sc.spring_at(t);
-        let refs = References {
-            motion: Reference {
-                position_m: yd,
-                velocity_m_s: vd,
-                acceleration_m_s2: ad,
-                jerk_m_s3: jd,
-                stiffness_n_per_m: kd,
-                stiffness_rate_n_per_m_s: dkd,
-            },
-            spring: spring
-                .map(|c| SpringCommand { stiffness_n_per_m: c.stiffness_n_per_m, equilibrium_m: c.equilibrium_m }),
-        };
-        let motor = faults.motor(t, sc.force_at(t));
+        let d = drive::drive_at(env.bench, &env.geometry, sc, t);
+        let refs = d.references;
+        let (yd, kd) = (refs.motion.position_m, refs.motion.stiffness_n_per_m);
+        let spring = refs.spring;
+        let motor = faults.motor(t, d.external_force_n);
         let (supply, leak) = faults.plant(t);
         let key = (supply.map(f64::to_bits), leak.map(f64::to_bits));
         if key != plant_key {

@@ -294,7 +294,7 @@ pub trait ControllerVisitor {
     /// What the visit returns.
     type Output;
     /// Does it with controller `c`.
-    fn visit<C: Controller<f64> + Clone>(self, c: C) -> Self::Output;
+    fn visit<C: Controller<f64> + Clone + 'static>(self, c: C) -> Self::Output;
 }
 
 #[cfg(test)]
