@@ -37,10 +37,14 @@ from pneu.tuning import regulation_tf
 from pneu.linear import linearize, margins
 from pneu.studies import study
 from pneu.batch import BatchBench
+from pneu.fmu import cosimulate, export_fmu, scenario_inputs
 
 __all__ = [
     "Backstepping",
     "BatchBench",
+    "cosimulate",
+    "export_fmu",
+    "scenario_inputs",
     "Fault",
     "Bench",
     "DesignMap",

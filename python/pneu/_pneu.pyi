@@ -516,3 +516,21 @@ class BatchBench:
     def step(
         self, commands: numpy.typing.NDArray[numpy.float64], force_n: numpy.typing.NDArray[numpy.float64] | None = None
     ) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.uint8]]: ...
+
+def fmu_binary_available() -> bool:
+    """Whether this build carries the FMU library (a pip-installed package does)."""
+
+def export_fmu(bench: BuiltBench, path: str, kind: str, date: str, motion: ParsedScenario | None = None) -> None:
+    """Writes the FMU ``kind`` (``"bench"`` or ``"controller"``) of ``bench`` to ``path``
+    atomically; see :func:`pneu.export_fmu`.
+
+    Raises
+    ------
+    ValueError
+        For a bench or motion the FMU cannot carry, or an unwritable path.
+    """
+
+def scenario_inputs(
+    scenario: ParsedScenario, bench: BuiltBench
+) -> tuple[numpy.typing.NDArray[numpy.float64], dict[str, numpy.typing.NDArray[numpy.float64]]]:
+    """The scenario's inputs at every controller sample; see :func:`pneu.scenario_inputs`."""

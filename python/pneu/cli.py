@@ -546,6 +546,19 @@ def _list(kind: str) -> int:
     return 0
 
 
+def _fmu(args: argparse.Namespace) -> int:
+    from pneu.fmu import export_fmu
+
+    try:
+        out = export_fmu(args.bench, args.out, controller=args.controller, motion=args.motion)
+    except (ValueError, OSError) as e:
+        print(f"pneu fmu export: {e}", file=sys.stderr)
+        return 2
+    what = "controller" if args.controller else "plant, valves and sensors"
+    print(f"wrote {out}: the {what} of {args.bench} (FMI 2.0 co-simulation, linux64)")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``pneu`` console script; returns the exit code."""
     p = argparse.ArgumentParser(prog="pneu", description="pneu: electro-pneumatic actuator toolkit")
@@ -646,6 +659,18 @@ def main(argv: list[str] | None = None) -> int:
     x.add_argument("--single-rod", action="store_true", help=argparse.SUPPRESS)
     x.add_argument("file", help="the bench file to write")
     b.set_defaults(func=_bench)
+    f = sub.add_parser("fmu", help="export a bench or its controller as an FMI 2.0 co-simulation FMU (Linux x86-64)")
+    fsub = f.add_subparsers(dest="action", required=True)
+    x = fsub.add_parser("export", help="write BENCH's plant, valves and sensors (or with --controller its controller) as OUT.fmu",
+                        description="Inputs, outputs and parameters are listed in the FMU's modelDescription.xml; "
+                                    "docs/fmu.md shows the FMUs in FMPy, OMSimulator and Simulink.")
+    x.add_argument("bench", help="a shipped bench (" + _names("bench") + ") or a bench .toml")
+    x.add_argument("out", help="the .fmu file to write")
+    x.add_argument("--controller", action="store_true", help="the bench's controller instead of its plant")
+    x.add_argument("--motion", metavar="SCENARIO",
+                   help="an imposed-motion bench: play this scenario's [motion] inside the FMU (otherwise the motion is "
+                        "an input)")
+    f.set_defaults(func=_fmu)
     i = sub.add_parser("identify", help="fit a bench to a recorded log (CSV or MCAP), or write the excitation plan that makes one",
                        description="pneu identify LOG --bench B --fit friction,valve [--out DIR]: fit the groups to the log and "
                                    "write the fitted bench, the report and the before/after replay figure. "

@@ -7,6 +7,7 @@ mod control;
 mod error;
 mod external;
 mod flow;
+mod fmu;
 mod identify;
 mod params;
 mod sim;
@@ -25,6 +26,7 @@ fn _pneu(m: &Bound<'_, PyModule>) -> PyResult<()> {
     flow::register(m)?;
     identify::register(m)?;
     external::register(m)?;
+    fmu::register(m)?;
     m.add_function(wrap_pyfunction!(params::default_params, m)?)?;
     Ok(())
 }

@@ -136,7 +136,7 @@ pub(crate) fn bench_of(json: &str) -> PyResult<Bench> {
 /// so a run does not parse or build it again).
 #[pyclass(name = "BuiltBench", frozen, module = "pneu._pneu")]
 pub struct PyBuiltBench {
-    bench: Bench,
+    pub(crate) bench: Bench,
     instance: pneu_sim::bench::Instance,
 }
 
@@ -190,7 +190,7 @@ impl PyBuiltBench {
 /// A scenario parsed once (`pneu.Scenario` keeps one, as `pneu.Bench` keeps a built bench).
 #[pyclass(name = "ParsedScenario", frozen, module = "pneu._pneu")]
 pub struct PyParsedScenario {
-    scenario: Scenario,
+    pub(crate) scenario: Scenario,
 }
 
 #[pymethods]
