@@ -23,6 +23,7 @@ nav:
       - Errata and conventions: model/errata.md
   - File formats: files.md
   - Studies and batched benches: scale.md
+  - "FMUs: in your own simulation": fmu.md
   - Firmware: firmware.md
   - Benchmarks: benchmarks.md
   - Extending pneu: extending.md

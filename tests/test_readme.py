@@ -197,6 +197,17 @@ def test_linearised_loop_example_runs(capsys):
     assert np.abs(scope["closed"].poles()).max() < 1.0
 
 
+def test_fmu_example_runs(capsys, tmp_path, monkeypatch):
+    pytest.importorskip("fmpy")
+    monkeypatch.chdir(tmp_path)
+    py = [b for lang, b in _blocks("Your bench in another simulator: FMUs") if lang == "python"]
+    assert len(py) == 1
+    exec(compile(py[0], "README fmu", "exec"), {})
+    # the comment in the block says what it prints
+    assert capsys.readouterr().out.split() == ["True"]
+    assert (tmp_path / "bench.fmu").is_file() and (tmp_path / "controller.fmu").is_file()
+
+
 def test_commissioning_path_runs_every_step(tmp_path):
     pytest.importorskip("control")
     blocks = _blocks("Commissioning your cylinder: the whole path")
@@ -227,6 +238,7 @@ COVERED = {
     "The spring's reach ([Zheng16])": test_spring_reach_section_gives_the_output_the_readme_shows,
     "Identifying your actuator from its logs": test_identification_section_gives_the_output_the_readme_shows,
     "The linearised loop in your toolchain": test_linearised_loop_example_runs,
+    "Your bench in another simulator: FMUs": test_fmu_example_runs,
     "Your own controller in the loop": test_python_controller_example_runs,
     "Quick start": test_python_quick_start_runs,
     "Layout": "listing",
