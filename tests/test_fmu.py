@@ -217,3 +217,29 @@ def test_an_imposed_motion_bench_without_a_motion_takes_it_as_inputs(tmp_path: P
     assert "force_command_n" not in names
     with pytest.raises(ValueError, match="takes the imposed motion as inputs"):
         pneu.cosimulate(path, tmp_path / "unused.fmu", "zheng16_exp1", "zheng16_onoff")
+
+
+IMPORTER = Path(__file__).resolve().parent / "fmi-import" / "target" / "release" / "fmi-import"
+
+
+def test_a_second_importer_runs_the_bench_fmu_as_fmpy_does(fmus: dict[str, Path]) -> None:
+    # rust-fmi (tests/fmi-import, its own model-description parser and loader), built by
+    # scripts/test; on a machine without it (no libclang for its bindgen) the test is skipped
+    # there, never in CI
+    import os
+
+    if not IMPORTER.is_file():
+        if os.environ.get("CI"):
+            pytest.fail(f"{IMPORTER} is not built: scripts/test builds it")
+        pytest.skip("the second importer (tests/fmi-import) is not built")
+    r = subprocess.run([str(IMPORTER), str(fmus["abry16_bench"]), "100", "10"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    theirs = np.array([[float(x) for x in ln.split()] for ln in r.stdout.splitlines()])
+    ours = fmpy.simulate_fmu(str(fmus["abry16_bench"]), stop_time=0.2, output_interval=0.002,
+                             start_values={"voltage_p_v": 10.0},
+                             output=["pressure_p_pa", "meas_pressure_p_pa", "position_m"])
+    assert theirs.shape == (100, 4)
+    # FMPy records the start too; every sample after it equal, bit for bit
+    for i, name in enumerate(["pressure_p_pa", "meas_pressure_p_pa", "position_m"], start=1):
+        np.testing.assert_array_equal(theirs[:, i], ours[name][1:])
+    np.testing.assert_allclose(theirs[:, 0], ours["time"][1:], rtol=1e-12)
