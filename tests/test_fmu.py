@@ -51,6 +51,13 @@ def test_the_library_is_in_the_package() -> None:
     assert _pneu.fmu_binary_available()
 
 
+def test_the_field_docs_table_is_what_the_generator_writes() -> None:
+    root = Path(__file__).resolve().parents[1]
+    r = subprocess.run([sys.executable, str(root / "scripts" / "gen_field_docs.py"), "--check"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+
+
 def test_abry16_test1_through_the_two_fmus_is_pneu_run_bit_for_bit(fmus: dict[str, Path]) -> None:
     # test 1 retunes Kcl at 6.25, 12.5 and 18.75 s: through fmi2SetReal on kcl_n_per_m
     t, co = pneu.cosimulate(fmus["abry16_bench"], fmus["abry16_controller"], "abry16_test1", "abry16_realistic")
@@ -84,6 +91,8 @@ def test_every_shipped_bench_exports_two_valid_fmus(bench: str, tmp_path: Path) 
         names = {v.name: v for v in md.modelVariables}
         # units on the connectors, from the names' suffixes
         assert names["meas_pressure_p_pa"].unit == "Pa"
+        # parameters are described by the bench fields' own docs
+        assert names["bench.supply.pressure_pa"].description.startswith("Supply pressure (Pa absolute)")
         assert len(names["bench_hash"].start) == 16
         with zipfile.ZipFile(path) as z:
             assert "binaries/linux64/pneu_fmu.so" in z.namelist()

@@ -2,7 +2,7 @@
 //!
 //! - [`variables`]: the variables of the bench FMU (plant, valves and sensors) and the
 //!   controller FMU, listed once;
-//! - [`params`]: the bench's values as parameters;
+//! - [`params`]: the bench's values as parameters, described by [`field_docs`];
 //! - [`slave`]: one FMU instance in safe Rust (phases, checks, stepping), which the library of
 //!   `crates/pneu-fmi` wraps in the FMI C functions;
 //! - [`bench_slave`], [`controller_slave`]: the engines, the loop of `pneu run` cut in two;
@@ -15,6 +15,7 @@ pub mod archive;
 pub mod bench_slave;
 pub mod controller_slave;
 pub mod description;
+pub mod field_docs;
 pub mod params;
 pub mod slave;
 pub mod units;

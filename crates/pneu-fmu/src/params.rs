@@ -156,6 +156,18 @@ mod tests {
     }
 
     #[test]
+    fn every_parameter_of_every_shipped_bench_has_its_fields_doc() {
+        for name in pneu_sim::shipped::BENCHES.iter().map(|(n, _)| *n) {
+            let p = Params::of(&shipped(name)).unwrap();
+            for leaf in &p.leaves {
+                let doc = crate::variables::field_doc(&leaf.name);
+                assert!(doc.is_some_and(|d| !d.is_empty()), "{name}: {} has no doc", leaf.name);
+            }
+        }
+        assert_eq!(crate::variables::field_doc("cylinder.stroke_m"), Some("Stroke (m)"));
+    }
+
+    #[test]
     fn a_set_value_reaches_the_bench_and_a_wrong_one_is_refused_by_name() {
         let b = shipped("abry16_realistic");
         let mut p = Params::of(&b).unwrap();

@@ -290,6 +290,12 @@ pub const MOTION: [(&str, &str); 3] = [
     ("motion_acceleration_m_s2", "imposed piston acceleration, held over the step"),
 ];
 
+/// The doc of bench field `path` (`initial_pressure_pa[1]` is `initial_pressure_pa`'s).
+pub fn field_doc(path: &str) -> Option<&'static str> {
+    let base = path.split('[').next().unwrap_or(path);
+    crate::field_docs::FIELD_DOCS.iter().find(|(p, _)| *p == base).map(|(_, d)| *d)
+}
+
 fn var(name: &str, role: Role, c: Causality, v: Variability, start: Value, description: String) -> Variable {
     Variable { name: name.to_string(), role, causality: c, variability: v, start, description }
 }
@@ -437,7 +443,10 @@ pub fn variables(kind: Kind, l: &Layout<'_>) -> Vec<Variable> {
             LeafValue::Integer(v) => Value::Integer(v),
             LeafValue::Boolean(v) => Value::Boolean(v),
         };
-        let d = format!("bench field {} (see the bench file reference)", leaf.name);
+        let d = match field_doc(&leaf.name) {
+            Some(doc) => format!("{doc} (bench field {})", leaf.name),
+            None => format!("bench field {}", leaf.name),
+        };
         out.push(var(&format!("bench.{}", leaf.name), Role::Param(i), C::Parameter, V::Fixed, start, d));
     }
     out
