@@ -37,7 +37,7 @@ def fmus(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     return out
 
 
-def _same_as_run(t: np.ndarray, co: dict[str, np.ndarray], scenario: str, bench: str) -> int:
+def _same_as_run(t: np.ndarray, co: dict[str, np.ndarray], scenario: "str | pneu.Scenario", bench: str) -> int:
     r = pneu.simulate(scenario, bench)
     arrays = r.trace.arrays()
     np.testing.assert_array_equal(t, arrays["time_s"] if "time_s" in arrays else r.trace.time_s)
@@ -78,6 +78,25 @@ def test_zheng16_exp1_through_the_two_fmus_is_pneu_run_bit_for_bit(fmus: dict[st
     assert len(t) == 24_000
     assert _same_as_run(t, co, "zheng16_exp1", "zheng16_onoff") >= 20
     assert set(np.unique(co["valve_p"])) <= {-1.0, 0.0, 1.0}
+
+
+@pytest.mark.parametrize("bench, scenario", [
+    ("abry16_pva", "abry16_test1"),            # PVA state feedback (no Kcl, Bcl tuning)
+    ("abry16_single_valve", "abry16_test1"),   # the [Abry16] law on one 5/3 valve
+    ("abry16_single_rod", "abry16_test1"),     # the law on a single-rod cylinder
+    ("abry16_ideal", "abry16_test1"),          # ideal flow sources (kg/s commands)
+    ("zheng16_proportional", "zheng16_pid"),   # the [Zheng16] PID spring, imposed motion
+])
+def test_every_controller_kind_through_the_two_fmus_is_pneu_run(bench: str, scenario: str, tmp_path: Path) -> None:
+    sc = pneu.Scenario.load(scenario)
+    sc["duration_s"] = 4.0
+    if bench == "abry16_pva":
+        sc["tuning"] = []
+    motion = sc if sc.to_dict().get("motion") else None
+    b = pneu.export_fmu(bench, tmp_path / "b.fmu", motion=motion)
+    c = pneu.export_fmu(bench, tmp_path / "c.fmu", controller=True)
+    t, co = pneu.cosimulate(b, c, sc, bench)
+    assert _same_as_run(t, co, sc, bench) >= 15
 
 
 @pytest.mark.parametrize("bench", pneu.bench_names())
@@ -131,6 +150,9 @@ def test_nan_inputs_and_a_wrong_step_are_fmi2error_with_the_variable_named(fmus:
         with pytest.raises(FMICallException, match="status 3"):
             fmu.setReal([vr["force_command_n"]], [float("nan")])
         assert "force_command_n = NaN is not finite" in messages[-1]
+        with pytest.raises(FMICallException, match="status 3"):
+            fmu.setReal([vr["voltage_p_v"]], [12.0])
+        assert "voltage_p_v = 12 is outside its range [0, 10]" in messages[-1]
         with pytest.raises(FMICallException, match="status 3"):
             fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
         assert "must be a whole number of the sample period 0.002 s" in messages[-1]

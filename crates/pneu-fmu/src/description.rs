@@ -143,6 +143,10 @@ pub fn model_description(d: &Description, date: &str) -> Result<String, std::io:
                     if let (Value::Real(_), Some((u, _))) = (&v.start, unit_of(&v.name)) {
                         inner.push(("unit", u.to_string()));
                     }
+                    if let Some((lo, hi)) = v.range {
+                        inner.push(("min", real(lo)));
+                        inner.push(("max", real(hi)));
+                    }
                     if !calculated {
                         inner.push(("start", start));
                     }

@@ -2,6 +2,7 @@
 //! `scripts/gen_field_docs.py` from the doc comments of the bench's types; do not edit).
 
 /// `(path, first sentence of the field's doc)`, sorted by path.
+#[rustfmt::skip]
 pub const FIELD_DOCS: &[(&str, &str)] = &[
     ("controller", "The controller"),
     ("controller.acceleration_filter_hz", "Acceleration-estimate cut-off (Hz)"),
@@ -15,10 +16,7 @@ pub const FIELD_DOCS: &[(&str, &str)] = &[
     ("controller.fixed_horizon_s", "The paper's fixed horizon Ts (s)"),
     ("controller.force_gain_budget_per_s", "Budget (1/s) of the force loop's gain C1 + C2 + C3"),
     ("controller.force_observer_rad_s", "Bandwidth (rad/s) of the optional external-force observer (not in [Abry16])"),
-    (
-        "controller.heat_transfer_w_k",
-        "hA (W/K) of the chamber energy balance the controller closes on (erratum Z9: the air heats as it fills)",
-    ),
+    ("controller.heat_transfer_w_k", "hA (W/K) of the chamber energy balance the controller closes on (erratum Z9: the air heats as it fills)"),
     ("controller.ka_n_s_per_m", "Acceleration gain (N·s/m)"),
     ("controller.kcl_n_per_m", "Initial closed-loop stiffness Kcl (N/m), (36)"),
     ("controller.ki_per_s2", "Force-error integral gain Ki (1/s²), (27)"),
@@ -105,10 +103,7 @@ pub const FIELD_DOCS: &[(&str, &str)] = &[
     ("valves.area_m2", "Opening area when fully open (m²)"),
     ("valves.critical_ratio", "Critical pressure ratio Cr of the orifices, (0, 1)"),
     ("valves.damping_ratio", "Spool damping ratio"),
-    (
-        "valves.dead_time_s",
-        "Dead time (s) between a command and the spool's response: a fieldbus or a driver's latency, rounded to whole controller periods by the loop",
-    ),
+    ("valves.dead_time_s", "Dead time (s) between a command and the spool's response: a fieldbus or a driver's latency, rounded to whole controller periods by the loop"),
     ("valves.delay_s", "Dead time from a command to the start of the opening or closing (s)"),
     ("valves.discharge_coefficient", "Discharge coefficient Cf of the orifices, (0, 1]"),
     ("valves.exhaust_area_m2", "Exhaust orifice area at full opening (m²)"),

@@ -72,6 +72,7 @@ impl Description {
                 Load::MotionProfile
             }
         };
+        let command_range = command_range(bench, ctl.kind());
         let layout = Layout {
             params: &params,
             hash: &hash,
@@ -82,6 +83,7 @@ impl Description {
             terms: ctl.term_names(),
             tuning: ctl.tuning(),
             load,
+            command_range,
         };
         let variables = variables(kind, &layout);
         Ok(Description { kind, bench: bench.clone(), hash, params, variables, sample_period_s: ts, motion })
@@ -126,6 +128,23 @@ impl Description {
         };
         Description::new(kind, &bench, motion, hash)
     }
+}
+
+/// The range of each command value of a bench whose valves take voltages: the span from the
+/// valve fully open one way to fully open the other (the servovalve's or the proportional
+/// valve's `neutral ± half span`).
+fn command_range(bench: &Bench, kind: CommandKind) -> Option<[(f64, f64); 2]> {
+    if !matches!(kind, CommandKind::Servo | CommandKind::Proportional) {
+        return None;
+    }
+    let unit = bench.valves.unit();
+    let (a, _) = unit.pulse(1.0)?;
+    let (b, _) = unit.pulse(-1.0)?;
+    let r = |i: usize| {
+        let (x, y) = (a.get(i).copied().unwrap_or(0.0), b.get(i).copied().unwrap_or(0.0));
+        (x.min(y), x.max(y))
+    };
+    Some([r(0), r(1)])
 }
 
 /// The valves' idle command values of a built bench (the command before the first step).
@@ -337,10 +356,15 @@ impl Slave {
         if std::mem::discriminant(&value) != std::mem::discriminant(&var.start) {
             return Err(format!("{name} is not of the type set"));
         }
-        if let Value::Real(x) = value
-            && !x.is_finite()
-        {
-            return Err(format!("{name} = {x} is not finite"));
+        if let Value::Real(x) = value {
+            if !x.is_finite() {
+                return Err(format!("{name} = {x} is not finite"));
+            }
+            if let Some((lo, hi)) = var.range
+                && !(lo <= x && x <= hi)
+            {
+                return Err(format!("{name} = {x} is outside its range [{lo}, {hi}]"));
+            }
         }
         match (var.causality, var.variability) {
             (Causality::Input, _) => {}

@@ -235,6 +235,8 @@ pub struct Variable {
     pub start: Value,
     /// What it is, for a reader of the model description.
     pub description: String,
+    /// The range `(min, max)` a Real must lie in, if it has one.
+    pub range: Option<(f64, f64)>,
 }
 
 impl Variable {
@@ -268,6 +270,8 @@ pub struct Layout<'a> {
     pub tuning: Option<(f64, f64)>,
     /// What moves the piston besides the air.
     pub load: Load,
+    /// The range of each command value (a valve's voltage span), if it has one.
+    pub command_range: Option<[(f64, f64); 2]>,
 }
 
 /// What moves a bench FMU's piston besides the air.
@@ -297,7 +301,7 @@ pub fn field_doc(path: &str) -> Option<&'static str> {
 }
 
 fn var(name: &str, role: Role, c: Causality, v: Variability, start: Value, description: String) -> Variable {
-    Variable { name: name.to_string(), role, causality: c, variability: v, start, description }
+    Variable { name: name.to_string(), role, causality: c, variability: v, start, description, range: None }
 }
 
 /// The variables of FMU `kind`, in value-reference order.
@@ -319,7 +323,9 @@ pub fn variables(kind: Kind, l: &Layout<'_>) -> Vec<Variable> {
         Kind::Bench => {
             for (i, n) in cmd_names.iter().enumerate() {
                 let d = format!("{} (held over the step, after the valves' dead time)", cmd_doc(i));
-                out.push(var(n, Role::Command(i), C::Input, V::Continuous, Value::Real(l.idle[i]), d));
+                let mut v = var(n, Role::Command(i), C::Input, V::Continuous, Value::Real(l.idle[i]), d);
+                v.range = l.command_range.map(|r| r[i]);
+                out.push(v);
             }
             match l.load {
                 Load::Motor => out.push(var(
@@ -369,7 +375,9 @@ pub fn variables(kind: Kind, l: &Layout<'_>) -> Vec<Variable> {
             ));
             for (i, n) in cmd_names.iter().enumerate() {
                 let d = format!("{}, for the step that starts at this communication point", cmd_doc(i));
-                out.push(var(n, Role::Command(i), C::Output, V::Discrete, Value::Real(l.idle[i]), d));
+                let mut v = var(n, Role::Command(i), C::Output, V::Discrete, Value::Real(l.idle[i]), d);
+                v.range = l.command_range.map(|r| r[i]);
+                out.push(v);
             }
             out.push(var(
                 "fault",

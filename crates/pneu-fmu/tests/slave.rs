@@ -90,6 +90,10 @@ fn bad_values_steps_and_phases_are_refused_by_name() {
     let f = vr(&s, "force_command_n");
     let e = s.set(f, Value::Real(f64::NAN)).unwrap_err();
     assert!(e.contains("force_command_n = NaN is not finite"), "{e}");
+    // a servovalve takes 0 to 10 V
+    let e = s.set(vr(&s, "voltage_p_v"), Value::Real(12.0)).unwrap_err();
+    assert!(e.contains("voltage_p_v = 12 is outside its range [0, 10]"), "{e}");
+    s.set(vr(&s, "voltage_p_v"), Value::Real(10.0)).unwrap();
     let e = s.set(f, Value::Integer(1)).unwrap_err();
     assert!(e.contains("force_command_n is not of the type set"), "{e}");
     let e = s.set(vr(&s, "position_m"), Value::Real(0.0)).unwrap_err();
