@@ -229,3 +229,33 @@ fn the_model_description_lists_every_variable_with_its_unit() {
     assert_ne!(d.guid(), desc("abry16_single_rod", Kind::Bench).guid());
     assert_ne!(d.guid(), desc("abry16_realistic", Kind::Controller).guid());
 }
+
+/// A motion given as inputs (here a hold at 3 mm: exact at constant acceleration) drives the
+/// bench FMU exactly as the same motion carried by the FMU.
+#[test]
+fn an_imposed_motion_as_inputs_equals_the_same_motion_carried() {
+    let b = catalogue::bench("zheng16_onoff").unwrap();
+    let hash = pneu_sim::report::content_hash(&b.to_toml());
+    let hold = pneu_sim::scenario::PositionProfile::Hold { position_m: 3e-3 };
+    let carried = Description::new(Kind::Bench, &b, Some(hold), hash.clone()).unwrap();
+    assert!(carried.variable("motion_position_m").is_none());
+    let mut a = started(carried);
+    let mut s = Slave::new(Description::new(Kind::Bench, &b, None, hash).unwrap());
+    s.set(vr(&s, "motion_position_m"), Value::Real(3e-3)).unwrap();
+    s.setup_experiment(0.0, None).unwrap();
+    s.enter_initialization().unwrap();
+    s.exit_initialization().unwrap();
+    let ts = real(&s, "sample_period_s");
+    for x in [&mut a, &mut s] {
+        x.set(vr(x, "valve_p"), Value::Real(1.0)).unwrap();
+    }
+    for k in 0..200 {
+        a.do_step(k as f64 * ts, ts).unwrap();
+        s.do_step(k as f64 * ts, ts).unwrap();
+    }
+    assert_eq!(real(&a, "position_m"), 3e-3);
+    for n in ["position_m", "pressure_p_pa", "meas_pressure_p_pa", "pneumatic_force_n"] {
+        assert_eq!(real(&a, n).to_bits(), real(&s, n).to_bits(), "{n}");
+    }
+    assert!(real(&a, "pressure_p_pa") > 3e5, "chamber P fills");
+}
