@@ -209,6 +209,19 @@ fn a_bench_names_its_table_file_relative_to_itself() {
     assert!(e.contains("none.csv"), "{e}");
 }
 
+/// The byte offset of the first chunk record (opcode 0x06) of an MCAP file.
+fn find_chunk(b: &[u8]) -> Option<usize> {
+    let mut i = 8;
+    while i + 9 <= b.len() {
+        if b[i] == 0x06 {
+            return Some(i);
+        }
+        let len = u64::from_le_bytes(b[i + 1..i + 9].try_into().ok()?) as usize;
+        i += 9 + len;
+    }
+    None
+}
+
 #[test]
 fn a_corrupt_mcap_is_an_error_not_a_panic() {
     // a record claiming u64::MAX bytes overflowed the mcap crate's reader (fuzz target
@@ -226,6 +239,26 @@ fn a_corrupt_mcap_is_an_error_not_a_panic() {
     // a good file cut anywhere never panics
     let r = run(&bench("abry16_realistic"), &scenario("abry16_test2"), &RunOptions::default()).unwrap();
     let good = pneu_sim::record::mcap::to_mcap(&r.trace).unwrap();
+    // its first zstd chunk made to claim 64 GiB uncompressed: the reader allocated that and
+    // aborted the process (issue 35); now refused before, with the claim and the bound
+    let chunk = find_chunk(&good).expect("a chunk");
+    let mut huge = good.clone();
+    huge[chunk + 9 + 16..chunk + 9 + 24].copy_from_slice(&(64u64 << 30).to_le_bytes());
+    let e = Log::from_mcap_bytes(&huge, p, &ColumnMap::identity(), 1e5).unwrap_err().to_string();
+    assert!(e.contains("claims 68719476736 bytes uncompressed; at most 268435456"), "{e}");
+    // a claim that is not what the chunk holds is refused too, and a corrupt zstd stream
+    let mut off = good.clone();
+    let size = u64::from_le_bytes(off[chunk + 9 + 16..chunk + 9 + 24].try_into().unwrap());
+    off[chunk + 9 + 16..chunk + 9 + 24].copy_from_slice(&(size - 1).to_le_bytes());
+    assert!(Log::from_mcap_bytes(&off, p, &ColumnMap::identity(), 1e5).is_err());
+    let mut garbled = good.clone();
+    let mid = chunk + 9 + 60;
+    for b in &mut garbled[mid..mid + 32] {
+        *b ^= 0x5a;
+    }
+    assert!(Log::from_mcap_bytes(&garbled, p, &ColumnMap::identity(), 1e5).is_err());
+    // the good file itself still reads
+    assert!(Log::from_mcap_bytes(&good, p, &ColumnMap::identity(), 1e5).is_ok());
     for cut in (0..good.len()).step_by(good.len() / 97 + 1) {
         let _ = Log::from_mcap_bytes(&good[..cut], p, &ColumnMap::identity(), 1e5);
     }

@@ -533,6 +533,10 @@ impl Log {
     }
 }
 
+/// Largest uncompressed size of one MCAP chunk pneu reads (bytes): pneu writes chunks of a
+/// few MiB; a larger claim is refused before anything is allocated for it.
+pub const MAX_CHUNK_BYTES: u64 = 256 << 20;
+
 /// MCAP's magic, at both ends of a file.
 const MCAP_MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 
@@ -570,9 +574,36 @@ fn check_record_lengths(b: &[u8], start: usize, in_chunk: bool) -> Result<(), St
                     body.len() - at - 8
                 ));
             }
-            if clen == 0 {
-                check_record_lengths(&body[at + 8..at + 8 + rlen as usize], 0, true)
-                    .map_err(|e| format!("in the chunk at byte {i}: {e}"))?;
+            let records = &body[at + 8..at + 8 + rlen as usize];
+            let inner =
+                |r: &[u8]| check_record_lengths(r, 0, true).map_err(|e| format!("in the chunk at byte {i}: {e}"));
+            match &body[32..at] {
+                b"" => inner(records)?,
+                b"zstd" => {
+                    // the reader would allocate the claimed uncompressed size: bounded first,
+                    // then the chunk is decompressed within it and its records checked
+                    let size = le_u64(body, 16).ok_or_else(|| format!("truncated chunk at byte {i}"))?;
+                    if size > MAX_CHUNK_BYTES {
+                        return Err(format!(
+                            "the chunk at byte {i} claims {size} bytes uncompressed; at most {MAX_CHUNK_BYTES}"
+                        ));
+                    }
+                    let plain = zstd::bulk::decompress(records, size as usize)
+                        .map_err(|e| format!("the chunk at byte {i} does not decompress: {e}"))?;
+                    if plain.len() as u64 != size {
+                        return Err(format!(
+                            "the chunk at byte {i} claims {size} bytes uncompressed; it has {}",
+                            plain.len()
+                        ));
+                    }
+                    inner(&plain)?;
+                }
+                other => {
+                    return Err(format!(
+                        "the chunk at byte {i} is compressed with {:?}; pneu reads uncompressed and zstd chunks",
+                        String::from_utf8_lossy(other)
+                    ));
+                }
             }
         }
         i += 9 + len as usize;
