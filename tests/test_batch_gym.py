@@ -32,12 +32,41 @@ def test_batch_lanes_are_independent_and_match_simulate():
     assert np.array_equal(o1[0], obs[3])
 
 
+def test_batch_shapes_are_strict_sizes_bounded_and_read_only_arrays_survive():
+    # issue 35: (2, n) and flat (2n,) commands were reshaped to (n, 2), sending commands to
+    # the wrong lanes; a read-only observation array raised PanicException; n = 1e8 aborted
+    b = pneu.BatchBench("abry16_realistic", 4)
+    b.reset()
+    for bad in (np.full((2, 4), 5.0), np.full(8, 5.0), np.full((4, 2, 1), 5.0)):
+        with pytest.raises(ValueError, match=r"commands must have shape \(n, 2\) = \(4, 2\).*got"):
+            b.step(bad)
+    for bad in (np.zeros(3), np.zeros((4, 1))):
+        with pytest.raises(ValueError, match=r"force_n must be a scalar or of shape \(4,\)"):
+            b.step(np.full((4, 2), 5.0), force_n=bad)
+    with pytest.raises(ValueError, match=r"position_m must be a scalar or of shape \(4,\)"):
+        b.reset(position_m=np.zeros((4, 1)))
+    # the binding is as strict as the wrapper
+    with pytest.raises(ValueError, match="commands must have shape"):
+        b._b.step(np.full((2, 4), 5.0))
+    obs, status = b.step(np.full((4, 2), 5.0))
+    kept = obs.copy()
+    obs.flags.writeable = False
+    status.flags.writeable = False
+    obs2, status2 = b.step(np.full((4, 2), 6.0))
+    assert obs2 is not obs and np.array_equal(obs, kept), "the caller's read-only array is never written"
+    assert np.isfinite(obs2).all() and not status2.any()
+    b.reset()
+    b.reset_lane(0, 1)
+    with pytest.raises(ValueError, match="a batch of n = 100000000 benches; at most 1000000"):
+        pneu.BatchBench("abry16_realistic", 10**8)
+
+
 def test_batch_bad_input_is_flagged_or_refused():
     b = pneu.BatchBench("abry16_realistic", 2)
     b.reset()
     obs, status = b.step([[5.0, np.nan], [5.0, 5.0]])
     assert status.tolist() == [1, 0] and np.isfinite(obs).all()
-    with pytest.raises(ValueError, match="cannot reshape"):
+    with pytest.raises(ValueError, match=r"commands must have shape \(n, 2\) = \(2, 2\)"):
         b.step(np.zeros((3, 2)))
     with pytest.raises(ValueError, match="a batch needs n >= 1"):
         pneu.BatchBench("abry16_realistic", 0)
@@ -89,6 +118,14 @@ def test_random_policy_runs_1e5_steps_finite_and_reproducible():
     c, rc, _ = _random_rollout(8, 50, 64)
     assert np.array_equal(a50, a[:50])
     assert not np.array_equal(c, a50) and rc != ra50
+
+
+def test_env_refuses_a_position_scale_that_overflows_the_reward():
+    from pneu.gym import StiffnessEnv
+
+    for bad in (1e-300, 0.0, -1.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match=r"position_scale_m = .* must be in \[1e-9, 1e3\] m"):
+            StiffnessEnv(position_scale_m=bad)
 
 
 def test_env_reward_is_zero_on_target_and_terminates_at_the_stroke_end():

@@ -49,8 +49,10 @@ class BatchBench:
         """Every lane at rest at ``position_m`` (m from mid-stroke; a scalar or one per lane)
         with the bench's initial pressures; lane ``i``'s sensor noise seeded ``seed + i``.
         Returns the ``(n, len(observation_names))`` observation array."""
-        y = np.atleast_1d(np.asarray(position_m, dtype=np.float64)).ravel()
-        return self._b.reset(int(seed), y.tolist())  # type: ignore[no-any-return]
+        y = np.asarray(position_m, dtype=np.float64)
+        if y.shape not in ((), (self.n,)):
+            raise ValueError(f"position_m must be a scalar or of shape ({self.n},); got {y.shape}")
+        return self._b.reset(int(seed), np.atleast_1d(y).tolist())  # type: ignore[no-any-return]
 
     def reset_lane(self, i: int, seed: int, position_m: float = 0.0) -> None:
         """Lane ``i`` alone at rest at ``position_m``, its noise seeded ``seed``; its row of the
@@ -63,8 +65,17 @@ class BatchBench:
         kg/s) and the motor force ``force_n`` on each lane (N, toward ``-y``; default 0).
         Returns ``(observations, status)``: the ``(n, 11)`` float64 array and the ``(n,)``
         uint8 status (:data:`STATUS`), the same array objects at every call."""
-        c = np.ascontiguousarray(commands, dtype=np.float64).reshape(self.n, len(self.command_names))
-        f = None if force_n is None else np.ascontiguousarray(np.broadcast_to(force_n, (self.n,)), dtype=np.float64)
+        c = np.ascontiguousarray(commands, dtype=np.float64)
+        want = (self.n, len(self.command_names))
+        if c.shape != want:
+            # never reshaped: a (k, n) or flat array would send commands to the wrong lanes
+            raise ValueError(f"commands must have shape (n, {want[1]}) = {want}, one row per lane; got {c.shape}")
+        f = None
+        if force_n is not None:
+            fa = np.asarray(force_n, dtype=np.float64)
+            if fa.shape not in ((), (self.n,)):
+                raise ValueError(f"force_n must be a scalar or of shape ({self.n},); got {fa.shape}")
+            f = np.ascontiguousarray(np.broadcast_to(fa, (self.n,)))
         return self._b.step(c, f)  # type: ignore[no-any-return]
 
     def __repr__(self) -> str:

@@ -54,8 +54,9 @@ class _Task:
     def __init__(self, bench: Bench, position_range: float, position_scale_m: float, max_steps: int) -> None:
         if not 0.0 <= position_range < 1.0:
             raise ValueError(f"position_range = {position_range} must be in [0, 1) (a fraction of the half stroke)")
-        if not position_scale_m > 0.0:
-            raise ValueError(f"position_scale_m = {position_scale_m} must be > 0")
+        if not 1e-9 <= position_scale_m <= 1e3:
+            # below a nanometre the squared error of a stroke overflows and the reward is -inf
+            raise ValueError(f"position_scale_m = {position_scale_m} must be in [1e-9, 1e3] m")
         if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
             raise ValueError(f"max_steps = {max_steps!r} must be a whole number >= 1")
         v = bench.valves

@@ -1,7 +1,7 @@
 //! Batched benches (`pneu_sim::batch`): the lanes step with the GIL released, into numpy
 //! arrays this object owns and hands back without copying.
 
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use pneu_sim::batch::{BatchBench, OBSERVATION_LEN, OBSERVATION_NAMES};
@@ -23,11 +23,28 @@ fn slice_err(e: impl std::fmt::Display) -> PyErr {
     error::invalid(format!("arrays must be C-contiguous float64: {e}"))
 }
 
+/// This object's array `a`, or a fresh one of the same shape if the caller made the one it
+/// was handed read-only (the caller's array is never written then).
+fn writable<'py, T: numpy::Element, D: numpy::ndarray::Dimension>(
+    py: Python<'py>,
+    a: &mut Py<numpy::PyArray<T, D>>,
+) -> Bound<'py, numpy::PyArray<T, D>> {
+    let b = a.bind(py);
+    if b.try_readwrite().is_ok() {
+        return b.clone();
+    }
+    // a new zeroed array of the same shape, this object's from now on
+    let fresh = numpy::PyArray::<T, D>::zeros(py, b.dims(), false);
+    *a = fresh.clone().unbind();
+    fresh
+}
+
 #[pymethods]
 impl PyBatchBench {
     #[new]
     #[pyo3(signature = (bench_json, n, threads = None))]
     fn new(py: Python<'_>, bench_json: &str, n: usize, threads: Option<usize>) -> PyResult<Self> {
+        // bounded (pneu_sim::batch::MAX_LANES) before the arrays below are allocated
         let inner = BatchBench::new(&bench_of(bench_json)?, n, threads).map_err(error::sim)?;
         let obs = PyArray2::<f64>::zeros(py, [n, OBSERVATION_LEN], false).unbind();
         let status = PyArray1::<u8>::zeros(py, n, false).unbind();
@@ -55,20 +72,21 @@ impl PyBatchBench {
     }
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64, position_m: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         self.inner.reset(seed, &position_m).map_err(error::sim)?;
-        let obs = self.obs.bind(py);
+        let obs = writable(py, &mut self.obs);
         {
             let mut rw = obs.readwrite();
             self.inner.observe(rw.as_slice_mut().map_err(slice_err)?).map_err(error::sim)?;
         }
-        self.status.bind(py).readwrite().as_slice_mut().map_err(slice_err)?.fill(0);
-        Ok(obs.clone())
+        writable(py, &mut self.status).readwrite().as_slice_mut().map_err(slice_err)?.fill(0);
+        Ok(obs)
     }
     fn reset_lane(&mut self, py: Python<'_>, i: usize, seed: u64, position_m: f64) -> PyResult<()> {
         self.inner.reset_lane(i, seed, position_m).map_err(error::sim)?;
-        let mut rw = self.obs.bind(py).readwrite();
+        let obs = writable(py, &mut self.obs);
+        let mut rw = obs.readwrite();
         let row = rw.as_slice_mut().map_err(slice_err)?;
         self.inner.observe_lane(i, &mut row[i * OBSERVATION_LEN..(i + 1) * OBSERVATION_LEN]).map_err(error::sim)?;
-        self.status.bind(py).readwrite().as_slice_mut().map_err(slice_err)?[i] = 0;
+        writable(py, &mut self.status).readwrite().as_slice_mut().map_err(slice_err)?[i] = 0;
         Ok(())
     }
     #[pyo3(signature = (commands, force_n = None))]
@@ -78,7 +96,22 @@ impl PyBatchBench {
         commands: PyReadonlyArray2<'py, f64>,
         force_n: Option<PyReadonlyArray1<'py, f64>>,
     ) -> PyResult<Arrays<'py>> {
-        let (obs, status) = (self.obs.bind(py).clone(), self.status.bind(py).clone());
+        let want = [self.inner.len(), self.inner.command_kind().column_names().len()];
+        if commands.shape() != want {
+            return Err(error::invalid(format!(
+                "commands must have shape (n, {}) = ({}, {}), one row per lane; got {:?}",
+                want[1],
+                want[0],
+                want[1],
+                commands.shape()
+            )));
+        }
+        if let Some(f) = &force_n
+            && f.shape() != [want[0]]
+        {
+            return Err(error::invalid(format!("force_n must have shape ({},); got {:?}", want[0], f.shape())));
+        }
+        let (obs, status) = (writable(py, &mut self.obs), writable(py, &mut self.status));
         {
             let c = commands.as_slice().map_err(slice_err)?;
             let f = force_n.as_ref().map(|f| f.as_slice()).transpose().map_err(slice_err)?;

@@ -42,6 +42,9 @@ pub const OBSERVATION_NAMES: [&str; OBSERVATION_LEN] = [
 ];
 /// Number of observation columns.
 pub const OBSERVATION_LEN: usize = 11;
+/// Most lanes one batch may have (a lane holds its plant state, sensors and dead-time line,
+/// a few hundred bytes): a larger batch is refused before anything is allocated.
+pub const MAX_LANES: usize = 1_000_000;
 /// Fewest lanes a worker thread takes (below it, threads cost more than they save).
 pub const MIN_LANES_PER_THREAD: usize = 32;
 
@@ -215,6 +218,9 @@ impl BatchBench {
     pub fn new(bench: &Bench, n: usize, threads: Option<usize>) -> Result<Self, SimError> {
         if n == 0 {
             return Err(SimError::Mismatch("a batch needs n >= 1 benches".into()));
+        }
+        if n > MAX_LANES {
+            return Err(SimError::Mismatch(format!("a batch of n = {n} benches; at most {MAX_LANES}")));
         }
         let inst = bench.instantiate()?;
         let ts = bench.controller.sample_period_s();
