@@ -58,6 +58,12 @@
 // 8-byte words of a [`PneuServo`].
 #define PNEU_SERVO_WORDS 320
 
+// The `Bcl` (N·s/m) that asks for the minimum damping of (43), `2*sqrt(M*(Kcl - M))`, at the
+// `Kcl` given with it: in `PneuBacksteppingParams::bcl_n_s_per_m` for `pneu_servo_init` and
+// in `pneu_servo_set_tuning`, the same. Any other `Bcl` must be finite and at least that
+// minimum; NaN, an infinity and a negative value are `PNEU_INVALID_PARAMETER`.
+#define PNEU_BCL_MINIMUM 0.0
+
 // The \[Abry16\] cylinder, symmetric or single-rod, and its supply
 // (`pneu_core::CylinderParams`).
 typedef struct {
@@ -98,7 +104,8 @@ typedef struct {
   PneuCylinderParams cylinder;
   // Closed-loop stiffness `Kcl` (N/m), eq. (36).
   float kcl_n_per_m;
-  // Closed-loop damping `Bcl` (N·s/m), eq. (39); at least the (43) minimum.
+  // Closed-loop damping `Bcl` (N·s/m), eq. (39); at least the (43) minimum, or
+  // `PNEU_BCL_MINIMUM` (0) for that minimum at `kcl_n_per_m`.
   float bcl_n_s_per_m;
   // Force-error gain `C3` (1/s), eq. (28).
   float c3_per_s;
@@ -475,8 +482,9 @@ int32_t pneu_servo_step(PneuServo *servo,
                         PneuServoOutput *out);
 
 // Changes the closed-loop stiffness `Kcl` (N/m) and damping `Bcl` (N·s/m) for the next
-// sample, validated by (43) (`Kcl > M`, `Bcl >= 2*sqrt(M*(Kcl - M))`); `bcl <= 0` selects the
-// (43) minimum. On an error the tuning is unchanged.
+// sample, validated by (43) (`Kcl > M`, `Bcl >= 2*sqrt(M*(Kcl - M))`); `bcl =
+// PNEU_BCL_MINIMUM` (0) selects the (43) minimum, as in `pneu_servo_init`. NaN, an infinity
+// or a negative `Bcl` is `PNEU_INVALID_PARAMETER`. On an error the tuning is unchanged.
 //
 // # Safety
 // `servo` and `err` are null or valid.

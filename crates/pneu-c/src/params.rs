@@ -54,7 +54,8 @@ pub struct PneuBacksteppingParams {
     pub cylinder: PneuCylinderParams,
     /// Closed-loop stiffness `Kcl` (N/m), eq. (36).
     pub kcl_n_per_m: f32,
-    /// Closed-loop damping `Bcl` (N·s/m), eq. (39); at least the (43) minimum.
+    /// Closed-loop damping `Bcl` (N·s/m), eq. (39); at least the (43) minimum, or
+    /// `PNEU_BCL_MINIMUM` (0) for that minimum at `kcl_n_per_m`.
     pub bcl_n_s_per_m: f32,
     /// Force-error gain `C3` (1/s), eq. (28).
     pub c3_per_s: f32,

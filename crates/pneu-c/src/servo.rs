@@ -18,6 +18,12 @@ pub const PNEU_MAX_TABLE_FLOATS: usize = 512;
 /// 8-byte words of a [`PneuServo`].
 pub const PNEU_SERVO_WORDS: usize = 320;
 
+/// The `Bcl` (N·s/m) that asks for the minimum damping of (43), `2*sqrt(M*(Kcl - M))`, at the
+/// `Kcl` given with it: in `PneuBacksteppingParams::bcl_n_s_per_m` for `pneu_servo_init` and
+/// in `pneu_servo_set_tuning`, the same. Any other `Bcl` must be finite and at least that
+/// minimum; NaN, an infinity and a negative value are `PNEU_INVALID_PARAMETER`.
+pub const PNEU_BCL_MINIMUM: f32 = 0.0;
+
 /// The storage of one \[Abry16\] servo controller (`sizeof(PneuServo)` = 8 ×
 /// `PNEU_SERVO_WORDS` bytes), its flow table included. Opaque: set up by `pneu_servo_init`,
 /// used by the other `pneu_servo_*` functions.
@@ -182,7 +188,11 @@ pub unsafe extern "C" fn pneu_servo_init(
         Ok(t) => t,
         Err(e) => return report_param(err, "flow table", &e),
     };
-    let law = match Backstepping::new(BacksteppingParams::from(p)) {
+    let mut params = BacksteppingParams::from(p);
+    if params.bcl_n_s_per_m == PNEU_BCL_MINIMUM {
+        params.bcl_n_s_per_m = pneu_core::control::min_damping(params.cylinder.mass_kg, params.kcl_n_per_m);
+    }
+    let law = match Backstepping::new(params) {
         Ok(l) => l,
         Err(e) => return report_param(err, "", &e),
     };
@@ -240,8 +250,9 @@ pub unsafe extern "C" fn pneu_servo_step(
 }
 
 /// Changes the closed-loop stiffness `Kcl` (N/m) and damping `Bcl` (N·s/m) for the next
-/// sample, validated by (43) (`Kcl > M`, `Bcl >= 2*sqrt(M*(Kcl - M))`); `bcl <= 0` selects the
-/// (43) minimum. On an error the tuning is unchanged.
+/// sample, validated by (43) (`Kcl > M`, `Bcl >= 2*sqrt(M*(Kcl - M))`); `bcl =
+/// PNEU_BCL_MINIMUM` (0) selects the (43) minimum, as in `pneu_servo_init`. NaN, an infinity
+/// or a negative `Bcl` is `PNEU_INVALID_PARAMETER`. On an error the tuning is unchanged.
 ///
 /// # Safety
 /// `servo` and `err` are null or valid.
@@ -259,10 +270,19 @@ pub unsafe extern "C" fn pneu_servo_set_tuning(
     let Some(s) = (unsafe { storage::get::<Servo>((*servo).opaque.as_mut_ptr(), KIND) }) else {
         return report(err, PNEU_NOT_INITIALISED, format_args!("servo was not initialised by pneu_servo_init"));
     };
-    let r = if bcl_n_s_per_m > 0.0 {
-        s.law_mut().set_tuning(kcl_n_per_m, bcl_n_s_per_m)
-    } else {
+    if !(bcl_n_s_per_m.is_finite() && bcl_n_s_per_m >= 0.0) {
+        return report(
+            err,
+            crate::error::PNEU_INVALID_PARAMETER,
+            format_args!(
+                "bcl_n_s_per_m = {bcl_n_s_per_m} must be finite and >= 0 (PNEU_BCL_MINIMUM = 0 selects the (43) minimum)"
+            ),
+        );
+    }
+    let r = if bcl_n_s_per_m == PNEU_BCL_MINIMUM {
         s.law_mut().set_tuning_min_damping(kcl_n_per_m)
+    } else {
+        s.law_mut().set_tuning(kcl_n_per_m, bcl_n_s_per_m)
     };
     match r {
         Ok(()) => ok(err),

@@ -61,9 +61,52 @@ fn servo_faults_to_the_safe_command_and_retunes_through_43() {
     let mut err = PneuError::ok();
     assert_eq!(unsafe { pneu_servo_set_tuning(&mut s, 1e5, 1e3, &mut err) }, PNEU_INVALID_PARAMETER);
     assert!(err.text().starts_with("bcl_n_s_per_m = 1000 must be >= 7066."), "{}", err.text());
-    assert_eq!(unsafe { pneu_servo_set_tuning(&mut s, 1e6, 0.0, &mut err) }, PNEU_OK);
+    assert_eq!(unsafe { pneu_servo_set_tuning(&mut s, 1e6, PNEU_BCL_MINIMUM, &mut err) }, PNEU_OK);
     assert_eq!(err.code, PNEU_OK);
+    // issue 35: NaN was taken as "the minimum" (Python refuses it), and so was any Bcl <= 0;
+    // now only PNEU_BCL_MINIMUM (0) is, here as in init
+    for bad in [f32::NAN, f32::INFINITY, -1.0] {
+        assert_eq!(unsafe { pneu_servo_set_tuning(&mut s, 1e6, bad, &mut err) }, PNEU_INVALID_PARAMETER, "{bad}");
+        assert!(err.text().starts_with("bcl_n_s_per_m = "), "{}", err.text());
+        assert!(err.text().contains("PNEU_BCL_MINIMUM = 0 selects the (43) minimum"), "{}", err.text());
+    }
     assert_eq!(unsafe { pneu_servo_reset(&mut s) }, PNEU_OK);
+}
+
+#[test]
+fn servo_init_takes_the_minimum_bcl_as_set_tuning_does() {
+    let (t, np, nu, neutral) = table();
+    let tp = t.as_ptr();
+    let mut p = servo_params();
+    p.bcl_n_s_per_m = PNEU_BCL_MINIMUM;
+    let mut a = PneuServo { opaque: [0; PNEU_SERVO_WORDS] };
+    let mut err = PneuError::ok();
+    let code = unsafe { pneu_servo_init(&mut a, &p, tp, np, tp.add(np), nu, tp.add(np + nu), neutral, &mut err) };
+    assert_eq!(code, PNEU_OK, "{}", err.text());
+    // the same law as one initialised with any Bcl and retuned to the minimum at its Kcl
+    let mut b = PneuServo { opaque: [0; PNEU_SERVO_WORDS] };
+    let q = servo_params();
+    assert_eq!(
+        unsafe { pneu_servo_init(&mut b, &q, tp, np, tp.add(np), nu, tp.add(np + nu), neutral, &mut err) },
+        PNEU_OK
+    );
+    assert_eq!(unsafe { pneu_servo_set_tuning(&mut b, q.kcl_n_per_m, PNEU_BCL_MINIMUM, &mut err) }, PNEU_OK);
+    let m = PneuMeasurement { position_m: 1e-3, velocity_m_s: 0.0, pressure_p_pa: 4e5, pressure_n_pa: 4e5 };
+    let r = PneuReference { stiffness_n_per_m: 3e5, ..Default::default() };
+    let (mut oa, mut ob) = (PneuServoOutput::default(), PneuServoOutput::default());
+    for _ in 0..5 {
+        assert_eq!(unsafe { pneu_servo_step(&mut a, &m, &r, &mut oa) }, PNEU_OK);
+        assert_eq!(unsafe { pneu_servo_step(&mut b, &m, &r, &mut ob) }, PNEU_OK);
+    }
+    assert_eq!(
+        (oa.voltage_p_v.to_bits(), oa.voltage_n_v.to_bits()),
+        (ob.voltage_p_v.to_bits(), ob.voltage_n_v.to_bits())
+    );
+    // NaN at init is refused, naming the field
+    p.bcl_n_s_per_m = f32::NAN;
+    let code = unsafe { pneu_servo_init(&mut a, &p, tp, np, tp.add(np), nu, tp.add(np + nu), neutral, &mut err) };
+    assert_eq!(code, PNEU_INVALID_PARAMETER);
+    assert!(err.text().contains("bcl_n_s_per_m"), "{}", err.text());
 }
 
 #[test]

@@ -107,7 +107,7 @@ int pneu_demo(void) {
 
     digest_t d[3] = {{0xcbf29ce484222325ull}, {0xcbf29ce484222325ull}, {0xcbf29ce484222325ull}};
     for (unsigned k = 0; k < SAMPLES; k++) {
-        if (k == 500 && pneu_servo_set_tuning(&servo, 1e6f, 0.0f, &err) != PNEU_OK) return fail("servo tuning", &err);
+        if (k == 500 && pneu_servo_set_tuning(&servo, 1e6f, PNEU_BCL_MINIMUM, &err) != PNEU_OK) return fail("servo tuning", &err);
         PneuReference r = {0};
         r.position_m = (k / 250) % 2 == 1 ? 0.002f : 0.0f;
         r.stiffness_n_per_m = 3e5f;
