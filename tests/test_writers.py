@@ -79,3 +79,58 @@ def test_stale_temporary_files_of_killed_writers_are_removed(tmp_path):
     assert other.exists()  # another target's temporary is not this write's business
     assert mine.exists()
 
+
+
+STUDY = """bench = "abry16_realistic"
+scenario = "abry16_test2"
+n = 2
+seed = 1
+
+[vary."bench.supply.pressure_pa"]
+distribution = "uniform"
+low = 6.5e5
+high = 7e5
+"""
+
+
+def test_a_study_writes_atomically_and_checks_its_output_before_running(tmp_path):
+    # issue 35: pneu study wrote Parquet and CSV straight to the final name (a file-size limit
+    # left a half file where the good one was), and refused --out DIR only after every run
+    (tmp_path / "s.toml").write_text(STUDY)
+    (tmp_path / "dir").mkdir()
+    r = _cli("study", "s.toml", "--out", "dir", "--executor", "serial", cwd=tmp_path)
+    assert r.returncode == 2 and r.stderr.strip() == "pneu study: dir is a folder: give the file to write"
+    assert "runs" not in r.stdout, "refused before the runs"
+    old = "x" * 10_000
+    (tmp_path / "out.csv").write_text(old)
+    r = _cli("study", "s.toml", "--out", "out.csv", "--executor", "serial", cwd=tmp_path, limit_bytes=64)
+    assert r.returncode != 0
+    assert (tmp_path / "out.csv").read_text() == old
+    assert _tmp_files(tmp_path) == []
+    r = _cli("study", "s.toml", "--out", "out.csv", "--executor", "serial", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "out.csv").read_text().startswith("bench.supply.pressure_pa")
+
+
+def test_write_atomic_keeps_the_old_file_when_the_writer_fails(tmp_path):
+    from pneu.files import write_atomic
+
+    target = tmp_path / "f.png"
+    target.write_bytes(b"good")
+
+    def half(tmp):
+        with open(tmp, "wb") as f:
+            f.write(b"half")
+        raise OSError("disk full")
+
+    with pytest.raises(OSError, match="disk full"):
+        write_atomic(target, half)
+    assert target.read_bytes() == b"good" and _tmp_files(tmp_path) == []
+    def new(tmp):
+        with open(tmp, "wb") as f:
+            f.write(b"new")
+
+    write_atomic(target, new)
+    assert target.read_bytes() == b"new"
+    with pytest.raises(ValueError, match="is a folder"):
+        write_atomic(tmp_path, lambda tmp: None)

@@ -12,6 +12,7 @@ from typing import Any, Sequence
 from pneu import _pneu, progress
 from pneu._optional import require
 from pneu._pneu import Tuning
+from pneu.files import check_output, write_atomic
 from pneu.sizing import ORDERS
 from pneu.tables import render, render_run
 
@@ -311,7 +312,9 @@ def _study(args: argparse.Namespace) -> int:
         return 0
     out = Path(args.out)
     try:
-        # check the writer before the runs, so that no study is lost to a missing package
+        # check the writer and the path before the runs, so that no study is lost to a missing
+        # package or an unwritable --out
+        check_output(out)
         if out.suffix != ".csv":
             require("pyarrow", "pneu study's Parquet output", extra="study")
         kw = studies.load(args.file)
@@ -326,11 +329,10 @@ def _study(args: argparse.Namespace) -> int:
             executor = client
         df = studies.study(**kw, executor=executor, workers=args.workers)
         print(studies.summary(df))
-        out.parent.mkdir(parents=True, exist_ok=True)
         if out.suffix == ".csv":
-            df.to_csv(out, index=False)
+            write_atomic(out, lambda tmp: df.to_csv(tmp, index=False))
         else:
-            df.to_parquet(out, index=False)
+            write_atomic(out, lambda tmp: df.to_parquet(tmp, index=False))
     except (ValueError, OSError, ImportError) as e:
         print(f"pneu study: {e}", file=sys.stderr)
         return 2

@@ -17,6 +17,8 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
+from pneu.files import write_atomic
+
 Arrays = Mapping[str, np.ndarray]
 Runs = Mapping[str, Arrays]
 
@@ -55,8 +57,7 @@ def _save(fig: Any, path: Path) -> Path:
     for a in fig.axes:
         a.grid(True, alpha=0.3)
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
+    write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=100, format=path.suffix.lstrip(".") or "png"))
     _plt().close(fig)
     return path
 

@@ -54,6 +54,45 @@ def as_path(source: Any, suffix: str = "") -> Iterator[str]:
             raise ValueError(str(e).replace(path, "<stream>")) from None
 
 
+#: the marker in the names of temporary files (``.NAME.pneu-tmp.PID`` beside ``NAME``), as the
+#: Rust writers name theirs
+TMP_MARKER = ".pneu-tmp."
+
+
+def check_output(path: Union[str, "os.PathLike[str]"]) -> Path:
+    """``path`` as a file pneu may write, checked before any work is done: not a folder, in a
+    folder that exists (it is created) and is writable. Raises ``ValueError`` naming it."""
+    p = Path(path)
+    if p.is_dir():
+        raise ValueError(f"{p} is a folder: give the file to write")
+    try:
+        p.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ValueError(f"{p}: its folder cannot be made ({e.strerror})") from None
+    if not os.access(p.parent if str(p.parent) else ".", os.W_OK):
+        raise ValueError(f"{p}: its folder {p.parent} is not writable")
+    return p
+
+
+def write_atomic(path: Union[str, "os.PathLike[str]"], write: Callable[[str], None]) -> Path:
+    """Writes ``path`` through ``write(temporary_path)`` and a rename, so that an interrupted
+    or failed write never leaves a half file under the final name and keeps the one that was
+    there: the temporary file (``.NAME.pneu-tmp.PID`` in the same folder) is removed on any
+    failure. ``write`` must write the format itself (not guess it from the name)."""
+    p = check_output(path)
+    tmp = p.parent / f".{p.name}{TMP_MARKER}{os.getpid()}"
+    try:
+        write(str(tmp))
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        os.replace(tmp, p)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    return p
+
+
 class Section:
     """A table of a bench or scenario document: attribute and item access to its fields. A
     field set to a name the document does not have, or to a value of the wrong type, is

@@ -23,8 +23,11 @@ from typing import Any, Union
 
 import numpy as np
 
+from pathlib import Path
+
 from pneu import _pneu
 from pneu._optional import require
+from pneu.files import write_atomic
 
 __all__ = ["bode_plot", "designed_poles", "frequency_response", "linearize", "margins", "poles"]
 
@@ -216,6 +219,6 @@ def bode_plot(sys: Any, path: Union[str, "os.PathLike[str]"], title: str = "") -
     ax[0].legend(fontsize=7, loc="lower left")
     fig.suptitle(title or "loop broken at the valve command")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110, format=Path(path).suffix.lstrip(".") or "png"))
     plt.close(fig)
     return str(path)

@@ -9,6 +9,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from pneu._numbers import num as _num
+from pneu.files import write_atomic
 
 
 def _plt() -> Any:
@@ -22,7 +23,7 @@ def _save(fig: Any, title: str, path: Path) -> Path:
     plt = _plt()
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=90, format=Path(path).suffix.lstrip(".") or "png"))
     plt.close(fig)
     return path
 
