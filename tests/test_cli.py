@@ -104,3 +104,15 @@ def test_size_lists_the_smallest_design_that_meets_first():
     assert m == sorted(m, reverse=True)
     with pytest.raises(ValueError, match="give one of size, margin"):
         r.sorted("price")
+
+
+def test_design_and_tune_refuse_a_grid_too_large_before_any_work(tmp_path):
+    # issue 35: pneu design --points 100000000 built the grid first and raised a traceback
+    import subprocess
+    import sys
+
+    for args in (["design", "abry16_realistic", "--kcl", "1e5..1e6", "--points", "100000000"],
+                 ["tune", "abry16_realistic", "--kcl", "1e5..1e6", "--points", "100000000", "--force", "100"]):
+        r = subprocess.run([sys.executable, "-m", "pneu.cli", *args], capture_output=True, text=True, cwd=tmp_path)
+        assert r.returncode == 2, r.stderr
+        assert "--points = 100000000 must be in 2..1000" in r.stderr and "Traceback" not in r.stderr

@@ -49,6 +49,11 @@ def test_samples_are_seeded_and_factorial():
         ({"bench.cylinder.moving_mass_kg": [100.0]}, 10, "grids alone runs every combination"),
         ({"bcl_n_s_per_m": [1e3]}, None, "vary both"),
         ({}, None, "at least one parameter"),
+        # issue 35: sizes, seeds and overflowing draws are refused before any allocation
+        ({"bench.cylinder.moving_mass_kg": studies.normal(100, 1)}, 10**9, r"a study of n = 1000000000 = 1000000000 runs; at most 1000000"),
+        ({f"bench.cylinder.{k}": list(np.linspace(1, 2, 2000)) for k in ("moving_mass_kg", "stroke_m", "dead_length_p_m")},
+         None, r"2000 x 2000 x 2000 = 8000000000 runs; at most 1000000"),
+        ({"bench.cylinder.moving_mass_kg": studies.normal(0.0, 1e308)}, 1000, "its draws overflow to infinity"),
     ],
 )
 def test_bad_studies_are_refused_before_running(vary, n, message):
@@ -63,10 +68,27 @@ def test_bad_studies_are_refused_before_running(vary, n, message):
     (lambda: studies.variation({"distribution": "gamma"}), "choose one of normal, uniform, loguniform"),
     (lambda: studies.variation({"distribution": "normal", "mean": 1.0}), "takes mean, std"),
     (lambda: studies.grid([1.0, math.nan]), "must be a finite number"),
+    (lambda: studies.uniform(-1.7e308, 1.7e308), "overflows; give a narrower range"),
 ])
 def test_bad_variations_name_the_bound(bad, message):
     with pytest.raises(ValueError, match=message):
         bad()
+
+
+@pytest.mark.parametrize("seed", [-1, "abc", 1.5, True])
+def test_a_bad_seed_is_refused_by_name(seed):
+    with pytest.raises(ValueError, match=r"seed = .* must be a whole number >= 0"):
+        pneu.study(BENCH, SCENARIO, {"bench.cylinder.moving_mass_kg": studies.normal(100, 1)}, 2, seed=seed,
+                   executor="serial")
+
+
+def test_a_study_file_that_never_ends_is_refused(tmp_path):
+    import os
+
+    link = tmp_path / "zero.toml"
+    os.symlink("/dev/zero", link)
+    with pytest.raises(ValueError, match="more than 1048576 characters"):
+        studies.load(link)
 
 
 @pytest.fixture(scope="module")

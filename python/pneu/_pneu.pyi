@@ -517,6 +517,9 @@ class BatchBench:
         self, commands: numpy.typing.NDArray[numpy.float64], force_n: numpy.typing.NDArray[numpy.float64] | None = None
     ) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.uint8]]: ...
 
+MAX_DESIGN_GRID: int
+"""Most Kcl values (and most Bcl factors) of one design map."""
+
 def fmu_binary_available() -> bool:
     """Whether this build carries the FMU library (a pip-installed package does)."""
 

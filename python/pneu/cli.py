@@ -25,6 +25,8 @@ def _tune_bench(args: argparse.Namespace) -> int:
     try:
         lo, hi = _kcl_range(args.kcl) if ".." in args.kcl else (float(args.kcl), float(args.kcl))
         n = args.points if hi > lo else 1
+        if hi > lo and not 2 <= n <= _pneu.MAX_DESIGN_GRID:
+            raise ValueError(f"--points = {n} must be in 2..{_pneu.MAX_DESIGN_GRID}")
         kcl = [lo * (hi / lo) ** (i / (n - 1)) for i in range(n)] if n > 1 else [lo]
         if args.force is None:
             raise ValueError("give the force step the loop must take: --force N")
@@ -244,6 +246,8 @@ def _design(args: argparse.Namespace) -> int:
             if args.kcl:
                 lo, hi = args.kcl
                 n = args.points
+                if not 2 <= n <= _pneu.MAX_DESIGN_GRID:
+                    raise ValueError(f"--points = {n} must be in 2..{_pneu.MAX_DESIGN_GRID}")
                 kcl = [lo * (hi / lo) ** (i / (n - 1)) for i in range(n)]
             counter = progress.Counter("pneu design: probe runs")
             try:

@@ -39,6 +39,11 @@ if TYPE_CHECKING:
 TUNING_KEYS = ("kcl_n_per_m", "bcl_n_s_per_m")
 #: the most runs one chunk holds (progress stays visible on long studies)
 MAX_CHUNK = 256
+#: the most runs one study may have (a million runs of a few seconds of bench time are days on
+#: a workstation): a larger one is refused before its table is allocated
+MAX_RUNS = 1_000_000
+#: the longest study file read (characters)
+MAX_STUDY_FILE_CHARS = 1 << 20
 
 
 @dataclass(frozen=True)
@@ -71,6 +76,8 @@ class Uniform:
         _finite("high", self.high)
         if not self.low < self.high:
             raise ValueError(f"uniform: low = {self.low} must be below high = {self.high}")
+        if not math.isfinite(self.high - self.low):
+            raise ValueError(f"uniform: high - low = {self.high} - ({self.low}) overflows; give a narrower range")
 
     def draw(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """``n`` samples."""
@@ -182,9 +189,15 @@ def samples(vary: Mapping[str, Any], n: int | None = None, seed: int = 0) -> tup
         raise ValueError(f"n = {n!r} must be a whole number >= 1")
     if not dists and n is not None:
         raise ValueError("n: a study of grids alone runs every combination once; leave n out")
-    combos = list(itertools.product(*[spec[k].values for k in grids]))  # type: ignore[union-attr]
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed = {seed!r} must be a whole number >= 0")
     reps = int(n) if dists and n is not None else 1
-    total = len(combos) * reps
+    sizes = [len(spec[k].values) for k in grids]  # type: ignore[union-attr]
+    total = math.prod(sizes) * reps
+    if total > MAX_RUNS:
+        what = " x ".join([str(x) for x in sizes] + ([f"n = {reps}"] if dists else []))
+        raise ValueError(f"a study of {what} = {total} runs; at most {MAX_RUNS}")
+    combos = list(itertools.product(*[spec[k].values for k in grids]))  # type: ignore[union-attr]
     rng = np.random.default_rng(seed)
     rows = np.empty((total, len(keys)))
     for j, k in enumerate(keys):
@@ -192,7 +205,10 @@ def samples(vary: Mapping[str, Any], n: int | None = None, seed: int = 0) -> tup
             g = grids.index(k)
             rows[:, j] = np.repeat([c[g] for c in combos], reps)
     for k in dists:
-        rows[:, keys.index(k)] = spec[k].draw(rng, total)  # type: ignore[union-attr]
+        d = spec[k].draw(rng, total)  # type: ignore[union-attr]
+        if not np.isfinite(d).all():
+            raise ValueError(f"vary: {k!r}: its draws overflow to infinity; give a narrower distribution")
+        rows[:, keys.index(k)] = d
     return keys, rows
 
 
@@ -480,7 +496,10 @@ def load(source: Union[str, "os.PathLike[str]", Any]) -> dict[str, Any]:
     else:
         name = os.fspath(source)
         with open(name, encoding="utf-8") as f:
-            text = f.read()
+            # bounded: a study file is a few hundred bytes (a link to /dev/zero never ends)
+            text = f.read(MAX_STUDY_FILE_CHARS + 1)
+        if len(text) > MAX_STUDY_FILE_CHARS:
+            raise ValueError(f"{name}: more than {MAX_STUDY_FILE_CHARS} characters; a study file is a few lines of TOML")
     try:
         d = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:

@@ -13,6 +13,23 @@ pub(crate) fn read_text(path: &Path) -> Result<String, SimError> {
     std::fs::read_to_string(path).map_err(|source| SimError::Io { path: path.into(), source })
 }
 
+/// [`read_text`] of at most `max` bytes: a longer file (or a device that never ends) is
+/// refused after reading `max + 1` bytes, never loaded whole.
+pub(crate) fn read_text_at_most(path: &Path, max: u64, what: &str) -> Result<String, SimError> {
+    use std::io::Read;
+    let io = |source| SimError::Io { path: path.into(), source };
+    let mut text = String::new();
+    std::fs::File::open(path).map_err(io)?.take(max + 1).read_to_string(&mut text).map_err(io)?;
+    if text.len() as u64 > max {
+        return Err(SimError::Parse {
+            path: path.into(),
+            line: None,
+            message: format!("more than {max} bytes; {what} may have at most that"),
+        });
+    }
+    Ok(text)
+}
+
 /// The name of a file without its folder and extension (`benches/mine.toml` -> `mine`).
 pub(crate) fn stem_name(path: &Path) -> String {
     path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()

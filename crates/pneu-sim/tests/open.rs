@@ -202,6 +202,24 @@ fn user_files_load_extend_and_name_their_errors() {
     let tr = run(&b, &sc, &RunOptions::default()).unwrap().trace;
     let y = col(&tr, "position_m");
     assert!((y[y.len() - 1] - 0.004).abs() < 2e-4, "follows the waveform: {}", y[y.len() - 1]);
+    // issue 35: a waveform of 10^7 rows aborted; rows and bytes are bounded before allocation
+    let mut big = String::from("time_s,position_m\n");
+    big.push_str(&"0,0\n".repeat(pneu_sim::scenario::MAX_WAVEFORM_POINTS + 1));
+    std::fs::write(dir.join("big.csv"), big).unwrap();
+    std::fs::write(dir.join("big.toml"), "duration_s = 2.0\n[position]\nkind = \"waveform\"\ncsv = \"big.csv\"\n")
+        .unwrap();
+    let e = pneu_sim::scenario::Scenario::load(&dir.join("big.toml")).unwrap_err().to_string();
+    assert!(e.contains("big.csv") && e.contains("more than 1000000 points"), "{e}");
+    #[cfg(unix)]
+    {
+        std::fs::write(
+            dir.join("zero.toml"),
+            "duration_s = 2.0\n[position]\nkind = \"waveform\"\ncsv = \"/dev/zero\"\n",
+        )
+        .unwrap();
+        let e = pneu_sim::scenario::Scenario::load(&dir.join("zero.toml")).unwrap_err().to_string();
+        assert!(e.contains("more than 67108864 bytes"), "{e}");
+    }
     // a file that extends itself is refused, not a stack overflow
     std::fs::write(dir.join("loop.toml"), "extends = \"loop.toml\"\n").unwrap();
     let e = pneu_sim::bench::Bench::load(&dir.join("loop.toml")).unwrap_err().to_string();

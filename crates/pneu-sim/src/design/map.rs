@@ -39,6 +39,10 @@ pub const REST_TOLERANCE: f64 = 5e-2;
 /// to under 1 %.
 pub const SIM_BISECTIONS: usize = 5;
 
+/// Most `Kcl` values and most `Bcl` factors of one map (each point is a probe run): a larger
+/// grid is refused before any work.
+pub const MAX_GRID: usize = 1000;
+
 /// The grid and probe of a design map.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MapOptions {
@@ -159,6 +163,11 @@ pub fn design_map_with_progress(
 ) -> Result<DesignMap, SimError> {
     if opt.kcl_n_per_m.is_empty() || opt.bcl_factors.iter().any(|f| !(*f >= 1.0 && f.is_finite())) {
         return Err(SimError::Mismatch("a design map needs Kcl values and Bcl factors >= 1".into()));
+    }
+    for (what, n) in [("Kcl values", opt.kcl_n_per_m.len()), ("Bcl factors", opt.bcl_factors.len())] {
+        if n > MAX_GRID {
+            return Err(SimError::Mismatch(format!("a design map of {n} {what}; at most {MAX_GRID}")));
+        }
     }
     let probe_ok = opt.probe_s >= PROBE_STEP_S + 2.5 && opt.probe_force_n.is_finite() && opt.probe_force_n != 0.0;
     if !probe_ok {

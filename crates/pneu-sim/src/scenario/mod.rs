@@ -257,10 +257,15 @@ impl Scenario {
     }
 }
 
+/// Most points of a waveform (a 1 kHz waveform of 1000 s).
+pub const MAX_WAVEFORM_POINTS: usize = 1_000_000;
+/// Largest waveform file read (bytes): its points at some 60 characters a row.
+pub const MAX_WAVEFORM_BYTES: u64 = 64 << 20;
+
 /// Reads `time_s` and `position_m` columns (any order, comma or semicolon separated) from a
-/// CSV file.
+/// CSV file of at most [`MAX_WAVEFORM_BYTES`] and [`MAX_WAVEFORM_POINTS`] rows.
 fn read_waveform(path: &Path) -> Result<Vec<[f64; 2]>, SimError> {
-    let text = crate::files::read_text(path)?;
+    let text = crate::files::read_text_at_most(path, MAX_WAVEFORM_BYTES, "a waveform file")?;
     let perr = |line: usize, message: String| SimError::Parse { path: path.into(), line: Some(line), message };
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
     let (hl, header) = lines.next().ok_or_else(|| perr(1, "empty waveform file".into()))?;
@@ -272,6 +277,9 @@ fn read_waveform(path: &Path) -> Result<Vec<[f64; 2]>, SimError> {
     let (it, iy) = (col("time_s")?, col("position_m")?);
     let mut out = Vec::new();
     for (i, l) in lines {
+        if out.len() == MAX_WAVEFORM_POINTS {
+            return Err(perr(i + 1, format!("more than {MAX_WAVEFORM_POINTS} points; a waveform has at most that")));
+        }
         let cells: Vec<&str> = l.split(sep).map(str::trim).collect();
         let get = |j: usize| -> Result<f64, SimError> {
             let c = cells.get(j).ok_or_else(|| perr(i + 1, format!("missing column {j}")))?;
