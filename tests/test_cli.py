@@ -116,3 +116,27 @@ def test_design_and_tune_refuse_a_grid_too_large_before_any_work(tmp_path):
         r = subprocess.run([sys.executable, "-m", "pneu.cli", *args], capture_output=True, text=True, cwd=tmp_path)
         assert r.returncode == 2, r.stderr
         assert "--points = 100000000 must be in 2..1000" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_a_nan_in_a_document_or_a_specification_is_named(tmp_path):
+    # issue 35: `pneu size --mass nan` said "specification: expected value at line 1 column 13"
+    # and a NaN field of a document "expected value"
+    import subprocess
+    import sys
+
+    import pneu
+
+    r = subprocess.run([sys.executable, "-m", "pneu.cli", "size", "--mass", "nan", "--max-force", "300",
+                        "--kcl", "1e4..1e5", "--supply", "6e5"], capture_output=True, text=True, cwd=tmp_path)
+    assert r.returncode == 2 and "specification field mass_kg = nan must be a finite number" in r.stderr, r.stderr
+    sc = pneu.Scenario.load("abry16_test1")
+    with pytest.raises(ValueError, match="scenario field duration_s = inf must be a finite number"):
+        sc["duration_s"] = float("inf")
+    b = pneu.Bench.load("abry16_realistic")
+    with pytest.raises(ValueError, match=r"bench field sensors.pressure_offset_pa\[1\] = nan must be a finite"):
+        b.sensors.pressure_offset_pa = [0.0, float("nan")]
+    # a document holding one (built from a dict) is refused when it is run, by name too
+    d = pneu.Scenario.load("abry16_test1").to_dict()
+    d["duration_s"] = float("nan")
+    with pytest.raises(ValueError, match="scenario field duration_s = nan must be a finite number"):
+        pneu.simulate(pneu.Scenario(d), "abry16_realistic")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import tempfile
 from pathlib import Path
@@ -93,6 +94,27 @@ def write_atomic(path: Union[str, "os.PathLike[str]"], write: Callable[[str], No
     return p
 
 
+def non_finite(data: Any, path: str = "") -> Union[tuple[str, float], None]:
+    """The first ``(path, value)`` of a NaN or an infinity in a JSON-like document, or ``None``."""
+    if isinstance(data, float) and not math.isfinite(data):
+        return path, data
+    items = data.items() if isinstance(data, dict) else enumerate(data) if isinstance(data, list) else ()
+    for k, v in items:
+        found = non_finite(v, f"{path}.{k}" if path and isinstance(k, str) else f"{path}[{k}]" if path else str(k))
+        if found is not None:
+            return found
+    return None
+
+
+def finite_json(data: Any, what: str) -> str:
+    """``data`` as JSON; a NaN or an infinity in it is a ``ValueError`` naming its field (JSON has
+    no such numbers, and the reader would only say "expected value")."""
+    found = non_finite(data)
+    if found is not None:
+        raise ValueError(f"{what} field {found[0]} = {found[1]} must be a finite number")
+    return json.dumps(data)
+
+
 class Section:
     """A table of a bench or scenario document: attribute and item access to its fields. A
     field set to a name the document does not have, or to a value of the wrong type, is
@@ -159,11 +181,15 @@ class _Document(Section):
     def _field_error(self, path: tuple[str, ...]) -> Exception | None:
         """The error of the field at ``path`` (or inside it) if the document no longer parses
         there: the misspelled name or the wrong type, in the user's terms."""
+        dotted = ".".join(path)
+        bad = non_finite(self._data)
+        if bad is not None and (bad[0] == dotted or bad[0].startswith((dotted + ".", dotted + "["))):
+            # JSON has no NaN: the reader would only say "expected value"
+            return ValueError(f"{self._kind} field {bad[0]} = {bad[1]} must be a finite number")
         found = _pneu.document_field_error(self._kind, self._json())
         if found is None:
             return None
         at, message = found
-        dotted = ".".join(path)
         if not (at == dotted or at.startswith(dotted + ".") or at.startswith(dotted + "[")):
             return None  # wrong elsewhere already: reported when the document is checked
         text = f"{self._kind} field {at}: {message}"
@@ -196,6 +222,7 @@ class _Document(Section):
         key = self._json()
         kept = self.__dict__.get("_parsed")
         if kept is None or kept[0] != key:
+            finite_json(self._data, self._kind)
             kept = (key, self._parse(key))
             object.__setattr__(self, "_parsed", kept)
         return kept[1]

@@ -118,5 +118,7 @@ def size(
         "supply_pa": float(supply_pa),
         "stroke_m": None if stroke_m is None else float(stroke_m),
     }
-    text = _pneu.size(json.dumps(spec), None if catalogue is None else os.fspath(catalogue))
+    from pneu.files import finite_json
+
+    text = _pneu.size(finite_json(spec, "specification"), None if catalogue is None else os.fspath(catalogue))
     return Sizing(spec, json.loads(text)).sorted(order)
