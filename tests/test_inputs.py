@@ -170,3 +170,24 @@ def test_flow_table_from_csv_given_a_path_names_the_reader_of_files(tmp_path):
         pneu.FlowTable.from_csv(str(p))
     # the reader of files takes it, and the text parses as before
     assert pneu.read_table(p).to_csv() == pneu.FlowTable.from_csv(p.read_text()).to_csv()
+
+
+def test_the_table_reader_is_linear_and_its_message_bounded(tmp_path):
+    # issue 35: 60 000 sparse rows no longer returned within 90 s (quadratic), and the error
+    # listed every row (505 KB for 5 000); the suite's budget is the only clock here
+    import numpy as np
+
+    n = 60_000
+    rows = ["pressure_pa,voltage_v,mass_flow_kg_s"] + [f"{1e5 + i},{i * 1e-4},{i * 1e-9}" for i in range(n)]
+    (tmp_path / "sparse.csv").write_text("\n".join(rows))
+    with pytest.raises(ValueError, match=r"too sparse to project.*; and 59995 more rows$") as e:
+        pneu.read_table(tmp_path / "sparse.csv")
+    assert len(str(e.value)) < 2000
+    # a dense table of 10^6 entries (1000 pressures x 1000 voltages) reads
+    p = np.repeat(np.linspace(1e5, 7e5, 1000), 1000)
+    u = np.tile(np.linspace(0.0, 10.0, 1000), 1000)
+    q = (u - 5.0) * 1e-3 * p / 7e5
+    np.savetxt(tmp_path / "dense.csv", np.column_stack([p, u, q]), delimiter=",", header="pressure_pa,voltage_v,mass_flow_kg_s",
+               comments="")
+    t = pneu.read_table(tmp_path / "dense.csv")
+    assert isinstance(t, pneu.FlowTable)

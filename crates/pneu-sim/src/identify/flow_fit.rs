@@ -168,23 +168,42 @@ pub fn read_characterisation(
             ps.len()
         )));
     }
+    // rows without every voltage: counted in one pass over the cells (sorted by pressure, then
+    // voltage), and only the first few described, so that a large sparse file costs linear
+    // time and a bounded message
+    let mut per_row: BTreeMap<u64, usize> = BTreeMap::new();
+    for (pk, _) in cells.keys() {
+        *per_row.entry(*pk).or_insert(0) += 1;
+    }
     let mut sparse = Vec::new();
+    let mut n_sparse = 0;
     for &p in &ps {
-        let have: Vec<f64> = us.iter().copied().filter(|&u| cells.contains_key(&(p.to_bits(), u.to_bits()))).collect();
-        if have.len() < MIN_VOLTAGES || have.len() < us.len() {
-            let missing: Vec<String> =
-                us.iter().filter(|u| !have.contains(u)).take(5).map(|u| format!("{u} V")).collect();
-            sparse.push(format!(
-                "{p} Pa: {} of {} voltages{}",
-                have.len(),
-                us.len(),
-                if missing.is_empty() { String::new() } else { format!(" (missing {})", missing.join(", ")) }
-            ));
+        let have = per_row.get(&p.to_bits()).copied().unwrap_or(0);
+        if have < MIN_VOLTAGES || have < us.len() {
+            n_sparse += 1;
+            if sparse.len() < MAX_LISTED_ROWS {
+                let missing: Vec<String> = us
+                    .iter()
+                    .filter(|u| !cells.contains_key(&(p.to_bits(), u.to_bits())))
+                    .take(5)
+                    .map(|u| format!("{u} V"))
+                    .collect();
+                sparse.push(format!(
+                    "{p} Pa: {have} of {} voltages{}",
+                    us.len(),
+                    if missing.is_empty() { String::new() } else { format!(" (missing {})", missing.join(", ")) }
+                ));
+            }
         }
     }
-    if !sparse.is_empty() {
+    if n_sparse > 0 {
+        let more = if n_sparse > sparse.len() {
+            format!("; and {} more rows", n_sparse - sparse.len())
+        } else {
+            String::new()
+        };
         return Err(SimError::Mismatch(format!(
-            "{}: too sparse to project (every pressure row needs every voltage, at least {MIN_VOLTAGES}): {}",
+            "{}: too sparse to project (every pressure row needs every voltage, at least {MIN_VOLTAGES}): {}{more}",
             path.display(),
             sparse.join("; ")
         )));
@@ -209,6 +228,9 @@ pub fn read_characterisation(
         matched: [name_of(0), name_of(1), name_of(2)],
     })
 }
+
+/// Sparse rows an error describes; the others are counted.
+pub const MAX_LISTED_ROWS: usize = 5;
 
 /// A measured characterisation read as it is ([`read_characterisation`]) and validated as a
 /// flow table, without projection: a row that falls with the voltage is an error naming it
@@ -257,6 +279,7 @@ pub fn fit_flow_table(
     let mut flows = Vec::with_capacity(ps.len() * nu);
     let mut moves = Vec::with_capacity(ps.len() * nu);
     let mut contradictions = Vec::new();
+    let mut n_contradictions = 0;
     for (i, &p) in ps.iter().enumerate() {
         let y = &m.flows_kg_s[i * nu..(i + 1) * nu];
         let w = &m.counts[i * nu..(i + 1) * nu];
@@ -265,6 +288,10 @@ pub fn fit_flow_table(
         let span = y.iter().fold(f64::NEG_INFINITY, |a, b| a.max(*b)) - y.iter().fold(f64::INFINITY, |a, b| a.min(*b));
         let worst = (0..y.len()).max_by(|&a, &b| (fit[a] - y[a]).abs().total_cmp(&(fit[b] - y[b]).abs())).unwrap_or(0);
         if span > 0.0 && (fit[worst] - y[worst]).abs() > MAX_MOVE_FRACTION * span {
+            n_contradictions += 1;
+            if contradictions.len() == MAX_LISTED_ROWS {
+                continue;
+            }
             contradictions.push(format!(
                 "{p} Pa (line {}: {} V moves by {:.0} % of the row's span)",
                 first_line[worst],
@@ -278,12 +305,18 @@ pub fn fit_flow_table(
         flows.extend_from_slice(&fit);
     }
     if !contradictions.is_empty() {
-        return Err(SimError::Mismatch(format!(
-            "{}: too contradictory to project (flow falling with voltage by more than {:.0} % of a row's span): {}",
-            path.display(),
-            100.0 * MAX_MOVE_FRACTION,
-            contradictions.join("; ")
-        )));
+        return Err(SimError::Mismatch(
+            format!(
+                "{}: too contradictory to project (flow falling with voltage by more than {:.0} % of a row's span): {}",
+                path.display(),
+                100.0 * MAX_MOVE_FRACTION,
+                contradictions.join("; ")
+            ) + &if n_contradictions > contradictions.len() {
+                format!("; and {} more rows", n_contradictions - contradictions.len())
+            } else {
+                String::new()
+            },
+        ));
     }
     let table = FlowTable::from_axes(ps, us, &flows, neutral_voltage_v).map_err(SimError::Param)?;
     let d: Vec<f64> = moves.iter().map(|m| (m.3 - m.2).abs()).collect();
