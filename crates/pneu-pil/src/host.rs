@@ -74,6 +74,8 @@ pub struct Target {
     seq: u16,
     timeout: Duration,
     socket: PathBuf,
+    /// The private folder the socket is in (removed with it when the target is dropped).
+    dir: Option<tempfile::TempDir>,
     /// Instructions of every step, as the target counted them.
     pub instructions: Vec<u32>,
 }
@@ -82,8 +84,7 @@ impl Target {
     /// Starts `qemu-system-arm` (Cortex-M4F, mps2-an386) on the image `elf` and waits up to
     /// `timeout` for it to connect; every answer is then awaited up to `timeout` too.
     pub fn start(elf: &Path, timeout: Duration) -> Result<Target, LinkError> {
-        let socket = std::env::temp_dir().join(format!("pneu-pil-{}-{}.sock", std::process::id(), elf_tag(elf)));
-        let _ = std::fs::remove_file(&socket);
+        let (dir, socket) = private_socket(elf)?;
         let listener =
             UnixListener::bind(&socket).map_err(|e| LinkError::Start(format!("{}: {e}", socket.display())))?;
         let child = Process::new("qemu-system-arm")
@@ -115,6 +116,7 @@ impl Target {
         let mut t = Target::over(stream, timeout)?;
         t.child = Some(child);
         t.socket = socket;
+        t.dir = Some(dir);
         Ok(t)
     }
 
@@ -129,6 +131,7 @@ impl Target {
             seq: 0,
             timeout,
             socket: PathBuf::new(),
+            dir: None,
             instructions: Vec::new(),
         })
     }
@@ -209,7 +212,23 @@ impl Drop for Target {
             let _ = c.wait();
             let _ = std::fs::remove_file(&self.socket);
         }
+        // the private folder goes with its socket
+        drop(self.dir.take());
     }
+}
+
+/// A folder of the link's own (mode 0700, a random name under the temporary folder) and the
+/// socket's path in it, so that nothing else can stand at that path or connect to it; the
+/// folder is removed when the `TempDir` is dropped.
+fn private_socket(elf: &Path) -> Result<(tempfile::TempDir, PathBuf), LinkError> {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::Builder::new()
+        .prefix("pneu-pil-")
+        .permissions(std::fs::Permissions::from_mode(0o700))
+        .tempdir()
+        .map_err(|e| LinkError::Start(format!("a private folder for the socket: {e}")))?;
+    let socket = dir.path().join(format!("{}.sock", elf_tag(elf)));
+    Ok((dir, socket))
 }
 
 fn elf_tag(elf: &Path) -> String {
@@ -521,5 +540,21 @@ mod compare {
         )
         .unwrap();
         assert_eq!(first_difference(&a, &b), Some((1, 0.002, "z3_n".to_string())));
+    }
+
+    #[test]
+    fn the_socket_is_in_a_private_folder_removed_after_the_run() {
+        use std::os::unix::fs::PermissionsExt;
+        let (dir, socket) = super::private_socket(std::path::Path::new("pil.elf")).unwrap();
+        let folder = dir.path().to_path_buf();
+        let mode = std::fs::metadata(&folder).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o700, "only this user may reach the socket");
+        assert_eq!(socket.parent(), Some(folder.as_path()));
+        // a second run gets another folder: no path is shared or predictable
+        let (other, _) = super::private_socket(std::path::Path::new("pil.elf")).unwrap();
+        assert_ne!(other.path(), folder);
+        std::os::unix::net::UnixListener::bind(&socket).unwrap();
+        drop(dir);
+        assert!(!folder.exists(), "the folder and its socket are removed");
     }
 }
