@@ -427,6 +427,12 @@ impl Slave {
         if n < 1.0 || ((n * ts - h) / ts).abs() > TIME_TOL {
             return Err(format!("communicationStepSize = {h} s must be a whole number of the sample period {ts} s"));
         }
+        if n > pneu_sim::run::MAX_SAMPLES as f64 {
+            return Err(format!(
+                "communicationStepSize = {h} s is {n} sample periods; at most {} in one step",
+                pneu_sim::run::MAX_SAMPLES
+            ));
+        }
         if self.desc.kind == Kind::Controller && n != 1.0 {
             return Err(format!("communicationStepSize = {h} s: the controller steps once per sample period, {ts} s"));
         }

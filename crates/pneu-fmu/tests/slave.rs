@@ -123,6 +123,7 @@ fn bad_values_steps_and_phases_are_refused_by_name() {
         (0.0, 0.0, "must be > 0"),
         (ts, ts, "the FMU is at 0 s"),
         (0.0, 0.02, "passes the stop time"),
+        (0.0, 1e9, "at most 50000000 in one step"),
     ] {
         let e = s.do_step(t, h).unwrap_err();
         assert!(e.contains(why), "step ({t}, {h}): {e}");
