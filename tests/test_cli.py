@@ -140,3 +140,47 @@ def test_a_nan_in_a_document_or_a_specification_is_named(tmp_path):
     d["duration_s"] = float("nan")
     with pytest.raises(ValueError, match="scenario field duration_s = nan must be a finite number"):
         pneu.simulate(pneu.Scenario(d), "abry16_realistic")
+
+
+HOSTILE = [
+    ["tune", "--kcl", "nan"],
+    ["tune", "abry16_realistic", "--kcl", "1e5", "--force", "nan"],
+    ["run", "nofile.toml"],
+    ["run", "abry16_test1", "--bench", "/dev/null"],
+    ["run", "abry16_test1", "--kcl", "nan"],
+    ["run", "/tmp"],
+    ["design", "nofile"],
+    ["design", "abry16_realistic", "--kcl", "nan..1"],
+    ["design", "abry16_realistic", "--bcl-factors", "a,b"],
+    ["size", "--mass", "-1", "--max-force", "300", "--kcl", "1e4..1e5", "--supply", "6e5"],
+    ["size", "--mass", "2", "--max-force", "300", "--kcl", "x", "--supply", "6e5"],
+    ["size", "--mass", "2", "--max-force", "300", "--kcl", "1e4..1e5", "--supply", "6e5", "--catalogue", "/dev/zero"],
+    ["bench", "check", "/dev/zero"],
+    ["bench", "export", "abry16_realistic", "/proc/nope/x.toml"],
+    ["bench", "new", "--bore", "nan", "--rod", "0.01", "--stroke", "0.1", "--mass", "1", "--supply", "6e5", "x.toml"],
+    ["bench", "new", "--bore", "0.04", "--rod", "0.05", "--stroke", "0.1", "--mass", "1", "--supply", "6e5", "x.toml"],
+    ["identify", "nofile.csv", "--bench", "abry16_realistic", "--fit", "friction"],
+    ["identify", "/dev/null", "--bench", "abry16_realistic", "--fit", "nope"],
+    ["scenario", "show", "nope"],
+    ["table", "show", "/dev/zero"],
+    ["table", "convert", "nofile", "x"],
+    ["study", "nofile.toml"],
+    ["study", "/dev/null"],
+    ["fmu", "export", "nope", "x.fmu"],
+    ["fmu", "export", "abry16_realistic", "/proc/x/y.fmu"],
+    ["nope"],
+]
+
+
+@pytest.mark.parametrize("args", HOSTILE, ids=lambda a: " ".join(a)[:60])
+def test_every_subcommand_fails_on_hostile_input_in_one_line_with_rc_2(args, tmp_path):
+    # issue 35 part 6: no traceback, no usage block, no SIGKILL from reading /dev/zero whole
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-m", "pneu.cli", *args], capture_output=True, text=True, cwd=tmp_path,
+                       timeout=120)
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    assert "Traceback" not in r.stderr and len(lines) == 1, r.stderr
+    assert lines[0].startswith("pneu"), lines[0]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 from pathlib import Path
@@ -421,10 +422,13 @@ def _bcl_factor(s: str) -> str:
 
 
 def _kcl_range(s: str) -> tuple[float, float]:
-    """``FROM..TO`` as ``(lo, hi)``; argparse turns the ValueError into a usage error."""
-    lo, hi = (float(x) for x in s.split(".."))
-    if not (0 < lo < hi):
-        raise ValueError(s)
+    """``FROM..TO`` as ``(lo, hi)``; argparse reports the ArgumentTypeError as a usage error."""
+    try:
+        lo, hi = (float(x) for x in s.split(".."))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{s!r} is not FROM..TO (two numbers in N/m, e.g. 1e5..1e6)") from None
+    if not (0 < lo < hi < math.inf):
+        raise argparse.ArgumentTypeError(f"{s!r} needs 0 < FROM < TO, both finite (N/m)")
     return lo, hi
 
 
@@ -565,9 +569,17 @@ def _fmu(args: argparse.Namespace) -> int:
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors: ``pneu design: argument --kcl: ... (pneu design --help
+    lists the options)``, exit code 2, instead of the usage block and the error."""
+
+    def error(self, message: str) -> Any:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: {message} ({self.prog} --help lists the options)\n")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``pneu`` console script; returns the exit code."""
-    p = argparse.ArgumentParser(prog="pneu", description="pneu: electro-pneumatic actuator toolkit")
+    p = _Parser(prog="pneu", description="pneu: electro-pneumatic actuator toolkit")
     p.add_argument("--version", action="version", version=f"pneu {_pneu.__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     t = sub.add_parser("tune", help="(Kcl, Bcl) -> C1, C2, wn, xi, eq. (36)-(50) of [Abry16]; with a BENCH, the Bcl "

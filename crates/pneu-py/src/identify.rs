@@ -274,7 +274,8 @@ fn fit_flow_table(
     neutral_voltage_v: f64,
     atmosphere_pa: f64,
 ) -> PyResult<(crate::flow::PyFlowTable, String)> {
-    let text = std::fs::read_to_string(&path).map_err(|e| error::io(format!("{}: {e}", path.display())))?;
+    let text = pneu_sim::files::read_text_at_most(&path, pneu_sim::files::MAX_TEXT_BYTES, "a flow table")
+        .map_err(error::sim)?;
     let cols = columns.unwrap_or_default();
     let c: Vec<(&str, &str)> = cols.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
     let pr = pneu_sim::identify::flow_fit::fit_flow_table(&text, &path, &c, neutral_voltage_v, atmosphere_pa)
@@ -297,7 +298,8 @@ fn read_flow_table(
     neutral_voltage_v: f64,
     atmosphere_pa: f64,
 ) -> PyResult<(crate::flow::PyFlowTable, [String; 3])> {
-    let text = std::fs::read_to_string(&path).map_err(|e| error::io(format!("{}: {e}", path.display())))?;
+    let text = pneu_sim::files::read_text_at_most(&path, pneu_sim::files::MAX_TEXT_BYTES, "a flow table")
+        .map_err(error::sim)?;
     let cols = columns.unwrap_or_default();
     let c: Vec<(&str, &str)> = cols.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
     let (t, m) = pneu_sim::identify::flow_fit::read_flow_table(&text, &path, &c, neutral_voltage_v, atmosphere_pa)

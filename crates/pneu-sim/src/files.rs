@@ -8,14 +8,37 @@ use serde::Serialize;
 
 use crate::error::SimError;
 
-/// Reads a text file, naming it in the error.
+/// Largest bench, scenario, catalogue or flow-table file read (bytes): a bench is a few kB, a
+/// scenario with a long inline waveform some tens of MB.
+pub const MAX_TEXT_BYTES: u64 = 256 << 20;
+/// Largest log file read (bytes): hours of a kHz log.
+pub const MAX_LOG_BYTES: u64 = 4 << 30;
+
+/// Reads a text file of at most [`MAX_TEXT_BYTES`], naming it in the error (a link to
+/// `/dev/zero` is refused, not read for ever).
 pub(crate) fn read_text(path: &Path) -> Result<String, SimError> {
-    std::fs::read_to_string(path).map_err(|source| SimError::Io { path: path.into(), source })
+    read_text_at_most(path, MAX_TEXT_BYTES, "a file pneu reads as text")
+}
+
+/// The bytes of a file of at most `max` bytes (read bounded, as [`read_text_at_most`]).
+pub fn read_bytes_at_most(path: &Path, max: u64, what: &str) -> Result<Vec<u8>, SimError> {
+    use std::io::Read;
+    let io = |source| SimError::Io { path: path.into(), source };
+    let mut bytes = Vec::new();
+    std::fs::File::open(path).map_err(io)?.take(max + 1).read_to_end(&mut bytes).map_err(io)?;
+    if bytes.len() as u64 > max {
+        return Err(SimError::Parse {
+            path: path.into(),
+            line: None,
+            message: format!("more than {max} bytes; {what} may have at most that"),
+        });
+    }
+    Ok(bytes)
 }
 
 /// [`read_text`] of at most `max` bytes: a longer file (or a device that never ends) is
 /// refused after reading `max + 1` bytes, never loaded whole.
-pub(crate) fn read_text_at_most(path: &Path, max: u64, what: &str) -> Result<String, SimError> {
+pub fn read_text_at_most(path: &Path, max: u64, what: &str) -> Result<String, SimError> {
     use std::io::Read;
     let io = |source| SimError::Io { path: path.into(), source };
     let mut text = String::new();

@@ -331,7 +331,8 @@ impl Log {
 
     /// Reads a CSV log file (see [`Log::from_csv_text`]).
     pub fn read_csv(path: &Path, map: &ColumnMap, atmosphere_pa: f64) -> Result<Log, SimError> {
-        Self::from_csv_text(&crate::files::read_text(path)?, path, map, atmosphere_pa)
+        let text = crate::files::read_text_at_most(path, crate::files::MAX_LOG_BYTES, "a log")?;
+        Self::from_csv_text(&text, path, map, atmosphere_pa)
     }
 
     /// Reads an MCAP log: every JSON channel's numeric fields, each on its channel's log
@@ -412,7 +413,7 @@ impl Log {
 
     /// Reads an MCAP file (see [`Log::from_mcap_bytes`]).
     pub fn read_mcap(path: &Path, map: &ColumnMap, atmosphere_pa: f64) -> Result<Log, SimError> {
-        let bytes = std::fs::read(path).map_err(|source| SimError::Io { path: path.into(), source })?;
+        let bytes = crate::files::read_bytes_at_most(path, crate::files::MAX_LOG_BYTES, "a log")?;
         Self::from_mcap_bytes(&bytes, path, map, atmosphere_pa)
     }
 
