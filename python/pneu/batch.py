@@ -27,6 +27,15 @@ from pneu.files import Bench, as_bench
 STATUS = {0: "ok", 1: "bad_command", 2: "diverged"}
 
 
+def _real(x: Any, name: str) -> np.ndarray:
+    """``x`` as an array of real numbers; complex, text or object arrays are a ``TypeError``
+    naming ``name`` (numpy would drop an imaginary part or fail deep inside)."""
+    a = np.asarray(x)
+    if a.dtype.kind not in "biuf":
+        raise TypeError(f"{name} must be real numbers, not {a.dtype}")
+    return a
+
+
 class BatchBench:
     """``n`` copies of ``bench`` (a shipped name, a ``.toml`` path or a :class:`pneu.Bench`) on
     ``threads`` worker threads (default: one per CPU)."""
@@ -49,7 +58,7 @@ class BatchBench:
         """Every lane at rest at ``position_m`` (m from mid-stroke; a scalar or one per lane)
         with the bench's initial pressures; lane ``i``'s sensor noise seeded ``seed + i``.
         Returns the ``(n, len(observation_names))`` observation array."""
-        y = np.asarray(position_m, dtype=np.float64)
+        y = np.asarray(_real(position_m, "position_m"), dtype=np.float64)
         if y.shape not in ((), (self.n,)):
             raise ValueError(f"position_m must be a scalar or of shape ({self.n},); got {y.shape}")
         return self._b.reset(int(seed), np.atleast_1d(y).tolist())  # type: ignore[no-any-return]
@@ -65,14 +74,14 @@ class BatchBench:
         kg/s) and the motor force ``force_n`` on each lane (N, toward ``-y``; default 0).
         Returns ``(observations, status)``: the ``(n, 11)`` float64 array and the ``(n,)``
         uint8 status (:data:`STATUS`), the same array objects at every call."""
-        c = np.ascontiguousarray(commands, dtype=np.float64)
+        c = np.ascontiguousarray(_real(commands, "commands"), dtype=np.float64)
         want = (self.n, len(self.command_names))
         if c.shape != want:
             # never reshaped: a (k, n) or flat array would send commands to the wrong lanes
             raise ValueError(f"commands must have shape (n, {want[1]}) = {want}, one row per lane; got {c.shape}")
         f = None
         if force_n is not None:
-            fa = np.asarray(force_n, dtype=np.float64)
+            fa = np.asarray(_real(force_n, "force_n"), dtype=np.float64)
             if fa.shape not in ((), (self.n,)):
                 raise ValueError(f"force_n must be a scalar or of shape ({self.n},); got {fa.shape}")
             f = np.ascontiguousarray(np.broadcast_to(fa, (self.n,)))
