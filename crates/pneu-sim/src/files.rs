@@ -20,7 +20,7 @@ pub(crate) fn read_text(path: &Path) -> Result<String, SimError> {
     read_text_at_most(path, MAX_TEXT_BYTES, "a file pneu reads as text")
 }
 
-/// The bytes of a file of at most `max` bytes (read bounded, as [`read_text_at_most`]).
+/// The bytes of a file of at most `max` bytes (read bounded, as [`read_text_at_most`] reads text).
 pub fn read_bytes_at_most(path: &Path, max: u64, what: &str) -> Result<Vec<u8>, SimError> {
     use std::io::Read;
     let io = |source| SimError::Io { path: path.into(), source };
@@ -36,7 +36,7 @@ pub fn read_bytes_at_most(path: &Path, max: u64, what: &str) -> Result<Vec<u8>, 
     Ok(bytes)
 }
 
-/// [`read_text`] of at most `max` bytes: a longer file (or a device that never ends) is
+/// A text file of at most `max` bytes: a longer file (or a device that never ends) is
 /// refused after reading `max + 1` bytes, never loaded whole.
 pub fn read_text_at_most(path: &Path, max: u64, what: &str) -> Result<String, SimError> {
     use std::io::Read;
