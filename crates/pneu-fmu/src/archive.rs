@@ -18,20 +18,9 @@ use pneu_sim::scenario::profile::PositionProfile;
 use zip::write::SimpleFileOptions;
 
 use crate::description::{MODEL_IDENTIFIER, model_description};
+use crate::resources::{BENCH, META, MOTION, TABLE, read_bounded};
 use crate::slave::Description;
 use crate::variables::Kind;
-
-/// The FMU's kind, in its resources.
-pub const META: &str = "fmu.json";
-/// The bench, in its resources.
-pub const BENCH: &str = "bench.toml";
-/// A bench FMU's imposed motion, in its resources.
-pub const MOTION: &str = "motion.json";
-/// The flow table a bench reads from a file, in its resources.
-pub const TABLE: &str = "flow_table.csv";
-/// Largest resource file the library reads (bytes): the bench files pneu writes are a few kB,
-/// a flow table a few hundred.
-pub const MAX_RESOURCE_BYTES: u64 = 16 << 20;
 
 /// The path of the library inside the archive.
 pub fn binary_path() -> String {
@@ -70,15 +59,6 @@ pub fn contents(kind: Kind, bench: &Bench, motion: Option<PositionProfile>) -> R
         resources.push((MOTION.to_string(), json.into_bytes()));
     }
     Ok(Contents { description, resources })
-}
-
-/// Reads a file of at most [`MAX_RESOURCE_BYTES`].
-pub fn read_bounded(path: &Path) -> Result<Vec<u8>, String> {
-    let len = std::fs::metadata(path).map_err(|e| format!("{}: {e}", path.display()))?.len();
-    if len > MAX_RESOURCE_BYTES {
-        return Err(format!("{}: {len} bytes, more than the {MAX_RESOURCE_BYTES} a resource may have", path.display()));
-    }
-    std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// The archive's bytes: `contents` with the library `binary`, its description dated `date`.

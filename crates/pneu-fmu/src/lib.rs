@@ -6,7 +6,8 @@
 //! - [`slave`]: one FMU instance in safe Rust (phases, checks, stepping), which the library of
 //!   `crates/pneu-fmi` wraps in the FMI C functions;
 //! - [`bench_slave`], [`controller_slave`]: the engines, the loop of `pneu run` cut in two;
-//! - [`description`], [`archive`]: the `modelDescription.xml` and the `.fmu` zip.
+//! - [`description`], [`archive`]: the `modelDescription.xml` and the `.fmu` zip;
+//! - [`resources`]: the names and bounds of the FMU's resources, written and read back.
 //!
 //! The user-facing commands are `pneu fmu export` and `pneu.export_fmu`; `docs/fmu.md` says
 //! how to run the FMUs in FMPy, OMSimulator and Simulink.
@@ -17,6 +18,7 @@ pub mod controller_slave;
 pub mod description;
 pub mod field_docs;
 pub mod params;
+pub mod resources;
 pub mod slave;
 pub mod units;
 pub mod variables;

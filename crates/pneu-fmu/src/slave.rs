@@ -106,23 +106,23 @@ impl Description {
     pub fn from_resources(dir: &Path) -> Result<Self, String> {
         let read = |name: &str| {
             let bytes =
-                crate::archive::read_bounded(&dir.join(name)).map_err(|e| format!("the FMU's resources: {e}"))?;
+                crate::resources::read_bounded(&dir.join(name)).map_err(|e| format!("the FMU's resources: {e}"))?;
             String::from_utf8(bytes).map_err(|_| format!("the FMU's resources: {name} is not UTF-8"))
         };
-        let meta: serde_json::Value =
-            serde_json::from_str(&read(crate::archive::META)?).map_err(|e| format!("{}: {e}", crate::archive::META))?;
+        let meta: serde_json::Value = serde_json::from_str(&read(crate::resources::META)?)
+            .map_err(|e| format!("{}: {e}", crate::resources::META))?;
         let kind = meta
             .get("kind")
             .and_then(|k| k.as_str())
             .and_then(Kind::named)
-            .ok_or_else(|| format!("{}: no kind \"bench\" or \"controller\"", crate::archive::META))?;
-        let path = dir.join(crate::archive::BENCH);
-        let text = read(crate::archive::BENCH)?;
+            .ok_or_else(|| format!("{}: no kind \"bench\" or \"controller\"", crate::resources::META))?;
+        let path = dir.join(crate::resources::BENCH);
+        let text = read(crate::resources::BENCH)?;
         let hash = pneu_sim::report::content_hash(&text);
         let bench = Bench::from_toml(&text, &path).map_err(|e| e.to_string())?;
-        let motion = if dir.join(crate::archive::MOTION).exists() {
-            let text = read(crate::archive::MOTION)?;
-            Some(serde_json::from_str(&text).map_err(|e| format!("{}: {e}", crate::archive::MOTION))?)
+        let motion = if dir.join(crate::resources::MOTION).exists() {
+            let text = read(crate::resources::MOTION)?;
+            Some(serde_json::from_str(&text).map_err(|e| format!("{}: {e}", crate::resources::MOTION))?)
         } else {
             None
         };

@@ -39,18 +39,11 @@ pub fn read_bytes_at_most(path: &Path, max: u64, what: &str) -> Result<Vec<u8>, 
 /// A text file of at most `max` bytes: a longer file (or a device that never ends) is
 /// refused after reading `max + 1` bytes, never loaded whole.
 pub fn read_text_at_most(path: &Path, max: u64, what: &str) -> Result<String, SimError> {
-    use std::io::Read;
-    let io = |source| SimError::Io { path: path.into(), source };
-    let mut text = String::new();
-    std::fs::File::open(path).map_err(io)?.take(max + 1).read_to_string(&mut text).map_err(io)?;
-    if text.len() as u64 > max {
-        return Err(SimError::Parse {
-            path: path.into(),
-            line: None,
-            message: format!("more than {max} bytes; {what} may have at most that"),
-        });
-    }
-    Ok(text)
+    let bytes = read_bytes_at_most(path, max, what)?;
+    String::from_utf8(bytes).map_err(|_| SimError::Io {
+        path: path.into(),
+        source: std::io::Error::new(std::io::ErrorKind::InvalidData, "stream did not contain valid UTF-8"),
+    })
 }
 
 /// The name of a file without its folder and extension (`benches/mine.toml` -> `mine`).
