@@ -136,6 +136,23 @@ fn the_force_balance_recovers_friction_from_a_noisy_log() {
 }
 
 #[test]
+fn a_log_of_nan_positions_is_named_invalid_not_too_little_motion() {
+    // issue 35: a log whose positions are all NaN moved plenty; the error must say that its
+    // samples are invalid, not that the log moves too little
+    let b0 = bench("abry16_realistic");
+    let r = run(&b0, &plan(&b0, &["friction"]).unwrap(), &RunOptions::default()).unwrap();
+    let mut log = Log::from_trace(&r.trace);
+    for v in &mut log.signals.get_mut("position_m").unwrap().values {
+        *v = f64::NAN;
+    }
+    let e = match Replayer::new(&b0, &mut log, ReplayOptions::default()) {
+        Ok(rp) => rp.force_balance(pneu_sim::identify::friction::HALF_WINDOW_S).err().unwrap().to_string(),
+        Err(e) => e.to_string(),
+    };
+    assert!(e.contains("invalid") && !e.contains("too little motion"), "{e}");
+}
+
+#[test]
 fn a_noisy_measured_table_projects_to_one_that_keeps_table_iii() {
     // the clean table: the realistic bench's servovalve characterised as the controller sees
     // it; the measured one: each flow times (1 + e), e uniform in ±3 %, three repeats per

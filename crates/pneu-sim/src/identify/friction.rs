@@ -109,6 +109,15 @@ impl ForceBalance {
                 bb.push((k / block) as u32);
             }
         }
+        let invalid = samples.valid.iter().filter(|v| !**v).count();
+        if vv.len() < 50 && invalid > n / 2 {
+            // not too little motion: the log's values are unusable (NaN, out of range or gaps)
+            return Err(SimError::Mismatch(format!(
+                "{invalid} of {n} resampled samples are invalid (a non-finite or out-of-range value, or a \
+                 gap, in position_m, pressure_p_pa, pressure_n_pa or another signal used; the log's issues \
+                 name the first rows): too few valid samples to fit friction"
+            )));
+        }
         if vv.len() < 50 {
             return Err(SimError::Mismatch(format!(
                 "the log moves faster than {:.2} mm/s in only {} samples: too little motion to fit friction \
