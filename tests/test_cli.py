@@ -184,3 +184,45 @@ def test_every_subcommand_fails_on_hostile_input_in_one_line_with_rc_2(args, tmp
     assert r.returncode == 2, (r.returncode, r.stderr)
     assert "Traceback" not in r.stderr and len(lines) == 1, r.stderr
     assert lines[0].startswith("pneu"), lines[0]
+
+
+NEW_BENCH = ["--bore", "0.04", "--rod", "0.016", "--stroke", "0.2", "--mass", "2", "--supply", "6e5"]
+OUTPUTS = [
+    (["reproduce", "--out", "afile"], "afile is a file: give a folder"),
+    (["reproduce", "--out", "afile/x"], "afile is a file, not a folder"),
+    (["run", "abry16_test1", "--bench", "abry16_realistic", "--out", "afile"], "afile is a file: give a folder"),
+    (["run", "abry16_test1", "--bench", "abry16_realistic", "--mcap", "."], ". is a folder: give the file"),
+    (["run", "abry16_test1", "--bench", "abry16_realistic", "--csv", "afile/x.csv"], "afile is a file, not a folder"),
+    (["design", "abry16_realistic", "--out", "afile"], "afile is a file: give a folder"),
+    (["identify", "x.csv", "--bench", "abry16_realistic", "--fit", "friction", "--out", "afile"],
+     "afile is a file: give a folder"),
+    (["identify", "plan", "afile/p.toml", "--bench", "abry16_realistic", "--fit", "friction"],
+     "afile is a file, not a folder"),
+    (["bench", "new", *NEW_BENCH, "."], ". is a folder: give the file"),
+    (["bench", "new", *NEW_BENCH, "afile/b.toml"], "afile is a file, not a folder"),
+    (["table", "default", "."], ". is a folder: give the file"),
+    (["study", "--write-example", "."], ". is a folder: give the file"),
+    (["study", "study.toml", "--out", "afile/x.csv"], "afile is a file, not a folder"),
+    (["fmu", "export", "abry16_realistic", "."], ". is a folder: give the file"),
+    (["fmu", "export", "abry16_realistic", "afile/x.fmu"], "afile is a file, not a folder"),
+]
+
+
+@pytest.mark.parametrize("args,message", OUTPUTS, ids=lambda a: " ".join(a)[:60] if isinstance(a, list) else "")
+def test_every_output_path_is_checked_before_any_work(args, message, tmp_path):
+    # issue 35 part 2: `pneu design --out FILE` ran every probe, printed the map, then failed
+    # on the folder (the work lost); other writers answered "Device or resource busy (os
+    # error 16)" for a folder. Now each refuses first (nothing on stdout: no work was done)
+    # in one line naming the path.
+    import subprocess
+    import sys
+
+    (tmp_path / "afile").write_text("keep")
+    (tmp_path / "study.toml").write_text('bench = "abry16_realistic"\nscenario = "abry16_test1"\n'
+                                         '[vary."bench.cylinder.moving_mass_kg"]\ngrid = [10.0, 12.0]\n')
+    r = subprocess.run([sys.executable, "-m", "pneu.cli", *args], capture_output=True, text=True, cwd=tmp_path,
+                       timeout=120)
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert r.returncode == 2 and len(lines) == 1 and message in lines[0], (r.returncode, r.stderr)
+    assert r.stdout == "", r.stdout
+    assert (tmp_path / "afile").read_text() == "keep"

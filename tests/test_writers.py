@@ -51,7 +51,7 @@ def test_output_path_errors_are_one_line_rc_2_and_leave_nothing(tmp_path):
     (tmp_path / "adir").mkdir()
     (tmp_path / "afile").write_text("x")
     for args in [("run", "abry16_test2", "--csv", "adir"),        # R12: a directory as the CSV
-                 ("run", "abry16_test2", "--mcap", "nodir/x.mcap"),  # a missing parent
+                 ("run", "abry16_test2", "--mcap", "afile/x.mcap"),  # a file as its folder
                  ("run", "abry16_test2", "--out", "afile"),       # a file as the output folder
                  ("design", "--out", "afile"),
                  ("reproduce", "--only", "abry16_test3", "--out", "afile"),
@@ -63,6 +63,10 @@ def test_output_path_errors_are_one_line_rc_2_and_leave_nothing(tmp_path):
     # the error names the path
     r = _cli("run", "abry16_test2", "--csv", "adir", cwd=tmp_path)
     assert "adir" in r.stderr
+    # a missing folder is not an error: it is made (as `--out` folders are)
+    r = _cli("bench", "export", "abry16_realistic", "new/deeper/b.toml", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert pneu.Bench.load(str(tmp_path / "new/deeper/b.toml")).to_toml() == pneu.Bench.load("abry16_realistic").to_toml()
 
 
 def test_stale_temporary_files_of_killed_writers_are_removed(tmp_path):

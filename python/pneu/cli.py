@@ -13,7 +13,7 @@ from typing import Any, Sequence
 from pneu import _pneu, progress
 from pneu._optional import require
 from pneu._pneu import Tuning
-from pneu.files import check_output, write_atomic
+from pneu.files import check_output, check_output_folder, write_atomic
 from pneu.sizing import ORDERS
 from pneu.tables import render, render_run
 
@@ -114,23 +114,16 @@ def _log_rate(s: str) -> float:
 
 
 def _writable(cmd: str, files: Sequence[str | None], folders: Sequence[str | None] = ()) -> bool:
-    """Checks output paths before a run: each file's folder exists and the file is not a
-    folder; each folder can be created. Prints a one-line error naming the path if not."""
-    for f in filter(None, files):
-        p = Path(f)
-        parent = p.parent if str(p.parent) else Path(".")
-        if p.is_dir():
-            print(f"pneu {cmd}: cannot write {f}: it is a folder", file=sys.stderr)
-            return False
-        if not parent.is_dir():
-            print(f"pneu {cmd}: cannot write {f}: no folder {parent}", file=sys.stderr)
-            return False
-    for d in filter(None, folders):
-        try:
-            Path(d).mkdir(parents=True, exist_ok=True)
-        except OSError as e:
-            print(f"pneu {cmd}: cannot create the folder {d}: {e}", file=sys.stderr)
-            return False
+    """Checks output paths before any work (:func:`pneu.files.check_output`,
+    :func:`pneu.files.check_output_folder`). Prints a one-line error naming the path if not."""
+    try:
+        for f in filter(None, files):
+            check_output(f)
+        for d in filter(None, folders):
+            check_output_folder(d)
+    except ValueError as e:
+        print(f"pneu {cmd}: {e}", file=sys.stderr)
+        return False
     return True
 
 
@@ -147,10 +140,7 @@ def _reproduce(args: argparse.Namespace) -> int:
         print(f"pneu reproduce: unknown entry {quoted}; known: {', '.join(names)}", file=sys.stderr)
         return 2
     out = Path(args.out)
-    try:
-        (out / "mcap").mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        print(f"pneu reproduce: {e}", file=sys.stderr)
+    if not _writable("reproduce", [], [args.out, str(out / "mcap")]):
         return 2
     plots = not args.no_plots and _have_matplotlib("reproduce")
     summary: dict[str, object] = {}
@@ -237,6 +227,8 @@ def _design(args: argparse.Namespace) -> int:
     from pneu.design import design, spring
     from pneu.files import Bench
 
+    if not _writable("design", [], [args.out]):
+        return 2
     try:
         b = Bench.load(args.bench)
         if b.capabilities()["reference"] == "spring":

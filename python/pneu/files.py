@@ -66,13 +66,33 @@ def check_output(path: Union[str, "os.PathLike[str]"]) -> Path:
     p = Path(path)
     if p.is_dir():
         raise ValueError(f"{p} is a folder: give the file to write")
-    try:
-        p.parent.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise ValueError(f"{p}: its folder cannot be made ({e.strerror})") from None
-    if not os.access(p.parent if str(p.parent) else ".", os.W_OK):
-        raise ValueError(f"{p}: its folder {p.parent} is not writable")
+    _make_folder(p.parent, p)
     return p
+
+
+def check_output_folder(path: Union[str, "os.PathLike[str]"]) -> Path:
+    """``path`` as a folder pneu may write its outputs into, checked and created before any
+    work is done: not a file, and writable. Raises ``ValueError`` naming it."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise ValueError(f"{p} is a file: give a folder for the outputs")
+    _make_folder(p, p)
+    return p
+
+
+def _make_folder(folder: Path, target: Path) -> None:
+    """Creates ``folder`` (and its parents) for ``target``, naming a file that stands in the way."""
+    for a in (folder, *folder.parents):
+        if a.exists():
+            if not a.is_dir():
+                raise ValueError(f"{target}: {a} is a file, not a folder")
+            break
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ValueError(f"{target}: the folder {folder} cannot be made ({e.strerror})") from None
+    if not os.access(folder if str(folder) else ".", os.W_OK):
+        raise ValueError(f"{target}: the folder {folder} is not writable")
 
 
 def write_atomic(path: Union[str, "os.PathLike[str]"], write: Callable[[str], None]) -> Path:

@@ -23,7 +23,7 @@ from typing import Any, Dict, Optional, Tuple, Union
 import numpy as np
 
 from pneu import _pneu
-from pneu.files import Bench, Scenario, as_bench, as_scenario
+from pneu.files import Bench, Scenario, as_bench, as_scenario, check_output
 
 BenchLike = Union[str, "os.PathLike[str]", Bench]
 ScenarioLike = Union[str, "os.PathLike[str]", Scenario]
@@ -44,7 +44,7 @@ def export_fmu(bench: BenchLike, path: Union[str, "os.PathLike[str]"], controlle
     b = as_bench(bench)
     m = None if motion is None else as_scenario(motion)._handle()
     date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
-    out = Path(path)
+    out = check_output(path)
     _pneu.export_fmu(b._handle(), str(out), "controller" if controller else "bench", date, m)
     return out
 

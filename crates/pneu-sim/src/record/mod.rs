@@ -89,12 +89,15 @@ pub const TMP_MARKER: &str = ".pneu-tmp.";
 /// Writes to `path` through a temporary file in the same folder (`.NAME.pneu-tmp.PID`) and a
 /// rename, so an interrupted run never leaves a truncated file under the final name.
 ///
-/// - The temporary file is removed on any failure, the rename's included (a directory at
-///   `path`), and the error names `path`.
+/// - A missing folder is made; a folder at `path`, or a file where a folder of it should be,
+///   is an error before anything is written.
+/// - The temporary file is removed on any failure, the rename's included, and the error names
+///   `path`.
 /// - Temporary files of earlier writes to the same `path` whose process is gone (killed
 ///   mid-write) are removed first, where the system shows its processes (`/proc`).
 pub fn write_atomic(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> std::io::Result<()> {
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    check_writable(path, dir)?;
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
     remove_stale(dir, &name);
     let tmp = dir.join(format!(".{name}{TMP_MARKER}{}", std::process::id()));
@@ -108,6 +111,35 @@ pub fn write_atomic(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::io::
     result.map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         std::io::Error::new(e.kind(), format!("{}: {e}", path.display()))
+    })
+}
+
+/// Checks, before anything is written, that `path` can be written as a file in `dir`: not a
+/// folder, and no file where a folder should be; a missing `dir` is created. The error names
+/// both in the user's terms.
+fn check_writable(path: &Path, dir: &Path) -> std::io::Result<()> {
+    use std::io::{Error, ErrorKind};
+    if path.is_dir() {
+        return Err(Error::new(
+            ErrorKind::IsADirectory,
+            format!("{} is a folder: give the file to write", path.display()),
+        ));
+    }
+    if dir.exists() && !dir.is_dir() {
+        return Err(Error::new(
+            ErrorKind::NotADirectory,
+            format!("{}: {} is a file, not a folder", path.display(), dir.display()),
+        ));
+    }
+    // a missing folder is made, as the Python writers make it; a file in its way is named
+    if let Some(file) = dir.ancestors().find(|a| a.exists()).filter(|a| !a.is_dir()) {
+        return Err(Error::new(
+            ErrorKind::NotADirectory,
+            format!("{}: {} is a file, not a folder", path.display(), file.display()),
+        ));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| {
+        Error::new(e.kind(), format!("{}: the folder {} cannot be made: {e}", path.display(), dir.display()))
     })
 }
 
@@ -131,4 +163,44 @@ fn remove_stale(dir: &Path, name: &str) {
 /// Writes `text` to `path` atomically ([`write_atomic`]).
 pub fn write_text_atomic(path: &Path, text: &str) -> std::io::Result<()> {
     write_atomic(path, |w| w.write_all(text.as_bytes()))
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    fn tempdir() -> std::path::PathBuf {
+        let d = std::env::temp_dir().join(format!("pneu-atomic-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn a_failed_write_keeps_the_old_file_and_unwritable_paths_are_named() {
+        let d = tempdir();
+        let f = d.join("a.txt");
+        write_text_atomic(&f, "old").unwrap();
+        // a writer that fails halfway leaves the old file whole and no temporary behind
+        let e = write_atomic(&f, |w| {
+            w.write_all(b"half")?;
+            Err(std::io::Error::other("disk full"))
+        })
+        .unwrap_err();
+        assert!(e.to_string().contains("a.txt") && e.to_string().contains("disk full"), "{e}");
+        assert_eq!(std::fs::read_to_string(&f).unwrap(), "old");
+        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1);
+        write_text_atomic(&f, "new").unwrap();
+        assert_eq!(std::fs::read_to_string(&f).unwrap(), "new");
+        // a folder, a file standing where the folder should be, a missing folder: each named
+        let e = write_text_atomic(&d, "x").unwrap_err().to_string();
+        assert!(e.contains("is a folder: give the file to write"), "{e}");
+        let e = write_text_atomic(&f.join("b.txt"), "x").unwrap_err().to_string();
+        assert!(e.contains("a.txt is a file, not a folder"), "{e}");
+        // a missing folder is made
+        write_text_atomic(&d.join("new/deeper/b.txt"), "x").unwrap();
+        assert_eq!(std::fs::read_to_string(d.join("new/deeper/b.txt")).unwrap(), "x");
+        std::fs::remove_dir_all(&d).unwrap();
+    }
 }
