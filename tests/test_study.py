@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import re
+
 import pytest
 
 import pneu
@@ -89,6 +91,45 @@ def test_a_study_file_that_never_ends_is_refused(tmp_path):
     os.symlink("/dev/zero", link)
     with pytest.raises(ValueError, match="more than 1048576 characters"):
         studies.load(link)
+
+
+def test_a_study_stream_that_never_ends_or_is_not_text_is_refused():
+    # issue 35: the bound held for paths only; a stream was read whole. Bytes that are not
+    # UTF-8 raised a bare UnicodeDecodeError.
+    import io
+
+    class Endless(io.RawIOBase):
+        def readable(self):
+            return True
+
+        def readinto(self, b):
+            b[:] = b"#" * len(b)
+            return len(b)
+
+    with pytest.raises(ValueError, match="more than 1048576 characters"):
+        studies.load(io.BufferedReader(Endless()))
+    with pytest.raises(ValueError, match=r"not UTF-8 text \(byte 2\)"):
+        studies.load(io.BytesIO(b"# \xff"))
+    with pytest.raises(ValueError, match="more than"):
+        pneu.Bench.load(io.BufferedReader(Endless()))
+
+
+@pytest.mark.parametrize("field,message", [
+    ('bench = 0', "bench = 0 must be a bench name or file"),
+    ('scenario = [1]', "scenario = [1] must be a scenario name or file"),
+    ('n = 1.5', "n = 1.5 must be a whole number"),
+    ('seed = "abc"', "seed = 'abc' must be a whole number"),
+    ('allow_infeasible = 1', "allow_infeasible = 1 must be true or false"),
+])
+def test_study_file_fields_of_the_wrong_type_are_named(tmp_path, field, message):
+    # the study_file fuzz target (Atheris) found `scenario = 0` reaching os.path.join as a
+    # TypeError traceback
+    key = field.split(" ")[0]
+    lines = [ln for ln in STUDY_TOML.splitlines() if not ln.startswith(f"{key} =")]
+    f = tmp_path / "s.toml"
+    f.write_text(field + "\n" + "\n".join(lines) + "\n")
+    with pytest.raises(ValueError, match=re.escape(message)):
+        studies.load(f)
 
 
 @pytest.fixture(scope="module")

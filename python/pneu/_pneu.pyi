@@ -519,6 +519,8 @@ class BatchBench:
 
 MAX_DESIGN_GRID: int
 """Most Kcl values (and most Bcl factors) of one design map."""
+MAX_TEXT_BYTES: int
+"""The largest bench, scenario, catalogue or flow-table text pneu reads (bytes)."""
 
 def fmu_binary_available() -> bool:
     """Whether this build carries the FMU library (a pip-installed package does)."""

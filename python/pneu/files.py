@@ -25,11 +25,28 @@ def is_file_object(x: Any) -> bool:
     return hasattr(x, "read") and not isinstance(x, (str, bytes, os.PathLike))
 
 
-def _read_text(f: Any, default_name: str) -> tuple[str, str]:
-    """An open file's text and its name (for error messages and relative paths)."""
-    data = f.read()
+def _read_text(f: Any, default_name: str, at_most: int = -1) -> tuple[str, str]:
+    """An open file's text (its first ``at_most`` bytes or characters, all if negative) and its
+    name (for error messages and relative paths). Bytes that are not UTF-8 are a
+    ``ValueError`` naming the file and the byte."""
+    data = f.read(at_most)
     name = getattr(f, "name", default_name)
-    return (data.decode() if isinstance(data, bytes) else str(data)), (name if isinstance(name, str) else default_name)
+    name = name if isinstance(name, str) else default_name
+    if isinstance(data, bytes):
+        try:
+            return data.decode(), name
+        except UnicodeDecodeError as e:
+            raise ValueError(f"{name}: not UTF-8 text (byte {e.start})") from None
+    return str(data), name
+
+
+def _read_text_bounded(f: Any, default_name: str) -> tuple[str, str]:
+    """:func:`_read_text` of a bench or scenario stream, refused past ``MAX_TEXT_BYTES`` as a
+    file is (a stream may not end)."""
+    text, name = _read_text(f, default_name, _pneu.MAX_TEXT_BYTES + 1)
+    if len(text) > _pneu.MAX_TEXT_BYTES:
+        raise ValueError(f"{name}: more than {_pneu.MAX_TEXT_BYTES} bytes; a bench or scenario is a few kB of TOML")
+    return text, name
 
 
 @contextlib.contextmanager
@@ -278,7 +295,7 @@ class Bench(_Document):
         """A shipped bench by name (``pneu.bench_names()``), a bench file's path, or an open
         file (its ``extends`` then resolves beside the file, or the working directory)."""
         if is_file_object(name_or_path):
-            return cls.from_toml(*_read_text(name_or_path, "<bench>"))
+            return cls.from_toml(*_read_text_bounded(name_or_path, "<bench>"))
         return cls._from_parsed(_pneu.load_bench(os.fspath(name_or_path)))
 
     @classmethod
@@ -350,7 +367,7 @@ class Scenario(_Document):
         """A shipped scenario by name (``pneu.shipped_scenario_names()``), a scenario file's
         path, or an open file."""
         if is_file_object(name_or_path):
-            return cls.from_toml(*_read_text(name_or_path, "<scenario>"))
+            return cls.from_toml(*_read_text_bounded(name_or_path, "<scenario>"))
         return cls._from_parsed(_pneu.load_scenario(os.fspath(name_or_path)))
 
     @classmethod

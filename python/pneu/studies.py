@@ -492,7 +492,10 @@ def load(source: Union[str, "os.PathLike[str]", Any]) -> dict[str, Any]:
     except ImportError:  # Python < 3.11
         import tomli as tomllib  # type: ignore[no-redef,import-not-found,unused-ignore]
     if is_file_object(source):
-        text, name = _read_text(source, "<stream>")
+        # bounded as a path is: a stream may not end
+        text, name = _read_text(source, "<stream>", MAX_STUDY_FILE_CHARS + 1)
+        if len(text) > MAX_STUDY_FILE_CHARS:
+            raise ValueError(f"{name}: more than {MAX_STUDY_FILE_CHARS} characters; a study file is a few lines of TOML")
     else:
         name = os.fspath(source)
         with open(name, encoding="utf-8") as f:
@@ -511,6 +514,17 @@ def load(source: Union[str, "os.PathLike[str]", Any]) -> dict[str, Any]:
     for need in ("bench", "scenario", "vary"):
         if need not in d:
             raise ValueError(f"{name}: missing {need!r}")
+    # each field's type, named in the file's terms (the fuzz target study_file found an
+    # integer bench reaching os.path.join as a TypeError)
+    for key, kind, what in (("bench", str, "a bench name or file"), ("scenario", str, "a scenario name or file"),
+                            ("description", str, "text"), ("allow_infeasible", bool, "true or false")):
+        if key in d and not isinstance(d[key], kind):
+            raise ValueError(f"{name}: {key} = {d[key]!r} must be {what}")
+    for key in ("n", "seed"):
+        if key in d and (isinstance(d[key], bool) or not isinstance(d[key], int)):
+            raise ValueError(f"{name}: {key} = {d[key]!r} must be a whole number")
+    if not isinstance(d["vary"], dict) or not all(isinstance(v, (dict, list)) for v in d["vary"].values()):
+        raise ValueError(f'{name}: vary must hold tables: [vary."bench.PATH"] with distribution or grid')
     base = os.path.dirname(name) if os.path.isfile(name) else ""
 
     def resolve(x: str) -> str:

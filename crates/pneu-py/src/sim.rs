@@ -607,6 +607,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(measure, m)?)?;
     m.add_function(wrap_pyfunction!(design_map, m)?)?;
     m.add("MAX_DESIGN_GRID", pneu_sim::design::map::MAX_GRID)?;
+    m.add("MAX_TEXT_BYTES", pneu_sim::files::MAX_TEXT_BYTES)?;
     m.add_function(wrap_pyfunction!(size, m)?)?;
     m.add_function(wrap_pyfunction!(spring_region, m)?)?;
     m.add_function(wrap_pyfunction!(write_text, m)?)?;

@@ -612,19 +612,38 @@ fn check_record_lengths(b: &[u8], start: usize, in_chunk: bool) -> Result<(), St
     Ok(())
 }
 
-/// The u32-prefixed fields (strings, bytes, maps) an MCAP record of opcode `op` begins with,
-/// after `start` fixed bytes: `(start, fields, maps)` where the last `maps` of the fields are
-/// maps of u32-prefixed strings. The `mcap` reader (0.26) reserves a prefix's length before
-/// it reads the bytes, so a corrupt prefix would ask for up to 4 GiB (found by the
-/// `identify_logs` fuzz target): each must fit in its record.
-fn prefixed_layout(op: u8) -> Option<(usize, usize, usize)> {
+/// One field of an MCAP record, as far as its length matters to the reader.
+#[derive(Clone, Copy)]
+enum Field {
+    /// Fixed-size fields (bytes).
+    Fixed(usize),
+    /// A u32-prefixed string: the `mcap` reader (0.26) reserves its length before it reads.
+    Str,
+    /// A u32-prefixed map of u32-prefixed strings.
+    StrMap,
+    /// A u32-prefixed array or integer map (read entry by entry, but it must fit too).
+    Bytes,
+}
+
+/// The fields an MCAP record of opcode `op` begins with (the MCAP specification's layouts),
+/// up to the last length-prefixed one. The `mcap` reader (0.26) reserves a string's claimed
+/// length before it reads the bytes, so a corrupt prefix would ask for up to 4 GiB (found by
+/// the `identify_logs` fuzz target in schemas and channels, by `mcap_log` in the summary's
+/// index records): each must fit in its record.
+fn record_layout(op: u8) -> &'static [Field] {
+    use Field::{Bytes, Fixed, Str, StrMap};
     match op {
-        0x01 => Some((0, 2, 0)),  // header: profile, library
-        0x03 => Some((2, 3, 0)),  // schema: id; name, encoding, data
-        0x04 => Some((4, 3, 1)),  // channel: id, schema id; topic, encoding, metadata
-        0x09 => Some((16, 2, 0)), // attachment: log and create time; name, media type
-        0x0C => Some((0, 2, 1)),  // metadata: name, metadata
-        _ => None,
+        0x01 => &[Str, Str],                        // header: profile, library
+        0x03 => &[Fixed(2), Str, Str, Bytes],       // schema: id; name, encoding, data
+        0x04 => &[Fixed(4), Str, Str, StrMap],      // channel: ids; topic, encoding, metadata
+        0x07 => &[Fixed(2), Bytes],                 // message index: channel; entries
+        0x08 => &[Fixed(32), Bytes, Fixed(8), Str], // chunk index: ..., offsets, length, compression
+        0x09 => &[Fixed(16), Str, Str],             // attachment: times; name, media type
+        0x0A => &[Fixed(40), Str, Str],             // attachment index: ...; name, media type
+        0x0B => &[Fixed(42), Bytes],                // statistics: counts, times; per channel
+        0x0C => &[Str, StrMap],                     // metadata: name, metadata
+        0x0D => &[Fixed(16), Str],                  // metadata index: offset, length; name
+        _ => &[],
     }
 }
 
@@ -632,16 +651,19 @@ fn u32_at(b: &[u8], at: usize) -> Option<usize> {
     b.get(at..at.checked_add(4)?).map(|x| u32::from_le_bytes([x[0], x[1], x[2], x[3]]) as usize)
 }
 
-/// Checks that the u32-prefixed fields of a record of opcode `op` fit in its `body`.
+/// Checks that the length-prefixed fields of a record of opcode `op` fit in its `body`.
 fn check_prefixed_fields(op: u8, body: &[u8]) -> Result<(), String> {
-    let Some((start, fields, maps)) = prefixed_layout(op) else { return Ok(()) };
-    let mut at = start;
-    for f in 0..fields {
+    let mut at = 0usize;
+    for f in record_layout(op) {
+        if let Field::Fixed(n) = f {
+            at = at.saturating_add(*n);
+            continue;
+        }
         let n = u32_at(body, at).ok_or("truncated field")?;
         let end = (at + 4).checked_add(n).filter(|e| *e <= body.len());
         let end =
             end.ok_or_else(|| format!("a field claims {n} bytes; {} remain", body.len().saturating_sub(at + 4)))?;
-        if f >= fields - maps {
+        if let Field::StrMap = f {
             // a map: key and value strings, each u32-prefixed, inside its byte length
             let mut j = at + 4;
             while j < end {
@@ -677,6 +699,23 @@ mod tests {
 
     fn p() -> &'static Path {
         Path::new("log.csv")
+    }
+
+    #[test]
+    fn a_summary_index_string_beyond_its_record_is_refused_before_the_reader_reserves_it() {
+        // the mcap_log fuzz finding: a chunk index (in the summary, after the data) whose
+        // compression string claims 0xFFFF0000 bytes made the reader reserve 4 GiB
+        let mut b = MCAP_MAGIC.to_vec();
+        let mut body = vec![0u8; 32]; // times, chunk offset and length
+        body.extend_from_slice(&0u32.to_le_bytes()); // no message index offsets
+        body.extend_from_slice(&0u64.to_le_bytes()); // message index length
+        body.extend_from_slice(&0xFFFF_0000u32.to_le_bytes()); // the compression string
+        b.push(0x08);
+        b.extend_from_slice(&(body.len() as u64).to_le_bytes());
+        b.extend_from_slice(&body);
+        b.extend_from_slice(MCAP_MAGIC);
+        let e = Log::from_mcap_bytes(&b, Path::new("x.mcap"), &ColumnMap::identity(), 1e5).unwrap_err().to_string();
+        assert!(e.contains("a field claims 4294901760 bytes"), "{e}");
     }
 
     #[test]

@@ -266,6 +266,14 @@ pub const MAX_WAVEFORM_BYTES: u64 = 64 << 20;
 /// CSV file of at most [`MAX_WAVEFORM_BYTES`] and [`MAX_WAVEFORM_POINTS`] rows.
 fn read_waveform(path: &Path) -> Result<Vec<[f64; 2]>, SimError> {
     let text = crate::files::read_text_at_most(path, MAX_WAVEFORM_BYTES, "a waveform file")?;
+    parse_waveform(&text, path)
+}
+
+/// The `[time_s, position_m]` points (s, m) of a waveform CSV's text: the `time_s` and
+/// `position_m` columns in any order, comma or semicolon separated, `#` comment lines
+/// skipped, at most [`MAX_WAVEFORM_POINTS`] rows; every value finite. `path` labels errors.
+/// The times' order is checked with the scenario ([`PositionProfile::check`]).
+pub fn parse_waveform(text: &str, path: &Path) -> Result<Vec<[f64; 2]>, SimError> {
     let perr = |line: usize, message: String| SimError::Parse { path: path.into(), line: Some(line), message };
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
     let (hl, header) = lines.next().ok_or_else(|| perr(1, "empty waveform file".into()))?;

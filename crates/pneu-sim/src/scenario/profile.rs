@@ -156,7 +156,7 @@ impl PositionProfile {
     }
 
     /// Checks the profile's own numbers: finite, durations positive, waveform times
-    /// increasing.
+    /// increasing with a finite slope between rows.
     pub fn check(&self) -> Result<(), String> {
         match self {
             PositionProfile::MinJerk { moves, .. } => {
@@ -178,8 +178,17 @@ impl PositionProfile {
                     });
                 }
                 for i in 1..points.len() {
-                    if !(points[i][0] > points[i - 1][0]) {
+                    let ([t0, y0], [t1, y1]) = (points[i - 1], points[i]);
+                    if !(t1 > t0) {
                         return Err(format!("waveform times must increase (row {i})"));
+                    }
+                    // the reference velocity between two points: finite, or the law is fed inf
+                    if !((y1 - y0) / (t1 - t0)).is_finite() {
+                        return Err(format!(
+                            "waveform rows {} and {i}: {t0} s and {t1} s are too close for a move of {} m",
+                            i - 1,
+                            y1 - y0
+                        ));
                     }
                 }
                 Ok(())
@@ -234,5 +243,10 @@ mod tests {
         assert_eq!(p.at(5.0).0, 0.0);
         let bad = PositionProfile::Waveform { csv: None, points: vec![[0.0, 0.0], [0.0, 0.01]] };
         assert!(bad.check().is_err());
+        // times that increase but so little that the reference velocity overflows to inf
+        let steep = PositionProfile::Waveform { csv: None, points: vec![[0.0, 0.0], [1e-320, 0.01]] };
+        assert!(!steep.at(5e-321).1.is_finite());
+        let e = steep.check().unwrap_err();
+        assert!(e.contains("too close for a move of 0.01 m"), "{e}");
     }
 }
