@@ -126,3 +126,59 @@ def test_the_hostile_values_reach_the_bindings():
 
     probe()
     assert {"read-only", "non-contiguous", "complex128", "float64"} <= seen, seen
+
+
+# Every public callable of the package, called with hostile positional arguments. Left out:
+# the ones whose valid arguments start long work that a hostile list can reach (sweep_kcl
+# runs a simulation per number; study starts worker pools; cosimulate needs FMU files).
+_SLOW = {"sweep_kcl", "study", "cosimulate"}
+# result types: pneu builds them from its own outputs and documents no constructor for users
+# (their fields are typed dataclasses or wrap a run's trace)
+_RESULTS = {"SimResult", "ScenarioReport", "DesignMap", "Sizing", "SpringRegion", "StiffnessMeasure", "Replay",
+            "Identification", "TableFit", "SpringMetrics", "BacksteppingOutput", "Trace"}
+_PUBLIC = sorted(n for n in pneu.__all__ if callable(getattr(pneu, n)) and n not in _SLOW | _RESULTS
+                 and not (isinstance(getattr(pneu, n), type) and issubclass(getattr(pneu, n), BaseException))
+                 and not isinstance(getattr(pneu, n), type(pneu.Fault)))
+# one instance of each controller and model class, whose methods are called the same way
+_INSTANCES = {"Backstepping": _CTL, "PidSpring": pneu.PidSpring(), "PredictiveController": pneu.PredictiveController(),
+              "Predictor": pneu.Predictor(), "Spring": pneu.Spring(), "FlowTable": _TABLE,
+              "Tuning": pneu.Tuning(2.0, 1e5)}
+_METHODS = sorted((k, m) for k, o in _INSTANCES.items() for m in dir(o)
+                  if not m.startswith("_") and callable(getattr(o, m)) and m not in ("from_csv", "default"))
+
+
+@pytest.mark.filterwarnings("ignore::numpy.exceptions.ComplexWarning")
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+@settings(max_examples=max(20, EXAMPLES // 5), derandomize=True, deadline=None)
+@given(args=st.lists(st.one_of(numbers, arrays(), st.text(max_size=8), st.booleans(), st.lists(numbers, max_size=4)),
+                     min_size=1, max_size=4))
+def test_every_public_callable_and_method_takes_hostile_arguments(args, tmp_path_factory):
+    # issue 35 part 3, widened: not only the functions named above, every one the package
+    # exports (None is left out of the arguments: it asks for a default, and the defaults
+    # of reproduce() are the whole reproduction)
+    here = os.getcwd()
+    os.chdir(tmp_path_factory.mktemp("hostile"))  # a hostile string is never a file of the project
+    try:
+        for name in _PUBLIC:
+            _call(getattr(pneu, name), *args)
+        for cls, m in _METHODS:
+            _call(getattr(_INSTANCES[cls], m), *args)
+    finally:
+        os.chdir(here)
+
+
+def test_the_widened_test_reaches_the_whole_api():
+    # not vacuous: the package's callables and the controllers' methods are all in it
+    assert {"simulate", "design", "linearize", "export_fmu", "read_table", "Bench", "BatchBench"} <= set(_PUBLIC)
+    assert {("PidSpring", "step"), ("PredictiveController", "update"), ("Predictor", "predict"),
+            ("Spring", "masses_for"), ("Backstepping", "step_many")} <= set(_METHODS)
+    assert len(_PUBLIC) >= 30, _PUBLIC
+
+
+def test_the_widened_test_s_findings_are_type_errors_that_say_what_is_taken():
+    # what the widened test found: margins(0.0) and read_table(path, columns=inf) raised
+    # AttributeError from deep inside
+    with pytest.raises(TypeError, match="takes the sampled loop pneu.linearize returns"):
+        pneu.margins(0.0)
+    with pytest.raises(TypeError, match="columns must map your column names to pneu's"):
+        pneu.read_table("t.csv", float("inf"))

@@ -292,7 +292,7 @@ def test_output_paths_are_checked_before_the_work_starts(tmp_path, capsys):
     rc = main(["identify", str(tmp_path / "none.csv"), "--bench", "abry16_realistic", "--fit", "friction",
                "--out", str(tmp_path / "f.txt" / "sub")])
     err = capsys.readouterr().err
-    assert rc == 2 and "cannot create the folder" in err and "f.txt" in err
+    assert rc == 2 and "f.txt is a file, not a folder" in err and "f.txt" in err
     assert main(["identify", "plan", "--bench", "abry16_realistic", "--fit", "friction", str(tmp_path / "no" / "p.toml")]) == 2
     assert "no folder" in capsys.readouterr().err
     assert main(["run", "abry16_test1", "--csv", str(tmp_path / "no" / "x.csv")]) == 2

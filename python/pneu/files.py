@@ -12,6 +12,7 @@ import json
 import math
 import os
 import tempfile
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Callable, Iterator, Union
 
@@ -23,6 +24,17 @@ PathLike = Union[str, "os.PathLike[str]"]
 def is_file_object(x: Any) -> bool:
     """``True`` for an open file or stream (anything with ``read``)."""
     return hasattr(x, "read") and not isinstance(x, (str, bytes, os.PathLike))
+
+
+def _column_pairs(columns: Any) -> list[tuple[str, str]]:
+    """``columns`` (your column names to pneu's signals) as sorted pairs; anything but a mapping
+    of strings is a ``TypeError`` saying what it takes."""
+    if columns is None:
+        return []
+    if not isinstance(columns, Mapping) or not all(isinstance(k, str) and isinstance(v, str) for k, v in columns.items()):
+        raise TypeError(f"columns must map your column names to pneu's (for example {{'P1 [bar]': "
+                        f"'pressure_pa:bar'}}), not {columns!r:.60}")
+    return sorted(columns.items())
 
 
 def _read_text(f: Any, default_name: str, at_most: int = -1) -> tuple[str, str]:

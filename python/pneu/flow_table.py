@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from pneu import _pneu
-from pneu.files import PathLike, as_path
+from pneu.files import PathLike, _column_pairs, as_path
 
 
 def read_table(path: Any, columns: dict[str, str] | None = None, *, neutral_voltage_v: float = 5.0,
@@ -29,7 +29,7 @@ def read_table_matched(path: Any, columns: dict[str, str] | None = None, *, neut
     """:func:`read_table`, and the file's columns it took for the pressure, the voltage and the
     mass flow."""
     with as_path(path, ".csv") as p:
-        t, matched = _pneu.read_flow_table(p, sorted((columns or {}).items()), neutral_voltage_v, atmosphere_pa)
+        t, matched = _pneu.read_flow_table(p, _column_pairs(columns), neutral_voltage_v, atmosphere_pa)
     return t, list(matched)
 
 
@@ -61,5 +61,5 @@ def fit_table(path: Any, columns: dict[str, str] | None = None, *, neutral_volta
     ``bar``, ``bar_g``, ``kPa``, ``g_s``); gauge pressures add ``atmosphere_pa``. Data too sparse
     or too contradictory to project is refused with ``ValueError`` naming the rows."""
     with as_path(path, ".csv") as p:
-        table, report = _pneu.fit_flow_table(p, sorted((columns or {}).items()), neutral_voltage_v, atmosphere_pa)
+        table, report = _pneu.fit_flow_table(p, _column_pairs(columns), neutral_voltage_v, atmosphere_pa)
     return TableFit(table, json.loads(report))

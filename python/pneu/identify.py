@@ -56,7 +56,7 @@ from typing import Any, Callable, Sequence, Union
 import numpy as np
 
 from pneu import _pneu
-from pneu.files import Bench, PathLike, as_bench, as_path, is_file_object
+from pneu.files import Bench, PathLike, _column_pairs, as_bench, as_path, is_file_object
 
 #: the fit groups (``pneu_sim::identify::subsets``)
 GROUPS: tuple[str, ...] = tuple(_pneu.fit_groups())
@@ -91,7 +91,7 @@ class Replay:
 
 
 def _replayer(log: Any, bench: Bench, columns: dict[str, str] | None, segment_s: float, drive: str | None) -> Any:
-    cols = sorted((columns or {}).items())
+    cols = _column_pairs(columns)
     if isinstance(log, (str, os.PathLike)):
         return _pneu.Replayer(bench._json(), path=os.fspath(log), columns=cols, segment_s=segment_s, drive=drive)
     if hasattr(log, "trace"):

@@ -128,6 +128,15 @@ def _siso_margins(siso: Any, dt: float) -> dict[str, float]:
     return out
 
 
+def _sample_period(sys: Any, what: str) -> float:
+    """The sample period (s) of a loop :func:`linearize` returned; anything else is a
+    ``TypeError`` saying what ``what`` takes."""
+    if not all(hasattr(sys, k) for k in ("dt", "A", "B", "C")) or not isinstance(sys.dt, (int, float)):
+        raise TypeError(f"{what} takes the sampled loop pneu.linearize returns (a python-control "
+                        f"StateSpace), not {type(sys).__name__}")
+    return float(sys.dt)
+
+
 def margins(sys: Any) -> dict[str, dict[str, float]]:
     """Gain, phase and delay margins of the loop :func:`linearize` returns, per channel (loop
     at a time, the other channels closed), from its frequency response up to Nyquist:
@@ -140,7 +149,7 @@ def margins(sys: Any) -> dict[str, dict[str, float]]:
     margin over crossover frequency) and ``delay_margin_samples``; ``closed_loop_stable`` says
     whether the loop as linearised is stable (the margins mean little if not)."""
     require("control", "pneu.margins", extra="control")
-    dt = float(sys.dt)
+    dt = _sample_period(sys, "margins")
     a, b, c = np.asarray(sys.A), np.asarray(sys.B), -np.asarray(sys.C)
     closed = bool(np.abs(np.linalg.eigvals(a + b @ c)).max() < 1.0)
     out: dict[str, dict[str, float]] = {}
@@ -155,7 +164,7 @@ def margins(sys: Any) -> dict[str, dict[str, float]]:
 def poles(sys: Any) -> list[complex]:
     """The closed loop's poles as continuous-time equivalents ``ln(z)/Ts`` (1/s), slowest
     first (``sys`` from :func:`linearize`)."""
-    dt = float(sys.dt)
+    dt = _sample_period(sys, "poles")
     a, b, c = np.asarray(sys.A), np.asarray(sys.B), -np.asarray(sys.C)
     z = np.linalg.eigvals(a + b @ c)
     s = [complex(np.log(complex(x)) / dt) for x in z if abs(x) > 1e-12]
