@@ -293,8 +293,10 @@ def test_output_paths_are_checked_before_the_work_starts(tmp_path, capsys):
                "--out", str(tmp_path / "f.txt" / "sub")])
     err = capsys.readouterr().err
     assert rc == 2 and "f.txt is a file, not a folder" in err and "f.txt" in err
-    assert main(["identify", "plan", "--bench", "abry16_realistic", "--fit", "friction", str(tmp_path / "no" / "p.toml")]) == 2
-    assert "no folder" in capsys.readouterr().err
-    assert main(["run", "abry16_test1", "--csv", str(tmp_path / "no" / "x.csv")]) == 2
+    # a file where a folder should be (a missing folder is made: test_writers.py)
+    assert main(["identify", "plan", "--bench", "abry16_realistic", "--fit", "friction",
+                 str(tmp_path / "f.txt" / "p.toml")]) == 2
+    assert "is a file, not a folder" in capsys.readouterr().err
+    assert main(["run", "abry16_test1", "--csv", str(tmp_path / "f.txt" / "x.csv")]) == 2
     captured = capsys.readouterr()
-    assert "no folder" in captured.err and "Kcl" not in captured.out  # refused before the run
+    assert "is a file, not a folder" in captured.err and "Kcl" not in captured.out  # refused before the run
