@@ -163,13 +163,26 @@ def test_bench_and_scenario_fields_are_checked_at_assignment():
     assert sc.duration_s == 25.0
 
 
-def test_flow_table_from_csv_given_a_path_names_the_reader_of_files(tmp_path):
+def test_flow_table_from_csv_takes_a_path_a_file_or_text_like_read_table(tmp_path):
+    # issue 31: from_csv(path) said "line 1: expected header ..." while read_table takes paths
+    import io
+
     p = tmp_path / "table.csv"
-    p.write_text(pneu.FlowTable.default().to_csv())
-    with pytest.raises(ValueError, match=r"takes the CSV text; pneu.read_table\(path\) reads a file"):
-        pneu.FlowTable.from_csv(str(p))
-    # the reader of files takes it, and the text parses as before
-    assert pneu.read_table(p).to_csv() == pneu.FlowTable.from_csv(p.read_text()).to_csv()
+    text = pneu.FlowTable.default().to_csv()
+    p.write_text(text)
+    want = pneu.FlowTable.from_csv(text).to_csv()
+    assert pneu.FlowTable.from_csv(str(p)).to_csv() == want
+    assert pneu.FlowTable.from_csv(p).to_csv() == want
+    with open(p) as f:
+        assert pneu.FlowTable.from_csv(f).to_csv() == want
+    assert pneu.FlowTable.from_csv(io.BytesIO(text.encode())).to_csv() == want
+    assert pneu.read_table(p).to_csv() == want
+    # an error in a file names the file and the line
+    p.write_text(text.replace("\n", "\nx,", 1).split("\n", 2)[0] + "\n" + "1e5,x,0\n")
+    with pytest.raises(ValueError, match=r"table.csv: .*line 2"):
+        pneu.FlowTable.from_csv(p)
+    with pytest.raises(OSError):
+        pneu.FlowTable.from_csv(tmp_path / "missing.csv")
 
 
 def test_the_table_reader_is_linear_and_its_message_bounded(tmp_path):

@@ -322,8 +322,9 @@ class FlowTable:
     def default() -> FlowTable:
         """The generated MPYE-like table (273 entries, 1-7 bar × 0-10 V)."""
     @staticmethod
-    def from_csv(text: str, neutral_voltage_v: float = 5.0) -> FlowTable:
-        """Parse ``pressure_pa,voltage_v,mass_flow_kg_s`` CSV; ``ValueError`` names the line."""
+    def from_csv(source: str | os.PathLike[str] | Any, neutral_voltage_v: float = 5.0) -> FlowTable:
+        """Parse ``pressure_pa,voltage_v,mass_flow_kg_s`` CSV from its text, a path or an open
+        file (a ``str`` with a newline or a comma is the text); ``ValueError`` names the line."""
     def to_csv(self) -> str: ...
     def flow(self, p_pa: float, u_v: float) -> float:
         """Mass flow (kg/s), bilinear."""

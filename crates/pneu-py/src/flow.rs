@@ -12,6 +12,32 @@ use pneu_core::transform::{AtFlows, ChamberFlows, from_at, to_at};
 use crate::error;
 use crate::params::parse;
 
+/// The text of a CSV given as text, a path or an open file, and its path when it has one.
+fn csv_source(source: &Bound<'_, PyAny>) -> PyResult<(String, Option<std::path::PathBuf>)> {
+    let max = pneu_sim::files::MAX_TEXT_BYTES;
+    let read = |p: std::path::PathBuf| {
+        pneu_sim::files::read_text_at_most(&p, max, "a flow table").map(|t| (t, Some(p))).map_err(error::sim)
+    };
+    if source.is_instance_of::<pyo3::types::PyString>() {
+        let s: String = source.extract()?;
+        return if s.contains('\n') || s.contains(',') { Ok((s, None)) } else { read(std::path::PathBuf::from(s)) };
+    }
+    if source.hasattr("read")? {
+        let data = source.call_method1("read", (max + 1,))?;
+        let text = match data.extract::<String>() {
+            Ok(t) => t,
+            Err(_) => String::from_utf8(data.extract::<Vec<u8>>()?).map_err(|e| {
+                error::invalid(format!("the flow table is not UTF-8 text (byte {})", e.utf8_error().valid_up_to()))
+            })?,
+        };
+        if text.len() as u64 > max {
+            return Err(error::invalid(format!("the flow table is more than {max} bytes")));
+        }
+        return Ok((text, None));
+    }
+    read(source.extract::<std::path::PathBuf>()?)
+}
+
 type Arrays3<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 /// A validated servovalve flow table (mass flow over pressure × voltage).
@@ -54,19 +80,17 @@ impl PyFlowTable {
     fn default() -> Self {
         PyFlowTable(default_table::<f64>().to_owned_table())
     }
-    /// Parses the CSV format (`pressure_pa,voltage_v,mass_flow_kg_s`) from its text; errors give
-    /// the line. A file is read by `pneu.read_table(path)`, which the error names when the text
-    /// looks like a path (one line, no comma).
+    /// Parses the CSV format (`pressure_pa,voltage_v,mass_flow_kg_s`, absolute Pa, V, kg/s)
+    /// from its text, a path (`str` or `os.PathLike`) or an open file; errors give the line. A
+    /// `str` with a newline or a comma is the text, any other `str` a path. Files are read up
+    /// to `MAX_TEXT_BYTES`. `pneu.read_table` reads tables in any column order and units.
     #[staticmethod]
-    #[pyo3(signature = (text, neutral_voltage_v=5.0))]
-    fn from_csv(text: &str, neutral_voltage_v: f64) -> PyResult<Self> {
-        FlowTable::from_csv(text, neutral_voltage_v).map(PyFlowTable).map_err(|e| {
-            let hint = if text.contains('\n') || text.contains(',') {
-                ""
-            } else {
-                " (FlowTable.from_csv takes the CSV text; pneu.read_table(path) reads a file, in any column order)"
-            };
-            error::invalid(format!("{e}{hint}"))
+    #[pyo3(signature = (source, neutral_voltage_v=5.0))]
+    fn from_csv(source: &Bound<'_, PyAny>, neutral_voltage_v: f64) -> PyResult<Self> {
+        let (text, path) = csv_source(source)?;
+        FlowTable::from_csv(&text, neutral_voltage_v).map(PyFlowTable).map_err(|e| match path {
+            Some(p) => error::invalid(format!("{}: {e}", p.display())),
+            None => error::invalid(e),
         })
     }
     fn to_csv(&self) -> String {
