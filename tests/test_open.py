@@ -176,3 +176,17 @@ def test_a_run_that_limit_cycles_warns_and_strict_fails_on_it(tmp_path):
     # without --strict the same run exits 0, and says so
     out = _pneu("run", "my_test.toml", "--bench", "mine.toml", "--kcl", "5e5", cwd=tmp_path)
     assert out.returncode == 0 and "warning: the run ends in a limit cycle" in out.stdout
+
+
+def test_a_new_bench_file_carries_no_float_noise(tmp_path):
+    # issue 31: `bench new` wrote viscous_n_s_per_m = 59.99999999999999 and
+    # heat_transfer_w_k = 0.11999999999999998 (products of the scaled assumptions); the
+    # estimates are now 4 significant digits, and every number reads as the user would write it
+    import re
+
+    pneu.Bench.new(bore_m=0.04, rod_m=0.016, stroke_m=0.2, mass_kg=2.0, supply_pa=6e5).save(tmp_path / "b.toml")
+    text = (tmp_path / "b.toml").read_text()
+    noisy = [m for m in re.findall(r"= (-?[0-9][0-9.e+-]*)$", text, re.M) if len(m.replace("-", "").replace(".", "")
+                                                                                    .split("e")[0].strip("0")) > 8]
+    assert noisy == [], noisy
+    assert "viscous_n_s_per_m = 60.0" in text and "heat_transfer_w_k = 0.12" in text

@@ -68,7 +68,7 @@ impl NewBench {
     pub fn bench(&self) -> Result<Bench, SimError> {
         let scale = self.bore_m / 0.1;
         let area_p = std::f64::consts::FRAC_PI_4 * self.bore_m * self.bore_m;
-        let dead = 5e-3 * area_p;
+        let dead = estimate(5e-3 * area_p);
         let (controller, valves, sensors) = match self.valve {
             ValveChoice::Servovalves => (
                 ControllerSpec::Backstepping(BacksteppingSpec {
@@ -133,11 +133,11 @@ impl NewBench {
             },
             supply: SupplySpec { pressure_pa: self.supply_pa, atmosphere_pa: 101_325.0, temperature_k: 293.0 },
             gas: GasSpec::default(),
-            thermal: Thermal::Convective { heat_transfer_w_k: 0.75 * scale * scale },
+            thermal: Thermal::Convective { heat_transfer_w_k: estimate(0.75 * scale * scale) },
             friction: Friction::Stribeck(FrictionParams {
-                viscous_n_s_per_m: 150.0 * scale,
-                coulomb_n: 40.0 * scale,
-                static_n: 60.0 * scale,
+                viscous_n_s_per_m: estimate(150.0 * scale),
+                coulomb_n: estimate(40.0 * scale),
+                static_n: estimate(60.0 * scale),
                 stribeck_velocity_m_s: 5e-3,
                 smoothing_velocity_m_s: 5e-4,
             }),
@@ -161,6 +161,18 @@ impl NewBench {
     }
 }
 
+/// An assumption scaled from the \[Abry16\] bench, to 4 significant digits: it is an estimate,
+/// and the file then reads `0.12`, not the product's `0.11999999999999998` (issue 31). The
+/// division of the rounded integer by an exact power of ten gives the double nearest the
+/// decimal, the one the decimal reads back as.
+fn estimate(x: f64) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let k = 3 - x.abs().log10().floor() as i32;
+    if k >= 0 { (x * 10f64.powi(k)).round() / 10f64.powi(k) } else { (x / 10f64.powi(-k)).round() * 10f64.powi(-k) }
+}
+
 /// The realistic \[Abry16\] sensors (a new bench's), read from the shipped bench's file.
 fn realistic_sensors() -> SensorParams {
     let text = crate::shipped::bench_text("abry16_realistic").unwrap_or_default();
@@ -171,6 +183,17 @@ fn realistic_sensors() -> SensorParams {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn estimates_have_four_significant_digits_and_no_float_noise() {
+        assert_eq!(estimate(0.75 * 0.4 * 0.4), 0.12);
+        assert_eq!(estimate(150.0 * 0.4), 60.0);
+        assert_eq!(estimate(40.0 * 0.4), 16.0);
+        assert_eq!(estimate(5e-3 * std::f64::consts::FRAC_PI_4 * 0.04 * 0.04), 6.283e-6);
+        assert_eq!(estimate(123_456.0), 123_500.0);
+        assert_eq!(estimate(-0.000_123_456), -0.000_123_5);
+        assert_eq!(format!("{}", estimate(0.75 * 0.32 * 0.32)), "0.0768");
+    }
 
     #[test]
     fn every_choice_name_reads_back_and_an_unknown_one_lists_them() {
