@@ -254,3 +254,23 @@ def test_every_readme_example_is_run_by_a_test():
     setup = [b.strip() for _, b in _blocks("Set-up")]
     ci = (Path(__file__).resolve().parents[1] / ".ci" / "run").read_text()
     assert setup[1] == "./scripts/test" and "./scripts/test" in ci
+
+
+# a wall-clock time in prose: "takes 1.7 s", "about 3 min 50 s", "about 26 minutes" (times in
+# ms are the physics: a fill takes about 30 ms)
+WALL_TIME = re.compile(r"\b(?:takes?|took|about)\s+\d+(?:\.\d+)?\s?(?:s|min|minutes|seconds)\b")
+
+
+def test_every_wall_time_the_readme_and_docs_state_has_its_machine_and_date():
+    # issue 31: times were stated without the conditions they were measured under; each
+    # paragraph that states one now says when and on what it was measured (or points at
+    # BENCHMARKS.md, which does)
+    root = Path(__file__).resolve().parents[1]
+    undated = []
+    for f in [root / "README.md", *sorted((root / "docs").rglob("*.md"))]:
+        text = re.sub(r"```.*?```", "", f.read_text(), flags=re.S)
+        for para in re.split(r"\n\s*\n", text):
+            dated = (re.search(r"(?i)measured", para) and re.search(r"20\d\d-\d\d-\d\d", para)) or "BENCHMARKS.md" in para
+            if WALL_TIME.search(para) and not dated:
+                undated.append(f"{f.name}: {WALL_TIME.search(para).group(0)!r} in {para[:80]!r}")
+    assert undated == [], "\n".join(undated)
