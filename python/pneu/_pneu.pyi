@@ -349,6 +349,10 @@ class Backstepping:
     def bcl_n_s_per_m(self) -> float: ...
     @property
     def z3i_n_s(self) -> float: ...
+    @property
+    def force_gains(self) -> tuple[float, float]:
+        """``(C3, Ki)`` in use (1/s, 1/s²): the parameters', or the force-gain budget's at the
+        current tuning ((27)-(29))."""
 
 @final
 class PredictiveOutput:

@@ -172,28 +172,25 @@ def poles(sys: Any) -> list[complex]:
 
 
 def designed_poles(bench: Any, kcl_n_per_m: float, bcl_n_s_per_m: float | None = None) -> dict[str, list[complex]]:
-    """The poles the [Abry16] law is designed for at ``(Kcl, Bcl)`` (1/s): the position block
+    """The poles the [Abry16] law is designed for at ``(Kcl, Bcl)`` (1/s), from the bench's own
+    controller (:meth:`pneu.Bench.build_controller`, its model mass ``M``): the position block
     ``M s² + Bcl s + Kcl`` ((36), (39), (49)), the stiffness loop ``-C4`` (31) and the force
-    loop ``s² + C3 s + Ki`` ((27)-(28)) with the force-gain budget's ``C3``, ``Ki`` if the
-    bench sets one, from the bench's controller. Empty for another controller."""
+    loop ``s² + C3 s + Ki`` ((27)-(28)) with the ``C3``, ``Ki`` the law uses at that tuning
+    (after its force-gain budget, if the bench sets one). Empty for another controller."""
+    from pneu.control import from_bench_parts
     from pneu.files import as_bench
-    from pneu.tuning import Tuning
 
     b = as_bench(bench)
-    ctl = b["controller"]
-    if ctl["kind"] != "backstepping":
+    if b["controller"]["kind"] != "backstepping":
         return {}
-    m = float(b["cylinder"]["moving_mass_kg"])
-    bcl = Tuning(m, kcl_n_per_m, bcl_n_s_per_m).bcl_n_s_per_m
-    c3, ki = float(ctl["c3_per_s"]), float(ctl["ki_per_s2"])
-    budget = ctl["force_gain_budget_per_s"]
-    if budget is not None:
-        # the budget lowers C3 to max(budget - (C1 + C2), C3/4) and keeps Ki/C3²
-        # (BacksteppingParams::force_gain_budget_per_s)
-        c3_eff = min(c3, max(float(budget) - bcl / m, c3 / 4.0))
-        c3, ki = c3_eff, ki * (c3_eff / c3) ** 2
+    kind, params_json, table = b._handle().controller_parts()
+    p = json.loads(params_json)
+    ctl = from_bench_parts(kind, params_json, table)
+    ctl.set_tuning(kcl_n_per_m, bcl_n_s_per_m)
+    m, bcl = float(p["cylinder"]["mass_kg"]), ctl.bcl_n_s_per_m
+    c3, ki = ctl.force_gains
     roots = lambda *c: [complex(r) for r in np.roots(c)]  # noqa: E731
-    return {"position": roots(m, bcl, kcl_n_per_m), "stiffness": [complex(-float(ctl["c4_per_s"]))],
+    return {"position": roots(m, bcl, kcl_n_per_m), "stiffness": [complex(-float(p["c4_per_s"]))],
             "force": roots(1.0, c3, ki)}
 
 

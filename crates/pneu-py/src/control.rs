@@ -298,6 +298,12 @@ impl PyBackstepping {
     fn z3i_n_s(&self) -> f64 {
         self.law().z3i_n_s()
     }
+    /// `(C3, Ki)` in use (1/s, 1/s²): the parameters' values, or the force-gain budget's at the
+    /// current tuning ((27)-(29), `BacksteppingParams::force_gain_budget_per_s`).
+    #[getter]
+    fn force_gains(&self) -> (f64, f64) {
+        self.law().force_gains()
+    }
 }
 
 /// One \[Zheng16\] predictive control period's output: each chamber's valve coded 1 = supply,
