@@ -100,32 +100,24 @@ pub struct Tracking {
     pub verdict: TrackingVerdict,
 }
 
-/// `|X_k|` for `k` in `0..=N/2` of the Hann-windowed `x` (mean removed), by a direct DFT.
+/// `|X_k|` for `k` in `0..=N/2` of the Hann-windowed `x` (mean removed), by a real FFT
+/// (`realfft`, any `N`).
 fn spectrum(x: &[f64]) -> Vec<f64> {
     let n = x.len();
-    let mean = x.iter().sum::<f64>() / n.max(1) as f64;
-    let w: Vec<f64> = (0..n)
+    if n < 2 {
+        return vec![0.0; n / 2 + 1];
+    }
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let mut w: Vec<f64> = (0..n)
         .map(|i| (x[i] - mean) * 0.5 * (1.0 - (2.0 * std::f64::consts::PI * i as f64 / n as f64).cos()))
         .collect();
-    (0..=n / 2)
-        .map(|k| {
-            let (mut re, mut im) = (0.0, 0.0);
-            let step = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
-            // rotate by the recurrence (a phasor per sample), renormalised every 64 samples
-            let (c, s) = (step.cos(), step.sin());
-            let (mut pr, mut pi) = (1.0_f64, 0.0_f64);
-            for (i, v) in w.iter().enumerate() {
-                re += v * pr;
-                im -= v * pi;
-                (pr, pi) = (pr * c - pi * s, pr * s + pi * c);
-                if i % 64 == 63 {
-                    let r = (pr * pr + pi * pi).sqrt();
-                    (pr, pi) = (pr / r, pi / r);
-                }
-            }
-            (re * re + im * im).sqrt()
-        })
-        .collect()
+    let fft = realfft::RealFftPlanner::<f64>::new().plan_fft_forward(n);
+    let mut out = fft.make_output_vec();
+    // the lengths are the plan's own, so the transform cannot fail; zeros if it ever did
+    if fft.process(&mut w, &mut out).is_err() {
+        return vec![0.0; n / 2 + 1];
+    }
+    out.iter().map(|c| c.norm()).collect()
 }
 
 /// The bins of `yd`'s spectrum that are the reference's (see the module).
@@ -245,5 +237,30 @@ mod tests {
         // without the 37 Hz line nothing stands out above 1 % of it
         let e9: Vec<f64> = sine(9.0, 3e-4).collect();
         assert!(largest_outside(&e9, &mask).0 < 1e-6);
+    }
+
+    #[test]
+    fn the_fft_spectrum_is_the_direct_dft_of_the_windowed_signal() {
+        // lengths of every kind (prime, even, odd composite, tiny); an irregular signal
+        for n in [0, 1, 2, 3, 64, 997, 1000, 1155] {
+            let x: Vec<f64> = (0..n).map(|i| ((i * i) % 17) as f64 * 1e-3 + (0.37 * i as f64).sin()).collect();
+            let got = spectrum(&x);
+            assert_eq!(got.len(), n / 2 + 1);
+            if n < 2 {
+                continue;
+            }
+            let mean = x.iter().sum::<f64>() / n as f64;
+            let tau = 2.0 * std::f64::consts::PI;
+            let w: Vec<f64> = (0..n).map(|i| (x[i] - mean) * 0.5 * (1.0 - (tau * i as f64 / n as f64).cos())).collect();
+            let top = got.iter().fold(0.0_f64, |m, v| m.max(*v));
+            for (k, g) in got.iter().enumerate() {
+                let (re, im) = w.iter().enumerate().fold((0.0, 0.0), |(re, im), (i, v)| {
+                    let a = tau * (k * i % n) as f64 / n as f64;
+                    (re + v * a.cos(), im - v * a.sin())
+                });
+                // summation order differs: equal to 1e-12 of the largest line
+                assert!((g - (re * re + im * im).sqrt()).abs() <= 1e-12 * top, "n = {n}, k = {k}");
+            }
+        }
     }
 }
