@@ -239,28 +239,7 @@ pub fn commission(bench: &mut Bench, threads: Option<usize>) -> Result<Commissio
 /// in one window (52)-(53) and judged at the end: `(verdict, ΔKcl (%), overshoot (%))`; a run
 /// driven non-finite has diverged.
 pub(crate) fn verify(bench: &Bench, force_n: f64, kcl: f64, bcl: f64) -> Result<(Verdict, f64, f64), SimError> {
-    use crate::scenario::{ForceStep, MeasureWindow, Scenario};
-    let mut sc = Scenario::from_toml(&format!("name = \"verify\"\nduration_s = {VERIFY_S:?}\n"), "<verify>".as_ref())?;
-    sc.force =
-        vec![ForceStep { time_s: 0.0, force_n: 0.0, ramp_s: 0.0 }, ForceStep { time_s: 1.0, force_n, ramp_s: 0.0 }];
-    sc.windows = vec![MeasureWindow {
-        base_s: (0.5, 1.0),
-        loaded_s: (VERIFY_S - 1.0, VERIFY_S),
-        transient_s: (1.0, 3.0),
-        label: None,
-        paper_dkcl_pct: None,
-        paper_qma_peak_g_per_s: None,
-    }];
-    let opt = crate::RunOptions { allow_infeasible: true, tuning: Some((kcl, Some(bcl))), ..Default::default() };
-    let out = match crate::run(bench, &sc, &opt) {
-        Ok(o) => o,
-        Err(SimError::NonFinite { .. }) => return Ok((Verdict::Diverged, f64::NAN, f64::NAN)),
-        Err(e) => return Err(e),
-    };
-    let v = crate::verdict::oscillation(&out.trace, bench)?.map_or(Verdict::Diverged, |o| o.verdict);
-    let m = crate::metrics::stiffness(&out.trace, &sc)?;
-    let (dkcl, overshoot) = m.first().map_or((f64::NAN, f64::NAN), |m| (m.dkcl_pct, m.overshoot_pct));
-    Ok((v, dkcl, overshoot))
+    super::probe::Probe::verification(force_n, VERIFY_S)?.measure(bench, kcl, bcl)
 }
 
 /// `x` rounded down to three significant digits.

@@ -1,11 +1,13 @@
-//! The probe run of the design map and of sizing: the loop holds still, an external-force
-//! step arrives at [`PROBE_STEP_S`], and the run goes on long enough for a
-//! [`crate::verdict`] and a static stiffness measurement.
+//! The probe run of the design map, of sizing and of commissioning: the loop holds still, an
+//! external-force step arrives, and the run goes on long enough for a [`crate::verdict`] and a
+//! static stiffness measurement. The map's and sizing's probes step at [`PROBE_STEP_S`]
+//! ([`Probe::new`]); commissioning's and `pneu tune`'s verification steps at 1 s and is
+//! measured in a window (52)-(53) with its overshoot ([`Probe::verification`]).
 
 use crate::bench::Bench;
 use crate::error::SimError;
 use crate::run::{RunOptions, run};
-use crate::scenario::{ForceStep, Scenario};
+use crate::scenario::{ForceStep, MeasureWindow, Scenario};
 use crate::verdict::{Verdict, oscillation};
 
 /// When the probe's force step arrives (s): the loop has settled from its start by then.
@@ -16,6 +18,7 @@ pub const PROBE_STEP_S: f64 = 0.5;
 pub struct Probe {
     scenario: Scenario,
     force_n: f64,
+    step_s: f64,
     duration_s: f64,
 }
 
@@ -34,34 +37,71 @@ pub struct ProbeResult {
 }
 
 impl Probe {
-    /// A probe with a step of `force_n` (N) over `duration_s` (s).
+    /// A probe with a step of `force_n` (N) at [`PROBE_STEP_S`], over `duration_s` (s).
     pub fn new(force_n: f64, duration_s: f64) -> Result<Self, SimError> {
+        Self::stepping_at(force_n, PROBE_STEP_S, duration_s, "design_probe")
+    }
+
+    /// The verification probe of commissioning and `pneu tune`: a step of `force_n` (N) at
+    /// 1 s over `duration_s` (s), measured in one window: base 0.5-1 s, transient 1-3 s,
+    /// loaded over the last second ([`Probe::measure`]).
+    pub fn verification(force_n: f64, duration_s: f64) -> Result<Self, SimError> {
+        let mut p = Self::stepping_at(force_n, 1.0, duration_s, "verify")?;
+        p.scenario.windows = vec![MeasureWindow {
+            base_s: (0.5, 1.0),
+            loaded_s: (duration_s - 1.0, duration_s),
+            transient_s: (1.0, 3.0),
+            label: None,
+            paper_dkcl_pct: None,
+            paper_qma_peak_g_per_s: None,
+        }];
+        Ok(p)
+    }
+
+    fn stepping_at(force_n: f64, step_s: f64, duration_s: f64, name: &str) -> Result<Self, SimError> {
         let text = format!(
-            "name = \"design_probe\"\ndescription = \"probe: hold, then an external-force step\"\nduration_s = {duration_s:?}\n"
+            "name = \"{name}\"\ndescription = \"probe: hold, then an external-force step\"\nduration_s = {duration_s:?}\n"
         );
         let mut scenario = Scenario::from_toml(&text, std::path::Path::new("<probe>"))?;
         scenario.force = vec![
             ForceStep { time_s: 0.0, force_n: 0.0, ramp_s: 0.0 },
-            ForceStep { time_s: PROBE_STEP_S, force_n, ramp_s: 0.0 },
+            ForceStep { time_s: step_s, force_n, ramp_s: 0.0 },
         ];
-        Ok(Probe { scenario, force_n, duration_s })
+        Ok(Probe { scenario, force_n, step_s, duration_s })
+    }
+
+    /// The probe's run on `bench` at `(Kcl, Bcl)`; `None` when the run was driven non-finite
+    /// (it diverged).
+    fn simulate(&self, bench: &Bench, kcl: f64, bcl: f64) -> Result<Option<crate::run::Run>, SimError> {
+        let ro = RunOptions { allow_infeasible: true, tuning: Some((kcl, Some(bcl))), ..RunOptions::default() };
+        match run(bench, &self.scenario, &ro) {
+            Ok(r) => Ok(Some(r)),
+            Err(SimError::NonFinite { .. }) => Ok(None),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// A [`Probe::verification`] on `bench` at `(Kcl, Bcl)`: `(verdict, ΔKcl (%), overshoot
+    /// (%))` from its window (52)-(53), judged at the end; a run driven non-finite, or one
+    /// that leaves no window for a verdict, has diverged (NaN measures).
+    pub fn measure(&self, bench: &Bench, kcl: f64, bcl: f64) -> Result<(Verdict, f64, f64), SimError> {
+        let Some(out) = self.simulate(bench, kcl, bcl)? else { return Ok((Verdict::Diverged, f64::NAN, f64::NAN)) };
+        let v = oscillation(&out.trace, bench)?.map_or(Verdict::Diverged, |o| o.verdict);
+        let m = crate::metrics::stiffness(&out.trace, &self.scenario)?;
+        let (dkcl, overshoot) = m.first().map_or((f64::NAN, f64::NAN), |m| (m.dkcl_pct, m.overshoot_pct));
+        Ok((v, dkcl, overshoot))
     }
 
     /// Runs the probe on `bench` at `(Kcl, Bcl)`.
     pub fn run(&self, bench: &Bench, kcl: f64, bcl: f64) -> Result<ProbeResult, SimError> {
-        let ro = RunOptions { allow_infeasible: true, tuning: Some((kcl, Some(bcl))), ..RunOptions::default() };
-        let r = match run(bench, &self.scenario, &ro) {
-            Ok(r) => r,
-            Err(SimError::NonFinite { .. }) => {
-                let nan = f64::NAN;
-                return Ok(ProbeResult {
-                    verdict: Verdict::Diverged,
-                    amplitude_m: nan,
-                    flow_limit_fraction: nan,
-                    dkcl_pct: nan,
-                });
-            }
-            Err(e) => return Err(e),
+        let Some(r) = self.simulate(bench, kcl, bcl)? else {
+            let nan = f64::NAN;
+            return Ok(ProbeResult {
+                verdict: Verdict::Diverged,
+                amplitude_m: nan,
+                flow_limit_fraction: nan,
+                dkcl_pct: nan,
+            });
         };
         let o = oscillation(&r.trace, bench)?
             .ok_or_else(|| SimError::Mismatch("the probe left no window for a verdict".into()))?;
@@ -72,7 +112,7 @@ impl Probe {
             let j = j.max(i + 1).min(y.len());
             y[i..j].iter().sum::<f64>() / (j - i) as f64
         };
-        let dy = (mean_in(self.duration_s - 1.0, self.duration_s) - mean_in(PROBE_STEP_S - 0.2, PROBE_STEP_S)).abs();
+        let dy = (mean_in(self.duration_s - 1.0, self.duration_s) - mean_in(self.step_s - 0.2, self.step_s)).abs();
         let dkcl_pct =
             if o.verdict == Verdict::Settled { 100.0 * (kcl - self.force_n.abs() / dy) / kcl } else { f64::NAN };
         Ok(ProbeResult {
