@@ -149,3 +149,23 @@ def test_trace_arrays_are_not_copies():
     # the same numpy objects each time: the columns moved out of Rust once, uncopied
     assert a["position_m"] is b["position_m"]
     assert not a["position_m"].flags.owndata  # the memory is Rust's Vec, held by numpy
+
+
+def test_a_refused_spring_command_leaves_a_note_naming_the_bound():
+    # issue 29: a [Zheng16] command the predictive controller cannot hold (40 kN/m needs more
+    # than the supply at the piston's position) was refused in silence, its mass error null
+    import numpy as np
+
+    sc = pneu.Scenario.load("zheng16_exp1")
+    sc["spring"] = [{"time_s": 2.0, "stiffness_n_per_m": 40000.0, "equilibrium_m": 0.005}]
+    sc["duration_s"] = 4.0
+    r = pneu.simulate(sc, "zheng16_onoff", allow_infeasible=True)
+    run = r.report.runs[0]
+    assert np.count_nonzero(r["fault_bits"]) == 4000  # every sample from t = 2 s (2 kHz)
+    note = [n for n in run.notes if "INVALID_REFERENCE" in n]
+    assert len(note) == 1, run.notes
+    assert "K = 4.000e4 N/m, xe = 5.000 mm" in note[0] and "1.013e5 .. 6.530e5 Pa" in note[0], note[0]
+    assert run.spring.target_mass_error_pct == [[None, None]]
+    # a command it holds raises no flag and leaves no such note
+    ok = pneu.simulate("zheng16_exp1", "zheng16_onoff").report.runs[0]
+    assert not [n for n in ok.notes if "raised" in n], ok.notes

@@ -64,14 +64,14 @@ pub fn warnings(
         let what = match t.verdict {
             TrackingVerdict::Healthy => None,
             TrackingVerdict::LimitCycle => Some(format!(
-                "a limit cycle superposed on the tracking: the position error holds a {} Hz line of ±{} mm                  that the reference does not contain (more than {} % of its ±{} mm)",
+                "a limit cycle superposed on the tracking: the position error holds a {} Hz line of ±{} mm that the reference does not contain (more than {} % of its ±{} mm)",
                 sig4(t.superposed_frequency_hz),
                 sig4(1e3 * t.superposed_amplitude_m),
                 sig4(100.0 * crate::tracking::SUPERPOSED_FRACTION),
                 sig4(1e3 * t.reference_amplitude_m)
             )),
             TrackingVerdict::Chatter => Some(format!(
-                "chatter: the valve command holds a {} Hz line of {} % of its span that the reference does not                  contain (more than {} %)",
+                "chatter: the valve command holds a {} Hz line of {} % of its span that the reference does not contain (more than {} %)",
                 sig4(t.command_superposed_frequency_hz),
                 sig4(100.0 * t.command_superposed_fraction),
                 sig4(100.0 * crate::tracking::CHATTER_FRACTION)

@@ -134,6 +134,7 @@ impl RunReport {
                 ),
             }));
         }
+        notes.extend(fault_notes(trace, sc, bench));
         let sp = if sc.spring.is_empty() { None } else { Some(spring(trace, sc)?) };
         let air = trace.column(sig::SUPPLY_AIR).unwrap_or(&[]);
         let supply_air_g = 1e3 * (air.last().copied().unwrap_or(0.0) - air.first().copied().unwrap_or(0.0));
@@ -161,6 +162,57 @@ impl RunReport {
             notes,
         })
     }
+}
+
+/// A note per fault flag the controller raised in `trace` (its `fault_bits` term): the flag,
+/// in how many samples and over which times, what it means on this run, and that the
+/// controller applied its safe command there (issue 29: a [Zheng16] spring command that
+/// needs more than the supply was refused in silence, its mass error then `null`).
+pub fn fault_notes(trace: &Trace, sc: &Scenario, bench: &Bench) -> Vec<String> {
+    use pneu_core::control::Fault;
+    let Some(bits) = trace.column("fault_bits") else { return Vec::new() };
+    let sig4 = crate::error::sig4;
+    let mut out = Vec::new();
+    for (name, flag) in Fault::FLAGS {
+        let mut hits =
+            bits.iter().enumerate().filter(|(_, b)| Fault::from_bits(**b as u8).contains(flag)).map(|(i, _)| i);
+        let Some(first) = hits.next() else { continue };
+        let (count, last) = hits.fold((1usize, first), |(n, _), i| (n + 1, i));
+        let t0 = trace.time_s[first];
+        let meaning = match flag {
+            Fault::INVALID_REFERENCE => match sc.spring.iter().rev().find(|c| c.time_s <= t0) {
+                Some(c) => format!(
+                    "the spring command at t = {} s (K = {} N/m, xe = {} mm) needs chamber masses (17)-(19) \
+                     whose pressure lies outside atmosphere .. supply ({} .. {} Pa) at the piston's position; \
+                     its target masses and their errors are then undefined (null). pneu spring shows the \
+                     reachable commands",
+                    sig4(c.time_s),
+                    sig4(c.stiffness_n_per_m),
+                    sig4(1e3 * c.equilibrium_m),
+                    sig4(bench.supply.atmosphere_pa),
+                    sig4(bench.supply.pressure_pa)
+                ),
+                None => "the reference is non-finite or outside its physical range (a position beyond the \
+                         stroke, a Kpneu beyond reach)"
+                    .to_string(),
+            },
+            Fault::NON_FINITE_MEASUREMENT => "a measurement was NaN or infinite (a sensor dropout)".to_string(),
+            Fault::PRESSURE_OUT_OF_RANGE => {
+                "a pressure reading was below the plausible floor or above twice the supply".to_string()
+            }
+            Fault::POSITION_OUT_OF_RANGE => "the position reading was at or beyond the stroke's ends".to_string(),
+            Fault::VELOCITY_OUT_OF_RANGE => "the velocity estimate exceeded the plausible maximum".to_string(),
+            _ => "the law computed a non-finite term".to_string(),
+        };
+        out.push(format!(
+            "the controller raised {name} in {count} of {} samples, t = {} .. {} s: {meaning}; it applied its \
+             safe command there",
+            bits.len(),
+            sig4(t0),
+            sig4(trace.time_s[last])
+        ));
+    }
+    out
 }
 
 /// Runs `scenario` on `bench` and measures it, keeping only the report (a study's run: the
