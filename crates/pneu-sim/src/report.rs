@@ -166,7 +166,7 @@ impl RunReport {
 
 /// A note per fault flag the controller raised in `trace` (its `fault_bits` term): the flag,
 /// in how many samples and over which times, what it means on this run, and that the
-/// controller applied its safe command there (issue 29: a [Zheng16] spring command that
+/// controller applied its safe command there (issue 29: a \[Zheng16\] spring command that
 /// needs more than the supply was refused in silence, its mass error then `null`).
 pub fn fault_notes(trace: &Trace, sc: &Scenario, bench: &Bench) -> Vec<String> {
     use pneu_core::control::Fault;
