@@ -106,11 +106,11 @@ fn rig<P: SimPlant<N>, const N: usize>(
     motion: Option<&dyn MotionSource>,
     ts: f64,
     n_sub: usize,
-) -> Rig<P, N> {
+) -> Result<Rig<P, N>, SimError> {
     let x0 = plant.rest_state(y0, p0, motion);
-    let sp = SampledPlant::new(&plant, x0, bench.sensors, ts, n_sub);
+    let sp = SampledPlant::new(&plant, x0, bench.sensors, ts, n_sub)?;
     let held = plant.idle_command();
-    Rig { plant, sp, held }
+    Ok(Rig { plant, sp, held })
 }
 
 impl BenchEngine {
@@ -135,8 +135,8 @@ impl BenchEngine {
         let kind = inst.controller.kind();
         let p0 = inst.initial_pressure_pa;
         let rig = match inst.plant {
-            BuiltPlant::Realistic(p) => Rigs::Realistic(rig(p, bench, y0_m, p0, motion, ts, n_sub)),
-            BuiltPlant::Model(p) => Rigs::Model(rig(p, bench, y0_m, p0, motion, ts, n_sub)),
+            BuiltPlant::Realistic(p) => Rigs::Realistic(rig(p, bench, y0_m, p0, motion, ts, n_sub)?),
+            BuiltPlant::Model(p) => Rigs::Model(rig(p, bench, y0_m, p0, motion, ts, n_sub)?),
         };
         let mut e = BenchEngine { rig, kind, profile, sample: 0, ts, readings: Readings::from_array([0.0; 4]) };
         e.readings = match &mut e.rig {

@@ -134,6 +134,19 @@ fn bad_values_steps_and_phases_are_refused_by_name() {
 }
 
 #[test]
+fn a_dead_time_too_long_for_its_delay_line_is_refused_not_a_panic() {
+    // the fmu_inputs fuzz campaign: an on/off valve's delay of 1e15 s sized the dead-time line
+    // past isize::MAX ("capacity overflow" in SampledPlant::new); the bench validates it, the
+    // stepper now bounds it (at most 1e5 controller periods)
+    let mut s = Slave::new(desc("zheng16_onoff", Kind::Bench));
+    s.set(vr(&s, "bench.valves.delay_s"), Value::Real(1e15)).unwrap();
+    s.setup_experiment(0.0, None).unwrap();
+    s.enter_initialization().unwrap();
+    let e = s.exit_initialization().unwrap_err();
+    assert!(e.contains("a valve dead time of 1000000000000000 s") && e.contains("at most 100000"), "{e}");
+}
+
+#[test]
 fn an_on_off_command_must_be_a_valve_code() {
     let mut s = started(desc("zheng16_onoff", Kind::Bench));
     // the bench's load is a hand: without a carried motion, the motion is an input

@@ -113,7 +113,12 @@ impl<P: SimPlant<N> + Sync, const N: usize> Lanes<P, N> {
         let plant = &self.plant;
         let x = plant.rest_state(y, at.p0, None);
         let sensors = SensorParams { seed, ..at.sensors };
-        self.lanes[i] = Lane { sampled: SampledPlant::new(plant, x, sensors, at.ts, at.substeps), diverged: false };
+        // the batch's construction checked this plant and period, so this cannot fail; a
+        // lane it ever refused would stay diverged rather than panic
+        match SampledPlant::new(plant, x, sensors, at.ts, at.substeps) {
+            Ok(sampled) => self.lanes[i] = Lane { sampled, diverged: false },
+            Err(_) => self.lanes[i].diverged = true,
+        }
     }
 
     fn step(
@@ -231,13 +236,13 @@ impl BatchBench {
             ts: f64,
             substeps: usize,
             s: SensorParams,
-        ) -> Lanes<P, N> {
-            let lane = Lane { sampled: SampledPlant::new(&plant, [0.0; N], s, ts, substeps), diverged: false };
-            Lanes { plant, lanes: vec![lane; n] }
+        ) -> Result<Lanes<P, N>, SimError> {
+            let lane = Lane { sampled: SampledPlant::new(&plant, [0.0; N], s, ts, substeps)?, diverged: false };
+            Ok(Lanes { plant, lanes: vec![lane; n] })
         }
         let plants = match inst.plant {
-            BuiltPlant::Realistic(p) => Plants::Realistic(lanes(p, n, ts, substeps, bench.sensors)),
-            BuiltPlant::Model(p) => Plants::Model(lanes(p, n, ts, substeps, bench.sensors)),
+            BuiltPlant::Realistic(p) => Plants::Realistic(lanes(p, n, ts, substeps, bench.sensors)?),
+            BuiltPlant::Model(p) => Plants::Model(lanes(p, n, ts, substeps, bench.sensors)?),
         };
         let mut b = BatchBench {
             plants,

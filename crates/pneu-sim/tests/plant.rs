@@ -121,7 +121,8 @@ fn advance_is_n_rk4_steps_under_the_delayed_command() {
     let ts = 1e-3;
     let x0 = plant.rest_state(0.0, inst.initial_pressure_pa, None);
     let mut s =
-        pneu_sim::plant::sampled::SampledPlant::new(&plant, x0, pneu_sim::plant::sensors::SensorParams::exact(), ts, 4);
+        pneu_sim::plant::sampled::SampledPlant::new(&plant, x0, pneu_sim::plant::sensors::SensorParams::exact(), ts, 4)
+            .unwrap();
     assert_eq!((s.period_s(), s.plant_step_s()), (ts, ts / 4.0));
     let open = Command::OnOff {
         p: pneu_core::predictor::ValvePosition::Supply,
@@ -155,7 +156,8 @@ fn a_non_finite_state_names_the_state_and_the_time() {
         pneu_sim::plant::sensors::SensorParams::exact(),
         2e-3,
         2,
-    );
+    )
+    .unwrap();
     let idle = plant.idle_command();
     match s.advance(&plant, 1.0, idle, LoadDrive::Force(0.0)) {
         Err(pneu_sim::SimError::NonFinite { time_s, state }) => {

@@ -259,7 +259,7 @@ impl<P: SimPlant<N>, C: Controller<f64> + Clone, const N: usize> LoopMap<P, C, N
             spring: None,
         };
         let x = plant.rest_state(y0, e.p0, None);
-        let sp = SampledPlant::new(&plant, x, e.bench.sensors, ts, n_sub);
+        let sp = SampledPlant::new(&plant, x, e.bench.sensors, ts, n_sub)?;
         let delay_len = sp.delay.pending().count();
         Ok(LoopMap { sp, refs, kind, ts, ctl_len, delay_len, plant, ctl, open: e.opt.open_loop })
     }

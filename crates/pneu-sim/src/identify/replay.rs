@@ -343,7 +343,7 @@ impl Replayer {
         let idle = plant.idle_command();
         // the log's readings are the sensors': the replay compares the plant's true signals
         let x0 = plant.rest_state(y[0], [pp[0], pn[0]], None);
-        let mut sp = SampledPlant::new(&plant, x0, SensorParams::exact(), ts, n_sub);
+        let mut sp = SampledPlant::new(&plant, x0, SensorParams::exact(), ts, n_sub)?;
         let width = self.signals.len();
         let mut sim = vec![Vec::with_capacity(n); width];
         let mut rec = vec![Vec::with_capacity(n); width];

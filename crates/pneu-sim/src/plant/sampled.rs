@@ -38,15 +38,32 @@ pub struct SampledPlant<const N: usize> {
 
 impl<const N: usize> SampledPlant<N> {
     /// `plant` at state `x`, sensed by `sensors`, sampled every `period_s` seconds in
-    /// `substeps` (>= 1) RK4 steps; the dead-time line starts full of the idle command.
-    pub fn new<P: SimPlant<N>>(plant: &P, x: [f64; N], sensors: SensorParams, period_s: f64, substeps: usize) -> Self {
-        SampledPlant {
+    /// `substeps` (>= 1) RK4 steps; the dead-time line starts full of the idle command. A
+    /// dead time of more than [`MAX_DELAY_SAMPLES`](crate::run::MAX_DELAY_SAMPLES) periods
+    /// is refused before its line is allocated (the `fmu_inputs` fuzz target found a bench
+    /// FMU's dead time of 1e300 s sizing it past `isize::MAX`).
+    pub fn new<P: SimPlant<N>>(
+        plant: &P,
+        x: [f64; N],
+        sensors: SensorParams,
+        period_s: f64,
+        substeps: usize,
+    ) -> Result<Self, SimError> {
+        let max = crate::run::MAX_DELAY_SAMPLES;
+        let dead = plant.dead_time_s() / period_s;
+        if !(dead <= max as f64) {
+            return Err(SimError::Mismatch(format!(
+                "a valve dead time of {} s is {dead} controller periods (at most {max})",
+                plant.dead_time_s()
+            )));
+        }
+        Ok(SampledPlant {
             x,
             sensors: Sensors::new(sensors),
             delay: CommandDelay::new(plant.dead_time_s(), period_s, plant.idle_command()),
             period_s,
             substeps: substeps.max(1),
-        }
+        })
     }
 
     /// The controller period `Ts` (s).

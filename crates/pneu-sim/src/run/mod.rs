@@ -32,7 +32,8 @@ pub const MAX_SAMPLES: usize = 50_000_000;
 pub const MAX_ROWS: usize = 5_000_000;
 /// Most plant steps per controller sample.
 pub const MAX_SUBSTEPS: usize = 100_000;
-/// Most controller periods of valve dead time (the delay line's length).
+/// Most controller periods of valve dead time (the delay line's length; checked by
+/// [`SampledPlant::new`]).
 pub const MAX_DELAY_SAMPLES: usize = 100_000;
 
 /// How to run a scenario.
@@ -344,16 +345,9 @@ where
             env.record_every
         )));
     }
-    let dead = plant.dead_time_s() / ts;
-    if !(dead <= MAX_DELAY_SAMPLES as f64) {
-        return Err(SimError::Mismatch(format!(
-            "a valve dead time of {} s is {dead} controller periods (at most {MAX_DELAY_SAMPLES})",
-            plant.dead_time_s()
-        )));
-    }
     let motion: Option<&dyn MotionSource> = sc.motion.as_ref().map(|m| m as &dyn MotionSource);
     let x0 = plant.rest_state(0.0, env.p0, motion);
-    let mut sp = SampledPlant::new(&plant, x0, env.bench.sensors, ts, n_sub);
+    let mut sp = SampledPlant::new(&plant, x0, env.bench.sensors, ts, n_sub)?;
     let base = plant.clone();
     let mut plant_key: (Option<u64>, Option<u64>) = (None, None);
     let kind = ctl.kind();
