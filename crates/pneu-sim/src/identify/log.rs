@@ -701,20 +701,25 @@ mod tests {
         Path::new("log.csv")
     }
 
+    /// An MCAP file of one record (opcode `op`, `body`) between the magics, read back: the error.
+    fn one_record_error(op: u8, body: &[u8]) -> String {
+        let mut b = MCAP_MAGIC.to_vec();
+        b.push(op);
+        b.extend_from_slice(&(body.len() as u64).to_le_bytes());
+        b.extend_from_slice(body);
+        b.extend_from_slice(MCAP_MAGIC);
+        Log::from_mcap_bytes(&b, Path::new("x.mcap"), &ColumnMap::identity(), 1e5).unwrap_err().to_string()
+    }
+
     #[test]
     fn a_summary_index_string_beyond_its_record_is_refused_before_the_reader_reserves_it() {
         // the mcap_log fuzz finding: a chunk index (in the summary, after the data) whose
         // compression string claims 0xFFFF0000 bytes made the reader reserve 4 GiB
-        let mut b = MCAP_MAGIC.to_vec();
         let mut body = vec![0u8; 32]; // times, chunk offset and length
         body.extend_from_slice(&0u32.to_le_bytes()); // no message index offsets
         body.extend_from_slice(&0u64.to_le_bytes()); // message index length
         body.extend_from_slice(&0xFFFF_0000u32.to_le_bytes()); // the compression string
-        b.push(0x08);
-        b.extend_from_slice(&(body.len() as u64).to_le_bytes());
-        b.extend_from_slice(&body);
-        b.extend_from_slice(MCAP_MAGIC);
-        let e = Log::from_mcap_bytes(&b, Path::new("x.mcap"), &ColumnMap::identity(), 1e5).unwrap_err().to_string();
+        let e = one_record_error(0x08, &body);
         assert!(e.contains("a field claims 4294901760 bytes"), "{e}");
     }
 
@@ -722,16 +727,9 @@ mod tests {
     fn a_field_length_beyond_its_record_is_refused_before_the_reader_reserves_it() {
         // a schema record whose name claims 0xFFFF0000 bytes (the identify_logs fuzz finding:
         // the mcap reader reserved 4 GiB for it)
-        let mut b = MCAP_MAGIC.to_vec();
-        let body = [1u8, 0, 0x00, 0x00, 0xFF, 0xFF, 0, 0, 0, 0];
-        b.push(0x03);
-        b.extend_from_slice(&(body.len() as u64).to_le_bytes());
-        b.extend_from_slice(&body);
-        b.extend_from_slice(MCAP_MAGIC);
-        let e = Log::from_mcap_bytes(&b, Path::new("x.mcap"), &ColumnMap::identity(), 1e5).unwrap_err().to_string();
+        let e = one_record_error(0x03, &[1u8, 0, 0x00, 0x00, 0xFF, 0xFF, 0, 0, 0, 0]);
         assert!(e.contains("a field claims 4294901760 bytes"), "{e}");
         // a channel whose metadata map holds an entry longer than the map
-        let mut c = MCAP_MAGIC.to_vec();
         let mut body = vec![1u8, 0, 1, 0];
         for s in ["/t", "json"] {
             body.extend_from_slice(&(s.len() as u32).to_le_bytes());
@@ -740,11 +738,7 @@ mod tests {
         body.extend_from_slice(&8u32.to_le_bytes());
         body.extend_from_slice(&1000u32.to_le_bytes());
         body.extend_from_slice(b"abcd");
-        c.push(0x04);
-        c.extend_from_slice(&(body.len() as u64).to_le_bytes());
-        c.extend_from_slice(&body);
-        c.extend_from_slice(MCAP_MAGIC);
-        let e = Log::from_mcap_bytes(&c, Path::new("x.mcap"), &ColumnMap::identity(), 1e5).unwrap_err().to_string();
+        let e = one_record_error(0x04, &body);
         assert!(e.contains("a map entry overruns its map"), "{e}");
     }
 

@@ -22,6 +22,10 @@ use crate::plant::sensors::{Readings, SensorParams, Sensors};
 use crate::plant::valves::CommandDelay;
 use crate::plant::{Driven, SimPlant};
 
+/// Most controller periods of valve dead time: the delay line's length, checked by
+/// [`SampledPlant::new`] before it is allocated.
+pub const MAX_DELAY_SAMPLES: usize = 100_000;
+
 /// The state of a plant sampled every controller period: the plant state, the sensor chain
 /// and the dead-time line, with the period's RK4 sub-steps.
 #[derive(Debug, Clone)]
@@ -39,7 +43,7 @@ pub struct SampledPlant<const N: usize> {
 impl<const N: usize> SampledPlant<N> {
     /// `plant` at state `x`, sensed by `sensors`, sampled every `period_s` seconds in
     /// `substeps` (>= 1) RK4 steps; the dead-time line starts full of the idle command. A
-    /// dead time of more than [`MAX_DELAY_SAMPLES`](crate::run::MAX_DELAY_SAMPLES) periods
+    /// dead time of more than [`MAX_DELAY_SAMPLES`] periods
     /// is refused before its line is allocated (the `fmu_inputs` fuzz target found a bench
     /// FMU's dead time of 1e300 s sizing it past `isize::MAX`).
     pub fn new<P: SimPlant<N>>(
@@ -49,7 +53,7 @@ impl<const N: usize> SampledPlant<N> {
         period_s: f64,
         substeps: usize,
     ) -> Result<Self, SimError> {
-        let max = crate::run::MAX_DELAY_SAMPLES;
+        let max = MAX_DELAY_SAMPLES;
         let dead = plant.dead_time_s() / period_s;
         if !(dead <= max as f64) {
             return Err(SimError::Mismatch(format!(

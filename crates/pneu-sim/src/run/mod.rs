@@ -32,9 +32,7 @@ pub const MAX_SAMPLES: usize = 50_000_000;
 pub const MAX_ROWS: usize = 5_000_000;
 /// Most plant steps per controller sample.
 pub const MAX_SUBSTEPS: usize = 100_000;
-/// Most controller periods of valve dead time (the delay line's length; checked by
-/// [`SampledPlant::new`]).
-pub const MAX_DELAY_SAMPLES: usize = 100_000;
+pub use crate::plant::sampled::MAX_DELAY_SAMPLES;
 
 /// How to run a scenario.
 #[derive(Debug, Clone, Copy, PartialEq)]
