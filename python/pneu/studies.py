@@ -491,18 +491,15 @@ def load(source: Union[str, "os.PathLike[str]", Any]) -> dict[str, Any]:
         import tomllib
     except ImportError:  # Python < 3.11
         import tomli as tomllib  # type: ignore[no-redef,import-not-found,unused-ignore]
+    # bounded, a path as a stream: a study file is a few hundred bytes, and a link to
+    # /dev/zero or a stream may never end
     if is_file_object(source):
-        # bounded as a path is: a stream may not end
         text, name = _read_text(source, "<stream>", MAX_STUDY_FILE_CHARS + 1)
-        if len(text) > MAX_STUDY_FILE_CHARS:
-            raise ValueError(f"{name}: more than {MAX_STUDY_FILE_CHARS} characters; a study file is a few lines of TOML")
     else:
-        name = os.fspath(source)
-        with open(name, encoding="utf-8") as f:
-            # bounded: a study file is a few hundred bytes (a link to /dev/zero never ends)
-            text = f.read(MAX_STUDY_FILE_CHARS + 1)
-        if len(text) > MAX_STUDY_FILE_CHARS:
-            raise ValueError(f"{name}: more than {MAX_STUDY_FILE_CHARS} characters; a study file is a few lines of TOML")
+        with open(os.fspath(source), encoding="utf-8") as f:
+            text, name = _read_text(f, os.fspath(source), MAX_STUDY_FILE_CHARS + 1)
+    if len(text) > MAX_STUDY_FILE_CHARS:
+        raise ValueError(f"{name}: more than {MAX_STUDY_FILE_CHARS} characters; a study file is a few lines of TOML")
     try:
         d = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
