@@ -33,6 +33,7 @@ SECTIONS = {
     "sensors.velocity": ["VelocityEstimator"],
     "valves": ["ServovalveSpec", "OnOffSpec", "ProportionalSpec", "IdealSpec"],
     "valves.datasheet": ["ValveDatasheet"],
+    "tubes": ["TubeSpec"],
     "controller": ["BacksteppingSpec", "PvaSpec", "PredictiveSpec", "PidSpringSpec"],
     "controller.model": ["ModelOverrides"],
     "controller.pid": ["PidParams"],

@@ -85,6 +85,7 @@ impl<P: SimPlant<N>, const N: usize> Rig<P, N> {
 enum Rigs {
     Realistic(Rig<pneu_sim::plant::Plant, { pneu_sim::plant::STATE_LEN }>),
     Model(Rig<pneu_sim::plant::model_plant::ModelPlant, { pneu_sim::plant::model_plant::MODEL_STATE_LEN }>),
+    Tubed(Rig<pneu_sim::plant::tubed::TubedPlant, { pneu_sim::plant::tubed::TUBED_STATE_LEN }>),
 }
 
 /// A bench's plant, valves and sensors at one sample.
@@ -137,11 +138,13 @@ impl BenchEngine {
         let rig = match inst.plant {
             BuiltPlant::Realistic(p) => Rigs::Realistic(rig(p, bench, y0_m, p0, motion, ts, n_sub)?),
             BuiltPlant::Model(p) => Rigs::Model(rig(p, bench, y0_m, p0, motion, ts, n_sub)?),
+            BuiltPlant::Tubed(p) => Rigs::Tubed(rig(p, bench, y0_m, p0, motion, ts, n_sub)?),
         };
         let mut e = BenchEngine { rig, kind, profile, sample: 0, ts, readings: Readings::from_array([0.0; 4]) };
         e.readings = match &mut e.rig {
             Rigs::Realistic(r) => r.measure(),
             Rigs::Model(r) => r.measure(),
+            Rigs::Tubed(r) => r.measure(),
         };
         Ok(e)
     }
@@ -170,6 +173,10 @@ impl BenchEngine {
                 r.step(t, command, drive, profile)?;
                 r.measure()
             }
+            Rigs::Tubed(r) => {
+                r.step(t, command, drive, profile)?;
+                r.measure()
+            }
         };
         self.sample += 1;
         Ok(())
@@ -185,6 +192,7 @@ impl BenchEngine {
         let o = match &self.rig {
             Rigs::Realistic(r) => r.observe(),
             Rigs::Model(r) => r.observe(),
+            Rigs::Tubed(r) => r.observe(),
         };
         match s {
             State::Position => o.position_m,

@@ -153,6 +153,7 @@ fn idle_values(inst: &pneu_sim::bench::Instance) -> [f64; 2] {
     match &inst.plant {
         pneu_sim::bench::BuiltPlant::Realistic(p) => p.idle_command().values(),
         pneu_sim::bench::BuiltPlant::Model(p) => p.idle_command().values(),
+        pneu_sim::bench::BuiltPlant::Tubed(p) => p.idle_command().values(),
     }
 }
 

@@ -76,6 +76,7 @@ struct Lanes<P, const N: usize> {
 enum Plants {
     Realistic(Lanes<crate::plant::Plant, { crate::plant::STATE_LEN }>),
     Model(Lanes<crate::plant::model_plant::ModelPlant, { crate::plant::model_plant::MODEL_STATE_LEN }>),
+    Tubed(Lanes<crate::plant::tubed::TubedPlant, { crate::plant::tubed::TUBED_STATE_LEN }>),
 }
 
 /// `n` copies of a bench stepped together (see the module).
@@ -243,6 +244,7 @@ impl BatchBench {
         let plants = match inst.plant {
             BuiltPlant::Realistic(p) => Plants::Realistic(lanes(p, n, ts, substeps, bench.sensors)?),
             BuiltPlant::Model(p) => Plants::Model(lanes(p, n, ts, substeps, bench.sensors)?),
+            BuiltPlant::Tubed(p) => Plants::Tubed(lanes(p, n, ts, substeps, bench.sensors)?),
         };
         let mut b = BatchBench {
             plants,
@@ -264,6 +266,7 @@ impl BatchBench {
         match &self.plants {
             Plants::Realistic(l) => l.lanes.len(),
             Plants::Model(l) => l.lanes.len(),
+            Plants::Tubed(l) => l.lanes.len(),
         }
     }
 
@@ -324,6 +327,7 @@ impl BatchBench {
         match &mut self.plants {
             Plants::Realistic(l) => l.reset(i, seed, position_m, &at),
             Plants::Model(l) => l.reset(i, seed, position_m, &at),
+            Plants::Tubed(l) => l.reset(i, seed, position_m, &at),
         }
         Ok(())
     }
@@ -346,6 +350,7 @@ impl BatchBench {
         match &self.plants {
             Plants::Realistic(l) => l.observe(i, &s, obs),
             Plants::Model(l) => l.observe(i, &s, obs),
+            Plants::Tubed(l) => l.observe(i, &s, obs),
         }
         Ok(())
     }
@@ -394,6 +399,7 @@ impl BatchBench {
         match &mut self.plants {
             Plants::Realistic(l) => l.step(&s, commands, force_n, obs, status, threads),
             Plants::Model(l) => l.step(&s, commands, force_n, obs, status, threads),
+            Plants::Tubed(l) => l.step(&s, commands, force_n, obs, status, threads),
         }
         Ok(())
     }

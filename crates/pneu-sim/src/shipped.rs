@@ -19,6 +19,7 @@ pub const BENCHES: &[(&str, &str)] = files!("benches":
     "abry16_single_rod",
     "abry16_stiction",
     "abry16_datasheet",
+    "abry16_tube",
     "abry16_ideal",
     "zheng16_onoff",
     "zheng16_onoff_paper",

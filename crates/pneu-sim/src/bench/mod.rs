@@ -31,6 +31,8 @@ use crate::plant::friction::Friction;
 use crate::plant::load::LoadKind;
 use crate::plant::model_plant::ModelPlant;
 use crate::plant::sensors::SensorParams;
+use crate::plant::tube::{Tube, TubeSpec};
+use crate::plant::tubed::TubedPlant;
 use crate::plant::valves::{Supply, ValveSpec, Valves};
 use crate::plant::{CylinderGeometry, Plant, PlantParams};
 
@@ -153,6 +155,9 @@ pub struct Bench {
     /// Default `mid_stroke`.
     #[serde(default, skip_serializing_if = "kpneu::DefaultKpneu::is_mid_stroke")]
     pub default_kpneu: kpneu::DefaultKpneu,
+    /// The tube from each valve port to its chamber ([`TubeSpec`]). Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tubes: Option<TubeSpec>,
 }
 
 /// The plant a bench builds.
@@ -162,6 +167,8 @@ pub enum BuiltPlant {
     Realistic(Plant),
     /// The controller-model plant.
     Model(ModelPlant),
+    /// The realistic plant with a tube between each valve port and its chamber.
+    Tubed(TubedPlant),
 }
 
 /// A bench built and validated: what a run needs.
@@ -201,6 +208,34 @@ impl Bench {
         }
     }
 
+    /// The frequency (Hz) that drives the tubes: the valves' fastest mode, or 100 Hz for
+    /// valves without one.
+    pub fn tube_drive_hz(&self) -> f64 {
+        let fastest = self.valves.unit().modes().iter().map(|m| m.rate_per_s).fold(0.0, f64::max);
+        if fastest > 0.0 { fastest / (2.0 * core::f64::consts::PI) } else { 100.0 }
+    }
+
+    /// The validated tube of each side, `None` without one (no `[tubes]`, or `length_m = 0`):
+    /// its segments from [`TubeSpec::segment_count`] at [`Bench::tube_drive_hz`] and the sound
+    /// speed at the supply temperature.
+    pub fn tube(&self) -> Result<Option<Tube>, SimError> {
+        let Some(spec) = self.tubes.filter(|t| t.present()) else { return Ok(None) };
+        let gas = self.plant_params_gas();
+        let c = (gas.heat_capacity_ratio * gas.gas_constant_j_kg_k * gas.supply_temperature_k).sqrt();
+        let n = spec.segment_count(self.tube_drive_hz(), c);
+        spec.build(n, &gas).map(Some).map_err(within("tubes"))
+    }
+
+    fn plant_params_gas(&self) -> GasParams {
+        let s = self.supply();
+        GasParams {
+            gas_constant_j_kg_k: s.gas_constant_j_kg_k,
+            heat_capacity_ratio: s.heat_capacity_ratio,
+            supply_temperature_k: s.temperature_k,
+            wall_temperature_k: self.gas.wall_temperature_k,
+        }
+    }
+
     /// The plant's parameters (without its valves).
     pub fn plant_params(&self, g: &Geometry) -> PlantParams {
         let c = &self.cylinder;
@@ -220,12 +255,7 @@ impl Bench {
                 leak_p_to_atmosphere_m2: c.leak_p_to_atmosphere_m2,
                 leak_n_to_atmosphere_m2: c.leak_n_to_atmosphere_m2,
             },
-            gas: GasParams {
-                gas_constant_j_kg_k: s.gas_constant_j_kg_k,
-                heat_capacity_ratio: s.heat_capacity_ratio,
-                supply_temperature_k: s.temperature_k,
-                wall_temperature_k: self.gas.wall_temperature_k,
-            },
+            gas: self.plant_params_gas(),
             thermal: self.thermal,
             friction: self.friction,
             load: self.load,
@@ -336,11 +366,22 @@ impl Bench {
         let [p0, n0] = self.initial_pressures();
         pneu_core::check::positive("initial_pressure_pa", p0).map_err(within("bench"))?;
         pneu_core::check::positive("initial_pressure_pa", n0).map_err(within("bench"))?;
-        let plant = match self.plant_model {
-            PlantModel::Realistic => {
+        let plant = match (self.plant_model, self.tube()?) {
+            (PlantModel::Realistic, None) => {
                 BuiltPlant::Realistic(Plant::new(self.plant_params(&g), valves).map_err(within("plant"))?)
             }
-            PlantModel::ControllerModel => {
+            (PlantModel::Realistic, Some(tube)) => {
+                let mut p = self.plant_params(&g);
+                p.cylinder.dead_volume_p_m3 += tube.chamber_share_m3();
+                p.cylinder.dead_volume_n_m3 += tube.chamber_share_m3();
+                BuiltPlant::Tubed(TubedPlant::new(Plant::new(p, valves).map_err(within("plant"))?, tube))
+            }
+            (PlantModel::ControllerModel, Some(_)) => {
+                return Err(SimError::Mismatch(
+                    "the controller-model plant has no tubes: remove [tubes] or set length_m = 0".into(),
+                ));
+            }
+            (PlantModel::ControllerModel, None) => {
                 let c = &self.cylinder;
                 // the plant is the controller's own cylinder model, driven by mass flows
                 let own_model = self.controller.unit().model_overrides().is_some();

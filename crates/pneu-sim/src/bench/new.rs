@@ -178,6 +178,7 @@ impl NewBench {
             initial_pressure_pa: if imposed { Some([101_325.0, 101_325.0]) } else { None },
             plant_model: PlantModel::Realistic,
             default_kpneu: DefaultKpneu::MidStroke,
+            tubes: None,
         };
         b.instantiate()?;
         Ok(b)

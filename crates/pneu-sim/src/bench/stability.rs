@@ -13,7 +13,9 @@
 //! - LuGre's bristles in sliding: `dz/dt = v - σ0*|v|*z/g(v)` relaxes at `σ0*|v|/g(v)`, which
 //!   grows with the speed; it is taken at the bench's top speed (below), with `g = min(Fc, Fs)`;
 //! - the wall heat exchange of the smallest charge (dead volume at the atmosphere):
-//!   `hA*(γ - 1)/(r*m)`.
+//!   `hA*(γ - 1)/(r*m)`;
+//! - a tube's highest segment mode `2*c/dx` and its friction at the sound speed
+//!   ([`Tube::modes`](crate::plant::tube::Tube::modes)).
 //!
 //! The top speed is the fastest steady stroke the valves allow from the rest pressures: per
 //! direction, the smaller of the filling chamber's and the exhausting chamber's volume flows
@@ -73,6 +75,11 @@ pub fn modes(b: &Bench, g: &Geometry) -> Vec<Mode> {
                 rate_per_s: f.bristle_stiffness_n_per_m * v / f.coulomb_n.min(f.static_n),
             });
         }
+    }
+    // an invalid tube is refused by its own check when the plant is built
+    if let Ok(Some(tube)) = b.tube() {
+        let t = b.supply.temperature_k.max(b.gas.wall_temperature_k);
+        m.extend(tube.modes(t).into_iter().map(|(name, rate_per_s)| Mode { name, rate_per_s }));
     }
     if let Thermal::Convective { heat_transfer_w_k } = b.thermal {
         let r = b.gas.gas_constant_j_kg_k;

@@ -33,6 +33,23 @@ pub struct DatasheetFlow {
     pub choked_flow_kg_s: f64,
 }
 
+/// A bench's tubes as the plant builds them ([`crate::plant::tube`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TubeSummary {
+    /// Length of each tube (m).
+    pub length_m: f64,
+    /// Inner diameter (m).
+    pub inner_diameter_m: f64,
+    /// Segments of each line (1: lumped).
+    pub segments: usize,
+    /// Volume of each tube (m³).
+    pub volume_m3: f64,
+    /// Transport delay `L/c` (s) at the supply temperature.
+    pub transport_delay_s: f64,
+    /// First quarter-wave frequency `c/(4L)` of a line closed at its far end (Hz).
+    pub quarter_wave_hz: f64,
+}
+
 /// A validated bench's derived quantities (SI).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
@@ -60,6 +77,8 @@ pub struct Summary {
     /// For valves given by their datasheet: the sonic conductance `C` its rating gives
     /// (m³/(s·Pa)), its `b`, and the choked flow (kg/s) from the supply at full opening.
     pub valve_datasheet: Option<DatasheetFlow>,
+    /// The tube from each valve port to its chamber, if any.
+    pub tubes: Option<TubeSummary>,
     /// Controller and the command kind it produces.
     pub controller: String,
     /// What the controller can do on these valves.
@@ -115,6 +134,17 @@ impl Bench {
                     })
                 }
             },
+            tubes: self.tube()?.zip(self.tubes).map(|(t, spec)| {
+                let delay = t.transport_delay_s(self.supply.temperature_k);
+                TubeSummary {
+                    length_m: spec.length_m,
+                    inner_diameter_m: spec.inner_diameter_m,
+                    segments: t.segments(),
+                    volume_m3: t.volume_m3(),
+                    transport_delay_s: delay,
+                    quarter_wave_hz: 0.25 / delay,
+                }
+            }),
             controller: format!("{} ({} commands)", self.controller.name(), inst.controller.kind().name()),
             capabilities: self.controller.capabilities(&self.valves),
             controller_model: model,
@@ -162,6 +192,18 @@ impl Summary {
                 d.sonic_conductance_m3_s_pa,
                 d.critical_ratio,
                 1e3 * d.choked_flow_kg_s
+            );
+        }
+        if let Some(t) = &self.tubes {
+            s += &format!(
+                "  tubes                  {} m of {} mm bore each side, {} segment{}: {:.3e} m³, L/c = {:.2} ms, quarter wave {:.1} Hz\n",
+                t.length_m,
+                1e3 * t.inner_diameter_m,
+                t.segments,
+                if t.segments == 1 { " (lumped)" } else { "s" },
+                t.volume_m3,
+                1e3 * t.transport_delay_s,
+                t.quarter_wave_hz
             );
         }
         s += &format!("  controller             {}\n", self.controller);

@@ -177,6 +177,9 @@ pub fn linearise(
         BuiltPlant::Model(plant) => {
             inst.controller.accept(Visit::<_, { crate::plant::model_plant::MODEL_STATE_LEN }> { plant, env: &env })
         }
+        BuiltPlant::Tubed(plant) => {
+            inst.controller.accept(Visit::<_, { crate::plant::tubed::TUBED_STATE_LEN }> { plant, env: &env })
+        }
     }
 }
 

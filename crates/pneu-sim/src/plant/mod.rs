@@ -11,6 +11,8 @@ pub mod load;
 pub mod model_plant;
 pub mod sampled;
 pub mod sensors;
+pub mod tube;
+pub mod tubed;
 pub mod valves;
 
 use pneu_core::ParamError;
@@ -383,6 +385,34 @@ impl SimPlant<STATE_LEN> for Plant {
         load: LoadDrive<'_>,
         dx: &mut [f64; STATE_LEN],
     ) {
+        let (pp, pn) = self.pressures(x);
+        let s = Self::valve_states(x);
+        let (fp, fn_) = self.valves.flows(&s, pp, x[ix::T_P], pn, x[ix::T_N], cmd);
+        let ts = self.p.gas.supply_temperature_k;
+        let feed = [
+            ChamberFlow { mass_flow_kg_s: fp.net_kg_s, inflow_temperature_k: ts },
+            ChamberFlow { mass_flow_kg_s: fn_.net_kg_s, inflow_temperature_k: ts },
+        ];
+        self.rates_fed(t_s, x, cmd, load, (fp, fn_), feed, dx);
+    }
+}
+
+impl Plant {
+    /// `dx/dt` of the plant's own state with the valves' flows `valve` (integrated into the
+    /// valve and supply masses) and the flows `feed` that reach the chambers `[P, N]`: the
+    /// valves' own, or what a tube delivers ([`tubed`]).
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub(crate) fn rates_fed(
+        &self,
+        t_s: f64,
+        x: &[f64; STATE_LEN],
+        cmd: &Command<f64>,
+        load: LoadDrive<'_>,
+        (fp, fn_): (valves::ValveFlows, valves::ValveFlows),
+        feed: [ChamberFlow; 2],
+        dx: &mut [f64; STATE_LEN],
+    ) {
         let c = &self.p.cylinder;
         let gas = &self.p.gas;
         let (y, v) = (x[ix::Y], x[ix::V]);
@@ -391,22 +421,20 @@ impl SimPlant<STATE_LEN> for Plant {
         let pp = self.pressure(x[ix::M_P], x[ix::T_P], vp);
         let pn = self.pressure(x[ix::M_N], x[ix::T_N], vn);
         let s = Self::valve_states(x);
-        let (fp, fn_) = self.valves.flows(&s, pp, x[ix::T_P], pn, x[ix::T_N], cmd);
         // leakage: P -> N, P -> atm, N -> atm
         let patm = c.atmospheric_pressure_pa;
         let leak = |a: f64, p1: f64, p2: f64| if a > 0.0 { self.leak.mass_flow(a, p1, p2) } else { 0.0 };
         let q_pn = leak(c.leak_between_m2, pp, pn);
         let q_pa = leak(c.leak_p_to_atmosphere_m2, pp, patm);
         let q_na = leak(c.leak_n_to_atmosphere_m2, pn, patm);
-        let ts = gas.supply_temperature_k;
         let tw = gas.wall_temperature_k;
         let flows_p = [
-            ChamberFlow { mass_flow_kg_s: fp.net_kg_s, inflow_temperature_k: ts },
+            feed[0],
             ChamberFlow { mass_flow_kg_s: -q_pn, inflow_temperature_k: x[ix::T_N] },
             ChamberFlow { mass_flow_kg_s: -q_pa, inflow_temperature_k: tw },
         ];
         let flows_n = [
-            ChamberFlow { mass_flow_kg_s: fn_.net_kg_s, inflow_temperature_k: ts },
+            feed[1],
             ChamberFlow { mass_flow_kg_s: q_pn, inflow_temperature_k: x[ix::T_P] },
             ChamberFlow { mass_flow_kg_s: -q_na, inflow_temperature_k: tw },
         ];

@@ -112,6 +112,7 @@ fn loop_on<C: LoopCtl>(plant: BuiltPlant, ctl: C, env: &Env<'_>) -> Result<(Trac
     match plant {
         BuiltPlant::Realistic(p) => simulate::<_, _, { crate::plant::STATE_LEN }>(p, ctl, env),
         BuiltPlant::Model(p) => simulate::<_, _, { crate::plant::model_plant::MODEL_STATE_LEN }>(p, ctl, env),
+        BuiltPlant::Tubed(p) => simulate::<_, _, { crate::plant::tubed::TUBED_STATE_LEN }>(p, ctl, env),
     }
 }
 
