@@ -21,6 +21,7 @@ nav:
       - The simulated bench: model/simulator.md
       - Friction and stiction: model/friction.md
       - Valves from their datasheets: model/valves.md
+      - Tubes between the valves and the cylinder: model/tubes.md
       - Beyond the papers: model/beyond.md
       - Errata and conventions: model/errata.md
   - File formats: files.md

@@ -134,6 +134,11 @@ def test_toml_blocks_load_with_the_reader_they_document(tmp_path):
     assert v.valves.kind == "servovalves" and v.valves.datasheet.sonic_conductance_m3_s_pa == 1.2e-8
     assert v.valves.datasheet.critical_ratio == 0.35 and "supply_area_m2" not in v.to_toml()
     v.check()
+    # the tubes page's bench: 2 m of 6 mm bore each side, cut into 5 segments for 100 Hz spools
+    (tube_block,) = _blocks(DOCS / "model" / "tubes.md", "toml")
+    tb = pneu.Bench.from_toml(tube_block, str(tmp_path / "my_tubes.toml"))
+    assert tb.tubes.length_m == 2.0 and tb.tubes.fittings_loss_coefficient == 1.0
+    assert tb.check()["tubes"]["segments"] == 5
     (study_block,) = _blocks(DOCS / "scale.md", "toml")
     assert study_block == studies.EXAMPLE
     (tmp_path / "study.toml").write_text(study_block)
