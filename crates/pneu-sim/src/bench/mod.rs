@@ -367,15 +367,7 @@ impl Bench {
         pneu_core::check::positive("initial_pressure_pa", p0).map_err(within("bench"))?;
         pneu_core::check::positive("initial_pressure_pa", n0).map_err(within("bench"))?;
         let plant = match (self.plant_model, self.tube()?) {
-            (PlantModel::Realistic, None) => {
-                BuiltPlant::Realistic(Plant::new(self.plant_params(&g), valves).map_err(within("plant"))?)
-            }
-            (PlantModel::Realistic, Some(tube)) => {
-                let mut p = self.plant_params(&g);
-                p.cylinder.dead_volume_p_m3 += tube.chamber_share_m3();
-                p.cylinder.dead_volume_n_m3 += tube.chamber_share_m3();
-                BuiltPlant::Tubed(TubedPlant::new(Plant::new(p, valves).map_err(within("plant"))?, tube))
-            }
+            (PlantModel::Realistic, _) => self.realistic_plant(&g, valves)?,
             (PlantModel::ControllerModel, Some(_)) => {
                 return Err(SimError::Mismatch(
                     "the controller-model plant has no tubes: remove [tubes] or set length_m = 0".into(),
@@ -407,6 +399,21 @@ impl Bench {
             }
         };
         Ok(Instance { plant, controller, initial_pressure_pa: [p0, n0], geometry: g })
+    }
+
+    /// The realistic plant of this bench on `valves`: the plain [`Plant`], or with a tube on
+    /// each side the [`TubedPlant`], whose chambers' dead volumes hold the lines' last half
+    /// segments.
+    pub fn realistic_plant(&self, g: &Geometry, valves: Valves) -> Result<BuiltPlant, SimError> {
+        let mut p = self.plant_params(g);
+        Ok(match self.tube()? {
+            None => BuiltPlant::Realistic(Plant::new(p, valves).map_err(within("plant"))?),
+            Some(tube) => {
+                p.cylinder.dead_volume_p_m3 += tube.chamber_share_m3();
+                p.cylinder.dead_volume_n_m3 += tube.chamber_share_m3();
+                BuiltPlant::Tubed(TubedPlant::new(Plant::new(p, valves).map_err(within("plant"))?, tube))
+            }
+        })
     }
 
     /// Parses a bench from TOML text and validates it (as [`Bench::instantiate`] does); `path`

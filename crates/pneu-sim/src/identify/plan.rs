@@ -4,7 +4,7 @@
 //!
 //! The parts, each only where a chosen group needs it:
 //! - **valve steps at several pressures** (`valve`, `leakage`, `nozzle`, `switching`,
-//!   `dead_volumes`, `thermal`): the controller first holds the piston at a low, a middle and
+//!   `dead_volumes`, `thermal`, `tube`): the controller first holds the piston at a low, a middle and
 //!   a high mean pressure (the `Kpneu` reference of a stiffness-tracking controller), then an
 //!   open-loop window sends a short opposed pulse (P filling and N exhausting, then the
 //!   reverse) and centres the valves; the closed chambers then ring on their air spring;
@@ -41,7 +41,7 @@ pub fn plan(bench: &Bench, groups: &[&str]) -> Result<Scenario, SimError> {
     let imposed = bench.load.motor().is_none();
     // on/off commands open fully: their pulses are full openings, of two widths
     let on_off = bench.valves.kind() == pneu_core::control::CommandKind::OnOff;
-    let pulses = wants(&["valve", "leakage", "nozzle", "switching", "dead_volumes", "thermal"]);
+    let pulses = wants(&["valve", "leakage", "nozzle", "switching", "dead_volumes", "thermal", "tube"]);
     let moves = wants(&["friction"]) && !imposed;
     let compression = wants(&["thermal", "dead_volumes"]) && !imposed;
     let mut sc = Scenario {

@@ -20,6 +20,7 @@ use pneu_core::control::{Command, CommandKind};
 
 use super::log::{Log, Samples};
 use crate::bench::Bench;
+use crate::bench::BuiltPlant;
 use crate::error::SimError;
 use crate::plant::load::{ForceSource, LoadDrive, MotionSource};
 use crate::plant::sampled::SampledPlant;
@@ -327,7 +328,24 @@ impl Replayer {
                 valves.kind().name()
             )));
         }
-        let plant = Plant::new(bench.plant_params(&g), valves).map_err(crate::error::within("plant"))?;
+        match bench.realistic_plant(&g, valves)? {
+            BuiltPlant::Realistic(p) => self.replay_on(bench, &p, &p, false),
+            BuiltPlant::Tubed(p) => self.replay_on(bench, &p, p.plant(), true),
+            BuiltPlant::Model(_) => Err(SimError::Mismatch("a replay needs the realistic plant".into())),
+        }
+    }
+
+    /// The replay on `plant`, whose chambers are `chambers`' (for the volumes a reset puts the
+    /// measured pressures in). A tube's lines carry on through a reset, as the spools do. With
+    /// `waves` (a tube's standing waves in the chambers) a reset takes the pressures of the
+    /// sample itself: a centred mean over the velocity window would cut a wave short.
+    fn replay_on<P: SimPlant<N>, const N: usize>(
+        &self,
+        bench: &Bench,
+        plant: &P,
+        chambers: &Plant,
+        waves: bool,
+    ) -> Result<ReplayRun, SimError> {
         let ts = self.samples.period_s;
         let n_sub = (ts / bench.plant_step_for(ts)?).round().max(1.0) as usize;
         let s = &self.samples;
@@ -343,7 +361,7 @@ impl Replayer {
         let idle = plant.idle_command();
         // the log's readings are the sensors': the replay compares the plant's true signals
         let x0 = plant.rest_state(y[0], [pp[0], pn[0]], None);
-        let mut sp = SampledPlant::new(&plant, x0, SensorParams::exact(), ts, n_sub)?;
+        let mut sp = SampledPlant::new(plant, x0, SensorParams::exact(), ts, n_sub)?;
         let width = self.signals.len();
         let mut sim = vec![Vec::with_capacity(n); width];
         let mut rec = vec![Vec::with_capacity(n); width];
@@ -356,9 +374,10 @@ impl Replayer {
                 // the measured states from the log; temperatures, spools and delay carry on
                 // (centred means over the velocity window: the reset does not carry one
                 // sample's noise through the segment)
-                let (y0, p0, n0) = (centred_mean(y, k, w), centred_mean(pp, k, w), centred_mean(pn, k, w));
+                let wp = if waves { 0 } else { w };
+                let (y0, p0, n0) = (centred_mean(y, k, w), centred_mean(pp, k, wp), centred_mean(pn, k, wp));
                 let r = bench.gas.gas_constant_j_kg_k;
-                let (vp, vn) = plant.volumes(y0);
+                let (vp, vn) = chambers.volumes(y0);
                 let x = &mut sp.x;
                 x[ix::Y] = y0;
                 x[ix::V] = self.velocity[k];
@@ -381,7 +400,7 @@ impl Replayer {
                 Drive::Motion => LoadDrive::Motion(&motion),
                 Drive::Force => LoadDrive::Applied(&applied),
             };
-            sp.integrate(&plant, t, held, load)?;
+            sp.integrate(plant, t, held, load)?;
         }
         let errors = (0..width)
             .map(|i| {

@@ -10,6 +10,7 @@
 //! | `leakage` | the valve's leakage area |
 //! | `switching` | on/off valve: dead time and opening time |
 //! | `nozzle` | the valves' discharge coefficient |
+//! | `tube` | the tubes' length and inner diameter (a bench with `[tubes]` and a fixed `segments` count) |
 
 use crate::bench::Bench;
 use crate::error::SimError;
@@ -17,7 +18,8 @@ use crate::plant::chamber::Thermal;
 use crate::plant::friction::Friction;
 
 /// The group names, in the order of the table above.
-pub const SUBSETS: [&str; 7] = ["friction", "dead_volumes", "thermal", "valve", "leakage", "switching", "nozzle"];
+pub const SUBSETS: [&str; 8] =
+    ["friction", "dead_volumes", "thermal", "valve", "leakage", "switching", "nozzle", "tube"];
 
 pub use crate::fit::FitParameter;
 
@@ -91,6 +93,29 @@ pub fn subset(bench: &Bench, group: &str) -> Result<Vec<FitParameter>, SimError>
                 ));
             }
         },
+        "tube" => {
+            let Some(t) = bench.tubes.filter(|t| t.present()) else {
+                return Err(refuse(
+                    group,
+                    "the bench has no tube: add a [tubes] table with its length and bore".into(),
+                ));
+            };
+            // "auto" would change the segment count as the length moves, a jump in the replay
+            // error that the fit's finite differences would read as a gradient
+            if t.segments == crate::plant::tube::Segments::Auto {
+                let n = bench.tube()?.map_or(1, |t| t.segments());
+                return Err(refuse(
+                    group,
+                    format!(
+                        "the fit needs a fixed segment count: set [tubes] segments = {n} (what \"auto\" gives here)"
+                    ),
+                ));
+            }
+            vec![
+                par(&["tubes.length_m"], t.length_m, 1e-3, 100.0),
+                par(&["tubes.inner_diameter_m"], t.inner_diameter_m, 2e-4, 0.1),
+            ]
+        }
         "valve" | "leakage" | "switching" | "nozzle" => {
             bench.valves.unit().fit_parameters(group, bench.plant_step()?).map_err(|why| refuse(group, why))?
         }
