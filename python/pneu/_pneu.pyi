@@ -239,10 +239,12 @@ def bench_new(
     through_rod: bool = False,
     name: str = "",
     datasheet_json: str | None = None,
+    tubes_json: str | None = None,
 ) -> tuple[str, str, str]:
     """A complete bench for a cylinder (SI units, supply in Pa absolute), commissioned on its
     own design map: ``(toml_with_comments, commissioning_text, commissioning_json)``;
-    ``datasheet_json`` is the valves' ``[valves.datasheet]`` table as JSON."""
+    ``datasheet_json`` is the valves' ``[valves.datasheet]`` table as JSON, ``tubes_json``
+    the ``[tubes]`` table."""
 
 def design_map(
     bench_json: str,

@@ -440,6 +440,16 @@ def _datasheet(args: argparse.Namespace) -> dict[str, float] | None:
     return given
 
 
+def _tubes(args: argparse.Namespace) -> dict[str, float] | None:
+    """The ``[tubes]`` fields ``bench new``'s ``--tube-length`` and ``--tube-bore`` give, or
+    ``None`` without them."""
+    if args.tube_length is None and args.tube_bore is None:
+        return None
+    if args.tube_length is None or args.tube_bore is None:
+        raise ValueError("--tube-length and --tube-bore go together: a tube needs its length and its inner diameter (m)")
+    return {"length_m": args.tube_length, "inner_diameter_m": args.tube_bore}
+
+
 def _bench(args: argparse.Namespace) -> int:
     from pneu.files import Bench
 
@@ -449,7 +459,7 @@ def _bench(args: argparse.Namespace) -> int:
         if args.action == "new":
             b = Bench.new(bore_m=args.bore, rod_m=args.rod, stroke_m=args.stroke, mass_kg=args.mass,
                           supply_pa=args.supply, valve=args.valve, through_rod=args.through_rod,
-                          name=Path(args.file).stem, valve_datasheet=_datasheet(args))
+                          name=Path(args.file).stem, valve_datasheet=_datasheet(args), tubes=_tubes(args))
             _pneu.write_text(os.fspath(args.file), b.new_text)
             print(f"wrote {args.file}")
             print(b.check_text(), end="")
@@ -689,6 +699,9 @@ def main(argv: list[str] | None = None) -> int:
     x.add_argument("--valve-kv", type=float, metavar="KV", help="the datasheet's Kv instead of C (Kv = 0.865*Cv)")
     x.add_argument("--valve-qn", type=float, metavar="QN",
                    help="the datasheet's nominal flow (l/min, 6 to 5 bar gauge) instead of C")
+    x.add_argument("--tube-length", type=float, metavar="M",
+                   help="a tube of this length (m) between each valve port and its chamber (with --tube-bore)")
+    x.add_argument("--tube-bore", type=float, metavar="M", help="the tube's inner diameter (m): 4e-3 for 6 mm tubing")
     # the default since the [Abry16] law took single-rod cylinders; accepted so that old scripts run
     x.add_argument("--single-rod", action="store_true", help=argparse.SUPPRESS)
     x.add_argument("file", help="the bench file to write")

@@ -353,9 +353,10 @@ fn bench_check(json: &str) -> PyResult<(String, String)> {
 
 /// A complete bench for a user's cylinder (`pneu bench new`), commissioned on its own design
 /// map (`pneu_sim::design::commission`): `(toml_with_comments, commissioning_text,
-/// commissioning_json)`. `datasheet_json` is the valves' `[valves.datasheet]` as JSON.
+/// commissioning_json)`. `datasheet_json` is the valves' `[valves.datasheet]` as JSON,
+/// `tubes_json` the `[tubes]` table.
 #[pyfunction]
-#[pyo3(signature = (bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve = "servovalves", through_rod = false, name = "", datasheet_json = None))]
+#[pyo3(signature = (bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve = "servovalves", through_rod = false, name = "", datasheet_json = None, tubes_json = None))]
 #[allow(clippy::too_many_arguments)]
 fn bench_new(
     py: Python<'_>,
@@ -368,10 +369,12 @@ fn bench_new(
     through_rod: bool,
     name: &str,
     datasheet_json: Option<&str>,
+    tubes_json: Option<&str>,
 ) -> PyResult<(String, String, String)> {
     let valve = ValveChoice::named(valve).map_err(error::sim)?;
     let datasheet = datasheet_json.map(ValveDatasheet::from_json).transpose().map_err(error::sim)?;
-    let mut b = NewBench { bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve, through_rod, datasheet }
+    let tubes = tubes_json.map(pneu_sim::plant::tube::TubeSpec::from_json).transpose().map_err(error::sim)?;
+    let mut b = NewBench { bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve, through_rod, datasheet, tubes }
         .bench()
         .map_err(error::sim)?;
     b.name = name.to_string();

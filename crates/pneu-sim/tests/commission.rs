@@ -23,6 +23,7 @@ fn new_bench(bore: f64, rod: f64, stroke: f64, mass: f64, supply: f64) -> Bench 
         valve: ValveChoice::Servovalves,
         through_rod: true,
         datasheet: None,
+        tubes: None,
     }
     .bench()
     .unwrap()

@@ -161,6 +161,7 @@ fn a_full_stroke_move_with_no_reachable_constant_kpneu_says_so() {
         valve: pneu_sim::bench::new::ValveChoice::Servovalves,
         through_rod: true,
         datasheet: None,
+        tubes: None,
     };
     let b = nb.bench().unwrap();
     let g = b.cylinder.geometry().unwrap();
@@ -297,6 +298,7 @@ fn a_plant_step_beyond_rk4_stability_is_refused_and_bench_new_picks_a_stable_one
         valve: pneu_sim::bench::new::ValveChoice::Servovalves,
         through_rod: true,
         datasheet: None,
+        tubes: None,
     };
     // bench new asks for "auto": the step is chosen again whenever the bench changes
     let mut b = nb.bench().unwrap();

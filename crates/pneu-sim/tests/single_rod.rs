@@ -26,6 +26,7 @@ fn iso15552(through_rod: bool) -> Bench {
         valve: ValveChoice::Servovalves,
         through_rod,
         datasheet: None,
+        tubes: None,
     }
     .bench()
     .unwrap()

@@ -15,6 +15,7 @@ use crate::plant::chamber::Thermal;
 use crate::plant::friction::{Friction, FrictionParams};
 use crate::plant::load::LoadKind;
 use crate::plant::sensors::{SensorParams, VelocityEstimator};
+use crate::plant::tube::TubeSpec;
 use crate::plant::valves::{OnOffSpec, ProportionalSpec, ServovalveSpec, ValveDatasheet, ValveSpec};
 
 /// The valve family of a new bench; it also picks the controller.
@@ -64,6 +65,9 @@ pub struct NewBench {
     /// The valves' flow from their datasheet (ISO 6358 `C` and `b`, or `Cv`, `Kv`, `Qn`) in
     /// place of the default orifices; `None` keeps those.
     pub datasheet: Option<ValveDatasheet>,
+    /// A tube from each valve port to its chamber (`[tubes]`); `None`: the valves at the
+    /// cylinder.
+    pub tubes: Option<TubeSpec>,
 }
 
 impl NewBench {
@@ -178,7 +182,7 @@ impl NewBench {
             initial_pressure_pa: if imposed { Some([101_325.0, 101_325.0]) } else { None },
             plant_model: PlantModel::Realistic,
             default_kpneu: DefaultKpneu::MidStroke,
-            tubes: None,
+            tubes: self.tubes,
         };
         b.instantiate()?;
         Ok(b)

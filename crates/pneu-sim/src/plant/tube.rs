@@ -134,6 +134,12 @@ pub struct TubeSpec {
 }
 
 impl TubeSpec {
+    /// A `[tubes]` table from its JSON form (as `pneu.Bench.new(tubes=...)` gives it), not yet
+    /// validated.
+    pub fn from_json(text: &str) -> Result<Self, crate::error::SimError> {
+        crate::files::parse_json(text, "tubes")
+    }
+
     /// Whether the tube is there (a positive length).
     pub fn present(&self) -> bool {
         self.length_m != 0.0
