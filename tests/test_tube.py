@@ -67,3 +67,57 @@ def test_bench_check_prints_the_tubes():
     r = subprocess.run([sys.executable, "-m", "pneu.cli", "bench", "check", "abry16_tube"],
                        capture_output=True, text=True, check=True)
     assert "tubes                  2 m of 6 mm bore each side, 5 segments: 5.655e-5 m³, L/c = 5.83 ms" in r.stdout
+
+
+def test_a_tube_length_30_percent_off_is_identified_within_10_percent():
+    # issue 30's acceptance: the bench believes 2 m of tube, the truth is 2.6 m (bore and
+    # everything else the same); the plan's valve pulses send pressure waves down the lines.
+    # The fit needs a fixed segment count (5 here, what "auto" gives at 2 m)
+    from pneu.identify import identify, plan
+
+    b0 = pneu.Bench.load("abry16_tube")
+    with pytest.raises(ValueError, match=r"fixed segment count: set \[tubes\] segments = 5"):
+        plan(b0, ["tube"])
+    b0.tubes.segments = 5
+    true = pneu.Bench.from_toml(b0.to_toml())
+    true.tubes.length_m = 2.6
+    log = pneu.simulate(pneu.Scenario.from_toml(plan(b0, ["tube"]), "plan.toml"), true)
+    ident = identify(log, b0, "tube")
+    got = {p.name: p for p in ident.parameters}
+    assert sorted(got) == ["tubes.inner_diameter_m", "tubes.length_m"]
+    # measured: 2.588 m (-0.5 %) and a bore of 6.0003 mm; bound 2 %, well inside the 10 % asked
+    length = got["tubes.length_m"]
+    assert abs(length.value / 2.6 - 1) < 0.02, length
+    bore = got["tubes.inner_diameter_m"]
+    assert abs(bore.value / 6e-3 - 1) < 0.02, bore
+    # the interval is reported (here +-0.25 %), and it is too narrow: the truth lies 0.2 % past
+    # it. A replay reset takes one noisy sample's pressures (a tube's waves forbid the window
+    # mean), and the fit does not count that error. Issue 29 (honest intervals) is open on it.
+    assert 0.0 < length.ci_high - length.ci_low < 0.05 * length.value, length
+
+
+def test_bench_new_commissions_with_the_tubes(tmp_path):
+    from pneu.cli import main
+
+    path = tmp_path / "far_valves.toml"
+    assert main(["bench", "new", "--bore", "0.05", "--rod", "0.02", "--stroke", "0.2", "--mass", "10",
+                 "--supply", "6e5", "--tube-length", "1.5", "--tube-bore", "4e-3", str(path)]) == 0
+    b = pneu.Bench.load(path)
+    assert b.tubes.length_m == 1.5 and b.tubes.inner_diameter_m == 4e-3
+    assert b.check()["tubes"]["segments"] == 4  # ceil(8*1.5*100/343.1)
+    assert main(["bench", "new", "--bore", "0.05", "--rod", "0.02", "--stroke", "0.2", "--mass", "10",
+                 "--supply", "6e5", "--tube-length", "1.5", str(tmp_path / "x.toml")]) == 2
+
+
+def test_the_design_map_of_the_2_m_bench_has_a_lower_stability_boundary():
+    # issue 30's acceptance. Without the tube every point up to 4e6 N/m settles at minimal Bcl
+    # (no boundary on the grid); with 2 m of tube the loop limit-cycles from 1.2e5 N/m at the
+    # line's loaded quarter wave, and the simulated boundary lies between 6e4 (settling) and
+    # 1.2e5 (measured 6.07e4 N/m, interpolated)
+    grid = [3e4, 6e4, 1.2e5, 2.5e5, 5e5, 1e6, 2e6, 4e6]
+    plain = pneu.design("abry16_realistic", kcl_n_per_m=grid, bcl_factors=[1.0]).data
+    tube = pneu.design("abry16_tube", kcl_n_per_m=grid, bcl_factors=[1.0]).data
+    assert plain["boundaries"][0]["simulated_kcl"] is None
+    assert all(p["verdict"] in ("settled", "settling") for p in plain["points"])
+    assert 6e4 <= tube["boundaries"][0]["simulated_kcl"] <= 1.2e5, tube["boundaries"]
+    assert tube["points"][2]["verdict"] == "limit_cycle"
