@@ -18,7 +18,10 @@ use common::{bench, col, measure, run, scenario};
 use pneu_sim::bench::BuiltPlant;
 use pneu_sim::integrate::{System, rk4_step};
 use pneu_sim::plant::chamber::{ChamberFlow, GasParams, Thermal, chamber_rates};
-use pneu_sim::plant::tube::{LINE_STATE_LEN, LineEnd, MAX_SEGMENTS, Segments, Tube, TubeSpec, viscosity_pa_s};
+use pneu_sim::plant::tube::{
+    AIR_CONDUCTIVITY_W_M_K, LINE_STATE_LEN, LineEnd, MAX_SEGMENTS, NUSSELT_LAMINAR, Segments, Tube, TubeSpec,
+    viscosity_pa_s,
+};
 
 const L: f64 = 2.0;
 const D: f64 = 4e-3;
@@ -53,7 +56,11 @@ impl System<S> for Blocked {
             Thermal::Adiabatic
         } else {
             Thermal::Convective {
-                heat_transfer_w_k: 0.5 * 3.66 * 0.0257 * std::f64::consts::PI * self.tube.segment_m(),
+                heat_transfer_w_k: 0.5
+                    * NUSSELT_LAMINAR
+                    * AIR_CONDUCTIVITY_W_M_K
+                    * std::f64::consts::PI
+                    * self.tube.segment_m(),
             }
         };
         let (dm, dt) = chamber_rates(&self.gas, &wall, me, te, ve, 0.0, &[q]);

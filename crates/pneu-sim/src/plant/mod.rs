@@ -287,8 +287,10 @@ impl Plant {
         (self.pressure(x[ix::M_P], x[ix::T_P], vp), self.pressure(x[ix::M_N], x[ix::T_N], vn))
     }
 
+    /// The valve states `s` at the head of a plant state `x` (this plant's, or one that
+    /// extends it, as [`tubed`]'s).
     #[inline]
-    fn valve_states(x: &[f64; STATE_LEN]) -> [f64; 4] {
+    pub(crate) fn valve_states(x: &[f64]) -> [f64; 4] {
         [x[ix::VALVE], x[ix::VALVE + 1], x[ix::VALVE + 2], x[ix::VALVE + 3]]
     }
 

@@ -126,10 +126,6 @@ impl TubedPlant {
     pub fn line_masses_kg(&self, x: &[f64; TUBED_STATE_LEN]) -> [f64; 2] {
         [0, 1].map(|side| self.tube.mass_kg(&Self::line(x, side)))
     }
-
-    fn valve_states(x: &[f64; TUBED_STATE_LEN]) -> [f64; 4] {
-        [x[ix::VALVE], x[ix::VALVE + 1], x[ix::VALVE + 2], x[ix::VALVE + 3]]
-    }
 }
 
 impl SimPlant<TUBED_STATE_LEN> for TubedPlant {
@@ -168,7 +164,7 @@ impl SimPlant<TUBED_STATE_LEN> for TubedPlant {
     ) {
         let own = Self::own(x);
         let [(pp, tp), (pn, tn)] = self.ports(x);
-        let (fp, fn_) = self.plant.valves().flows(&Self::valve_states(x), pp, tp, pn, tn, cmd);
+        let (fp, fn_) = self.plant.valves().flows(&Plant::valve_states(x), pp, tp, pn, tn, cmd);
         let (cp, cn) = self.plant.pressures(&own);
         let ts = self.plant.params().gas.supply_temperature_k;
         let ends = [
@@ -205,7 +201,7 @@ impl SimPlant<TUBED_STATE_LEN> for TubedPlant {
         let mut o = self.plant.observe(&Self::own(x), cmd);
         // the valves' flows at their ports, into the lines
         let [(pp, tp), (pn, tn)] = self.ports(x);
-        let (fp, fn_) = self.plant.valves().flows(&Self::valve_states(x), pp, tp, pn, tn, cmd);
+        let (fp, fn_) = self.plant.valves().flows(&Plant::valve_states(x), pp, tp, pn, tn, cmd);
         o.valve_flow_p_kg_s = fp.net_kg_s;
         o.valve_flow_n_kg_s = fn_.net_kg_s;
         o
