@@ -22,6 +22,7 @@ nav:
       - Friction and stiction: model/friction.md
       - Valves from their datasheets: model/valves.md
       - Tubes between the valves and the cylinder: model/tubes.md
+      - A supply that sags: model/supply.md
       - Beyond the papers: model/beyond.md
       - Errata and conventions: model/errata.md
   - File formats: files.md

@@ -25,6 +25,7 @@ SECTIONS = {
     "": ["Bench"],
     "cylinder": ["CylinderSpec"],
     "supply": ["SupplySpec"],
+    "supply.regulator": ["RegulatorSpec"],
     "gas": ["GasSpec"],
     "thermal": ["Thermal"],
     "friction": ["Friction", "FrictionParams", "LuGreParams"],

@@ -139,6 +139,12 @@ def test_toml_blocks_load_with_the_reader_they_document(tmp_path):
     tb = pneu.Bench.from_toml(tube_block, str(tmp_path / "my_tubes.toml"))
     assert tb.tubes.length_m == 2.0 and tb.tubes.fittings_loss_coefficient == 1.0
     assert tb.check()["tubes"]["segments"] == 5
+    # the supply page's bench: the regulator's set pressure is the supply's, and it sags under flow
+    (reg_block,) = _blocks(DOCS / "model" / "supply.md", "toml")
+    rb = pneu.Bench.from_toml(reg_block, str(tmp_path / "my_supply.toml"))
+    assert rb.supply.regulator.droop_pa == 1e5 and rb.supply.regulator.rated_flow_l_min == 1400.0
+    reg = rb.check()["regulator"]
+    assert reg["set_pressure_pa"] == 7e5 and 5e5 < reg["pressure_at_full_draw_pa"] < 7e5
     (study_block,) = _blocks(DOCS / "scale.md", "toml")
     assert study_block == studies.EXAMPLE
     (tmp_path / "study.toml").write_text(study_block)

@@ -85,6 +85,7 @@ def test_zheng16_exp1_through_the_two_fmus_is_pneu_run_bit_for_bit(fmus: dict[st
     ("abry16_single_valve", "abry16_test1"),   # the [Abry16] law on one 5/3 valve
     ("abry16_single_rod", "abry16_test1"),     # the law on a single-rod cylinder
     ("abry16_tube", "abry16_test1"),           # 2 m of tube between each valve and its chamber
+    ("abry16_regulator", "abry16_test1"),      # a supply that sags behind its regulator
     ("abry16_ideal", "abry16_test1"),          # ideal flow sources (kg/s commands)
     ("zheng16_proportional", "zheng16_pid"),   # the [Zheng16] PID spring, imposed motion
 ])

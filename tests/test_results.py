@@ -81,7 +81,7 @@ def test_sim_result_is_python_control_like_pickles_and_iterates():
         r[0]  # type: ignore[index]
     with pytest.raises(KeyError, match="no signal 'position_mm'"):
         r["position_mm"]
-    assert repr(r).startswith("<SimResult 'abry16_test2': 7500 samples, t = 0 .. 14.998 s; 42 signals (state 8, ")
+    assert repr(r).startswith("<SimResult 'abry16_test2': 7500 samples, t = 0 .. 14.998 s; 43 signals (state 8, ")
     back = pickle.loads(pickle.dumps(r))
     assert back.label == r.label and back.report == r.report and list(back) == names
     assert all(np.array_equal(back[n], r[n], equal_nan=True) for n in names)

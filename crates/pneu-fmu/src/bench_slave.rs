@@ -206,6 +206,7 @@ impl BenchEngine {
             State::MassP => o.chamber_mass_p_kg,
             State::MassN => o.chamber_mass_n_kg,
             State::SupplyAir => o.supply_air_kg,
+            State::SupplyPressure => o.supply_pressure_pa,
         }
     }
 }

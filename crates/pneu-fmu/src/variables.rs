@@ -118,10 +118,12 @@ pub enum State {
     MassN,
     /// `supply_air_kg`: air drawn from the supply since the start.
     SupplyAir,
+    /// `supply_pressure_pa`: the supply's pressure at the valves (a regulator's reservoir).
+    SupplyPressure,
 }
 
 /// The states, with their names and descriptions.
-pub const STATES: [(State, &str, &str); 11] = [
+pub const STATES: [(State, &str, &str); 12] = [
     (State::Position, sig::POSITION, "true piston position (0 at mid-stroke)"),
     (State::Velocity, sig::VELOCITY, "true piston velocity"),
     (State::PressureP, sig::PRESSURE_P, "true chamber P pressure (absolute)"),
@@ -133,6 +135,11 @@ pub const STATES: [(State, &str, &str); 11] = [
     (State::MassP, sig::CHAMBER_MASS_P, "air mass in chamber P"),
     (State::MassN, sig::CHAMBER_MASS_N, "air mass in chamber N"),
     (State::SupplyAir, sig::SUPPLY_AIR, "air drawn from the supply since the start"),
+    (
+        State::SupplyPressure,
+        sig::SUPPLY_PRESSURE,
+        "supply pressure at the valves (absolute; sags under flow with a regulator)",
+    ),
 ];
 
 /// The four sensor readings, shared by the bench's outputs and the controller's inputs.

@@ -20,6 +20,7 @@ pub const BENCHES: &[(&str, &str)] = files!("benches":
     "abry16_stiction",
     "abry16_datasheet",
     "abry16_tube",
+    "abry16_regulator",
     "abry16_ideal",
     "zheng16_onoff",
     "zheng16_onoff_paper",

@@ -74,6 +74,12 @@ pub struct SupplySpec {
     /// Supply air temperature (K). Default 293.
     #[serde(default = "default_temperature")]
     pub temperature_k: f64,
+    /// A regulator and reservoir between the supply and the valves
+    /// ([`RegulatorSpec`](crate::plant::regulator::RegulatorSpec)); `pressure_pa` is then its
+    /// set pressure, and the valves see the reservoir's pressure, which sags under flow.
+    /// Default: none, a constant supply.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub regulator: Option<crate::plant::regulator::RegulatorSpec>,
 }
 
 /// The gas.
@@ -260,6 +266,7 @@ impl Bench {
             friction: self.friction,
             load: self.load,
             leak_nozzle: s.nozzle(0.8, 0.5),
+            regulator: self.supply.regulator,
         }
     }
 
@@ -375,6 +382,11 @@ impl Bench {
             }
             (PlantModel::ControllerModel, None) => {
                 let c = &self.cylinder;
+                if self.supply.regulator.is_some() {
+                    return Err(SimError::Mismatch(
+                        "the controller-model plant has no supply to sag: remove [supply.regulator]".into(),
+                    ));
+                }
                 // the plant is the controller's own cylinder model, driven by mass flows
                 let own_model = self.controller.unit().model_overrides().is_some();
                 if !matches!(self.valves, ValveSpec::Ideal(_)) || controller.kind() != CommandKind::Flows || !own_model

@@ -158,7 +158,12 @@ impl NewBench {
                 leak_p_to_atmosphere_m2: 0.0,
                 leak_n_to_atmosphere_m2: 0.0,
             },
-            supply: SupplySpec { pressure_pa: self.supply_pa, atmosphere_pa: 101_325.0, temperature_k: 293.0 },
+            supply: SupplySpec {
+                pressure_pa: self.supply_pa,
+                atmosphere_pa: 101_325.0,
+                temperature_k: 293.0,
+                regulator: None,
+            },
             gas: GasSpec::default(),
             thermal: Thermal::Convective { heat_transfer_w_k: estimate(0.75 * scale * scale) },
             friction: Friction::Stribeck(FrictionParams {

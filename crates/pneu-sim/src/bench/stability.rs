@@ -15,7 +15,8 @@
 //! - the wall heat exchange of the smallest charge (dead volume at the atmosphere):
 //!   `hA*(γ - 1)/(r*m)`;
 //! - a tube's highest segment mode `2*c/dx` and its friction at the sound speed
-//!   ([`Tube::modes`](crate::plant::tube::Tube::modes)).
+//!   ([`Tube::modes`](crate::plant::tube::Tube::modes));
+//! - a regulator's reservoir: `G*r*T/V` ([`Regulator::rate_per_s`](crate::plant::regulator::Regulator::rate_per_s)).
 //!
 //! The top speed is the fastest steady stroke the valves allow from the rest pressures: per
 //! direction, the smaller of the filling chamber's and the exhausting chamber's volume flows
@@ -80,6 +81,10 @@ pub fn modes(b: &Bench, g: &Geometry) -> Vec<Mode> {
     if let Ok(Some(tube)) = b.tube() {
         let t = b.supply.temperature_k.max(b.gas.wall_temperature_k);
         m.extend(tube.modes(t).into_iter().map(|(name, rate_per_s)| Mode { name, rate_per_s }));
+    }
+    // an invalid regulator is refused by its own check when the plant is built
+    if let Some(Ok(r)) = b.supply.regulator.map(|r| r.build(b.gas.gas_constant_j_kg_k, b.supply.temperature_k)) {
+        m.push(Mode { name: "supply reservoir behind its regulator", rate_per_s: r.rate_per_s() });
     }
     if let Thermal::Convective { heat_transfer_w_k } = b.thermal {
         let r = b.gas.gas_constant_j_kg_k;

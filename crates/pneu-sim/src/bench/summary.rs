@@ -50,6 +50,25 @@ pub struct TubeSummary {
     pub quarter_wave_hz: f64,
 }
 
+/// A bench's supply regulator as the plant builds it ([`crate::plant::regulator`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RegulatorSummary {
+    /// Set pressure (Pa absolute): the bench's `supply.pressure_pa`.
+    pub set_pressure_pa: f64,
+    /// Droop at the rated flow (Pa).
+    pub droop_pa: f64,
+    /// Rated flow (l/min ANR).
+    pub rated_flow_l_min: f64,
+    /// Reservoir volume (m³).
+    pub reservoir_volume_m3: f64,
+    /// The reservoir's time constant `V/(G*r*T)` (s).
+    pub time_constant_s: f64,
+    /// The steady supply pressure (Pa) with every valve fully open to the supply into chambers
+    /// at the atmosphere: the valves' largest draw. Choked, the draw is proportional to the
+    /// supply, `q(p) = q(p_set)*p/p_set`, so `p = p_set/(1 + q(p_set)/(G*p_set))`.
+    pub pressure_at_full_draw_pa: f64,
+}
+
 /// A validated bench's derived quantities (SI).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
@@ -79,6 +98,8 @@ pub struct Summary {
     pub valve_datasheet: Option<DatasheetFlow>,
     /// The tube from each valve port to its chamber, if any.
     pub tubes: Option<TubeSummary>,
+    /// The supply's regulator and reservoir, if any.
+    pub regulator: Option<RegulatorSummary>,
     /// Controller and the command kind it produces.
     pub controller: String,
     /// What the controller can do on these valves.
@@ -145,6 +166,29 @@ impl Bench {
                     quarter_wave_hz: 0.25 / delay,
                 }
             }),
+            regulator: match (self.supply.regulator, &inst.plant) {
+                (Some(spec), crate::bench::BuiltPlant::Realistic(p)) => p.regulator().map(|r| (spec, *r, p.valves())),
+                (Some(spec), crate::bench::BuiltPlant::Tubed(p)) => {
+                    p.plant().regulator().map(|r| (spec, *r, p.plant().valves()))
+                }
+                _ => None,
+            }
+            .map(|(spec, r, valves)| {
+                let [(qp, _), (qn, _)] = valves.max_flows([pa, pa], self.supply.temperature_k);
+                let draw = qp + qn;
+                RegulatorSummary {
+                    set_pressure_pa: ps,
+                    droop_pa: spec.droop_pa,
+                    rated_flow_l_min: spec.rated_flow_l_min,
+                    reservoir_volume_m3: spec.reservoir_volume_m3,
+                    time_constant_s: 1.0 / r.rate_per_s(),
+                    pressure_at_full_draw_pa: if draw.is_finite() {
+                        ps / (1.0 + r.sag_pa(draw) / ps)
+                    } else {
+                        f64::NAN
+                    },
+                }
+            }),
             controller: format!("{} ({} commands)", self.controller.name(), inst.controller.kind().name()),
             capabilities: self.controller.capabilities(&self.valves),
             controller_model: model,
@@ -204,6 +248,17 @@ impl Summary {
                 t.volume_m3,
                 1e3 * t.transport_delay_s,
                 t.quarter_wave_hz
+            );
+        }
+        if let Some(r) = &self.regulator {
+            s += &format!(
+                "  supply regulator       set {:.4e} Pa, droop {} Pa at {} l/min ANR, reservoir {:.3e} m³: time constant {:.2} ms, {:.4e} Pa at the valves' full draw\n",
+                r.set_pressure_pa,
+                r.droop_pa,
+                r.rated_flow_l_min,
+                r.reservoir_volume_m3,
+                1e3 * r.time_constant_s,
+                r.pressure_at_full_draw_pa
             );
         }
         s += &format!("  controller             {}\n", self.controller);

@@ -9,6 +9,7 @@ pub mod chamber;
 pub mod friction;
 pub mod load;
 pub mod model_plant;
+pub mod regulator;
 pub mod sampled;
 pub mod sensors;
 pub mod tube;
@@ -23,10 +24,11 @@ use chamber::{ChamberFlow, GasParams, Thermal, chamber_rates};
 use friction::Friction;
 use load::{LoadDrive, LoadKind};
 use pneu_core::check;
+use regulator::{Regulator, RegulatorSpec};
 use valves::Valves;
 
 /// Length of the plant state vector.
-pub const STATE_LEN: usize = 15;
+pub const STATE_LEN: usize = 16;
 
 /// Indices into the plant state vector.
 pub mod ix {
@@ -55,6 +57,10 @@ pub mod ix {
     pub const SUPPLY_MASS: usize = 13;
     /// LuGre bristle deflection `z` (m); stays 0 under the static friction laws.
     pub const BRISTLE: usize = 14;
+    /// The supply's pressure at the valves (Pa): a regulator's reservoir
+    /// ([`regulator`](super::regulator)); without one the valves' own supply pressure, which
+    /// never moves (0 for flow sources, which see none).
+    pub const SUPPLY_P: usize = 15;
 }
 
 /// Names of the state components, for error messages.
@@ -74,6 +80,7 @@ pub const STATE_NAMES: [&str; STATE_LEN] = [
     "valve_mass_n_kg",
     "supply_air_kg",
     "bristle_deflection_m",
+    "supply_pressure_pa",
 ];
 
 /// What a plant shows at a state under a command: the true signals a run records.
@@ -109,6 +116,9 @@ pub struct Observation {
     pub valve_mass_n_kg: f64,
     /// Air drawn from the supply (kg).
     pub supply_air_kg: f64,
+    /// The supply's pressure at the valves (Pa): the regulator's reservoir, or the constant
+    /// supply; NaN for flow sources, which see none.
+    pub supply_pressure_pa: f64,
 }
 
 /// A plant the sampled-data loop can integrate: a state of `N` numbers, derivatives under a
@@ -199,6 +209,8 @@ pub struct PlantParams {
     pub load: LoadKind,
     /// Nozzle law of the leakage paths.
     pub leak_nozzle: NozzleParams<f64>,
+    /// The supply's regulator and reservoir ([`regulator`]); `None`: a constant supply.
+    pub regulator: Option<RegulatorSpec>,
 }
 
 /// A validated plant.
@@ -207,6 +219,9 @@ pub struct Plant {
     p: PlantParams,
     valves: Valves,
     leak: Nozzle<f64>,
+    regulator: Option<Regulator>,
+    /// The valves' own supply pressure (Pa; the regulator's set pressure), 0 for flow sources.
+    supply_pa: f64,
 }
 
 impl Plant {
@@ -252,7 +267,32 @@ impl Plant {
             check::positive("time_constant_s", m.time_constant_s)?;
             check::positive("max_force_n", m.max_force_n)?;
         }
-        Ok(Plant { p, valves, leak: Nozzle::new(p.leak_nozzle)? })
+        let regulator = match p.regulator {
+            None => None,
+            Some(r) => {
+                if valves.supply_pressure_pa().is_none() {
+                    return Err(ParamError::Infeasible {
+                        field: "regulator",
+                        reason: "flow sources (valves kind \"ideal\") do not see the supply pressure",
+                    });
+                }
+                Some(r.build(p.gas.gas_constant_j_kg_k, p.gas.supply_temperature_k)?)
+            }
+        };
+        let supply_pa = valves.supply_pressure_pa().unwrap_or(0.0);
+        Ok(Plant { p, valves, leak: Nozzle::new(p.leak_nozzle)?, regulator, supply_pa })
+    }
+
+    /// The regulator and reservoir, if the supply has one.
+    pub fn regulator(&self) -> Option<&Regulator> {
+        self.regulator.as_ref()
+    }
+
+    /// The supply pressure (Pa) the valves see at state `x` (this plant's, or one that extends
+    /// it): the reservoir's with a regulator, the valves' own constant supply without.
+    #[inline]
+    pub(crate) fn supply_at(&self, x: &[f64]) -> f64 {
+        if self.regulator.is_some() { x[ix::SUPPLY_P] } else { self.supply_pa }
     }
 
     /// The parameters.
@@ -294,6 +334,12 @@ impl Plant {
         [x[ix::VALVE], x[ix::VALVE + 1], x[ix::VALVE + 2], x[ix::VALVE + 3]]
     }
 
+    /// The supply pressure (Pa) a run records at `x`: [`Plant::supply_at`], NaN for flow
+    /// sources.
+    pub(crate) fn observed_supply(&self, x: &[f64]) -> f64 {
+        if self.valves.supply_pressure_pa().is_none() { f64::NAN } else { self.supply_at(x) }
+    }
+
     /// Pneumatic force `pP*AP - pN*AN - Patm*(AP - AN)` (N).
     #[inline]
     pub fn force(&self, pp: f64, pn: f64) -> f64 {
@@ -329,6 +375,7 @@ impl SimPlant<STATE_LEN> for Plant {
         x[ix::T_P] = t;
         x[ix::M_N] = pn * vn / (r * t);
         x[ix::T_N] = t;
+        x[ix::SUPPLY_P] = self.supply_pa;
         x
     }
 
@@ -347,7 +394,8 @@ impl SimPlant<STATE_LEN> for Plant {
 
     fn observe(&self, x: &[f64; STATE_LEN], cmd: &Command<f64>) -> Observation {
         let (pp, pn) = self.pressures(x);
-        let (fp, fn_) = self.valves.flows(&Self::valve_states(x), pp, x[ix::T_P], pn, x[ix::T_N], cmd);
+        let ps = self.supply_at(x);
+        let (fp, fn_) = self.valves.flows(&Self::valve_states(x), ps, pp, x[ix::T_P], pn, x[ix::T_N], cmd);
         Observation {
             position_m: x[ix::Y],
             velocity_m_s: x[ix::V],
@@ -364,6 +412,7 @@ impl SimPlant<STATE_LEN> for Plant {
             valve_mass_p_kg: x[ix::VALVE_MASS_P],
             valve_mass_n_kg: x[ix::VALVE_MASS_N],
             supply_air_kg: x[ix::SUPPLY_MASS],
+            supply_pressure_pa: self.observed_supply(x),
         }
     }
 
@@ -389,7 +438,7 @@ impl SimPlant<STATE_LEN> for Plant {
     ) {
         let (pp, pn) = self.pressures(x);
         let s = Self::valve_states(x);
-        let (fp, fn_) = self.valves.flows(&s, pp, x[ix::T_P], pn, x[ix::T_N], cmd);
+        let (fp, fn_) = self.valves.flows(&s, self.supply_at(x), pp, x[ix::T_P], pn, x[ix::T_N], cmd);
         let ts = self.p.gas.supply_temperature_k;
         let feed = [
             ChamberFlow { mass_flow_kg_s: fp.net_kg_s, inflow_temperature_k: ts },
@@ -449,6 +498,10 @@ impl Plant {
         dx[ix::VALVE_MASS_P] = fp.net_kg_s;
         dx[ix::VALVE_MASS_N] = fn_.net_kg_s;
         dx[ix::SUPPLY_MASS] = fp.from_supply_kg_s + fn_.from_supply_kg_s;
+        dx[ix::SUPPLY_P] = match &self.regulator {
+            Some(r) => r.pressure_rate(self.supply_pa, x[ix::SUPPLY_P], dx[ix::SUPPLY_MASS]),
+            None => 0.0,
+        };
         let mut ds = [0.0; 4];
         self.valves.rates(&s, cmd, &mut ds);
         dx[ix::VALVE..ix::VALVE + 4].copy_from_slice(&ds);

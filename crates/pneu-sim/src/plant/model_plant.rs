@@ -130,6 +130,7 @@ impl SimPlant<MODEL_STATE_LEN> for ModelPlant {
             valve_mass_p_kg: x[5],
             valve_mass_n_kg: x[6],
             supply_air_kg: 0.0,
+            supply_pressure_pa: f64::NAN,
         }
     }
 

@@ -164,7 +164,8 @@ impl SimPlant<TUBED_STATE_LEN> for TubedPlant {
     ) {
         let own = Self::own(x);
         let [(pp, tp), (pn, tn)] = self.ports(x);
-        let (fp, fn_) = self.plant.valves().flows(&Plant::valve_states(x), pp, tp, pn, tn, cmd);
+        let (fp, fn_) =
+            self.plant.valves().flows(&Plant::valve_states(x), self.plant.supply_at(x), pp, tp, pn, tn, cmd);
         let (cp, cn) = self.plant.pressures(&own);
         let ts = self.plant.params().gas.supply_temperature_k;
         let ends = [
@@ -201,7 +202,8 @@ impl SimPlant<TUBED_STATE_LEN> for TubedPlant {
         let mut o = self.plant.observe(&Self::own(x), cmd);
         // the valves' flows at their ports, into the lines
         let [(pp, tp), (pn, tn)] = self.ports(x);
-        let (fp, fn_) = self.plant.valves().flows(&Plant::valve_states(x), pp, tp, pn, tn, cmd);
+        let (fp, fn_) =
+            self.plant.valves().flows(&Plant::valve_states(x), self.plant.supply_at(x), pp, tp, pn, tn, cmd);
         o.valve_flow_p_kg_s = fp.net_kg_s;
         o.valve_flow_n_kg_s = fn_.net_kg_s;
         o

@@ -434,6 +434,7 @@ where
                 o.valve_mass_p_kg,
                 o.valve_mass_n_kg,
                 o.supply_air_kg,
+                o.supply_pressure_pa,
             ];
             let (h0, rest) = row.split_at_mut(head.len());
             h0.copy_from_slice(&head);

@@ -61,6 +61,9 @@ pub const VALVE_MASS_P: &str = "valve_mass_p_kg";
 pub const VALVE_MASS_N: &str = "valve_mass_n_kg";
 /// Air drawn from the supply (kg).
 pub const SUPPLY_AIR: &str = "supply_air_kg";
+/// The supply's pressure at the valves (Pa): a regulator's reservoir, which sags under flow,
+/// or the constant supply; NaN for flow sources.
+pub const SUPPLY_PRESSURE: &str = "supply_pressure_pa";
 /// Controller terms that metrics read when the controller has them.
 pub mod terms {
     /// The force error `z3` of the \[Abry16\] law (N).
@@ -103,7 +106,7 @@ pub const HEAD: [(&str, &str); 19] = [
 ];
 
 /// Columns after the controller terms.
-pub const TAIL: [(&str, &str); 7] = [
+pub const TAIL: [(&str, &str); 8] = [
     (VALVE_FLOW_P, "valves"),
     (VALVE_FLOW_N, "valves"),
     (CHAMBER_MASS_P, "air"),
@@ -111,6 +114,7 @@ pub const TAIL: [(&str, &str); 7] = [
     (VALVE_MASS_P, "air"),
     (VALVE_MASS_N, "air"),
     (SUPPLY_AIR, "air"),
+    (SUPPLY_PRESSURE, "air"),
 ];
 
 /// The columns of a run whose controller commands `kind` and logs `terms`.

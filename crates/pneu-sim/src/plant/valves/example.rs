@@ -71,7 +71,20 @@ impl ValveModel for LimitedSource {
         [(self.max_flow_kg_s, self.max_flow_kg_s); 2]
     }
 
-    fn flows(&self, _s: &[f64; 4], _pp: f64, _tp: f64, _pn: f64, _tn: f64, cmd: &Command<f64>) -> (ValveFlows, ValveFlows) {
+    fn supply_pressure_pa(&self) -> Option<f64> {
+        None
+    }
+
+    fn flows(
+        &self,
+        _s: &[f64; 4],
+        _ps: f64,
+        _pp: f64,
+        _tp: f64,
+        _pn: f64,
+        _tn: f64,
+        cmd: &Command<f64>,
+    ) -> (ValveFlows, ValveFlows) {
         let (qp, qn) = match *cmd {
             Command::Flows { qm_p_kg_s, qm_n_kg_s } => (qm_p_kg_s, qm_n_kg_s),
             _ => (0.0, 0.0),

@@ -108,8 +108,22 @@ impl ValveModel for IdealSource {
         [(f64::INFINITY, f64::INFINITY); 2]
     }
 
+    /// Flow sources see no supply pressure.
+    fn supply_pressure_pa(&self) -> Option<f64> {
+        None
+    }
+
     #[inline]
-    fn flows(&self, s: &[f64; 4], _pp: f64, _tp: f64, _pn: f64, _tn: f64, cmd: &Command<f64>) -> (ValveFlows, ValveFlows) {
+    fn flows(
+        &self,
+        s: &[f64; 4],
+        _ps: f64,
+        _pp: f64,
+        _tp: f64,
+        _pn: f64,
+        _tn: f64,
+        cmd: &Command<f64>,
+    ) -> (ValveFlows, ValveFlows) {
         IdealSource::flows(self, s, cmd)
     }
 

@@ -114,9 +114,24 @@ pub trait ValveModel {
     /// chamber pressures `[pP, pN]` and gas temperature `t_k`: `[(fill P, exhaust P), (fill
     /// N, exhaust N)]`, fully open, leakage included; infinite for no limit.
     fn max_flows(&self, p_pa: [f64; 2], t_k: f64) -> [(f64, f64); 2];
+    /// The supply pressure (Pa absolute) the valves were built for; `None` for valves that do
+    /// not see one (flow sources).
+    fn supply_pressure_pa(&self) -> Option<f64>;
     /// Flows into P and N at pressures `pp`, `pn` and temperatures `tp`, `tn` with the valve
-    /// states `s` under the held command `cmd`.
-    fn flows(&self, s: &[f64; 4], pp: f64, tp: f64, pn: f64, tn: f64, cmd: &Command<f64>) -> (ValveFlows, ValveFlows);
+    /// states `s` under the held command `cmd`, fed from a supply at `supply_pa` (Pa absolute:
+    /// [`ValveModel::supply_pressure_pa`], or a regulator's reservoir,
+    /// [`regulator`](crate::plant::regulator)).
+    #[allow(clippy::too_many_arguments)]
+    fn flows(
+        &self,
+        s: &[f64; 4],
+        supply_pa: f64,
+        pp: f64,
+        tp: f64,
+        pn: f64,
+        tn: f64,
+        cmd: &Command<f64>,
+    ) -> (ValveFlows, ValveFlows);
     /// Rates of the valve states under `cmd` into `ds` (zero for a command of another kind,
     /// which the bench refuses when it is built).
     fn rates(&self, s: &[f64; 4], cmd: &Command<f64>, ds: &mut [f64; 4]);
@@ -208,10 +223,12 @@ macro_rules! valves {
 
             /// Flows into P and N ([`ValveModel::flows`]), dispatched without a virtual call:
             /// the plant's derivative calls it at every RK4 stage.
+            #[allow(clippy::too_many_arguments)]
             #[inline]
             pub fn flows(
                 &self,
                 s: &[f64; 4],
+                supply_pa: f64,
                 pp: f64,
                 tp: f64,
                 pn: f64,
@@ -219,7 +236,7 @@ macro_rules! valves {
                 cmd: &Command<f64>,
             ) -> (ValveFlows, ValveFlows) {
                 match self {
-                    $(#[cfg($c)] Valves::$mv(v) => ValveModel::flows(v, s, pp, tp, pn, tn, cmd),)*
+                    $(#[cfg($c)] Valves::$mv(v) => ValveModel::flows(v, s, supply_pa, pp, tp, pn, tn, cmd),)*
                 }
             }
 
@@ -287,6 +304,12 @@ impl Valves {
     /// The same valves on another supply pressure (Pa absolute), for a supply fault.
     pub fn with_supply(&self, pressure_pa: f64) -> Result<Self, ParamError> {
         self.model().with_supply(pressure_pa)
+    }
+
+    /// The supply pressure (Pa absolute) the valves were built for; `None` for flow sources
+    /// ([`ValveModel::supply_pressure_pa`]).
+    pub fn supply_pressure_pa(&self) -> Option<f64> {
+        self.model().supply_pressure_pa()
     }
 
     /// The largest steady flows (kg/s, both positive) each chamber's valve can pass at the

@@ -195,14 +195,21 @@ impl OnOffValve {
     /// Flows into a chamber at `p_pa`, `t_k` with openings `a_supply`, `a_exhaust` ∈ [0, 1].
     #[inline]
     pub fn flows(&self, p_pa: f64, t_k: f64, a_supply: f64, a_exhaust: f64) -> ValveFlows {
+        self.flows_from(self.p.supply_pressure_pa, p_pa, t_k, a_supply, a_exhaust)
+    }
+
+    /// [`OnOffValve::flows`] fed from a supply at `supply_pa` (Pa absolute) in place of the
+    /// pressure the valve was built for: a regulator's reservoir.
+    #[inline]
+    pub fn flows_from(&self, supply_pa: f64, p_pa: f64, t_k: f64, a_supply: f64, a_exhaust: f64) -> ValveFlows {
         if let Some(iso) = &self.iso6358 {
             let open = (a_supply.clamp(0.0, 1.0), a_exhaust.clamp(0.0, 1.0));
             let p = &self.p;
-            return iso.flows(p_pa, t_k, open, p.supply_pressure_pa, p.exhaust_pressure_pa, p.nozzle.temperature_k);
+            return iso.flows(p_pa, t_k, open, supply_pa, p.exhaust_pressure_pa, p.nozzle.temperature_k);
         }
         let av = self.p.area_m2;
         let temp_scale = (self.p.nozzle.temperature_k / t_k).sqrt();
-        let q_s = self.nozzle.mass_flow(av * a_supply.clamp(0.0, 1.0), self.p.supply_pressure_pa, p_pa);
+        let q_s = self.nozzle.mass_flow(av * a_supply.clamp(0.0, 1.0), supply_pa, p_pa);
         let q_s = if q_s < 0.0 { q_s * temp_scale } else { q_s };
         let q_e = self.nozzle.mass_flow(av * a_exhaust.clamp(0.0, 1.0), p_pa, self.p.exhaust_pressure_pa);
         let q_e = if q_e > 0.0 { q_e * temp_scale } else { q_e };
@@ -277,9 +284,22 @@ impl ValveModel for OnOffValve {
         p_pa.map(|p| (self.flows(p, t_k, 1.0, 0.0).net_kg_s, -self.flows(p, t_k, 0.0, 1.0).net_kg_s))
     }
 
+    fn supply_pressure_pa(&self) -> Option<f64> {
+        Some(self.p.supply_pressure_pa)
+    }
+
     #[inline]
-    fn flows(&self, s: &[f64; 4], pp: f64, tp: f64, pn: f64, tn: f64, _cmd: &Command<f64>) -> (ValveFlows, ValveFlows) {
-        (OnOffValve::flows(self, pp, tp, s[0], s[1]), OnOffValve::flows(self, pn, tn, s[2], s[3]))
+    fn flows(
+        &self,
+        s: &[f64; 4],
+        ps: f64,
+        pp: f64,
+        tp: f64,
+        pn: f64,
+        tn: f64,
+        _cmd: &Command<f64>,
+    ) -> (ValveFlows, ValveFlows) {
+        (self.flows_from(ps, pp, tp, s[0], s[1]), self.flows_from(ps, pn, tn, s[2], s[3]))
     }
 
     #[inline]

@@ -86,11 +86,24 @@ impl ValveModel for ProportionalValve {
         p_pa.map(|p| (self.valve.flows(p, t_k, 1.0).net_kg_s, -self.valve.flows(p, t_k, -1.0).net_kg_s))
     }
 
+    fn supply_pressure_pa(&self) -> Option<f64> {
+        Some(self.valve.model().params().supply_pressure_pa)
+    }
+
     /// Flows into P and N with the spool at `s[0]`: P sees `x`, N sees `-x`.
     #[inline]
-    fn flows(&self, s: &[f64; 4], pp: f64, tp: f64, pn: f64, tn: f64, _cmd: &Command<f64>) -> (ValveFlows, ValveFlows) {
+    fn flows(
+        &self,
+        s: &[f64; 4],
+        ps: f64,
+        pp: f64,
+        tp: f64,
+        pn: f64,
+        tn: f64,
+        _cmd: &Command<f64>,
+    ) -> (ValveFlows, ValveFlows) {
         let x = s[0];
-        (self.valve.flows(pp, tp, x), self.valve.flows(pn, tn, -x))
+        (self.valve.flows_from(ps, pp, tp, x), self.valve.flows_from(ps, pn, tn, -x))
     }
 
     #[inline]

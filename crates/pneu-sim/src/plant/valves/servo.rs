@@ -227,16 +227,23 @@ impl Servovalve {
     /// 6358 law takes the upstream side's temperature itself).
     #[inline]
     pub fn flows(&self, p_pa: f64, t_k: f64, x: f64) -> ValveFlows {
+        self.flows_from(self.model.params().supply_pressure_pa, p_pa, t_k, x)
+    }
+
+    /// [`Servovalve::flows`] fed from a supply at `supply_pa` (Pa absolute) in place of the
+    /// pressure the valve was built for: a regulator's reservoir.
+    #[inline]
+    pub fn flows_from(&self, supply_pa: f64, p_pa: f64, t_k: f64, x: f64) -> ValveFlows {
         if let Some(iso) = &self.iso6358 {
             let open = self.model.openings(x.clamp(-1.0, 1.0));
             let m = self.model.params();
-            return iso.flows(p_pa, t_k, open, m.supply_pressure_pa, m.exhaust_pressure_pa, m.nozzle.temperature_k);
+            return iso.flows(p_pa, t_k, open, supply_pa, m.exhaust_pressure_pa, m.nozzle.temperature_k);
         }
         let (a_s, a_e) = self.model.orifice_areas(x.clamp(-1.0, 1.0));
         let leak = self.p.leakage_area_m2;
         let m = self.model.params();
         let temp_scale = (m.nozzle.temperature_k / t_k).sqrt();
-        let q_s = self.nozzle.mass_flow(a_s + leak, m.supply_pressure_pa, p_pa);
+        let q_s = self.nozzle.mass_flow(a_s + leak, supply_pa, p_pa);
         let q_s = if q_s < 0.0 { q_s * temp_scale } else { q_s };
         let q_e = self.nozzle.mass_flow(a_e + leak, p_pa, m.exhaust_pressure_pa);
         let q_e = if q_e > 0.0 { q_e * temp_scale } else { q_e };
@@ -377,9 +384,22 @@ impl ValveModel for Servovalve {
         p_pa.map(|p| (self.flows(p, t_k, 1.0).net_kg_s, -self.flows(p, t_k, -1.0).net_kg_s))
     }
 
+    fn supply_pressure_pa(&self) -> Option<f64> {
+        Some(self.model.params().supply_pressure_pa)
+    }
+
     #[inline]
-    fn flows(&self, s: &[f64; 4], pp: f64, tp: f64, pn: f64, tn: f64, _cmd: &Command<f64>) -> (ValveFlows, ValveFlows) {
-        (Servovalve::flows(self, pp, tp, s[0]), Servovalve::flows(self, pn, tn, s[2]))
+    fn flows(
+        &self,
+        s: &[f64; 4],
+        ps: f64,
+        pp: f64,
+        tp: f64,
+        pn: f64,
+        tn: f64,
+        _cmd: &Command<f64>,
+    ) -> (ValveFlows, ValveFlows) {
+        (self.flows_from(ps, pp, tp, s[0]), self.flows_from(ps, pn, tn, s[2]))
     }
 
     #[inline]
