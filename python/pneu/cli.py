@@ -346,7 +346,8 @@ def _size(args: argparse.Namespace) -> int:
     bcl = "min" if args.bcl == "min" else args.bcl.rstrip("x")
     try:
         r = size(mass_kg=args.mass, max_force_n=args.max_force, kcl_n_per_m=args.kcl, supply_pa=args.supply,
-                 bcl=bcl, force_step_n=args.step, stroke_m=args.stroke, catalogue=args.catalogue, order=args.sort)
+                 bcl=bcl, force_step_n=args.step, stroke_m=args.stroke, catalogue=args.catalogue, order=args.sort,
+                 tube_bore_m=args.tube_bore)
     except (ValueError, OSError) as e:
         print(f"pneu size: {e}", file=sys.stderr)
         return 2
@@ -667,6 +668,9 @@ def main(argv: list[str] | None = None) -> int:
     z.add_argument("--step", type=float, help="force step (N) to answer within the flow limit (default --max-force)")
     z.add_argument("--stroke", type=float, help="shortest stroke (m); default from the deflection at the softest Kcl")
     z.add_argument("--catalogue", help="a TOML file of more cylinders and valves (the shape of the shipped sizing.toml)")
+    z.add_argument("--tube-bore", type=float,
+                   help="inner diameter (m) of the tube from each valve to its chamber: each pair that meets the "
+                        "specification gets the longest such tube that keeps it")
     z.add_argument("--top", type=int, default=10, help="candidates to list (default 10)")
     z.add_argument("--sort", choices=ORDERS, default="size",
                    help="size (default): the designs that meet first, smallest bore then valve class; margin: the "

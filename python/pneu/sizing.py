@@ -32,6 +32,12 @@ def _key(order: str) -> Any:
     return by_margin
 
 
+def _tube(length_m: float | None) -> str:
+    if length_m is None:
+        return "-"
+    return f">= {length_m:g}" if length_m >= 10.0 else f"{length_m:.2f}"
+
+
 @dataclass(frozen=True)
 class Sizing:
     """The candidates, in the order asked of :func:`size` (default: the designs that meet the
@@ -39,7 +45,10 @@ class Sizing:
     ``stroke_m``, ``valve``, ``valve_sonic_conductance_m3_s_pa``, ``force_margin``,
     ``flow_margin``, ``dynamics_margin`` (each ``achieved/required - 1``),
     ``unstable_from_kcl_n_per_m``, ``verdicts`` (probe runs at both ends of the ``Kcl``
-    range), ``margin`` (the smallest), ``binding`` and ``meets``."""
+    range), ``margin`` (the smallest), ``binding``, ``meets`` and ``longest_tube_m`` (with a
+    ``tube_bore_m``: the longest tube of that bore between each valve and its chamber that keeps
+    the specification, ``10.0`` meaning at least 10 m; ``None`` without a bore, or for a pair that
+    does not meet it)."""
 
     spec: dict[str, Any]
     candidates: list[dict[str, Any]]
@@ -64,8 +73,12 @@ class Sizing:
             + (f" (step {s['force_step_n']:g} N)" if s.get("force_step_n") else "")
             + f", Kcl {lo:.2e}..{hi:.2e} N/m at {s['bcl_factor']:g} x the minimum Bcl, supply {s['supply_pa']:.3g} Pa",
             "",
-            "| bore [mm] | standard | stroke [mm] | valve | force | flow | dynamics | binds | meets |",
-            "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        ]
+        bore = s.get("tube_bore_m")
+        tube = f" longest tube of {1e3 * bore:g} mm bore [m] |" if bore else ""
+        lines += [
+            "| bore [mm] | standard | stroke [mm] | valve | force | flow | dynamics | binds | meets |" + tube,
+            "| --- | --- | --- | --- | --- | --- | --- | --- | --- |" + (" --- |" if bore else ""),
         ]
         pct = lambda x: "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{100 * x:+.0f} %"  # noqa: E731
         for c in self.candidates[:top]:
@@ -73,6 +86,7 @@ class Sizing:
             lines.append(
                 f"| {1e3 * c['bore_m']:.0f} | {c['standard']} | {stroke} | {c['valve']} | {pct(c['force_margin'])} "
                 f"| {pct(c['flow_margin'])} | {pct(c['dynamics_margin'])} | {c['binding']} | {'yes' if c['meets'] else 'no'} |"
+                + (f" {_tube(c.get('longest_tube_m'))} |" if bore else "")
             )
         n = len(self.meeting)
         if n:
@@ -98,13 +112,16 @@ def size(
     stroke_m: float | None = None,
     catalogue: str | os.PathLike[str] | None = None,
     order: str = "size",
+    tube_bore_m: float | None = None,
 ) -> Sizing:
     """Checks every cylinder and valve of the shipped catalogue (plus ``catalogue``, a TOML file of
     the same shape) against the specification: a moving mass (kg), the largest external force (N),
     the ``Kcl`` range ``(lo, hi)`` (N/m), the supply (Pa absolute), ``bcl`` (``"min"`` or a
     multiple of the (43) minimum), the force step to answer within the flow limit (default the
     largest force) and a shortest stroke (m). ``order`` is one of :data:`ORDERS` (default
-    ``size``: the smallest design that meets the specification first). Raises ``ValueError``
+    ``size``: the smallest design that meets the specification first). With ``tube_bore_m``
+    (m), each pair that meets the specification is given the longest tube of that bore between
+    each valve and its chamber that still keeps it (``longest_tube_m``). Raises ``ValueError``
     for an impossible specification."""
     from pneu import _pneu
 
@@ -117,6 +134,7 @@ def size(
         "bcl_factor": factor,
         "supply_pa": float(supply_pa),
         "stroke_m": None if stroke_m is None else float(stroke_m),
+        "tube_bore_m": None if tube_bore_m is None else float(tube_bore_m),
     }
     from pneu.files import finite_json
 

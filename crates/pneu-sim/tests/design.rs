@@ -258,6 +258,7 @@ fn abry16_spec() -> pneu_sim::design::sizing::Spec {
         bcl_factor: 1.0,
         supply_pa: 7e5,
         stroke_m: None,
+        tube_bore_m: None,
     }
 }
 
@@ -307,6 +308,7 @@ fn sizing_names_the_limit_when_nothing_meets_the_specification() {
         bcl_factor: 1.0,
         supply_pa: 6e5,
         stroke_m: None,
+        tube_bore_m: None,
     };
     let c = size(&spec, &cat, None).unwrap();
     assert!(c.iter().all(|x| !x.meets));
@@ -382,4 +384,40 @@ fn spring_region_matches_hand_calculations_and_the_inverse() {
     let (la, _) = s.lengths(0.0);
     assert!((pulse[0].fill_dk_n_per_m - s.rt() * pulse[0].fill_kg / (la * la)).abs() < 1e-9 * pulse[0].fill_dk_n_per_m);
     assert!(pulse[0].fill_dk_n_per_m > 0.0 && pulse[0].exhaust_dk_n_per_m < 0.0);
+}
+
+#[test]
+fn sizing_gives_the_longest_tube_that_keeps_the_specification() {
+    use pneu_sim::design::sizing::{Catalogue, Spec, candidate_bench, keeps_dynamics, size};
+    use pneu_sim::plant::tube::TubeSpec;
+    let mut cat = Catalogue::shipped().unwrap();
+    cat.cylinder.retain(|c| c.bore_m == 0.1);
+    cat.valve.retain(|v| v.name.contains("MPYE-5-1/8-HF"));
+    let longest = |hi: f64| {
+        let spec = Spec { tube_bore_m: Some(6e-3), kcl_n_per_m: (1e5, hi), ..abry16_spec() };
+        let c = size(&spec, &cat, None).unwrap().remove(0);
+        assert!(c.meets, "{c:?}");
+        (spec, c.stroke_m, c.longest_tube_m.unwrap())
+    };
+    let (spec, stroke, l_soft) = longest(2e5);
+    let (_, _, l_stiff) = longest(1.5e6);
+    // the stiffer the range, the faster the force loop, the shorter the tube it tolerates; both
+    // shorter than abry16_tube's 2 m, whose design map settles only below 6.1e4 N/m
+    assert!(0.0 < l_stiff && l_stiff < l_soft && l_soft < 2.0, "{l_stiff} m, {l_soft} m");
+    // the bisection's contract, checked from outside: the length found keeps the loop, and 25 %
+    // more (beyond its 5 % resolution) does not
+    let b = candidate_bench(&spec, &cat.cylinder[0], stroke, &cat.valve[0]).unwrap();
+    let lim = pneu_sim::design::limits::static_limits(&b, &[0.0]).unwrap();
+    let bcl = |k: f64| lim.min_bcl_n_s_per_m(k);
+    let with = |l: f64| {
+        let mut t = b.clone();
+        t.tubes = Some(TubeSpec::new(l, 6e-3));
+        t.plant_step_s = pneu_sim::bench::stability::PlantStep::Auto;
+        t
+    };
+    assert!(keeps_dynamics(&spec, &with(l_soft), &bcl).unwrap());
+    assert!(!keeps_dynamics(&spec, &with(1.25 * l_soft), &bcl).unwrap());
+    // without a bore asked, no tube is searched
+    let plain = size(&abry16_spec(), &cat, None).unwrap().remove(0);
+    assert_eq!(plain.longest_tube_m, None);
 }

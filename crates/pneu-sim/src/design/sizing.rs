@@ -23,6 +23,18 @@
 //!
 //! Candidates are ranked by their smallest margin; that margin's limit is the one that binds.
 //!
+//! **The longest tube** (with [`Spec::tube_bore_m`]): for each candidate that meets the
+//! specification, the longest tube of that bore between each valve and its chamber
+//! ([`crate::plant::tube`], segments `"auto"`, no fittings) that still keeps it
+//! ([`longest_tube_m`]). The tube changes only the dynamics: the force capacity is static, and
+//! the flow margin (L5) takes the valves' flow at the chamber, which the tube's pressure drop
+//! lowers only at flows it does not limit (a stated limit). A tube keeps the dynamics when the
+//! linearised loop (small-signal dry friction) is stable at `Kcl_lo`, their geometric mean and
+//! `Kcl_hi`, and both probe runs neither oscillate nor diverge; a loop without a rest point to
+//! linearise about does not keep it. The length is bisected between 0 and
+//! [`TUBE_SEARCH_M`] to 2 cm or 5 %, whichever is larger, which takes that the longer the tube,
+//! the worse the loop.
+//!
 //! (S1) A catalogue valve is a datasheet valve ([`crate::plant::valves::datasheet`]): its `C`,
 //! `b` and exhaust ratio through the ISO 6358 law (core's `flow::Iso6358`), with the default
 //! leak (1e-3 of `C`). The controller's flow limit is its choked flow from the supply,
@@ -33,13 +45,14 @@
 use serde::{Deserialize, Serialize};
 
 use super::limits::static_limits;
-use super::linear::{DryFriction, LinearOptions, linearise};
+use super::linear::{DryFriction, LinearOptions, Linearisation, linearise};
 use super::probe::Probe;
 use crate::bench::Bench;
 use crate::bench::controller::ControllerSpec;
 use crate::bench::new::{NewBench, ValveChoice};
 use crate::error::SimError;
 use crate::files::parse;
+use crate::plant::tube::TubeSpec;
 use crate::plant::valves::{ServovalveSpec, ValveDatasheet, ValveSpec};
 use crate::verdict::Verdict;
 
@@ -140,6 +153,11 @@ pub struct Spec {
     pub supply_pa: f64,
     /// Shortest stroke (m); `None`: from the deflection at the softest tuning.
     pub stroke_m: Option<f64>,
+    /// Inner diameter (m) of the tube between each valve and its chamber: each candidate that
+    /// meets the specification is given the longest such tube that keeps it
+    /// ([`longest_tube_m`]). `None`: valves at the cylinder, no tube searched.
+    #[serde(default)]
+    pub tube_bore_m: Option<f64>,
 }
 
 impl Spec {
@@ -155,12 +173,13 @@ impl Spec {
             && self.supply_pa > 101_325.0
             && self.supply_pa.is_finite()
             && self.stroke_m.is_none_or(|s| s > 0.0 && s.is_finite())
-            && self.force_step_n.is_none_or(|s| s > 0.0 && s.is_finite());
+            && self.force_step_n.is_none_or(|s| s > 0.0 && s.is_finite())
+            && self.tube_bore_m.is_none_or(|d| d > 0.0 && d <= 0.1);
         if ok {
             Ok(())
         } else {
             Err(SimError::Mismatch(format!(
-                "specification {self:?}: needs mass > 0, force > 0, M < Kcl_lo <= Kcl_hi, Bcl factor >= 1, supply above the atmosphere"
+                "specification {self:?}: needs mass > 0, force > 0, M < Kcl_lo <= Kcl_hi, Bcl factor >= 1, supply above the atmosphere, a tube bore in (0, 0.1] m"
             )))
         }
     }
@@ -211,6 +230,57 @@ pub struct Candidate {
     pub binding: Limit,
     /// Every margin is met.
     pub meets: bool,
+    /// The longest tube (m) of the specification's bore that keeps it ([`longest_tube_m`]);
+    /// [`TUBE_SEARCH_M`] means at least that. `None`: no bore asked, or the candidate does not
+    /// meet the specification without a tube.
+    pub longest_tube_m: Option<f64>,
+}
+
+/// The longest tube [`longest_tube_m`] searches (m).
+pub const TUBE_SEARCH_M: f64 = 10.0;
+
+/// Whether `b`'s loop keeps the specification's dynamics over its `Kcl` range (see the module
+/// doc): linearised stable at `Kcl_lo`, `sqrt(Kcl_lo*Kcl_hi)` and `Kcl_hi`, and neither probe
+/// oscillating nor diverging.
+pub fn keeps_dynamics(spec: &Spec, b: &Bench, bcl: &dyn Fn(f64) -> f64) -> Result<bool, SimError> {
+    let (klo, khi) = spec.kcl_n_per_m;
+    let opt = LinearOptions { dry_friction: DryFriction::SmallSignal, ..LinearOptions::default() };
+    let ks = [klo, (klo * khi).sqrt(), khi];
+    match linearise(b, &ks.map(|k| (k, Some(bcl(k)))), &opt) {
+        // no finite rest point: a loop with nothing to settle to does not keep the spec
+        Err(SimError::Mismatch(_)) => return Ok(false),
+        Err(e) => return Err(e),
+        Ok(lin) if !lin.iter().all(Linearisation::stable) => return Ok(false),
+        Ok(_) => {}
+    }
+    let probe = Probe::new(0.25 * spec.max_force_n, 3.5)?;
+    for k in [klo, khi] {
+        if matches!(probe.run(b, k, bcl(k))?.verdict, Verdict::LimitCycle | Verdict::Diverged) {
+            return Ok(false);
+        }
+    }
+    Ok(true)
+}
+
+/// The longest tube (m) of inner diameter `bore_m` between each valve and its chamber of `b`
+/// that keeps `spec`'s dynamics ([`keeps_dynamics`]), bisected between 0 (the bench as it is,
+/// which must keep it) and [`TUBE_SEARCH_M`] to 2 cm or 5 %.
+pub fn longest_tube_m(spec: &Spec, b: &Bench, bore_m: f64, bcl: &dyn Fn(f64) -> f64) -> Result<f64, SimError> {
+    let with = |length_m: f64| {
+        let mut t = b.clone();
+        t.tubes = Some(TubeSpec::new(length_m, bore_m));
+        t.plant_step_s = crate::bench::stability::PlantStep::Auto;
+        t
+    };
+    if keeps_dynamics(spec, &with(TUBE_SEARCH_M), bcl)? {
+        return Ok(TUBE_SEARCH_M);
+    }
+    let (mut lo, mut hi) = (0.0, TUBE_SEARCH_M);
+    while hi - lo > 0.02f64.max(0.05 * lo) {
+        let mid = 0.5 * (lo + hi);
+        if keeps_dynamics(spec, &with(mid), bcl)? { lo = mid } else { hi = mid }
+    }
+    Ok(lo)
 }
 
 /// The cylinder and valve as a bench: `pneu bench new` with the valve's data (S1).
@@ -276,6 +346,7 @@ pub fn check_candidate(spec: &Spec, cyl: &CylinderEntry, valve: &ValveEntry) -> 
         margin: -1.0,
         binding: Limit::Stroke,
         meets: false,
+        longest_tube_m: None,
     };
     let Some(stroke) = stroke_for(spec, cyl) else { return Ok(c) };
     c.stroke_m = stroke;
@@ -313,6 +384,9 @@ pub fn check_candidate(spec: &Spec, cyl: &CylinderEntry, valve: &ValveEntry) -> 
     c.margin = m;
     c.binding = l;
     c.meets = m >= 0.0;
+    if let (true, Some(bore)) = (c.meets, spec.tube_bore_m) {
+        c.longest_tube_m = Some(longest_tube_m(spec, &b, bore, &bcl)?);
+    }
     Ok(c)
 }
 

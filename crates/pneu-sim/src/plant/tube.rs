@@ -134,6 +134,18 @@ pub struct TubeSpec {
 }
 
 impl TubeSpec {
+    /// A tube of `length_m` (m) and `inner_diameter_m` (m) with the file's defaults: drawn
+    /// tubing's roughness, no fittings, `segments = "auto"`.
+    pub fn new(length_m: f64, inner_diameter_m: f64) -> Self {
+        TubeSpec {
+            length_m,
+            inner_diameter_m,
+            roughness_m: DEFAULT_ROUGHNESS_M,
+            fittings_loss_coefficient: 0.0,
+            segments: Segments::Auto,
+        }
+    }
+
     /// A `[tubes]` table from its JSON form (as `pneu.Bench.new(tubes=...)` gives it), not yet
     /// validated.
     pub fn from_json(text: &str) -> Result<Self, crate::error::SimError> {
