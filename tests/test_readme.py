@@ -112,6 +112,17 @@ def test_sizing_section_gives_the_output_the_readme_shows(tmp_path, capsys):
     meeting = capsys.readouterr().out
     assert "(100, 'proportional 1/8 HF class (MPYE-5-1/8-HF, [Abry16])')" in meeting
     assert "3 of 50 cylinder-valve pairs meet" in blocks[1][1]
+    # the longest-tube paragraph's figures: the 100 mm bore with MPYE-class valves, 6 mm tubing
+    import pneu
+
+    def longest(hi: float) -> float:
+        r = pneu.size(mass_kg=125, max_force_n=1500, force_step_n=500, kcl_n_per_m=(1e5, hi), supply_pa=7e5,
+                      tube_bore_m=6e-3)
+        (c,) = [c for c in r.meeting if c["bore_m"] == 0.1 and "HF" in c["valve"]]
+        return c["longest_tube_m"]
+
+    assert f"keeps it up to {longest(1.5e6):.2f} m of tube" in README
+    assert f"up to 2e5 N/m, up to {longest(2e5):.2f} m" in README
 
 
 def test_spring_reach_section_gives_the_output_the_readme_shows(tmp_path):

@@ -121,3 +121,26 @@ def test_the_design_map_of_the_2_m_bench_has_a_lower_stability_boundary():
     assert all(p["verdict"] in ("settled", "settling") for p in plain["points"])
     assert 6e4 <= tube["boundaries"][0]["simulated_kcl"] <= 1.2e5, tube["boundaries"]
     assert tube["points"][2]["verdict"] == "limit_cycle"
+
+
+def test_the_tube_takes_phase_from_the_force_loop_as_the_docs_say():
+    # docs/model/tubes.md, "The delay margin": the tube lowers the force channel's phase margin
+    # and its crossover, so the delay margin (their ratio) does not fall by L/c; the page's
+    # figures are these, to the digit it prints
+    pytest.importorskip("control")
+    from pathlib import Path
+
+    from pneu.linear import margins
+
+    page = (Path(__file__).resolve().parents[1] / "docs" / "model" / "tubes.md").read_text()
+    plain = margins(pneu.linearize("abry16_realistic", 1e5))["force"]
+    tube = margins(pneu.linearize("abry16_tube", 1e5))["force"]
+    assert tube["phase_margin_deg"] < plain["phase_margin_deg"] and tube["gain_crossover_hz"] < plain["gain_crossover_hz"]
+    assert tube["closed_loop_stable"] and plain["closed_loop_stable"]
+    # the margin without the tube is shorter than the tube's delay: it could not fall by L/c
+    delay = pneu.Bench.load("abry16_tube").check()["tubes"]["transport_delay_s"]
+    assert plain["delay_margin_s"] < delay
+    assert (f"phase\nmargin falls from {plain['phase_margin_deg']:.1f}° to {tube['phase_margin_deg']:.1f}°, "
+            f"and the crossover falls from {plain['gain_crossover_hz']:.1f} Hz to {tube['gain_crossover_hz']:.1f} Hz") in page
+    assert (f"The delay\nmargin is {1e3 * tube['delay_margin_s']:.2f} ms with the tube and "
+            f"{1e3 * plain['delay_margin_s']:.2f} ms without it") in page

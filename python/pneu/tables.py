@@ -57,6 +57,25 @@ def _stiction_note(s: dict[str, Any]) -> str:
             f"at breakaway), sigma1 = {f.bristle_damping_n_s_per_m:.3g} N*s/m (assumed: docs/model/friction.md)")
 
 
+def _tube_note(s: dict[str, Any]) -> str:
+    """The tube column's line, read from the bench that ran it (``""`` without one)."""
+    run = _run(s, "tube")
+    bench = _bench_of(run)
+    if bench is None:
+        return ""
+    t = bench.check()["tubes"]
+    return (f"\ntube: bench {run['bench']['name']}, {t['length_m']:g} m of {1e3 * t['inner_diameter_m']:g} mm bore "
+            f"between each valve and its chamber (L/c = {1e3 * t['transport_delay_s']:.2f} ms, quarter wave "
+            f"{t['quarter_wave_hz']:.1f} Hz): docs/model/tubes.md")
+
+
+def _first_unsettled(rows: list[dict[str, Any]]) -> str:
+    """The softest ``Kcl`` (N/m) of a sweep whose run limit-cycles or diverges: where the design
+    map's simulated boundary lies on the sweep's grid."""
+    bad = [r["kcl_n_per_m"] for r in rows if r.get("verdict") in ("limit_cycle", "diverged")]
+    return _f(min(bad), "{:.3g}") if bad else ("none" if rows else "-")
+
+
 def _sized_title(s: dict[str, Any]) -> str:
     """The heading of the column whose predictor sizes the air for the moving spring, with the
     frequency read from the bench that ran it."""
@@ -98,34 +117,38 @@ def render(name: str, s: dict[str, Any]) -> str:
         pva = pva_run["stiffness"] or [{} for _ in rows]
         rod = _run(s, "single_rod")["stiffness"] or [{} for _ in rows]
         stuck = _stiction(s, rows)
+        tube = _run(s, "tube")["stiffness"] or [{} for _ in rows]
         return _table(
             "[Abry16] Table III - test 1: Fext = 500 N, Kcl stepped in real time, Bcl minimal (last columns: the PVA "
-            "baseline's Kclm; the law on a single-rod cylinder; on seals that stick)",
+            "baseline's Kclm; the law on a single-rod cylinder; on seals that stick; with 2 m of tube to each chamber)",
             ["Kcl [N/m]", "Kclm [N/m]", "paper dKcl [%]", "ours dKcl [%]", "diff [pt]", "PVA Kclm [N/m]",
-             "single-rod dKcl [%]", "stiction dKcl [%]"],
+             "single-rod dKcl [%]", "stiction dKcl [%]", "tube dKcl [%]", "tube |z3| [% Fext]"],
             [[_f(r["kcl_n_per_m"], "{:.3g}"), _f(r["kclm_n_per_m"], "{:.4g}"), _f(r["paper_dkcl_pct"]),
               _f(r["dkcl_pct"]), _f(r["dkcl_pct"] - r["paper_dkcl_pct"]), _f(p.get("kclm_n_per_m"), "{:.3g}"),
-              _f(d.get("dkcl_pct")), _f(t.get("dkcl_pct"), "{:.1f}")]
-             for r, p, d, t in zip(rows, pva, rod, stuck)],
-        ) + _stiction_note(s) + "\n\n" + _versus("test 1 (25 s)", main, pva_run, _run(s, "single_valve"))
+              _f(d.get("dkcl_pct")), _f(t.get("dkcl_pct"), "{:.1f}"), _f(u.get("dkcl_pct"), "{:.1f}"),
+              _f(u.get("z3_peak_pct_of_fext"), "{:.0f}")]
+             for r, p, d, t, u in zip(rows, pva, rod, stuck, tube)],
+        ) + _stiction_note(s) + _tube_note(s) + "\n\n" + _versus("test 1 (25 s)", main, pva_run, _run(s, "single_valve"))
     if name == "abry16_test2":
         obs = _run(s, "observer")["stiffness"] or [{} for _ in rows]
         siso = _run(s, "single_valve")["stiffness"] or [{} for _ in rows]
         rod = _run(s, "single_rod")["stiffness"] or [{} for _ in rows]
         stuck = _stiction(s, rows)
+        tube = _run(s, "tube")["stiffness"] or [{} for _ in rows]
         below = _f(paper.get("z3_peak_pct_of_fext_below"), "< {:.0f}")
         return _table(
             "[Abry16] Table IV - test 2: Kcl = 5e5 N/m, force steps (last columns: with the Fext observer; "
-            "on one 5/3 valve; on a single-rod cylinder; on seals that stick)",
+            "on one 5/3 valve; on a single-rod cylinder; on seals that stick; with 2 m of tube to each chamber)",
             ["Fext [N]", "paper dKcl [%]", "ours dKcl [%]", "diff [pt]", "paper |z3| [% Fext]", "ours |z3| [% Fext]",
              "observer |z3| [% Fext]", "5/3 dKcl [%]", "5/3 |z3| [% Fext]", "single-rod dKcl [%]",
-             "stiction dKcl [%]"],
+             "stiction dKcl [%]", "tube dKcl [%]", "tube |z3| [% Fext]"],
             [[_f(r["fext_n"], "{:.0f}"), _f(r["paper_dkcl_pct"]), _f(r["dkcl_pct"]),
               _f(r["dkcl_pct"] - r["paper_dkcl_pct"]), below, _pct(r["z3_peak_pct_of_fext"]),
               _pct(o.get("z3_peak_pct_of_fext")), _f(v.get("dkcl_pct")), _pct(v.get("z3_peak_pct_of_fext")),
-              _f(d.get("dkcl_pct")), _f(t.get("dkcl_pct"), "{:.1f}")]
-             for r, o, v, d, t in zip(rows, obs, siso, rod, stuck)],
-        ) + _stiction_note(s)
+              _f(d.get("dkcl_pct")), _f(t.get("dkcl_pct"), "{:.1f}"), _f(u.get("dkcl_pct"), "{:.1f}"),
+              _f(u.get("z3_peak_pct_of_fext"), "{:.0f}")]
+             for r, o, v, d, t, u in zip(rows, obs, siso, rod, stuck, tube)],
+        ) + _stiction_note(s) + _tube_note(s)
     if name == "abry16_test3":
         return _table(
             "[Abry16] Fig. 11 - test 3: Kcl = 1e5 N/m, Bcl varied (paper: same static error, slower as Bcl grows)",
@@ -160,6 +183,8 @@ def render(name: str, s: dict[str, Any]) -> str:
         siso = siso_run["stiffness"]
         rod_run = _run(s, "single_rod")
         rod = rod_run["stiffness"]
+        tube_run = _run(s, "tube")
+        tube = tube_run["stiffness"]
 
         def at3(r: list[dict[str, Any]]) -> str:
             return " / ".join(_f(r[i]["dkcl_pct"]) for i in (0, len(r) // 2, -1)) if r else "-"
@@ -169,15 +194,18 @@ def render(name: str, s: dict[str, Any]) -> str:
 
         return _table(
             f"[Abry16] Fig. 16 - test 6: {len(rows)} Kcl from 3e4 to 3e6 N/m, Bcl minimal (last columns: the law on one "
-            "5/3 valve; on a single-rod cylinder)",
-            ["quantity", "paper", "ours", "one 5/3 valve", "single-rod cylinder"],
+            "5/3 valve; on a single-rod cylinder; with 2 m of tube to each chamber)",
+            ["quantity", "paper", "ours", "one 5/3 valve", "single-rod cylinder", "2 m tube"],
             [["max |dKcl| [%]", _f(paper.get("max_abs_dkcl_pct_below"), "< {:g}"), _f(main["max_abs_dkcl_pct"]),
-              _f(siso_run.get("max_abs_dkcl_pct")), _f(rod_run.get("max_abs_dkcl_pct"))],
-             ["dKcl at 3e4 / 3e5 / 3e6 [%]", "-", at3(rows), at3(siso), at3(rod)],
-             ["largest |z3| [% Fext]", "-", z3(rows), z3(siso), z3(rod)],
+              _f(siso_run.get("max_abs_dkcl_pct")), _f(rod_run.get("max_abs_dkcl_pct")),
+              _f(tube_run.get("max_abs_dkcl_pct"))],
+             ["dKcl at 3e4 / 3e5 / 3e6 [%]", "-", at3(rows), at3(siso), at3(rod), at3(tube)],
+             ["largest |z3| [% Fext]", "-", z3(rows), z3(siso), z3(rod), z3(tube)],
              ["runs settled / settling / limit cycle / diverged", "-", _verdicts(rows), _verdicts(siso) if siso else "-",
-              _verdicts(rod) if rod else "-"]],
-        )
+              _verdicts(rod) if rod else "-", _verdicts(tube) if tube else "-"],
+             ["softest Kcl that limit-cycles [N/m]", "-", _first_unsettled(rows), _first_unsettled(siso),
+              _first_unsettled(rod), _first_unsettled(tube)]],
+        ) + _tube_note(s)
     if name in ("zheng16_exp1", "zheng16_exp2"):
         keys = ("", "paper_horizon", "energy_balance", "sized", "isothermal_plant")
         runs = [main["spring"]] + [_run(s, k)["spring"] for k in keys[1:]]
