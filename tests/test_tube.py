@@ -3,6 +3,7 @@ shipped 2 m bench runs, batches and checks; a bad tube is refused by name; a zer
 tube. The model itself is checked against the published step response in
 crates/pneu-sim/tests/tube.rs."""
 
+import re
 import subprocess
 import sys
 
@@ -144,3 +145,22 @@ def test_the_tube_takes_phase_from_the_force_loop_as_the_docs_say():
             f"and the crossover falls from {plain['gain_crossover_hz']:.1f} Hz to {tube['gain_crossover_hz']:.1f} Hz") in page
     assert (f"The delay\nmargin is {1e3 * tube['delay_margin_s']:.2f} ms with the tube and "
             f"{1e3 * plain['delay_margin_s']:.2f} ms without it") in page
+
+
+def test_tune_on_the_tube_bench_names_the_tube_as_the_change():
+    # at 2.5e5 N/m the 2 m tube's loop limit-cycles at every Bcl tried; with the valves at the
+    # cylinder it is the realistic bench, which meets it at the (43) minimum (test_design)
+    from pneu.design import tune
+
+    (row,) = tune("abry16_tube", [2.5e5], force_n=500.0)
+    assert row["bcl_n_s_per_m"] is None and row["verdict"] in ("limit_cycle", "diverged")
+    assert row["binding"].startswith("dynamics:") and "the valves at the cylinder (no tube; now 2 m)" in row["binding"]
+    # and the longest tube that still meets it, bisected, is named first: shorter than 2 m
+    m = re.search(r"it is met with tubes of at most ([0-9.]+) m, or the valves at the cylinder", row["binding"])
+    assert m and 0.0 < float(m.group(1)) < 2.0, row["binding"]
+    from pathlib import Path
+
+    page = (Path(__file__).resolve().parents[1] / "docs" / "model" / "tubes.md").read_text()
+    assert f"tubes of at most\n{m.group(1)} m, or the valves at the cylinder" in page
+    (plain,) = tune("abry16_realistic", [2.5e5], force_n=500.0)
+    assert plain["bcl_factor"] == 1.0

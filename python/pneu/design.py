@@ -227,7 +227,8 @@ def tune(bench: "Bench | str | os.PathLike[str]", kcl_n_per_m: Sequence[float], 
     (``None`` where nothing meets it), the run's ``verdict``, ``dkcl_pct``, ``overshoot_pct``,
     and ``binding``: where nothing meets it, the limit that binds in words with numbers (force
     capacity, valve flow with the orifice area that would do, or the dynamics with the
-    changes that would: sample rate, spool overlap, friction, spool bandwidth)."""
+    changes that would: sample rate, spool overlap, friction, spool bandwidth, and on a bench with
+    tubes, shorter tubes or none)."""
     from pneu.files import as_bench
 
     b = as_bench(bench)

@@ -13,7 +13,10 @@
 //!    answer at rest ([`super::limits`]); the valve's orifice areas that would;
 //! 3. **dynamics**: the same verification on a changed bench, each change alone: the
 //!    sample rate doubled, the spool overlap (dead band) removed, the dry friction divided by
-//!    three, the spool bandwidth doubled. The changes that make it pass are named.
+//!    three, the spool bandwidth doubled, and on a bench with tubes the valves moved to the
+//!    cylinder (no tube). The changes that make it pass are named; when none does, the ones
+//!    tried are listed. When the valves at the cylinder pass, the longest tube that still does
+//!    is bisected (to 2 cm or 5 %) and named first.
 
 use serde::Serialize;
 
@@ -165,13 +168,24 @@ pub fn tune(bench: &Bench, spec: &TuneSpec) -> Result<Vec<TuneRow>, SimError> {
                     fixes.push(what.clone());
                 }
             }
+            if let Some(t) = bench.tubes.filter(|t| t.present() && fixes.iter().any(|f| f.starts_with(AT_CYLINDER))) {
+                // the valves at the cylinder pass and the bench's tube does not: bisect between
+                let (mut lo, mut hi) = (0.0, t.length_m);
+                while hi - lo > 0.02f64.max(0.05 * lo) {
+                    let mid = 0.5 * (lo + hi);
+                    let rv = verify(&with_tube_length(bench, mid), spec.force_n, k, fac * min)?;
+                    if meets(&rv, spec) { lo = mid } else { hi = mid }
+                }
+                if lo > 0.0 {
+                    fixes.insert(0, format!("tubes of at most {lo:.2} m"));
+                }
+            }
             format!(
                 "dynamics: at Bcl = {fac} x the minimum, {}; {}",
                 shortfall(&r, spec),
                 if fixes.is_empty() {
-                    "none of a doubled sample rate, no spool overlap, a third of the dry friction or a doubled spool \
-                     bandwidth alone meets it: lower Kcl"
-                        .to_string()
+                    let tried: Vec<&str> = variants.iter().map(|(what, _)| what.as_str()).collect();
+                    format!("none of {} alone meets it: lower Kcl", tried.join(", "))
                 } else {
                     format!("it is met with {}", fixes.join(", or "))
                 }
@@ -235,5 +249,19 @@ fn variants(bench: &Bench) -> Vec<(String, Bench)> {
     let mut b = bench.clone();
     b.friction = b.friction.with_dry_divided_by(3.0);
     out.push(("a third of the dry friction".to_string(), b));
+    if let Some(t) = bench.tubes.filter(|t| t.present()) {
+        out.push((format!("{AT_CYLINDER} (no tube; now {} m)", t.length_m), with_tube_length(bench, 0.0)));
+    }
     out
+}
+
+/// How the no-tube change is named.
+const AT_CYLINDER: &str = "the valves at the cylinder";
+
+/// `bench` with its tubes `length_m` long (0: none), the plant step following their modes.
+fn with_tube_length(bench: &Bench, length_m: f64) -> Bench {
+    let mut b = bench.clone();
+    b.tubes = b.tubes.map(|t| crate::plant::tube::TubeSpec { length_m, ..t });
+    b.plant_step_s = crate::bench::stability::PlantStep::Auto;
+    b
 }
