@@ -227,8 +227,7 @@ impl Bench {
     pub fn tube(&self) -> Result<Option<Tube>, SimError> {
         let Some(spec) = self.tubes.filter(|t| t.present()) else { return Ok(None) };
         let gas = self.plant_params_gas();
-        let c = (gas.heat_capacity_ratio * gas.gas_constant_j_kg_k * gas.supply_temperature_k).sqrt();
-        let n = spec.segment_count(self.tube_drive_hz(), c);
+        let n = spec.segment_count(self.tube_drive_hz(), gas.sound_speed_m_s(gas.supply_temperature_k));
         spec.build(n, &gas).map(Some).map_err(within("tubes"))
     }
 

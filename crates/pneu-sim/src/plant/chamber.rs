@@ -43,6 +43,13 @@ pub struct GasParams {
     pub wall_temperature_k: f64,
 }
 
+impl GasParams {
+    /// The isentropic sound speed `sqrt(γ*r*T)` (m/s) of this gas at `t_k` (K).
+    pub fn sound_speed_m_s(&self, t_k: f64) -> f64 {
+        (self.heat_capacity_ratio * self.gas_constant_j_kg_k * t_k).sqrt()
+    }
+}
+
 impl Default for GasParams {
     fn default() -> Self {
         GasParams {

@@ -334,6 +334,34 @@ impl Plant {
         [x[ix::VALVE], x[ix::VALVE + 1], x[ix::VALVE + 2], x[ix::VALVE + 3]]
     }
 
+    /// The true signals at `x` with the valves' flows `(fp, fn_)`: the plain plant's, or a
+    /// tube's at the valve ports ([`tubed`]).
+    pub(crate) fn observation(
+        &self,
+        x: &[f64; STATE_LEN],
+        (fp, fn_): (valves::ValveFlows, valves::ValveFlows),
+    ) -> Observation {
+        let (pp, pn) = self.pressures(x);
+        Observation {
+            position_m: x[ix::Y],
+            velocity_m_s: x[ix::V],
+            pressure_p_pa: pp,
+            pressure_n_pa: pn,
+            temperature_p_k: x[ix::T_P],
+            temperature_n_k: x[ix::T_N],
+            pneumatic_force_n: self.force(pp, pn),
+            external_force_n: x[ix::F_MOTOR],
+            valve_flow_p_kg_s: fp.net_kg_s,
+            valve_flow_n_kg_s: fn_.net_kg_s,
+            chamber_mass_p_kg: x[ix::M_P],
+            chamber_mass_n_kg: x[ix::M_N],
+            valve_mass_p_kg: x[ix::VALVE_MASS_P],
+            valve_mass_n_kg: x[ix::VALVE_MASS_N],
+            supply_air_kg: x[ix::SUPPLY_MASS],
+            supply_pressure_pa: self.observed_supply(x),
+        }
+    }
+
     /// The supply pressure (Pa) a run records at `x`: [`Plant::supply_at`], NaN for flow
     /// sources.
     pub(crate) fn observed_supply(&self, x: &[f64]) -> f64 {
@@ -395,25 +423,8 @@ impl SimPlant<STATE_LEN> for Plant {
     fn observe(&self, x: &[f64; STATE_LEN], cmd: &Command<f64>) -> Observation {
         let (pp, pn) = self.pressures(x);
         let ps = self.supply_at(x);
-        let (fp, fn_) = self.valves.flows(&Self::valve_states(x), ps, pp, x[ix::T_P], pn, x[ix::T_N], cmd);
-        Observation {
-            position_m: x[ix::Y],
-            velocity_m_s: x[ix::V],
-            pressure_p_pa: pp,
-            pressure_n_pa: pn,
-            temperature_p_k: x[ix::T_P],
-            temperature_n_k: x[ix::T_N],
-            pneumatic_force_n: self.force(pp, pn),
-            external_force_n: x[ix::F_MOTOR],
-            valve_flow_p_kg_s: fp.net_kg_s,
-            valve_flow_n_kg_s: fn_.net_kg_s,
-            chamber_mass_p_kg: x[ix::M_P],
-            chamber_mass_n_kg: x[ix::M_N],
-            valve_mass_p_kg: x[ix::VALVE_MASS_P],
-            valve_mass_n_kg: x[ix::VALVE_MASS_N],
-            supply_air_kg: x[ix::SUPPLY_MASS],
-            supply_pressure_pa: self.observed_supply(x),
-        }
+        let flows = self.valves.flows(&Self::valve_states(x), ps, pp, x[ix::T_P], pn, x[ix::T_N], cmd);
+        self.observation(x, flows)
     }
 
     fn faulted(&self, supply_pa: Option<f64>, leak_m2: Option<f64>) -> Result<Self, ParamError> {

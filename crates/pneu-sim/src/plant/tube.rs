@@ -285,9 +285,9 @@ impl Tube {
         if j == 0 { 0.5 * self.area_m2 * self.segment_m } else { self.area_m2 * self.segment_m }
     }
 
-    /// The isentropic sound speed `sqrt(γ*r*T)` (m/s) at `t_k` (K).
+    /// The isentropic sound speed `sqrt(γ*r*T)` (m/s) at `t_k` (K) of the tube's gas.
     pub fn sound_speed_m_s(&self, t_k: f64) -> f64 {
-        (self.gas.heat_capacity_ratio * self.gas.gas_constant_j_kg_k * t_k).sqrt()
+        self.gas.sound_speed_m_s(t_k)
     }
 
     /// The transport delay `L/c` (s) at `t_k` (K).

@@ -199,14 +199,10 @@ impl SimPlant<TUBED_STATE_LEN> for TubedPlant {
     }
 
     fn observe(&self, x: &[f64; TUBED_STATE_LEN], cmd: &Command<f64>) -> Observation {
-        let mut o = self.plant.observe(&Self::own(x), cmd);
         // the valves' flows at their ports, into the lines
         let [(pp, tp), (pn, tn)] = self.ports(x);
-        let (fp, fn_) =
-            self.plant.valves().flows(&Plant::valve_states(x), self.plant.supply_at(x), pp, tp, pn, tn, cmd);
-        o.valve_flow_p_kg_s = fp.net_kg_s;
-        o.valve_flow_n_kg_s = fn_.net_kg_s;
-        o
+        let flows = self.plant.valves().flows(&Plant::valve_states(x), self.plant.supply_at(x), pp, tp, pn, tn, cmd);
+        self.plant.observation(&Self::own(x), flows)
     }
 
     fn faulted(&self, supply_pa: Option<f64>, leak_m2: Option<f64>) -> Result<Self, ParamError> {
