@@ -61,3 +61,21 @@ def test_batches_and_studies_see_the_regulator():
     bench = pneu.Bench.load("abry16_regulator")
     bench.supply.regulator.droop_pa = 3e5
     assert bench.check()["regulator"]["pressure_at_full_draw_pa"] < 5e5
+
+
+def test_bench_new_writes_the_regulator_and_commissions_with_it(tmp_path):
+    from pneu.cli import main
+
+    path = tmp_path / "my_rig.toml"
+    base = ["bench", "new", "--bore", "0.05", "--rod", "0.02", "--stroke", "0.2", "--mass", "10", "--supply", "6e5"]
+    assert main([*base, "--regulator-droop", "1e5", "--regulator-flow", "1400", "--reservoir-volume", "1e-3",
+                 str(path)]) == 0
+    b = pneu.Bench.load(path)
+    assert b.supply.pressure_pa == 6e5 and b.supply.regulator.droop_pa == 1e5
+    assert b.check()["regulator"]["set_pressure_pa"] == 6e5
+    # from Python, the same table
+    again = pneu.Bench.new(bore_m=0.05, rod_m=0.02, stroke_m=0.2, mass_kg=10, supply_pa=6e5,
+                           regulator={"reservoir_volume_m3": 1e-3, "droop_pa": 1e5, "rated_flow_l_min": 1400.0})
+    assert again.supply.regulator.to_dict() == b.supply.regulator.to_dict()
+    # one of the three without the others is a usage error
+    assert main([*base, "--regulator-droop", "1e5", str(tmp_path / "x.toml")]) == 2

@@ -240,11 +240,12 @@ def bench_new(
     name: str = "",
     datasheet_json: str | None = None,
     tubes_json: str | None = None,
+    regulator_json: str | None = None,
 ) -> tuple[str, str, str]:
     """A complete bench for a cylinder (SI units, supply in Pa absolute), commissioned on its
     own design map: ``(toml_with_comments, commissioning_text, commissioning_json)``;
     ``datasheet_json`` is the valves' ``[valves.datasheet]`` table as JSON, ``tubes_json``
-    the ``[tubes]`` table."""
+    the ``[tubes]`` table, ``regulator_json`` the ``[supply.regulator]`` table."""
 
 def design_map(
     bench_json: str,

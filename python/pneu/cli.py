@@ -451,6 +451,20 @@ def _tubes(args: argparse.Namespace) -> dict[str, float] | None:
     return {"length_m": args.tube_length, "inner_diameter_m": args.tube_bore}
 
 
+def _regulator(args: argparse.Namespace) -> dict[str, float] | None:
+    """The ``[supply.regulator]`` fields ``bench new``'s ``--regulator-droop``,
+    ``--regulator-flow`` and ``--reservoir-volume`` give, or ``None`` without them; some
+    without the others is a usage error."""
+    given = {"droop_pa": args.regulator_droop, "rated_flow_l_min": args.regulator_flow,
+             "reservoir_volume_m3": args.reservoir_volume}
+    if all(v is None for v in given.values()):
+        return None
+    if any(v is None for v in given.values()):
+        raise ValueError("--regulator-droop, --regulator-flow and --reservoir-volume go together: a regulator needs its "
+                         "droop (Pa) at a rated flow (l/min ANR) and the reservoir after it (m³)")
+    return given
+
+
 def _bench(args: argparse.Namespace) -> int:
     from pneu.files import Bench
 
@@ -460,7 +474,8 @@ def _bench(args: argparse.Namespace) -> int:
         if args.action == "new":
             b = Bench.new(bore_m=args.bore, rod_m=args.rod, stroke_m=args.stroke, mass_kg=args.mass,
                           supply_pa=args.supply, valve=args.valve, through_rod=args.through_rod,
-                          name=Path(args.file).stem, valve_datasheet=_datasheet(args), tubes=_tubes(args))
+                          name=Path(args.file).stem, valve_datasheet=_datasheet(args), tubes=_tubes(args),
+                          regulator=_regulator(args))
             _pneu.write_text(os.fspath(args.file), b.new_text)
             print(f"wrote {args.file}")
             print(b.check_text(), end="")
@@ -706,6 +721,12 @@ def main(argv: list[str] | None = None) -> int:
     x.add_argument("--tube-length", type=float, metavar="M",
                    help="a tube of this length (m) between each valve port and its chamber (with --tube-bore)")
     x.add_argument("--tube-bore", type=float, metavar="M", help="the tube's inner diameter (m): 4e-3 for 6 mm tubing")
+    x.add_argument("--regulator-droop", type=float, metavar="PA",
+                   help="a regulator whose outlet falls this far (Pa) below the supply at --regulator-flow "
+                        "(with --regulator-flow and --reservoir-volume)")
+    x.add_argument("--regulator-flow", type=float, metavar="L_MIN", help="the flow (l/min ANR) the droop is rated at")
+    x.add_argument("--reservoir-volume", type=float, metavar="M3",
+                   help="the volume (m³) between the regulator and the valves: receiver, bowl and line")
     # the default since the [Abry16] law took single-rod cylinders; accepted so that old scripts run
     x.add_argument("--single-rod", action="store_true", help=argparse.SUPPRESS)
     x.add_argument("file", help="the bench file to write")

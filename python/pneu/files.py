@@ -319,7 +319,7 @@ class Bench(_Document):
     def new(cls, *, bore_m: float, rod_m: float, stroke_m: float, mass_kg: float, supply_pa: float,
             valve: str = "servovalves", through_rod: bool = False, name: str = "",
             valve_datasheet: dict[str, float] | None = None,
-            tubes: dict[str, Any] | None = None) -> "Bench":
+            tubes: dict[str, Any] | None = None, regulator: dict[str, float] | None = None) -> "Bench":
         """A complete bench for a cylinder from its data-sheet numbers (``pneu bench new``),
         SI units, supply in Pa absolute. The cylinder is single-rod (the rod in chamber N, as
         ISO 15552 and ISO 6432 cylinders are) unless ``through_rod``. Its default tuning comes from its own design map:
@@ -333,11 +333,15 @@ class Bench(_Document):
         6358 ``C`` in m³/(s·Pa) and ``b``, or ``cv``, ``kv``, ``nominal_flow_l_min``); the
         orifices then follow the ISO 6358 law. ``tubes`` puts a tube between each valve port
         and its chamber, the fields of ``[tubes]`` (for example ``{"length_m": 2.0,
-        "inner_diameter_m": 6e-3}``), and the tuning is commissioned with it."""
+        "inner_diameter_m": 6e-3}``), and the tuning is commissioned with it. ``regulator`` feeds
+        the valves through a regulator whose set pressure is ``supply_pa``, the fields of
+        ``[supply.regulator]`` (``{"reservoir_volume_m3": 1e-3, "droop_pa": 1e5,
+        "rated_flow_l_min": 1400.0}``)."""
         sheet = None if valve_datasheet is None else json.dumps(valve_datasheet)
         tube = None if tubes is None else finite_json(tubes, "tubes")
+        reg = None if regulator is None else finite_json(regulator, "supply.regulator")
         text, words, found = _pneu.bench_new(bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve, through_rod, name,
-                                             sheet, tube)
+                                             sheet, tube, reg)
         b = cls.from_toml(text)
         object.__setattr__(b, "commissioning", json.loads(found))
         object.__setattr__(b, "commissioning_text", words)

@@ -354,9 +354,9 @@ fn bench_check(json: &str) -> PyResult<(String, String)> {
 /// A complete bench for a user's cylinder (`pneu bench new`), commissioned on its own design
 /// map (`pneu_sim::design::commission`): `(toml_with_comments, commissioning_text,
 /// commissioning_json)`. `datasheet_json` is the valves' `[valves.datasheet]` as JSON,
-/// `tubes_json` the `[tubes]` table.
+/// `tubes_json` the `[tubes]` table, `regulator_json` the `[supply.regulator]` table.
 #[pyfunction]
-#[pyo3(signature = (bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve = "servovalves", through_rod = false, name = "", datasheet_json = None, tubes_json = None))]
+#[pyo3(signature = (bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve = "servovalves", through_rod = false, name = "", datasheet_json = None, tubes_json = None, regulator_json = None))]
 #[allow(clippy::too_many_arguments)]
 fn bench_new(
     py: Python<'_>,
@@ -370,13 +370,17 @@ fn bench_new(
     name: &str,
     datasheet_json: Option<&str>,
     tubes_json: Option<&str>,
+    regulator_json: Option<&str>,
 ) -> PyResult<(String, String, String)> {
     let valve = ValveChoice::named(valve).map_err(error::sim)?;
     let datasheet = datasheet_json.map(ValveDatasheet::from_json).transpose().map_err(error::sim)?;
     let tubes = tubes_json.map(pneu_sim::plant::tube::TubeSpec::from_json).transpose().map_err(error::sim)?;
-    let mut b = NewBench { bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve, through_rod, datasheet, tubes }
-        .bench()
-        .map_err(error::sim)?;
+    let regulator =
+        regulator_json.map(pneu_sim::plant::regulator::RegulatorSpec::from_json).transpose().map_err(error::sim)?;
+    let mut b =
+        NewBench { bore_m, rod_m, stroke_m, mass_kg, supply_pa, valve, through_rod, datasheet, tubes, regulator }
+            .bench()
+            .map_err(error::sim)?;
     b.name = name.to_string();
     let c = py.detach(|| commission(&mut b, None)).map_err(error::sim)?;
     Ok((commented_toml(&b, &c), c.render(), to_json(&c)?))

@@ -24,6 +24,7 @@ fn new_bench(bore: f64, rod: f64, stroke: f64, mass: f64, supply: f64) -> Bench 
         through_rod: true,
         datasheet: None,
         tubes: None,
+        regulator: None,
     }
     .bench()
     .unwrap()

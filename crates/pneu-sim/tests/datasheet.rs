@@ -117,6 +117,7 @@ fn bench_new_puts_a_datasheet_on_spool_and_on_off_valves() {
         through_rod: false,
         datasheet: Some(sheet),
         tubes: None,
+        regulator: None,
     };
     let b = new(ValveChoice::Proportional).bench().unwrap();
     let Valves::Proportional(v) = b.valves.build(&b.supply()).unwrap() else { panic!("5/3 valve") };

@@ -162,6 +162,7 @@ fn a_full_stroke_move_with_no_reachable_constant_kpneu_says_so() {
         through_rod: true,
         datasheet: None,
         tubes: None,
+        regulator: None,
     };
     let b = nb.bench().unwrap();
     let g = b.cylinder.geometry().unwrap();
@@ -299,6 +300,7 @@ fn a_plant_step_beyond_rk4_stability_is_refused_and_bench_new_picks_a_stable_one
         through_rod: true,
         datasheet: None,
         tubes: None,
+        regulator: None,
     };
     // bench new asks for "auto": the step is chosen again whenever the bench changes
     let mut b = nb.bench().unwrap();

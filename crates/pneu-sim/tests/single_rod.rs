@@ -27,6 +27,7 @@ fn iso15552(through_rod: bool) -> Bench {
         through_rod,
         datasheet: None,
         tubes: None,
+        regulator: None,
     }
     .bench()
     .unwrap()

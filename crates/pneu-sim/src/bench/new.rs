@@ -68,6 +68,9 @@ pub struct NewBench {
     /// A tube from each valve port to its chamber (`[tubes]`); `None`: the valves at the
     /// cylinder.
     pub tubes: Option<TubeSpec>,
+    /// A regulator and reservoir between the supply and the valves (`[supply.regulator]`),
+    /// `supply_pa` its set pressure; `None`: a constant supply.
+    pub regulator: Option<crate::plant::regulator::RegulatorSpec>,
 }
 
 impl NewBench {
@@ -162,7 +165,7 @@ impl NewBench {
                 pressure_pa: self.supply_pa,
                 atmosphere_pa: 101_325.0,
                 temperature_k: 293.0,
-                regulator: None,
+                regulator: self.regulator,
             },
             gas: GasSpec::default(),
             thermal: Thermal::Convective { heat_transfer_w_k: estimate(0.75 * scale * scale) },

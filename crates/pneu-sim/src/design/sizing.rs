@@ -295,6 +295,7 @@ pub fn candidate_bench(spec: &Spec, cyl: &CylinderEntry, stroke_m: f64, valve: &
         through_rod: false,
         datasheet: None,
         tubes: None,
+        regulator: None,
     }
     .bench()?;
     b.name = format!("size_{:.0}mm_{}", 1e3 * cyl.bore_m, valve.name.split_whitespace().nth(1).unwrap_or("valve"));

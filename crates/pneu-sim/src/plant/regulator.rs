@@ -52,6 +52,12 @@ pub struct RegulatorSpec {
 }
 
 impl RegulatorSpec {
+    /// A `[supply.regulator]` table from its JSON form (as `pneu.Bench.new(regulator=...)`
+    /// gives it), not yet validated.
+    pub fn from_json(text: &str) -> Result<Self, crate::error::SimError> {
+        crate::files::parse_json(text, "supply.regulator")
+    }
+
     /// Validates the spec for a supply of gas constant `r` (J/(kg·K)) at `t_k` (K): every
     /// field positive and finite.
     pub fn build(&self, r: f64, t_k: f64) -> Result<Regulator, ParamError> {
