@@ -147,6 +147,40 @@ def test_the_tube_takes_phase_from_the_force_loop_as_the_docs_say():
             f"{1e3 * plain['delay_margin_s']:.2f} ms without it") in page
 
 
+
+@pytest.mark.parametrize("segments", ["auto", 4])
+def test_a_short_tube_takes_far_less_phase_than_its_transport_delay(segments):
+    # docs/model/tubes.md: a line feeding a closed chamber keeps the phase below its resonance
+    # (P_L/Q0 = 1/(j(sin(wT)/Z0 + wC cos(wT))) when lossless), so 0.2 m of tube moves the force
+    # channel's phase margin by under a degree where a pure delay of L/c would take 9°. The
+    # bound, a quarter of the pure delay's lag, leaves room for the friction's small lag while
+    # failing for any model that delays the flow by L/c.
+    pytest.importorskip("control")
+    import math
+
+    from pneu.linear import margins
+
+    plain = margins(pneu.linearize("abry16_realistic", 1e5))["force"]
+    b = pneu.Bench.load("abry16_realistic")
+    b["tubes"] = {"length_m": 0.2, "inner_diameter_m": 6e-3, "fittings_loss_coefficient": 1.0, "segments": segments}
+    b["plant_step_s"] = 1e-4
+    delay = b.check()["tubes"]["transport_delay_s"]
+    tube = margins(pneu.linearize(b, 1e5))["force"]
+    pure_lag = math.degrees(2 * math.pi * plain["gain_crossover_hz"] * delay)
+    assert pure_lag == pytest.approx(9.1, abs=0.1)  # the page's figure
+    assert tube["closed_loop_stable"]
+    assert abs(tube["phase_margin_deg"] - plain["phase_margin_deg"]) < 0.25 * pure_lag
+    assert tube["gain_crossover_hz"] == pytest.approx(plain["gain_crossover_hz"], rel=0.05)
+    assert abs(tube["phase_margin_deg"] - plain["phase_margin_deg"]) < 1.0  # "less than a degree"
+    if segments != "auto":
+        return
+    # the page's figures (the lumped line), to the digit it prints
+    from pathlib import Path
+
+    page = (Path(__file__).resolve().parents[1] / "docs" / "model" / "tubes.md").read_text()
+    assert f"less than a degree of phase margin ({tube['phase_margin_deg']:.1f}° against {plain['phase_margin_deg']:.1f}°" in page
+    assert f"would take {pure_lag:.1f}° at the {plain['gain_crossover_hz']:.1f} Hz crossover" in page
+
 def test_tune_on_the_tube_bench_names_the_tube_as_the_change():
     # at 2.5e5 N/m the 2 m tube's loop limit-cycles at every Bcl tried; with the valves at the
     # cylinder it is the realistic bench, which meets it at the (43) minimum (test_design)
