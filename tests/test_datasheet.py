@@ -19,8 +19,12 @@ def test_bench_new_takes_a_datasheet_rating_and_commissions_on_it():
     c = b.commissioning
     assert c["verified"], b.commissioning_text
     # the tuning is derived on the datasheet's valve: the MPYE-class default valve, 2.5x
-    # larger, gives the same cylinder another Kcl
-    assert pneu.Bench.new(**CYL).commissioning["kcl_n_per_m"] != c["kcl_n_per_m"]
+    # larger, gives the same cylinder other probes (its simulated boundary, its verification
+    # run). The linear readings agree: the law's flow-table inverse cancels the valve's gain.
+    big = pneu.Bench.new(**CYL).commissioning
+    assert big["linear_without_dry_friction_kcl"] == pytest.approx(c["linear_without_dry_friction_kcl"], rel=1e-9)
+    assert big["simulated_kcl"] != c["simulated_kcl"]
+    assert big["verify_dkcl_pct"] != pytest.approx(c["verify_dkcl_pct"], abs=0.1)
 
 
 @pytest.mark.parametrize("sheet,field", [

@@ -111,7 +111,7 @@ def test_sizing_section_gives_the_output_the_readme_shows(tmp_path, capsys):
     exec(compile(blocks[2][1], "README sizing", "exec"), {})
     meeting = capsys.readouterr().out
     assert "(100, 'proportional 1/8 HF class (MPYE-5-1/8-HF, [Abry16])')" in meeting
-    assert "3 of 50 cylinder-valve pairs meet" in blocks[1][1]
+    assert "2 of 50 cylinder-valve pairs meet" in blocks[1][1]
     # the longest-tube paragraph's figures: the 100 mm bore with MPYE-class valves, 6 mm tubing
     import pneu
 

@@ -8,6 +8,7 @@ use pneu_sim::bench::Bench;
 use pneu_sim::bench::kpneu::DefaultKpneu;
 use pneu_sim::bench::new::{NewBench, ValveChoice};
 use pneu_sim::design::commission::{Commissioning, commented_toml, commission};
+use pneu_sim::plant::friction::Friction;
 use pneu_sim::report::RunReport;
 use pneu_sim::scenario::{ForceStep, MeasureWindow, PositionProfile, Scenario};
 use pneu_sim::verdict::Verdict;
@@ -32,11 +33,13 @@ fn new_bench(bore: f64, rod: f64, stroke: f64, mass: f64, supply: f64) -> Bench 
 
 /// A 1 Hz sine over a fifth of the half stroke for 2.75 s, then the hold: a force step of the
 /// probe's size, `Kpneu` stepped up 30 % in real time, the same force step again; the bench's
-/// default tuning throughout.
+/// default tuning throughout, and 4 s after the last input for the loop to come to rest (a 1 kg
+/// loop on low-friction seals creeps its last microns with a time constant of about 0.5 s:
+/// the regularised friction's slope `Fc/v_eps` over `Kcl`).
 /// Each step is measured in its window (52)-(53).
 fn acceptance_scenario(b: &Bench, c: &Commissioning) -> Scenario {
     let half = b.cylinder.geometry().unwrap().half_stroke_m;
-    let mut sc = Scenario::from_toml("duration_s = 12.0\n", std::path::Path::new("<acceptance>")).unwrap();
+    let mut sc = Scenario::from_toml("duration_s = 14.0\n", std::path::Path::new("<acceptance>")).unwrap();
     sc.name = "acceptance".into();
     // 2.75 periods: the reference comes to rest at -A at 2.75 s and holds there
     sc.position =
@@ -83,6 +86,12 @@ fn accept(name: &str, mut b: Bench) {
     // the margin the rule promises, against the lowest boundary the map found
     let margin = c.margin.unwrap_or_else(|| panic!("{name}: no boundary on the grid\n{}", c.comment()));
     assert!(margin >= 2.0, "{name}: margin {margin}");
+    // the issue's acceptance: the linear boundary (small-signal friction) within 25 % of the
+    // simulated one, or the map says why not (grid points with no rest point to linearise)
+    match (c.linear_small_signal_kcl, c.simulated_kcl) {
+        (Some(l), Some(s)) => assert!((l / s - 1.0).abs() <= 0.25, "{name}: linear {l:.4e}, simulated {s:.4e}"),
+        _ => assert!(c.linear_without_rest_point[1] > 0, "{name}: no linear boundary and no reason\n{}", c.comment()),
+    }
     // the file holds the choice and says why, and reads back to the same bench
     let text = commented_toml(&b, &c);
     assert!(text.contains("# Kcl and Bcl chosen by `pneu bench new`"), "{text}");
@@ -121,18 +130,51 @@ fn a_50_mm_300_mm_stroke_12_kg_cylinder_on_6_bar_is_commissioned() {
 }
 
 #[test]
-fn a_25_mm_100_mm_stroke_1_kg_cylinder_on_7_bar_is_honestly_not_verified() {
-    // Not met yet (issue 33): at minimal Bcl this 1 kg loop overshoots its force steps (105 %
-    // at 1.96e4 N/m, 27 % at 1.15e4) and below that hunts by 30-90 µm against its 10 N
-    // stick-slip friction ("settling"), so no candidate passes the verification, and more
-    // Bcl makes the overshoot worse (the valves and the 500 Hz sample cannot follow). The
-    // bench says so instead of passing off a tuning. With LuGre seals of the same sliding
-    // curve (50 µm or 20 µm at breakaway; 2026-12-17) the verification still ends "settling"
-    // (+1.8 % at 24 % overshoot, +7.3 % at 7 %): the piston sticks, the force integral winds
-    // up and breaks it loose again, so the hunting is the loop's against dry friction of
-    // 10 N on 1 kg, not the regularised law's creep.
+fn a_25_mm_100_mm_stroke_1_kg_cylinder_on_7_bar_is_commissioned() {
+    // its dry friction is the [Abry16] bench's breakaway pressure over the 25 mm bore (2.5 N
+    // sliding, 3.75 N static), the assumption `bench new` writes (bench/new.rs)
+    let b = new_bench(0.025, 0.01, 0.1, 1.0, 7e5);
+    match b.friction {
+        Friction::Stribeck(f) => assert_eq!((f.coulomb_n, f.static_n), (2.5, 3.75)),
+        other => panic!("{other:?}"),
+    }
+    accept("c25_100_1kg", b);
+}
+
+#[test]
+fn the_same_1_kg_cylinder_single_rod_is_commissioned() {
+    // what `pneu bench new` writes without --through-rod
+    let b = NewBench {
+        bore_m: 0.025,
+        rod_m: 0.01,
+        stroke_m: 0.1,
+        mass_kg: 1.0,
+        supply_pa: 7e5,
+        valve: ValveChoice::Servovalves,
+        through_rod: false,
+        datasheet: None,
+        tubes: None,
+        regulator: None,
+    }
+    .bench()
+    .unwrap();
+    accept("c25_100_1kg_single_rod", b);
+}
+
+#[test]
+fn with_four_times_the_friction_for_its_thrust_the_1_kg_cylinder_is_honestly_not_verified() {
+    // The same cylinder with the friction scaled by the bore instead of its area (10 N
+    // sliding, 15 N static: four times the [Abry16] bench's breakaway pressure). At minimal
+    // Bcl this 1 kg loop then overshoots its force steps (105 % at 1.96e4 N/m, 27 % at
+    // 1.15e4) and below that hunts by 30-90 µm against the stick-slip ("settling"), so no
+    // candidate passes the verification, and more Bcl makes the overshoot worse (the valves
+    // and the 500 Hz sample cannot follow). The bench says so instead of passing off a
+    // tuning; `pneu tune` on it names "a third of the dry friction" as what would meet it.
     let mut b = new_bench(0.025, 0.01, 0.1, 1.0, 7e5);
-    b.name = "c25_100_1kg".into();
+    b.name = "c25_100_1kg_rough".into();
+    if let Friction::Stribeck(f) = &mut b.friction {
+        (f.coulomb_n, f.static_n) = (10.0, 15.0);
+    }
     let c = commission(&mut b, None).unwrap();
     assert!(!c.verified);
     let text = commented_toml(&b, &c);

@@ -288,8 +288,9 @@ fn a_plant_step_beyond_rk4_stability_is_refused_and_bench_new_picks_a_stable_one
     let top = pneu_sim::bench::stability::modes(&bench("abry16_realistic"), &g)[0];
     assert_eq!(top.name, "friction through zero velocity");
     assert!((top.rate_per_s - 961.2).abs() < 0.1, "{}", top.rate_per_s);
-    // an 8 kg mass on the default stops is a 3.5e3 rad/s contact, and its friction 7.5e3 1/s:
-    // `bench new` steps at 2.5e-4 s (h*|λ| = 1.9)
+    // an 8 kg mass on the default stops is a 3.5e3 rad/s contact, and its friction (15 N
+    // static over 0.5 mm/s, plus the viscous part) 3.76e3 1/s: `bench new` steps at 5e-4 s
+    // (h*|λ| = 1.9)
     let nb = pneu_sim::bench::new::NewBench {
         bore_m: 0.05,
         rod_m: 0.02,
@@ -305,13 +306,13 @@ fn a_plant_step_beyond_rk4_stability_is_refused_and_bench_new_picks_a_stable_one
     // bench new asks for "auto": the step is chosen again whenever the bench changes
     let mut b = nb.bench().unwrap();
     assert_eq!(b.plant_step_s, PlantStep::Auto);
-    assert_eq!(b.plant_step().unwrap(), 2.5e-4);
+    assert_eq!(b.plant_step().unwrap(), 5e-4);
     // a piston a tenth as heavy makes the friction mode ten times stiffer: a shorter step
     b.cylinder.moving_mass_kg = 0.8;
     let g = b.cylinder.geometry().unwrap();
     let worst = pneu_sim::bench::stability::modes(&b, &g)[0].rate_per_s;
     let h = b.plant_step().unwrap();
-    assert!(h < 2.5e-4 && h * worst <= pneu_sim::bench::stability::RK4_BOUND, "h {h}, rate {worst}");
+    assert!(h < 5e-4 && h * worst <= pneu_sim::bench::stability::RK4_BOUND, "h {h}, rate {worst}");
     assert!(b.instantiate().is_ok());
 }
 

@@ -1,8 +1,19 @@
 //! `pneu bench new`: a complete bench for a user's cylinder from its data-sheet numbers. What
 //! the data sheet does not give is scaled from the \[Abry16\] bench and marked in the
-//! description: friction with the bore, heat exchange with the wall area, dead volumes as
-//! 5 mm of piston travel per chamber. The plant step is the largest that keeps RK4 stable
-//! for the bench's stiffest mode ([`crate::bench::stability`]).
+//! description: the dry friction with the bore's area (the same breakaway pressure), the
+//! viscous friction with the bore, heat exchange with the wall area, dead volumes as 5 mm of
+//! piston travel per chamber.
+//!
+//! *Why the dry friction goes with the area.* Catalogues state a cylinder's friction as its
+//! minimum operating (breakaway) pressure, and within a series that pressure is about the same
+//! at every bore (standard seals about 0.05 MPa, low-friction series a tenth of that). The
+//! \[Abry16\] bench's 60 N static friction over its 100 mm bore is 7.6 kPa, a low-friction
+//! servo cylinder, and a new bench is assumed to be one of the same class. Scaled with the bore
+//! instead (the seal's circumference at a fixed contact load), a 25 mm cylinder would carry
+//! four times the \[Abry16\] bench's friction for its thrust.
+//!
+//! The plant step is the largest that keeps RK4 stable for the bench's stiffest mode
+//! ([`crate::bench::stability`]).
 
 use serde::{Deserialize, Serialize};
 
@@ -139,8 +150,9 @@ impl NewBench {
             name: String::new(),
             description: format!(
                 "Written by `pneu bench new`: bore {} m, rod {} m, stroke {} m, {} kg, supply {} Pa absolute. \
-                 Assumptions scaled from the [Abry16] bench by the bore ratio {scale:.3}: friction, heat exchange \
-                 (by its square), dead volumes of 5 mm of travel. Edit them to your hardware.",
+                 Assumptions scaled from the [Abry16] bench by the bore ratio {scale:.3}: dry friction (by its square: \
+                 the same breakaway pressure, a low-friction cylinder), viscous friction, heat exchange (by its square), \
+                 dead volumes of 5 mm of travel. Edit them to your hardware.",
                 self.bore_m, self.rod_m, self.stroke_m, self.mass_kg, self.supply_pa
             ),
             cylinder: CylinderSpec {
@@ -171,8 +183,9 @@ impl NewBench {
             thermal: Thermal::Convective { heat_transfer_w_k: estimate(0.75 * scale * scale) },
             friction: Friction::Stribeck(FrictionParams {
                 viscous_n_s_per_m: estimate(150.0 * scale),
-                coulomb_n: estimate(40.0 * scale),
-                static_n: estimate(60.0 * scale),
+                // the same breakaway pressure (module documentation)
+                coulomb_n: estimate(40.0 * scale * scale),
+                static_n: estimate(60.0 * scale * scale),
                 stribeck_velocity_m_s: 5e-3,
                 smoothing_velocity_m_s: 5e-4,
             }),

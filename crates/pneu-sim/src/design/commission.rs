@@ -20,9 +20,9 @@
 //!    against stick-slip friction when it ended, `Bcl` minimal (the paper's choice, and the
 //!    row of every map with the widest settled band).
 //! 5. **Verification**: a [`VERIFY_S`] probe at the choice must settle within the same
-//!    `|ΔKcl|`; if it does not, the next candidate down is tried (four at most). 12 s is
-//!    long enough for the noise-triggered cycles that 3.5 s map probes miss (they appeared
-//!    in 12 s runs), and for a small cylinder's stick-slip creep to end.
+//!    `|ΔKcl|`; if it does not, the next candidate down is tried ([`MAX_CANDIDATES`] at
+//!    most). 12 s is long enough for the noise-triggered cycles that 3.5 s map probes miss
+//!    (they appeared in 12 s runs), and for a small cylinder's stick-slip creep to end.
 //!
 //! A bench on which nothing passes keeps the lowest settled point, or the \[Abry16\] default,
 //! and its [`Commissioning::verified`] is `false`; the file says so in words.
@@ -42,6 +42,9 @@ pub const GAIN_MARGIN: f64 = 2.0;
 /// The stiffness error (53) the chosen tuning must hold (%): the acceptance of the paper's
 /// Fig. 16 sweep, halved.
 pub const DKCL_PCT: f64 = 5.0;
+/// The candidates verified at most, from the largest down: the overshoot under a force step
+/// falls as `Kcl` falls, so a loop that overshoots at the cap may hold a few grid steps lower.
+pub const MAX_CANDIDATES: usize = 10;
 /// The verification run's duration (s).
 pub const VERIFY_S: f64 = 12.0;
 /// The largest overshoot (%) of the deflection under the verification's force step: the
@@ -203,8 +206,15 @@ pub fn commission(bench: &mut Bench, threads: Option<usize>) -> Result<Commissio
     // settled within the error, or still creeping at the end of the 3.5 s probe (which the
     // longer verification decides)
     let candidate = |p: &&super::map::MapPoint| within(p) || p.verdict == Verdict::Settling;
-    let candidates: Vec<f64> =
-        map.points.iter().filter(candidate).map(|p| p.kcl_n_per_m).filter(|&k| k <= cap).rev().take(6).collect();
+    let candidates: Vec<f64> = map
+        .points
+        .iter()
+        .filter(candidate)
+        .map(|p| p.kcl_n_per_m)
+        .filter(|&k| k <= cap)
+        .rev()
+        .take(MAX_CANDIDATES)
+        .collect();
     let min_bcl = |k: f64| map.limits.min_bcl_n_s_per_m(k);
     for &k in &candidates {
         let r = verify(bench, probe_force_n, k, min_bcl(k))?;
@@ -293,6 +303,12 @@ impl Commissioning {
         let e = |x: Option<f64>| x.map_or("none on the grid".to_string(), |k| format!("{k:.3e} N/m"));
         let lin = |x: Option<f64>, i: usize| match x {
             None if self.linear_without_rest_point[i] == self.grid_points => "no rest point found".to_string(),
+            // the points where the loop hunts have no rest point to linearise about, so the
+            // reading may miss a boundary among them
+            None if self.linear_without_rest_point[i] > 0 => format!(
+                "none on the grid ({} of {} points without a rest point)",
+                self.linear_without_rest_point[i], self.grid_points
+            ),
             Some(k) if k <= self.grid_kcl_n_per_m.0 => format!(
                 "unstable from the grid's first point ({} of {} points without a rest point; not used)",
                 self.linear_without_rest_point[i], self.grid_points
