@@ -183,11 +183,21 @@ def test_every_empty_cell_of_the_design_table_says_why():
             if line.startswith("| ") and not line.startswith(("| Bcl", "| ---"))]
     cells = [c.strip() for r in rows for c in r.strip("|").split("|")]
     assert len(rows) == 4 and "-" not in cells
-    # this 1 kg loop's linearisation is unstable over the whole default grid at 1.5x Bcl and up,
-    # and none of its probes settles within the 5 µm floor (stick-slip creep)
-    assert "< 3.00e+04" in cells and "none settled" in cells
+    # the grid grew below the default 3e4 N/m floor for this 1 kg loop, to the softest Kcl its
+    # 62 N probe can push (4 F / half stroke = 4.94e3 N/m, at the default grid's spacing)
+    points = pneu.design(b, bcl_factors=[1.0]).points
+    assert 4.94e3 <= points[0]["kcl_n_per_m"] < 3e4 and len(points) > 25
+    # at 3x Bcl the linearisation is unstable from the grown grid's first point, and at 2x and
+    # 3x none of its probes settles within the 5 µm floor (stick-slip creep)
+    assert f"< {points[0]['kcl_n_per_m']:.2e}" in cells and "none settled" in cells
     for mark in ("< K", "none settled"):
         assert f'"{mark}":' in table
+    # the probe is a quarter of the smaller force capacity, in four significant digits
+    assert "(probe: a 61.71 N force step;" in table
+    # at minimal Bcl the linear boundary (small-signal friction) is within 25 % of the
+    # simulated one (the acceptance); the row holds both
+    lin, sim = (float(c) for c in rows[0].strip("|").split("|")[2:4])
+    assert abs(lin / sim - 1) <= 0.25, rows[0]
 
 
 def test_design_margins_without_python_control_names_the_extra_and_exits_2(tmp_path):

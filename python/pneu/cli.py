@@ -653,10 +653,10 @@ def main(argv: list[str] | None = None) -> int:
                    help="a shipped bench (" + _names("bench") + ") or a bench .toml "
                         "(default abry16_realistic); a spring bench (zheng16_*) gives its (K, xe) region")
     d.add_argument("--out", default="pneu-design", help="folder for design_BENCH.json and .png (default pneu-design)")
-    d.add_argument("--kcl", type=_kcl_range, help="Kcl range FROM..TO (N/m), log-spaced (default 3e4..8e6)")
+    d.add_argument("--kcl", type=_kcl_range, help="Kcl range FROM..TO (N/m), log-spaced (default 3e4..8e6, grown downward when the bench's boundary lies near its floor)")
     d.add_argument("--points", type=int, default=25, help="Kcl values with --kcl (default 25)")
     d.add_argument("--bcl-factors", help="Bcl as multiples of the (43) minimum, comma-separated (default 1,1.5,2,3)")
-    d.add_argument("--probe-force", type=float, help="the probe's external-force step (N), default 200")
+    d.add_argument("--probe-force", type=float, help="the probe's external-force step (N), default 200 or a quarter of the force capacity if smaller")
     d.add_argument("--margins", type=float, nargs="?", const=0.0, metavar="KCL",
                    help="also the loop broken at the valve command at KCL (N/m; default the bench's Kcl), minimal "
                         "Bcl: gain, phase and delay margins per channel, the closed-loop poles beside the law's "

@@ -56,7 +56,7 @@ class DesignMap:
         lim = self.limits
         k0 = next(r for r in lim["kpneu"] if r["position_m"] == 0.0)
         lines = [
-            f"Design map of {self.bench} (probe: a {self.data['probe_force_n']:g} N force step; "
+            f"Design map of {self.bench} (probe: a {self.data['probe_force_n']:.4g} N force step; "
             f"settled = within {1e6 * self.data['noise_floor_m']:.0f} µm)",
             "",
             f"static: force capacity +{lim['force_capacity_n'][0]:.0f} / -{lim['force_capacity_n'][1]:.0f} N; "
@@ -200,9 +200,13 @@ def design(
     progress: Callable[[int, int], Any] | None = None,
 ) -> DesignMap:
     """The design map of ``bench`` (a :class:`Bench`, a shipped name or a ``.toml`` path) over
-    ``kcl_n_per_m`` (N/m, increasing; default 25 values from 3e4 to 8e6) and ``bcl_factors``
-    (multiples of the (43) minimum; default 1, 1.5, 2, 3). ``probe_force_n`` (default 200 N) is
-    the probe's external-force step, ``probe_s`` (default 3.5 s) its length. Raises
+    ``kcl_n_per_m`` (N/m, increasing; default 25 values from 3e4 to 8e6, grown downward at the
+    same spacing, to the softest ``Kcl`` the probe can push, while the lowest boundary at the
+    first ``Bcl`` factor lies within a factor 2 of the grid's first point, as on a small
+    cylinder; ``pneu_sim::design::map::design_map_for_bench``) and ``bcl_factors``
+    (multiples of the (43) minimum; default 1, 1.5, 2, 3). ``probe_force_n`` (default 200 N, at
+    most a quarter of the bench's smaller force capacity) is the probe's external-force step,
+    ``probe_s`` (default 3.5 s) its length. Raises
     ``ValueError`` for a bench whose controller has no ``(Kcl, Bcl)`` tuning or linearisation.
     ``progress(done, total)`` is called (from worker threads, one call at a time, ``done``
     rising by one each call) as the probe runs finish."""

@@ -102,7 +102,7 @@ def design_map(m: Any, out: Path) -> Path:
     ax.grid(True, which="both", alpha=0.25)
     ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5), framealpha=0.9)
     out.mkdir(parents=True, exist_ok=True)
-    return _save(fig, f"Design map: {m.bench} (probe {m.data['probe_force_n']:g} N)", out / f"design_{m.bench}.png")
+    return _save(fig, f"Design map: {m.bench} (probe {m.data['probe_force_n']:.4g} N)", out / f"design_{m.bench}.png")
 
 
 def spring_region(r: Any, out: Path) -> Path:

@@ -7,7 +7,6 @@ use pyo3::types::{PyDict, PyList};
 use pneu_sim::bench::Bench;
 use pneu_sim::bench::new::{NewBench, ValveChoice};
 use pneu_sim::design::commission::{commented_toml, commission};
-use pneu_sim::design::map::MapOptions;
 use pneu_sim::design::sizing::{Catalogue, Spec};
 use pneu_sim::plant::valves::ValveDatasheet;
 use pneu_sim::record::{Signal, Trace};
@@ -526,7 +525,8 @@ fn tune_bench(py: Python<'_>, bench_json: &str, kcl: Vec<f64>, force_n: f64, ove
 }
 
 /// The design map of a bench (JSON) over `kcl` (N/m) and `bcl_factors` (multiples of the
-/// (43) minimum), with its probe; `None` takes the defaults. `progress(done, total)` is
+/// (43) minimum), with its probe; `None` takes the bench's defaults
+/// (`pneu_sim::design::map::design_map_for_bench`). `progress(done, total)` is
 /// called as probe runs finish. Returns the map as JSON.
 #[pyfunction]
 #[pyo3(signature = (bench_json, kcl = None, bcl_factors = None, probe_force_n = None, probe_s = None, progress = None))]
@@ -541,14 +541,6 @@ fn design_map(
     progress: Option<Py<PyAny>>,
 ) -> PyResult<String> {
     let b = bench_of(bench_json)?;
-    let d = MapOptions::default();
-    let opt = MapOptions {
-        kcl_n_per_m: kcl.unwrap_or(d.kcl_n_per_m),
-        bcl_factors: bcl_factors.unwrap_or(d.bcl_factors),
-        probe_force_n: probe_force_n.unwrap_or(d.probe_force_n),
-        probe_s: probe_s.unwrap_or(d.probe_s),
-        threads: None,
-    };
     // a progress callback's own errors are not the map's: they are dropped
     let report = |done: usize, total: usize| {
         if let Some(cb) = &progress {
@@ -557,7 +549,9 @@ fn design_map(
             });
         }
     };
-    let map = py.detach(|| pneu_sim::design::map::design_map_with_progress(&b, &opt, &report)).map_err(error::sim)?;
+    let map = py
+        .detach(|| pneu_sim::design::map::design_map_for_bench(&b, kcl, bcl_factors, probe_force_n, probe_s, &report))
+        .map_err(error::sim)?;
     to_json(&map)
 }
 

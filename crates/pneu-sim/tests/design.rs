@@ -421,3 +421,58 @@ fn sizing_gives_the_longest_tube_that_keeps_the_specification() {
     let plain = size(&abry16_spec(), &cat, None).unwrap().remove(0);
     assert_eq!(plain.longest_tube_m, None);
 }
+
+#[test]
+fn the_default_grid_grows_below_a_small_cylinders_boundary_and_stays_put_on_the_papers() {
+    use pneu_sim::design::map::{GRID_REACH, design_map_for_bench, probe_force_for, softest_kcl};
+    // issue 33, part 4: "the grid grows by itself when a boundary lies outside it". On the
+    // 125 kg [Abry16] bench the default grid (3e4 .. 8e6 N/m) holds its boundary well above
+    // its floor, so the map is the default one, point for point.
+    let b = bench("abry16_realistic");
+    let one_row = Some(vec![1.0]);
+    let m = design_map_for_bench(&b, None, one_row.clone(), None, None, &|_, _| {}).unwrap();
+    let d = MapOptions::default();
+    assert_eq!(m.points.iter().map(|p| p.kcl_n_per_m).collect::<Vec<_>>(), d.kcl_n_per_m);
+    assert_eq!(m.probe_force_n, 200.0);
+    // a 25 mm, 1 kg cylinder from `bench new`: its boundary lies near 5e4 N/m, under twice the
+    // default floor, so the grid grows downward at its own spacing to the softest Kcl the probe
+    // can push (4 F / half stroke), and the probe is a quarter of its force capacity
+    let nb = pneu_sim::bench::new::NewBench {
+        bore_m: 0.025,
+        rod_m: 0.01,
+        stroke_m: 0.1,
+        mass_kg: 1.0,
+        supply_pa: 7e5,
+        valve: pneu_sim::bench::new::ValveChoice::Servovalves,
+        through_rod: false,
+        datasheet: None,
+        tubes: None,
+        regulator: None,
+    };
+    // commissioned, as `bench new` writes it (the uncommissioned bench keeps the [Abry16]
+    // tuning, which limit-cycles on this cylinder and leaves no rest point to linearise)
+    let mut small = nb.bench().unwrap();
+    pneu_sim::design::commission::commission(&mut small, None).unwrap();
+    let f = probe_force_for(&small).unwrap();
+    assert!(f < 0.26 * 288.2 && f > 0.24 * 247.5, "{f}"); // a quarter of the N side's capacity
+    let m = design_map_for_bench(&small, None, one_row, None, None, &|_, _| {}).unwrap();
+    let ks: Vec<f64> = m.points.iter().map(|p| p.kcl_n_per_m).collect();
+    let floor = softest_kcl(&small, f).unwrap();
+    assert!(ks[0] < 3e4 && ks[0] >= floor, "{ks:?}");
+    // the original 25 points are kept, with the same spacing below them
+    assert_eq!(&ks[ks.len() - 25..], &d.kcl_n_per_m[..]);
+    let r = ks[1] / ks[0];
+    assert!((r / (d.kcl_n_per_m[1] / d.kcl_n_per_m[0]) - 1.0).abs() < 1e-9);
+    // and now the grid reaches a factor GRID_REACH below the lowest boundary, where the
+    // commissioned tuning lies, and settles there
+    let b0 = &m.boundaries[0];
+    let lowest = [b0.linear_without_dry_friction_kcl, b0.linear_small_signal_kcl, b0.simulated_kcl]
+        .into_iter()
+        .flatten()
+        .fold(f64::INFINITY, f64::min);
+    // the linear boundary within 25 % of the simulated one (issue 33's acceptance)
+    let (l, sim) = (b0.linear_small_signal_kcl.unwrap(), b0.simulated_kcl.unwrap());
+    assert!((l / sim - 1.0).abs() <= 0.25, "{l} against {sim}");
+    assert!(ks[0] <= lowest / GRID_REACH, "{} against {lowest}", ks[0]);
+    assert!(m.points.iter().any(|p| p.kcl_n_per_m < lowest / GRID_REACH && p.verdict == Verdict::Settled));
+}

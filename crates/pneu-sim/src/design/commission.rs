@@ -117,8 +117,7 @@ pub fn commission(bench: &mut Bench, threads: Option<usize>) -> Result<Commissio
     if bench.controller.tracks_stiffness(&bench.valves) && !(mid >= band.0 && mid <= band.1) {
         bench.default_kpneu = DefaultKpneu::FollowsPosition;
     }
-    let (up, down) = g.force_capacity_n(ps, pa);
-    let probe_force_n = (0.25 * up.min(down)).min(200.0);
+    let probe_force_n = super::map::probe_force_for(bench)?;
     let mass = bench.cylinder.moving_mass_kg;
     let mut c = Commissioning {
         default_kpneu: bench.default_kpneu,
@@ -149,7 +148,7 @@ pub fn commission(bench: &mut Bench, threads: Option<usize>) -> Result<Commissio
     let w = |f: f64| mass * (2.0 * std::f64::consts::PI * f).powi(2);
     // and no lower than the Kcl whose probe deflection Fext/Kcl is a quarter of the half
     // stroke: a softer loop is pushed into its end stop, which says nothing of stability
-    let floor = 4.0 * probe_force_n / g.half_stroke_m;
+    let floor = super::map::softest_kcl(bench, probe_force_n)?;
     let (lo, mut hi) = (w(GRID_HZ.0).max(floor), w(GRID_HZ.1).max(2.0 * floor));
     // the linear readings settle the loop at the bench's own tuning before they look for its
     // rest point at each Kcl; the tuning a new bench starts from may limit-cycle on this

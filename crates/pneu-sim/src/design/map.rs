@@ -73,6 +73,86 @@ impl Default for MapOptions {
     }
 }
 
+/// The probe force (N) of a map on `bench` when none is given: [`MapOptions::default`]'s
+/// 200 N, at most a quarter of the smaller force capacity, so that a small cylinder is probed
+/// inside its force range (the commissioning's probe, [`super::commission`]).
+pub fn probe_force_for(bench: &Bench) -> Result<f64, SimError> {
+    let g = bench.cylinder.geometry()?;
+    let (up, down) = g.force_capacity_n(bench.supply.pressure_pa, bench.supply.atmosphere_pa);
+    Ok((0.25 * up.min(down)).min(MapOptions::default().probe_force_n))
+}
+
+/// The softest `Kcl` (N/m) worth probing with `force_n` (N): its deflection `F/Kcl` is a
+/// quarter of the half stroke. A softer loop is pushed into its end stop, which says nothing
+/// of stability.
+pub fn softest_kcl(bench: &Bench, force_n: f64) -> Result<f64, SimError> {
+    Ok(4.0 * force_n.abs() / bench.cylinder.geometry()?.half_stroke_m)
+}
+
+/// How far below its lowest boundary a map's grid must reach (a factor in `Kcl`): the
+/// commissioning's gain margin, so that a tuning with that margin lies on the map.
+pub const GRID_REACH: f64 = super::commission::GAIN_MARGIN;
+
+/// The design map of `bench` with every option it is not given chosen for the bench:
+/// `kcl_n_per_m` [`MapOptions::default`]'s grid, `bcl_factors` its factors, `probe_force_n`
+/// [`probe_force_for`], `probe_s` 3.5 s.
+///
+/// The default grid grows downward by itself when the bench's boundary lies near or below
+/// its floor: when the lowest boundary of the first `Bcl` row (simulated, or linear above the
+/// grid's first point) is less than [`GRID_REACH`] times the grid's first `Kcl`, or no probe of that row settles or
+/// creeps, the grid is extended below at its own log spacing, down to [`softest_kcl`] (25
+/// points at a time, twice at most), and the map is computed again. A 1 kg cylinder's
+/// boundary lies near 5e4 N/m, under the 3e4 N/m floor that suits the 125 kg \[Abry16\] bench
+/// times two. A grid the caller gives is used as given. `progress` counts each computation
+/// from 0 again.
+pub fn design_map_for_bench(
+    bench: &Bench,
+    kcl_n_per_m: Option<Vec<f64>>,
+    bcl_factors: Option<Vec<f64>>,
+    probe_force_n: Option<f64>,
+    probe_s: Option<f64>,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<DesignMap, SimError> {
+    let d = MapOptions::default();
+    let grows = kcl_n_per_m.is_none();
+    let mut opt = MapOptions {
+        kcl_n_per_m: kcl_n_per_m.unwrap_or(d.kcl_n_per_m),
+        bcl_factors: bcl_factors.unwrap_or(d.bcl_factors),
+        probe_force_n: match probe_force_n {
+            Some(f) => f,
+            None => probe_force_for(bench)?,
+        },
+        probe_s: probe_s.unwrap_or(d.probe_s),
+        threads: None,
+    };
+    let mut map = design_map_with_progress(bench, &opt, progress)?;
+    if !grows {
+        return Ok(map);
+    }
+    let floor = softest_kcl(bench, opt.probe_force_n)?;
+    for _ in 0..2 {
+        let k0 = opt.kcl_n_per_m[0];
+        let (Some(b), Some(&k1)) = (map.boundaries.first(), opt.kcl_n_per_m.get(1)) else { break };
+        let row: Vec<&MapPoint> = map.points.iter().filter(|p| p.bcl_factor == b.bcl_factor).collect();
+        let holds = row.iter().any(|p| matches!(p.verdict, Verdict::Settled | Verdict::Settling));
+        // a linear reading at the grid's first point found no stable rest point there, and
+        // is not used (as in the commissioning)
+        let linear = [b.linear_without_dry_friction_kcl, b.linear_small_signal_kcl].map(|k| k.filter(|&k| k > k0));
+        let lowest = linear.into_iter().chain([b.simulated_kcl]).flatten().reduce(f64::min);
+        let near_floor = lowest.is_some_and(|k| k < GRID_REACH * k0) || !holds;
+        if !near_floor || k0 <= floor * (k1 / k0) {
+            break;
+        }
+        let below: Vec<f64> = (1..=25).map(|i| k0 * (k0 / k1).powi(i)).take_while(|&k| k >= floor).collect();
+        if below.is_empty() {
+            break;
+        }
+        opt.kcl_n_per_m = below.into_iter().rev().chain(opt.kcl_n_per_m.iter().copied()).collect();
+        map = design_map_with_progress(bench, &opt, progress)?;
+    }
+    Ok(map)
+}
+
 /// One `(Kcl, Bcl)` of the map.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct MapPoint {
