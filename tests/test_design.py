@@ -148,6 +148,7 @@ def test_tune_recommends_a_verified_bcl_and_names_the_limit_where_none_holds(tmp
     bench, and where nothing meets it, the binding limit with numbers."""
     from pneu.design import tune
 
+    assert pneu.tune is tune  # the package exports it, as pneu.design
     rows = tune("abry16_realistic", [1e5, 6.32e5, 1.59e6, 4e6], force_n=500.0, overshoot_pct=25.0)
     met = [r for r in rows if r["bcl_n_s_per_m"] is not None]
     # the paper's range holds at the (43) minimum: 0-7 % overshoot, |dKcl| under 0.5 %

@@ -26,7 +26,7 @@ from pneu._pneu import (
 from pneu.faults import Fault
 from pneu.control import Backstepping, PidSpring, PredictiveController, Predictor, Spring
 from pneu import params
-from pneu.design import DesignMap, SpringRegion, design, spring
+from pneu.design import DesignMap, SpringRegion, design, spring, tune
 from pneu.sizing import Sizing, size
 from pneu.identify import Identification, Replay, identify, replay
 from pneu.flow_table import TableFit, fit_table, read_table
@@ -50,6 +50,7 @@ __all__ = [
     "DesignMap",
     "Scenario",
     "design",
+    "tune",
     "spring",
     "SpringRegion",
     "Sizing",
