@@ -37,8 +37,9 @@ use crate::verdict::Verdict;
 
 /// The closed-loop frequency span (Hz) of the commissioning grid.
 pub const GRID_HZ: (f64, f64) = (1.0, 40.0);
-/// The factor the chosen `Kcl` keeps below the lowest stability boundary (6 dB in gain).
-pub const GAIN_MARGIN: f64 = 2.0;
+/// The factor the chosen `Kcl` keeps below the lowest stability boundary (6 dB in gain): the
+/// factor the design map's default grid reaches below its boundary.
+pub const GAIN_MARGIN: f64 = super::map::GRID_REACH;
 /// The stiffness error (53) the chosen tuning must hold (%): the acceptance of the paper's
 /// Fig. 16 sweep, halved.
 pub const DKCL_PCT: f64 = 5.0;

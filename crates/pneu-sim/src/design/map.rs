@@ -89,9 +89,10 @@ pub fn softest_kcl(bench: &Bench, force_n: f64) -> Result<f64, SimError> {
     Ok(4.0 * force_n.abs() / bench.cylinder.geometry()?.half_stroke_m)
 }
 
-/// How far below its lowest boundary a map's grid must reach (a factor in `Kcl`): the
-/// commissioning's gain margin, so that a tuning with that margin lies on the map.
-pub const GRID_REACH: f64 = super::commission::GAIN_MARGIN;
+/// How far below its lowest boundary a map's grid must reach (a factor in `Kcl`, 6 dB in
+/// gain), so that a tuning with that margin lies on the map: the commissioning keeps its
+/// tuning this far inside the boundary ([`super::commission::GAIN_MARGIN`] is this constant).
+pub const GRID_REACH: f64 = 2.0;
 
 /// The design map of `bench` with every option it is not given chosen for the bench:
 /// `kcl_n_per_m` [`MapOptions::default`]'s grid, `bcl_factors` its factors, `probe_force_n`
