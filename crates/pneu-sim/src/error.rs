@@ -139,7 +139,11 @@ impl fmt::Display for SimError {
             SimError::NonFinite { time_s, state } => {
                 write!(f, "plant state {state} became non-finite at t = {time_s} s")
             }
-            SimError::Io { path, source } => write!(f, "{}: {source}", path.display()),
+            SimError::Io { path, source } => {
+                // an error of an atomic write names its path already
+                let (p, e) = (path.display().to_string(), source.to_string());
+                if e.starts_with(&format!("{p}: ")) { write!(f, "{e}") } else { write!(f, "{p}: {e}") }
+            }
             SimError::Parse { path, line: Some(l), message } => write!(f, "{}:{l}: {message}", path.display()),
             SimError::Parse { path, line: None, message } => write!(f, "{}: {message}", path.display()),
             SimError::At { path, line: Some(l), source } => write!(f, "{}:{l}: {source}", path.display()),

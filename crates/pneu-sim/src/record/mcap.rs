@@ -5,16 +5,20 @@
 //! signal's unit as JSON, and what the caller adds: the bench and scenario as TOML).
 //! Foxglove's Plot panel shows e.g. `/state.position_m`.
 
-use super::{Columns, Signal, Trace, TraceWriter};
+use super::{Columns, Head, RowWriter, Signal, Trace, TraceWriter, WriteSeek};
 use std::collections::BTreeMap;
 use std::io::Cursor;
 
 /// The zstd level of the chunks. Measured on `pneu reproduce`'s logs (300 MB of JSON
 /// uncompressed): the crate's defaults (level 3, message indexes) give 72 MB; level 9 with
-/// 4 MiB chunks 68 MB; without the message indexes 46 MB, in the same 9 s.
-const ZSTD_LEVEL: u32 = 9;
+/// 4 MiB chunks 68 MB; without the message indexes 46 MB, in the same 9 s. On a 10-minute
+/// \[Abry16\] test 5 (300 000 rows), level 9 took 14.2 s and gave 115.7 MB, level 3 6.6 s and
+/// 130.9 MB, level 1 6.1 s and 107.9 MB: level 1 is both the fastest and the smallest here,
+/// and compression was three quarters of a long run's time at level 9.
+const ZSTD_LEVEL: u32 = 1;
 /// Chunk size (bytes before compression): 4 MiB, larger than the crate's default so that
-/// the compressor sees more of each channel's repeats.
+/// the compressor sees more of each channel's repeats. It is also what a streamed log holds
+/// in memory.
 const CHUNK_BYTES: u64 = 4 << 20;
 // No message indexes: they are optional in MCAP (readers find messages through the chunk
 // indexes, which stay), they are not compressed, and at 16 bytes a message they were half of
@@ -32,8 +36,8 @@ impl std::fmt::Display for McapError {
 
 impl std::error::Error for McapError {}
 
-fn err(e: impl std::fmt::Display) -> McapError {
-    McapError(e.to_string())
+fn err(e: impl std::fmt::Display) -> std::io::Error {
+    std::io::Error::other(McapError(e.to_string()))
 }
 
 /// The MCAP format (`.mcap`), with the metadata in the `pneu` metadata record.
@@ -45,10 +49,100 @@ impl TraceWriter for Mcap {
         "mcap"
     }
 
-    fn write(&self, cols: &Columns<'_>, out: &mut dyn std::io::Write) -> std::io::Result<()> {
-        let bytes = columns_to_mcap(cols.time_s, cols.signals, cols.columns, cols.metadata)
-            .map_err(|e| std::io::Error::other(e.to_string()))?;
-        out.write_all(&bytes)
+    fn open<'w>(&self, head: &Head<'_>, out: &'w mut dyn WriteSeek) -> std::io::Result<Box<dyn RowWriter + 'w>> {
+        let signals = head.signals;
+        let mut groups: Vec<&'static str> = Vec::new();
+        for s in signals {
+            if !groups.contains(&s.group) {
+                groups.push(s.group);
+            }
+        }
+        let mut w = mcap::WriteOptions::new()
+            .compression_level(ZSTD_LEVEL)
+            .chunk_size(Some(CHUNK_BYTES))
+            .emit_message_indexes(false)
+            .create(out)
+            .map_err(err)?;
+        let mut channels = Vec::new();
+        for g in &groups {
+            let idx: Vec<usize> = (0..signals.len()).filter(|&i| signals[i].group == *g).collect();
+            let mut props = serde_json::Map::new();
+            for &i in &idx {
+                let s = signals[i];
+                let unit = s.unit();
+                let description = if unit.is_empty() { s.name.to_string() } else { format!("{} [{unit}]", s.name) };
+                // null: a value that was not finite
+                props.insert(
+                    s.name.to_string(),
+                    serde_json::json!({ "type": ["number", "null"], "description": description }),
+                );
+            }
+            let schema = serde_json::json!({ "type": "object", "title": format!("pneu.{g}"), "properties": props });
+            let sid = w.add_schema(&format!("pneu.{g}"), "jsonschema", schema.to_string().as_bytes()).map_err(err)?;
+            let cid = w.add_channel(sid, &format!("/{g}"), "json", &BTreeMap::new()).map_err(err)?;
+            channels.push(Channel { id: cid, fields: idx.iter().map(|&i| (signals[i].name, i)).collect() });
+        }
+        let mut meta = head.metadata.clone();
+        meta.insert("pneu_version".into(), env!("CARGO_PKG_VERSION").into());
+        let units: serde_json::Map<String, serde_json::Value> =
+            signals.iter().map(|s| (s.name.to_string(), serde_json::Value::from(s.unit()))).collect();
+        meta.insert("units".into(), serde_json::Value::Object(units).to_string());
+        w.write_metadata(&mcap::records::Metadata { name: "pneu".into(), metadata: meta }).map_err(err)?;
+        Ok(Box::new(Messages { w, channels, width: signals.len(), sequence: 0, buf: String::new() }))
+    }
+}
+
+/// One channel: its id and its fields (name, index in the row).
+struct Channel {
+    id: u16,
+    fields: Vec<(&'static str, usize)>,
+}
+
+/// The messages of an MCAP log: a JSON message per channel a row.
+struct Messages<'w> {
+    w: mcap::Writer<&'w mut dyn WriteSeek>,
+    channels: Vec<Channel>,
+    width: usize,
+    sequence: u32,
+    buf: String,
+}
+
+impl RowWriter for Messages<'_> {
+    fn row(&mut self, t_s: f64, values: &[f64]) -> std::io::Result<()> {
+        super::check_width(values, self.width)?;
+        let mut number = zmij::Buffer::new();
+        let ns = (t_s * 1e9).round().max(0.0) as u64;
+        for ch in &self.channels {
+            let buf = &mut self.buf;
+            buf.clear();
+            buf.push('{');
+            for (k, (n, i)) in ch.fields.iter().enumerate() {
+                if k > 0 {
+                    buf.push(',');
+                }
+                let v = values[*i];
+                buf.push('"');
+                buf.push_str(n);
+                buf.push_str("\":");
+                // JSON has no NaN: non-finite values become null
+                buf.push_str(if v.is_finite() { number.format_finite(v) } else { "null" });
+            }
+            buf.push('}');
+            let header = mcap::records::MessageHeader {
+                channel_id: ch.id,
+                sequence: self.sequence,
+                log_time: ns,
+                publish_time: ns,
+            };
+            self.w.write_to_known_channel(&header, buf.as_bytes()).map_err(err)?;
+        }
+        self.sequence = self.sequence.wrapping_add(1);
+        Ok(())
+    }
+
+    fn finish(mut self: Box<Self>) -> std::io::Result<()> {
+        self.w.finish().map_err(err)?;
+        Ok(())
     }
 }
 
@@ -66,72 +160,8 @@ pub fn columns_to_mcap(
     columns: &[&[f64]],
     metadata: &BTreeMap<String, String>,
 ) -> Result<Vec<u8>, McapError> {
-    if columns.len() != signals.len() || columns.iter().any(|c| c.len() != time_s.len()) {
-        return Err(McapError("every signal column must be as long as time_s".into()));
-    }
-    let mut groups: Vec<&'static str> = Vec::new();
-    for s in signals {
-        if !groups.contains(&s.group) {
-            groups.push(s.group);
-        }
-    }
-    let mut w = mcap::WriteOptions::new()
-        .compression_level(ZSTD_LEVEL)
-        .chunk_size(Some(CHUNK_BYTES))
-        .emit_message_indexes(false)
-        .create(Cursor::new(Vec::new()))
-        .map_err(err)?;
-    let mut channels = Vec::new();
-    for g in &groups {
-        let idx: Vec<usize> = (0..signals.len()).filter(|&i| signals[i].group == *g).collect();
-        let names: Vec<&str> = idx.iter().map(|&i| signals[i].name).collect();
-        let mut props = serde_json::Map::new();
-        for &i in &idx {
-            let s = signals[i];
-            let unit = s.unit();
-            let description = if unit.is_empty() { s.name.to_string() } else { format!("{} [{unit}]", s.name) };
-            // null: a value that was not finite
-            props.insert(
-                s.name.to_string(),
-                serde_json::json!({ "type": ["number", "null"], "description": description }),
-            );
-        }
-        let schema = serde_json::json!({ "type": "object", "title": format!("pneu.{g}"), "properties": props });
-        let sid = w.add_schema(&format!("pneu.{g}"), "jsonschema", schema.to_string().as_bytes()).map_err(err)?;
-        let cid = w.add_channel(sid, &format!("/{g}"), "json", &BTreeMap::new()).map_err(err)?;
-        let cols: Vec<&[f64]> = idx.iter().map(|&i| columns[i]).collect();
-        channels.push((cid, names, cols));
-    }
-    let mut meta = metadata.clone();
-    meta.insert("pneu_version".into(), env!("CARGO_PKG_VERSION").into());
-    let units: serde_json::Map<String, serde_json::Value> =
-        signals.iter().map(|s| (s.name.to_string(), serde_json::Value::from(s.unit()))).collect();
-    meta.insert("units".into(), serde_json::Value::Object(units).to_string());
-    w.write_metadata(&mcap::records::Metadata { name: "pneu".into(), metadata: meta }).map_err(err)?;
-    let mut buf = String::new();
-    for (i, t) in time_s.iter().enumerate() {
-        let ns = (t * 1e9).round().max(0.0) as u64;
-        for (cid, names, cols) in &channels {
-            buf.clear();
-            buf.push('{');
-            for (k, (n, c)) in names.iter().zip(cols).enumerate() {
-                if k > 0 {
-                    buf.push(',');
-                }
-                let v = c[i];
-                // JSON has no NaN: non-finite values become null
-                if v.is_finite() {
-                    buf.push_str(&format!("\"{n}\":{v}"));
-                } else {
-                    buf.push_str(&format!("\"{n}\":null"));
-                }
-            }
-            buf.push('}');
-            let header =
-                mcap::records::MessageHeader { channel_id: *cid, sequence: i as u32, log_time: ns, publish_time: ns };
-            w.write_to_known_channel(&header, buf.as_bytes()).map_err(err)?;
-        }
-    }
-    w.finish().map_err(err)?;
-    Ok(w.into_inner().into_inner())
+    let cols = Columns { time_s, signals, columns, metadata };
+    let mut out = Cursor::new(Vec::new());
+    super::write_columns(&Mcap, &cols, &mut out).map_err(|e| McapError(e.to_string().replace("MCAP: ", "")))?;
+    Ok(out.into_inner())
 }

@@ -44,12 +44,57 @@ impl Columns<'_> {
     }
 }
 
+/// Where a run's rows go as it runs: a [`Trace`] in memory, or logs streamed to their files
+/// with the report's judge beside them ([`crate::run::logged`]).
+pub trait Recorder {
+    /// Called once, before the first row: the signals of each row, the time between recorded
+    /// rows (s) and the most rows the run records.
+    fn begin(&mut self, signals: &[Signal], period_s: f64, rows: usize) -> Result<(), crate::error::SimError>;
+    /// One recorded row: its time (s) and one value per signal (SI units).
+    fn record(&mut self, t_s: f64, row: &[f64]) -> Result<(), crate::error::SimError>;
+}
+
+impl Recorder for Trace {
+    fn begin(&mut self, signals: &[Signal], _period_s: f64, rows: usize) -> Result<(), crate::error::SimError> {
+        *self = Trace::new(signals.to_vec(), rows);
+        Ok(())
+    }
+    fn record(&mut self, t_s: f64, row: &[f64]) -> Result<(), crate::error::SimError> {
+        self.push(t_s, row);
+        Ok(())
+    }
+}
+
+/// A byte sink a log is written to: a file or memory. MCAP seeks back to finish its
+/// summary, so every sink can seek.
+pub trait WriteSeek: Write + std::io::Seek {}
+impl<T: Write + std::io::Seek + ?Sized> WriteSeek for T {}
+
+/// What a log starts with, before its first row.
+#[derive(Debug, Clone, Copy)]
+pub struct Head<'a> {
+    /// The signals, one per value of each row (name with unit suffix, group).
+    pub signals: &'a [Signal],
+    /// Text to store beside the data where the format has room (see [`Columns::metadata`]).
+    pub metadata: &'a BTreeMap<String, String>,
+}
+
+/// A log being written a row at a time, so that a run of any length streams to its file
+/// with bounded memory.
+pub trait RowWriter {
+    /// Writes one row: its time (s) and one value per signal of the [`Head`] (SI units).
+    fn row(&mut self, t_s: f64, values: &[f64]) -> std::io::Result<()>;
+    /// Ends the log (a format's closing records); the sink is flushed by its owner.
+    fn finish(self: Box<Self>) -> std::io::Result<()>;
+}
+
 /// An output format of a trace.
 pub trait TraceWriter: Sync {
     /// The format's name (`"csv"`), also its file extension.
     fn name(&self) -> &'static str;
-    /// Writes `cols` to `out` (a buffered file or memory; [`save`] makes it atomic).
-    fn write(&self, cols: &Columns<'_>, out: &mut dyn Write) -> std::io::Result<()>;
+    /// Starts a log of `head`'s signals in `out` (a buffered file or memory; [`save`] and
+    /// [`AtomicFile`] make it atomic); its rows follow through the [`RowWriter`].
+    fn open<'w>(&self, head: &Head<'_>, out: &'w mut dyn WriteSeek) -> std::io::Result<Box<dyn RowWriter + 'w>>;
 }
 
 // --8<-- [start:writers]
@@ -66,10 +111,35 @@ pub fn writer(name: &str) -> Result<&'static dyn TraceWriter, crate::error::SimE
     })
 }
 
+/// An error unless a row has `width` values.
+fn check_width(values: &[f64], width: usize) -> std::io::Result<()> {
+    if values.len() == width {
+        return Ok(());
+    }
+    Err(std::io::Error::new(
+        std::io::ErrorKind::InvalidInput,
+        format!("a row has {} values for {width} signals", values.len()),
+    ))
+}
+
+/// Writes `cols` in `format` to `out`, row by row.
+pub fn write_columns(format: &dyn TraceWriter, cols: &Columns<'_>, out: &mut dyn WriteSeek) -> std::io::Result<()> {
+    cols.check()?;
+    let mut w = format.open(&Head { signals: cols.signals, metadata: cols.metadata }, out)?;
+    let mut row = vec![0.0; cols.columns.len()];
+    for (i, t) in cols.time_s.iter().enumerate() {
+        for (v, c) in row.iter_mut().zip(cols.columns) {
+            *v = c[i];
+        }
+        w.row(*t, &row)?;
+    }
+    w.finish()
+}
+
 /// Writes `cols` to `path` in `format`, atomically ([`write_atomic`]).
 pub fn save(format: &dyn TraceWriter, cols: &Columns<'_>, path: &Path) -> std::io::Result<()> {
     cols.check()?;
-    write_atomic(path, |w| format.write(cols, w))
+    write_atomic(path, |w| write_columns(format, cols, w))
 }
 
 /// Writes `trace` to `path` in `format`, atomically, with no metadata.
@@ -95,23 +165,87 @@ pub const TMP_MARKER: &str = ".pneu-tmp.";
 ///   `path`.
 /// - Temporary files of earlier writes to the same `path` whose process is gone (killed
 ///   mid-write) are removed first, where the system shows its processes (`/proc`).
-pub fn write_atomic(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> std::io::Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    check_writable(path, dir)?;
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
-    remove_stale(dir, &name);
-    let tmp = dir.join(format!(".{name}{TMP_MARKER}{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
-        write(&mut f)?;
-        f.flush()?;
-        f.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        std::io::Error::new(e.kind(), format!("{}: {e}", path.display()))
-    })
+pub fn write_atomic(path: &Path, write: impl FnOnce(&mut dyn WriteSeek) -> std::io::Result<()>) -> std::io::Result<()> {
+    let mut f = AtomicFile::create(path)?;
+    match write(f.writer()) {
+        Ok(()) => f.commit(),
+        Err(e) => Err(f.named(e)),
+    }
+}
+
+/// A file being written atomically, for a writer that outlives one call (a log streamed as a
+/// run goes): [`write_atomic`]'s temporary file, kept open. [`AtomicFile::commit`] flushes,
+/// syncs and renames it to its path; dropped uncommitted (a failed run), it is removed and
+/// the path keeps what it had.
+#[derive(Debug)]
+pub struct AtomicFile {
+    path: std::path::PathBuf,
+    file: std::io::BufWriter<std::fs::File>,
+    tmp: TmpFile,
+}
+
+/// The temporary file's path, removed on drop unless renamed.
+#[derive(Debug)]
+struct TmpFile(Option<std::path::PathBuf>);
+
+impl Drop for TmpFile {
+    fn drop(&mut self) {
+        if let Some(p) = self.0.take() {
+            let _ = std::fs::remove_file(p);
+        }
+    }
+}
+
+impl AtomicFile {
+    /// Opens the temporary file of `path`, after [`write_atomic`]'s checks.
+    pub fn create(path: &Path) -> std::io::Result<AtomicFile> {
+        let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        check_writable(path, dir)?;
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+        remove_stale(dir, &name);
+        let tmp = TmpFile(Some(dir.join(format!(".{name}{TMP_MARKER}{}", std::process::id()))));
+        let file = match tmp.0.as_deref().map(std::fs::File::create) {
+            Some(Ok(f)) => std::io::BufWriter::new(f),
+            Some(Err(e)) => return Err(named(path, e)),
+            None => return Err(named(path, std::io::Error::other("no temporary file"))),
+        };
+        Ok(AtomicFile { path: path.to_path_buf(), file, tmp })
+    }
+
+    /// The buffered temporary file.
+    pub fn writer(&mut self) -> &mut dyn WriteSeek {
+        &mut self.file
+    }
+
+    /// Flushes and syncs the file, then renames it to its path; on failure the temporary file
+    /// is removed and the error names the path.
+    pub fn commit(self) -> std::io::Result<()> {
+        let AtomicFile { path, file, mut tmp } = self;
+        let result = (|| {
+            file.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+            match tmp.0.as_deref() {
+                Some(t) => std::fs::rename(t, &path),
+                None => Ok(()),
+            }
+        })();
+        match result {
+            Ok(()) => {
+                tmp.0 = None;
+                Ok(())
+            }
+            Err(e) => Err(named(&path, e)),
+        }
+    }
+
+    /// `e`, naming the path; the temporary file goes when `self` is dropped.
+    pub fn named(&self, e: std::io::Error) -> std::io::Error {
+        named(&self.path, e)
+    }
+}
+
+/// `e` with `path` named.
+fn named(path: &Path, e: std::io::Error) -> std::io::Error {
+    std::io::Error::new(e.kind(), format!("{}: {e}", path.display()))
 }
 
 /// Checks, before anything is written, that `path` can be written as a file in `dir`: not a
