@@ -43,6 +43,7 @@ pub mod run;
 pub mod scenario;
 pub mod shipped;
 pub mod sweep;
+pub mod tally;
 pub mod tracking;
 pub mod verdict;
 

@@ -68,6 +68,27 @@ pub struct StiffnessMeasure {
 /// scenario's force difference between the middles of the two windows; `|z3|` and `|qmA|`
 /// peaks are NaN for controllers that do not have them.
 pub fn stiffness(trace: &Trace, sc: &Scenario) -> Result<Vec<StiffnessMeasure>, SimError> {
+    let ts = if trace.len() > 1 { trace.time_s[1] - trace.time_s[0] } else { 0.0 };
+    stiffness_in(trace, sc, ts)
+}
+
+/// The spans (s) of a run that [`stiffness`] reads, one per measure window: from the earliest
+/// to the latest of its base, transient and loaded windows.
+pub fn stiffness_spans(sc: &Scenario) -> Vec<(f64, f64)> {
+    sc.windows
+        .iter()
+        .map(|w| {
+            let (a, b) = [w.base_s, w.transient_s, w.loaded_s]
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &(x, y)| (a.min(x), b.max(y)));
+            (a, b)
+        })
+        .collect()
+}
+
+/// [`stiffness`] with the time between recorded rows `ts` (s) given: `trace` needs to hold
+/// every row of the [`stiffness_spans`] and the row before each, and may leave out the rest.
+pub fn stiffness_in(trace: &Trace, sc: &Scenario, ts: f64) -> Result<Vec<StiffnessMeasure>, SimError> {
     let y = trace.col(sig::POSITION)?;
     let y_sensed = trace.col(sig::MEAS_POSITION)?;
     let f_motor = trace.col(sig::EXTERNAL_FORCE)?;
@@ -107,7 +128,6 @@ pub fn stiffness(trace: &Trace, sc: &Scenario) -> Result<Vec<StiffnessMeasure>, 
             let resp: Vec<f64> = err[tr.start..lw.end.max(tr.start)].iter().map(|e| sign * (e - base)).collect();
             let pk = resp.iter().copied().fold(f64::MIN, f64::max);
             let settle = resp.iter().rposition(|r| (r - dy).abs() > 0.05 * dy).map_or(0.0, |i| (i + 1) as f64);
-            let ts = if trace.len() > 1 { trace.time_s[1] - trace.time_s[0] } else { 0.0 };
             StiffnessMeasure {
                 label: w.label.clone(),
                 kcl_n_per_m: kcl_w,
@@ -158,63 +178,212 @@ pub struct SpringMetrics {
 /// Evaluates a \[Zheng16\] run: on/off valves when the trace has `valve_p`/`valve_n`,
 /// the proportional valve when it has `valve_command`.
 pub fn spring(trace: &Trace, sc: &Scenario) -> Result<SpringMetrics, SimError> {
-    let f = trace.col(sig::PNEUMATIC_FORCE)?;
-    let fd = trace.col(sig::SPRING_FORCE)?;
-    let x = trace.col(sig::POSITION)?;
-    let w = window(trace, sc.force_window_s.unwrap_or((0.0, sc.duration_s)));
-    let errs: Vec<f64> = w.clone().map(|i| f[i] - fd[i]).collect();
-    let rms = (errs.iter().map(|e| e * e).sum::<f64>() / errs.len().max(1) as f64).sqrt();
-    let max = errs.iter().fold(0.0_f64, |m, e| m.max(e.abs()));
-    let mut area = 0.0;
-    for i in w.clone().skip(1) {
-        area += 0.5 * (f[i] + f[i - 1]) * (x[i] - x[i - 1]);
+    let mut tally = SpringTally::new(trace.signals(), sc)?;
+    let cols = trace.columns();
+    let mut row = vec![0.0; cols.len()];
+    for (i, &t) in trace.time_s.iter().enumerate() {
+        for (v, c) in row.iter_mut().zip(&cols) {
+            *v = c[i];
+        }
+        tally.push(t, &row);
     }
-    let dur = trace.time_s.last().copied().unwrap_or(0.0) - trace.time_s.first().copied().unwrap_or(0.0);
-    let air = trace.col(sig::SUPPLY_AIR)?;
-    let mut target_mass_error_pct = Vec::new();
-    let (cycles, tv, duty) = if let Some(u) = trace.column(sig::terms::VALVE_COMMAND) {
-        let mut rev = 0;
-        let mut tv = 0.0;
-        let mut last_sign = 0.0;
-        for i in 1..u.len() {
-            tv += (u[i] - u[i - 1]).abs();
-            let s = if u[i].abs() > 1e-3 { u[i].signum() } else { 0.0 };
-            if s != 0.0 && last_sign != 0.0 && s != last_sign {
-                rev += 1;
-            }
-            if s != 0.0 {
-                last_sign = s;
+    Ok(tally.metrics())
+}
+
+/// The valves' signals of a \[Zheng16\] run: the proportional valve's command, or the on/off
+/// valves' events and positions with the chamber and target masses (indices in a row).
+#[derive(Debug, Clone, Copy)]
+enum ValveColumns {
+    Proportional { u: usize },
+    OnOff { ea: usize, eb: usize, va: usize, vb: usize, ma: usize, mb: usize, ta: usize, tb: usize },
+}
+
+/// [`spring`]'s sums, taken a row at a time, so that a streamed run of any length is
+/// measured without its trace.
+#[derive(Debug, Clone)]
+pub struct SpringTally {
+    f: usize,
+    fd: usize,
+    x: usize,
+    air: usize,
+    valves: ValveColumns,
+    force_window: (f64, f64),
+    /// The end (s) of each spring command, and its start.
+    commands: Vec<(f64, f64)>,
+    rows: usize,
+    t_first: f64,
+    t_last: f64,
+    air_first: f64,
+    air_last: f64,
+    err_sq: f64,
+    err_n: usize,
+    err_max: f64,
+    area: f64,
+    prev: Option<Vec<f64>>,
+    prev_in_window: bool,
+    tv: f64,
+    duty_sum: f64,
+    reversals: u32,
+    last_sign: f64,
+    events: [u32; 2],
+    /// Per command, the masses `[ma, mb, ta, tb]` and time of the last row before its end.
+    at_end: Vec<Option<(f64, [f64; 4])>>,
+    first_masses: Option<(f64, [f64; 4])>,
+}
+
+impl SpringTally {
+    /// The tally of a run recording `signals` of scenario `sc`; a signal [`spring`] needs and
+    /// the run does not record is an error naming it.
+    pub fn new(signals: &[crate::record::Signal], sc: &Scenario) -> Result<Self, SimError> {
+        let find = |name: &str| signals.iter().position(|s| s.name == name);
+        let col = |name: &str| {
+            find(name).ok_or_else(|| SimError::Unknown {
+                kind: "signal",
+                name: name.to_string(),
+                known: signals.iter().map(|s| s.name.to_string()).collect(),
+            })
+        };
+        let (f, fd, x) = (col(sig::PNEUMATIC_FORCE)?, col(sig::SPRING_FORCE)?, col(sig::POSITION)?);
+        let air = col(sig::SUPPLY_AIR)?;
+        let valves = match find(sig::terms::VALVE_COMMAND) {
+            Some(u) => ValveColumns::Proportional { u },
+            None => ValveColumns::OnOff {
+                ea: col(sig::terms::EVENT_P)?,
+                eb: col(sig::terms::EVENT_N)?,
+                va: col("valve_p")?,
+                vb: col("valve_n")?,
+                ma: col(sig::CHAMBER_MASS_P)?,
+                mb: col(sig::CHAMBER_MASS_N)?,
+                ta: col(sig::terms::TARGET_MASS_P)?,
+                tb: col(sig::terms::TARGET_MASS_N)?,
+            },
+        };
+        let commands: Vec<(f64, f64)> = sc
+            .spring
+            .iter()
+            .enumerate()
+            .map(|(k, c)| (sc.spring.get(k + 1).map_or(sc.duration_s, |n| n.time_s), c.time_s))
+            .collect();
+        Ok(SpringTally {
+            f,
+            fd,
+            x,
+            air,
+            valves,
+            force_window: sc.force_window_s.unwrap_or((0.0, sc.duration_s)),
+            at_end: vec![None; commands.len()],
+            commands,
+            rows: 0,
+            t_first: 0.0,
+            t_last: 0.0,
+            air_first: 0.0,
+            air_last: 0.0,
+            err_sq: 0.0,
+            err_n: 0,
+            err_max: 0.0,
+            area: 0.0,
+            prev: None,
+            prev_in_window: false,
+            tv: 0.0,
+            duty_sum: 0.0,
+            reversals: 0,
+            last_sign: 0.0,
+            events: [0, 0],
+            first_masses: None,
+        })
+    }
+
+    /// One row of the run, at `t` (s), in the order of the signals.
+    pub fn push(&mut self, t: f64, row: &[f64]) {
+        if self.rows == 0 {
+            self.t_first = t;
+            self.air_first = row[self.air];
+        }
+        self.rows += 1;
+        self.t_last = t;
+        self.air_last = row[self.air];
+        let (f0, f1) = self.force_window;
+        let in_window = t >= f0 && t < f1;
+        if in_window {
+            let e = row[self.f] - row[self.fd];
+            self.err_sq += e * e;
+            self.err_n += 1;
+            self.err_max = self.err_max.max(e.abs());
+            if let (true, Some(p)) = (self.prev_in_window, &self.prev) {
+                self.area += 0.5 * (row[self.f] + p[self.f]) * (row[self.x] - p[self.x]);
             }
         }
-        ([rev, rev], tv, mean(&u.iter().map(|v| v.abs()).collect::<Vec<_>>()))
-    } else {
-        let (ea, eb) = (trace.col(sig::terms::EVENT_P)?, trace.col(sig::terms::EVENT_N)?);
-        let (va, vb) = (trace.col("valve_p")?, trace.col("valve_n")?);
-        let count = |e: &[f64]| e.iter().filter(|&&v| v == 1.0).count() as u32;
-        let tv: f64 = (1..va.len()).map(|i| (va[i] - va[i - 1]).abs() + (vb[i] - vb[i - 1]).abs()).sum();
-        let duty = 0.5 * mean(&va.iter().zip(vb).map(|(a, b)| a.abs() + b.abs()).collect::<Vec<_>>());
-        let (ma, mb) = (trace.col(sig::CHAMBER_MASS_P)?, trace.col(sig::CHAMBER_MASS_N)?);
-        let (ta, tb) = (trace.col(sig::terms::TARGET_MASS_P)?, trace.col(sig::terms::TARGET_MASS_N)?);
-        for (k, c) in sc.spring.iter().enumerate() {
-            let end = sc.spring.get(k + 1).map_or(sc.duration_s, |n| n.time_s);
-            let i = trace.time_s.partition_point(|&t| t < end).saturating_sub(1);
-            if i < trace.len() && trace.time_s[i] > c.time_s {
-                target_mass_error_pct
-                    .push([100.0 * (ma[i] - ta[i]).abs() / ta[i], 100.0 * (mb[i] - tb[i]).abs() / tb[i]]);
+        match self.valves {
+            ValveColumns::Proportional { u } => {
+                let v = row[u];
+                if let Some(p) = &self.prev {
+                    self.tv += (v - p[u]).abs();
+                    let s = if v.abs() > 1e-3 { v.signum() } else { 0.0 };
+                    if s != 0.0 && self.last_sign != 0.0 && s != self.last_sign {
+                        self.reversals += 1;
+                    }
+                    if s != 0.0 {
+                        self.last_sign = s;
+                    }
+                }
+                self.duty_sum += v.abs();
+            }
+            ValveColumns::OnOff { ea, eb, va, vb, ma, mb, ta, tb } => {
+                self.events[0] += u32::from(row[ea] == 1.0);
+                self.events[1] += u32::from(row[eb] == 1.0);
+                if let Some(p) = &self.prev {
+                    self.tv += (row[va] - p[va]).abs() + (row[vb] - p[vb]).abs();
+                }
+                self.duty_sum += row[va].abs() + row[vb].abs();
+                let masses = (t, [row[ma], row[mb], row[ta], row[tb]]);
+                if self.first_masses.is_none() {
+                    self.first_masses = Some(masses);
+                }
+                for ((end, _), slot) in self.commands.iter().zip(self.at_end.iter_mut()) {
+                    if t < *end {
+                        *slot = Some(masses);
+                    }
+                }
             }
         }
-        ([count(ea), count(eb)], tv, duty)
-    };
-    Ok(SpringMetrics {
-        valve_cycles: cycles,
-        valve_activity_per_s: if dur > 0.0 { tv / dur } else { 0.0 },
-        valve_duty: duty,
-        force_rms_error_n: rms,
-        force_max_error_n: max,
-        hysteresis_area_j: area.abs(),
-        supply_air_g: 1e3 * (air.last().copied().unwrap_or(0.0) - air.first().copied().unwrap_or(0.0)),
-        target_mass_error_pct,
-    })
+        match &mut self.prev {
+            Some(p) => p.copy_from_slice(row),
+            None => self.prev = Some(row.to_vec()),
+        }
+        self.prev_in_window = in_window;
+    }
+
+    /// The metrics of the rows so far.
+    pub fn metrics(&self) -> SpringMetrics {
+        let n = self.rows as f64;
+        let mean = |sum: f64| if self.rows == 0 { f64::NAN } else { sum / n };
+        let dur = self.t_last - self.t_first;
+        let (cycles, duty, target_mass_error_pct) = match self.valves {
+            ValveColumns::Proportional { .. } => ([self.reversals, self.reversals], mean(self.duty_sum), Vec::new()),
+            ValveColumns::OnOff { .. } => {
+                let mut errs = Vec::new();
+                for ((_, start), slot) in self.commands.iter().zip(&self.at_end) {
+                    // the last row before the command's end, or the first row when none is
+                    if let Some((t, [ma, mb, ta, tb])) = slot.or(self.first_masses)
+                        && t > *start
+                    {
+                        errs.push([100.0 * (ma - ta).abs() / ta, 100.0 * (mb - tb).abs() / tb]);
+                    }
+                }
+                (self.events, 0.5 * mean(self.duty_sum), errs)
+            }
+        };
+        SpringMetrics {
+            valve_cycles: cycles,
+            valve_activity_per_s: if dur > 0.0 { self.tv / dur } else { 0.0 },
+            valve_duty: duty,
+            force_rms_error_n: (self.err_sq / self.err_n.max(1) as f64).sqrt(),
+            force_max_error_n: self.err_max,
+            hysteresis_area_j: self.area.abs(),
+            supply_air_g: 1e3 * (self.air_last - self.air_first),
+            target_mass_error_pct,
+        }
+    }
 }
 
 /// Largest relative mismatch between the chamber air and its start plus the integral of the

@@ -8,10 +8,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::bench::Bench;
 use crate::error::SimError;
-use crate::metrics::{SpringMetrics, StiffnessMeasure, spring, stiffness};
+use crate::metrics::{SpringMetrics, StiffnessMeasure};
 use crate::record::Trace;
-use crate::run::signals as sig;
 use crate::scenario::Scenario;
+use crate::tally::{FlagCount, Tally};
 
 /// A bench or scenario a report was computed from.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -118,13 +118,34 @@ impl RunReport {
         bench: &Bench,
         sc: &Scenario,
         trace: &Trace,
+        notes: Vec<String>,
+    ) -> Result<Self, SimError> {
+        let tally = Tally::of_trace(trace, sc)?;
+        Self::of_tally(label, key, bench, sc, trace, &tally, notes)
+    }
+
+    /// Measures a run from its [`Tally`] and the rows of its windows: `trace` may be the
+    /// whole run, or only the rows the windowed metrics read (a run streamed to its logs,
+    /// [`crate::run::logged`]).
+    pub fn of_tally(
+        label: &str,
+        key: &str,
+        bench: &Bench,
+        sc: &Scenario,
+        trace: &Trace,
+        tally: &Tally,
         mut notes: Vec<String>,
     ) -> Result<Self, SimError> {
-        let st = stiffness(trace, sc)?;
-        let oscillation = crate::verdict::oscillation(trace, bench)?;
-        let tracking = crate::tracking::tracking(trace, bench)?;
+        let st = crate::metrics::stiffness_in(trace, sc, tally.period_s())?;
+        let last = tally.inputs.last_s;
+        let window = tally.end_s().and_then(|end| crate::verdict::end_window_of(end, last, bench));
+        let oscillation = crate::verdict::oscillation_in(trace, window, bench)?;
+        let tracking = match tally.first_s() {
+            Some(t0) => crate::tracking::tracking_in(trace, t0, window.is_some(), bench)?,
+            None => None,
+        };
         if oscillation.is_none() {
-            let why = crate::verdict::no_verdict_reason(trace, bench);
+            let why = tally.end_s().and_then(|end| crate::verdict::no_verdict_reason_of(end, last, bench));
             notes.extend(why.map(|why| match &tracking {
                 None => format!("no verdict: {why}"),
                 Some(t) => format!(
@@ -134,16 +155,10 @@ impl RunReport {
                 ),
             }));
         }
-        notes.extend(fault_notes(trace, sc, bench));
-        let sp = if sc.spring.is_empty() { None } else { Some(spring(trace, sc)?) };
-        let air = trace.column(sig::SUPPLY_AIR).unwrap_or(&[]);
-        let supply_air_g = 1e3 * (air.last().copied().unwrap_or(0.0) - air.first().copied().unwrap_or(0.0));
-        let (rms, max) = match (sc.motion.is_none(), trace.column(sig::POSITION), trace.column(sig::REF_POSITION)) {
-            (true, Some(y), Some(yd)) if !y.is_empty() => {
-                let e: Vec<f64> = y.iter().zip(yd).map(|(a, b)| a - b).collect();
-                let rms = (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt();
-                (Some(1e3 * rms), Some(1e3 * e.iter().fold(0.0_f64, |m, x| m.max(x.abs()))))
-            }
+        notes.extend(fault_notes(tally, sc, bench));
+        let sp = if sc.spring.is_empty() { None } else { tally.spring() };
+        let (rms, max) = match (sc.motion.is_none(), tally.tracking_error_m()) {
+            (true, Some((rms, max))) => (Some(1e3 * rms), Some(1e3 * max)),
             _ => (None, None),
         };
         Ok(RunReport {
@@ -151,7 +166,7 @@ impl RunReport {
             key: key.into(),
             bench: Source::bench(bench),
             max_abs_dkcl_pct: max_abs(&st),
-            supply_air_g,
+            supply_air_g: 1e3 * tally.supply_air_kg(),
             tracking_rms_error_mm: rms,
             tracking_max_error_mm: max,
             warnings: crate::judge::warnings(&st, oscillation.as_ref(), tracking.as_ref()),
@@ -168,17 +183,11 @@ impl RunReport {
 /// in how many samples and over which times, what it means on this run, and that the
 /// controller applied its safe command there (issue 29: a \[Zheng16\] spring command that
 /// needs more than the supply was refused in silence, its mass error then `null`).
-pub fn fault_notes(trace: &Trace, sc: &Scenario, bench: &Bench) -> Vec<String> {
+pub fn fault_notes(tally: &Tally, sc: &Scenario, bench: &Bench) -> Vec<String> {
     use pneu_core::control::Fault;
-    let Some(bits) = trace.column("fault_bits") else { return Vec::new() };
     let sig4 = crate::error::sig4;
     let mut out = Vec::new();
-    for (name, flag) in Fault::FLAGS {
-        let mut hits =
-            bits.iter().enumerate().filter(|(_, b)| Fault::from_bits(**b as u8).contains(flag)).map(|(i, _)| i);
-        let Some(first) = hits.next() else { continue };
-        let (count, last) = hits.fold((1usize, first), |(n, _), i| (n + 1, i));
-        let t0 = trace.time_s[first];
+    for (name, flag, FlagCount { count, first_s: t0, last_s }) in tally.flags() {
         let meaning = match flag {
             Fault::INVALID_REFERENCE => match sc.spring.iter().rev().find(|c| c.time_s <= t0) {
                 Some(c) => format!(
@@ -207,9 +216,9 @@ pub fn fault_notes(trace: &Trace, sc: &Scenario, bench: &Bench) -> Vec<String> {
         out.push(format!(
             "the controller raised {name} in {count} of {} samples, t = {} .. {} s: {meaning}; it applied its \
              safe command there",
-            bits.len(),
+            tally.rows,
             sig4(t0),
-            sig4(trace.time_s[last])
+            sig4(last_s)
         ));
     }
     out

@@ -161,11 +161,19 @@ fn largest_outside(x: &[f64], mask: &[bool]) -> (f64, usize) {
 /// change until the end (where [`crate::verdict::oscillation`] gives none); `None` otherwise,
 /// or when the window holds fewer than 64 samples.
 pub fn tracking(trace: &Trace, bench: &Bench) -> Result<Option<Tracking>, SimError> {
-    if matches!(bench.load, LoadKind::Imposed) || crate::verdict::end_window(trace, bench).is_some() {
+    let Some(&t0) = trace.time_s.first() else { return Ok(None) };
+    tracking_in(trace, t0, crate::verdict::end_window(trace, bench).is_some(), bench)
+}
+
+/// [`tracking`] of a run that starts at `t0` (s), with `has_end_window` when
+/// [`crate::verdict::end_window`] gives one: `trace` needs to hold every row of the window,
+/// and may leave out rows before it.
+pub fn tracking_in(trace: &Trace, t0: f64, has_end_window: bool, bench: &Bench) -> Result<Option<Tracking>, SimError> {
+    if matches!(bench.load, LoadKind::Imposed) || has_end_window {
         return Ok(None);
     }
     let t = &trace.time_s;
-    let (Some(&t0), Some(&end)) = (t.first(), t.last()) else { return Ok(None) };
+    let Some(&end) = t.last() else { return Ok(None) };
     let from = (end - WINDOW_S).max(0.5 * (t0 + end));
     let a = t.partition_point(|&x| x < from);
     if t.len() - a < 64 {

@@ -3,9 +3,9 @@
 //! samples at the valves' flow limit; this metric names it.
 //!
 //! The analysis window starts [`SETTLE_S`] after the last change of any input the loop is
-//! given (position reference, `Kcl`, `Bcl`, external force) and runs to the end; runs whose
-//! window is shorter than [`MIN_WINDOW_S`] (a reference that moves to the end) get no
-//! verdict. In the two halves `A`, `B` of the window:
+//! given (position reference, `Kcl`, `Bcl`, external force) and runs to the end, over at most
+//! its last [`MAX_WINDOW_S`]; runs whose window is shorter than [`MIN_WINDOW_S`] (a reference
+//! that moves to the end) get no verdict. In the two halves `A`, `B` of the window:
 //! - the oscillation amplitude of the position error `y - yd` and of the pneumatic force is
 //!   half their range;
 //! - a sample is at a flow limit when a chamber's valve flow reaches 95 % of the largest flow
@@ -36,6 +36,10 @@ use crate::run::signals as sig;
 pub const SETTLE_S: f64 = 0.5;
 /// Shortest window (s) that gets a verdict.
 pub const MIN_WINDOW_S: f64 = 0.2;
+/// Longest window (s): the verdict says how a run ends, and a run streamed to its logs
+/// ([`crate::run::logged`]) keeps only this much of its end in memory, whatever its length.
+/// Longer than any shipped scenario (30 s), so no published verdict depends on it.
+pub const MAX_WINDOW_S: f64 = 30.0;
 
 /// What the end of a run does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -113,30 +117,46 @@ fn swings(x: &[f64]) -> usize {
     n
 }
 
-/// The last time (s) any loop input changed: the position reference by more than 1 nm, the
-/// tuning by more than 1e-9 of itself, the external force by more than 1 mN (the motor's
-/// first-order lag approaches its command for ever).
-fn last_change(trace: &Trace) -> f64 {
-    let t = &trace.time_s;
-    let mut last = 0.0_f64;
-    let signals: [(&str, f64, f64); 4] = [
-        (sig::REF_POSITION, 1e-9, 0.0),
-        (sig::KCL, 0.0, 1e-9),
-        (sig::BCL, 0.0, 1e-9),
-        (sig::EXTERNAL_FORCE, 1e-3, 0.0),
-    ];
-    for (name, abs, rel) in signals {
-        let Some(x) = trace.column(name) else { continue };
-        let changed = |i: usize| {
-            let (a, b) = (x[i], x[i - 1]);
-            let same = (a - b).abs() <= abs + rel * a.abs().max(b.abs()) || (a.is_nan() && b.is_nan());
-            !same
-        };
-        if let Some(i) = (1..x.len()).rev().find(|&i| changed(i)) {
-            last = last.max(t[i]);
+/// The loop inputs whose change restarts the window, with the change each must exceed:
+/// the position reference by more than 1 nm, the tuning by more than 1e-9 of itself, the
+/// external force by more than 1 mN (the motor's first-order lag approaches its command for
+/// ever). `(signal, absolute, relative)`.
+pub const INPUTS: [(&str, f64, f64); 4] =
+    [(sig::REF_POSITION, 1e-9, 0.0), (sig::KCL, 0.0, 1e-9), (sig::BCL, 0.0, 1e-9), (sig::EXTERNAL_FORCE, 1e-3, 0.0)];
+
+/// The last time (s) any of the [`INPUTS`] changed, watched a row at a time (a signal the run
+/// does not record is NaN throughout, which never changes).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct InputWatch {
+    prev: Option<[f64; 4]>,
+    /// The last change so far (s); 0 before any.
+    pub last_s: f64,
+}
+
+impl InputWatch {
+    /// The inputs of the row at `t_s`, in the order of [`INPUTS`].
+    pub fn push(&mut self, t_s: f64, x: [f64; 4]) {
+        if let Some(p) = self.prev {
+            let changed = INPUTS.iter().zip(x.iter().zip(p)).any(|((_, abs, rel), (&a, b))| {
+                let same = (a - b).abs() <= abs + rel * a.abs().max(b.abs()) || (a.is_nan() && b.is_nan());
+                !same
+            });
+            if changed {
+                self.last_s = t_s;
+            }
         }
+        self.prev = Some(x);
     }
-    last
+}
+
+/// The last time (s) any of the [`INPUTS`] changed in `trace`.
+fn last_change(trace: &Trace) -> f64 {
+    let cols = INPUTS.map(|(name, _, _)| trace.column(name));
+    let mut w = InputWatch::default();
+    for (i, &t) in trace.time_s.iter().enumerate() {
+        w.push(t, cols.map(|c| c.map_or(f64::NAN, |c| c[i])));
+    }
+    w.last_s
 }
 
 /// The position amplitude (m) below which a run counts as at rest: `max(5 µm, position
@@ -151,17 +171,27 @@ pub fn noise_floor_m(bench: &Bench) -> f64 {
 /// input change to its end; `None` when that is shorter than [`MIN_WINDOW_S`], the trace is
 /// empty, or the piston follows an imposed motion.
 pub fn end_window(trace: &Trace, bench: &Bench) -> Option<(f64, f64)> {
-    let end = *trace.time_s.last()?;
+    end_window_of(*trace.time_s.last()?, last_change(trace), bench)
+}
+
+/// [`end_window`] of a run that ends at `end` (s) with its last input change at `last` (s).
+pub fn end_window_of(end: f64, last: f64, bench: &Bench) -> Option<(f64, f64)> {
     if matches!(bench.load, LoadKind::Imposed) {
         return None;
     }
-    let from = last_change(trace) + SETTLE_S;
-    (end - from >= MIN_WINDOW_S).then_some((from, end))
+    let from = last + SETTLE_S;
+    (end - from >= MIN_WINDOW_S).then_some((from.max(end - MAX_WINDOW_S), end))
 }
 
 /// Why `trace`, run on `bench`, has no verdict ([`oscillation`] gives `None`), in words for
 /// the report's notes; `None` when it has one.
 pub fn no_verdict_reason(trace: &Trace, bench: &Bench) -> Option<String> {
+    no_verdict_reason_of(*trace.time_s.last()?, last_change(trace), bench)
+}
+
+/// [`no_verdict_reason`] of a run that ends at `end` (s) with its last input change at `last`
+/// (s).
+pub fn no_verdict_reason_of(end: f64, last: f64, bench: &Bench) -> Option<String> {
     if matches!(bench.load, LoadKind::Imposed) {
         return Some(
             "the piston follows an imposed motion, so its position is not controlled and has no end-of-run \
@@ -169,8 +199,6 @@ pub fn no_verdict_reason(trace: &Trace, bench: &Bench) -> Option<String> {
                 .into(),
         );
     }
-    let end = *trace.time_s.last()?;
-    let last = last_change(trace);
     (end - (last + SETTLE_S) < MIN_WINDOW_S).then(|| {
         format!(
             "the inputs change until t = {last:.3} s, which leaves less than {SETTLE_S} s + {MIN_WINDOW_S} s \
@@ -205,8 +233,18 @@ pub fn flow_limit_fraction(trace: &Trace, bench: &Bench, a: usize) -> Result<f64
 /// change too close to the end for a window, or when the piston follows an imposed motion
 /// ([`no_verdict_reason`] says which).
 pub fn oscillation(trace: &Trace, bench: &Bench) -> Result<Option<Oscillation>, SimError> {
+    oscillation_in(trace, end_window(trace, bench), bench)
+}
+
+/// [`oscillation`] over `window` (an [`end_window`]): `trace` needs to hold every row of the
+/// window, and may leave out rows before it.
+pub fn oscillation_in(
+    trace: &Trace,
+    window: Option<(f64, f64)>,
+    bench: &Bench,
+) -> Result<Option<Oscillation>, SimError> {
     let t = &trace.time_s;
-    let Some((from, end)) = end_window(trace, bench) else { return Ok(None) };
+    let Some((from, end)) = window else { return Ok(None) };
     let a = t.partition_point(|&x| x < from);
     let mid = t.partition_point(|&x| x < 0.5 * (from + end));
     let (y, yd) = (trace.col(sig::POSITION)?, trace.col(sig::REF_POSITION)?);
