@@ -6,6 +6,7 @@ are SI; pressures are absolute Pa.
 """
 
 from pneu._pneu import (
+    PREVIEW_ROWS,
     BacksteppingOutput,
     FlowTable,
     SimulationError,
@@ -31,8 +32,8 @@ from pneu.sizing import Sizing, size
 from pneu.identify import Identification, Replay, identify, replay
 from pneu.flow_table import TableFit, fit_table, read_table
 from pneu.files import Bench, Scenario
-from pneu.results import (ControllerError, ScenarioReport, SimResult, SpringMetrics, StiffnessMeasure, StrictRunError,
-                          reproduce, simulate, sweep_kcl)
+from pneu.results import (ControllerError, LoggedRun, ScenarioReport, SimResult, SpringMetrics, StiffnessMeasure,
+                          StrictRunError, reproduce, simulate, simulate_to_logs, sweep_kcl)
 from pneu.tuning import regulation_tf
 from pneu.linear import linearize, margins
 from pneu.studies import study
@@ -72,6 +73,9 @@ __all__ = [
     "Predictor",
     "ScenarioReport",
     "SimResult",
+    "LoggedRun",
+    "PREVIEW_ROWS",
+    "simulate_to_logs",
     "SimulationError",
     "Spring",
     "SpringMetrics",

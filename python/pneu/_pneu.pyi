@@ -259,6 +259,33 @@ def design_map(
 def size(spec_json: str, catalogue: str | None = None) -> str: ...
 def spring_region(bench_json: str, n: int = 21) -> str: ...
 def write_text(path: str | os.PathLike[str], text: str) -> None: ...
+def log_every(period_s: float, rate_hz: float) -> int:
+    """The n of every n-th row giving about ``rate_hz`` rows a second from rows ``period_s``
+    apart (rounded half to even, at least 1)."""
+def simulate_logged(
+    scenario: ParsedScenario,
+    bench: BuiltBench,
+    logs: Sequence[tuple[str | os.PathLike[str], str, int]],
+    metadata: dict[str, str] | None = None,
+    log_rate_hz: float | None = None,
+    allow_infeasible: bool = False,
+    kcl: float | None = None,
+    bcl: float | None = None,
+) -> tuple[str, Trace, int, int]:
+    """Run streamed to ``logs`` (``(path, format, every)``; with ``log_rate_hz``, about that
+    many rows a second each), memory bounded whatever the duration: ``(report_json, preview, rows, kept_rows)``; the preview holds every row of a
+    run of up to ``PREVIEW_ROWS`` rows, every n-th of a longer one.
+
+    Raises
+    ------
+    ValueError
+        An invalid bench or scenario, one that does not fit the bench, an infeasible one, or an
+        unknown format.
+    OSError
+        A log that cannot be written.
+    SimulationError
+        If the plant goes non-finite.
+    """
 def simulate(
     scenario: ParsedScenario,
     bench: BuiltBench,
@@ -528,6 +555,7 @@ class BatchBench:
     ) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.uint8]]: ...
 
 MAX_DESIGN_GRID: int
+PREVIEW_ROWS: int
 """Most Kcl values (and most Bcl factors) of one design map."""
 MAX_TEXT_BYTES: int
 """The largest bench, scenario, catalogue or flow-table text pneu reads (bytes)."""

@@ -103,7 +103,7 @@ def _every(trace: _pneu.Trace, log_rate_hz: float | None) -> int:
     t = trace.arrays()["time_s"]
     if not log_rate_hz or len(t) < 2:
         return 1
-    return max(1, round(1.0 / ((t[1] - t[0]) * log_rate_hz)))
+    return _pneu.log_every(float(t[1] - t[0]), log_rate_hz)
 
 
 def _log_rate(s: str) -> float:
@@ -174,9 +174,14 @@ def _reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+# --out writes a run's CSV log up to this simulated duration (s); a longer run's CSV (1.3 GB for
+# an hour at 500 Hz) is written only when asked for with --csv
+_CSV_IN_OUT_MAX_S = 600.0
+
+
 def _run(args: argparse.Namespace) -> int:
     from pneu.files import Bench, Scenario
-    from pneu.results import simulate
+    from pneu.results import simulate_to_logs
 
     # the output paths first: a path that cannot be written fails before the run, not after
     if not _writable("run", [args.csv, args.mcap], [args.out]):
@@ -191,29 +196,39 @@ def _run(args: argparse.Namespace) -> int:
         if args.bcl not in (None, "min") and args.kcl is None:
             print("pneu run: --bcl needs --kcl", file=sys.stderr)
             return 2
-        r = simulate(sc, bench if bench is not None else _pneu.default_bench(args.scenario),
-                     allow_infeasible=args.allow_infeasible, kcl_n_per_m=args.kcl, bcl_n_s_per_m=bcl)
+        b_used = bench if bench is not None else Bench.load(_pneu.default_bench(args.scenario) or "")
+        label = sc["name"]
+        logs: dict[Any, int] = {}
+        left_out = None
+        if args.out:
+            out = Path(args.out)
+            out.mkdir(parents=True, exist_ok=True)
+            logs[out / f"{label}.mcap"] = 1
+            if sc["duration_s"] <= _CSV_IN_OUT_MAX_S:
+                logs[out / f"{label}.csv"] = 1
+            else:
+                left_out = out / f"{label}.csv"
+        if args.mcap:
+            logs[Path(args.mcap)] = 1
+        if args.csv:
+            logs[Path(args.csv)] = 1
+        meta = {"scenario": sc.to_toml(), "bench": b_used.to_toml()}
+        r = simulate_to_logs(sc, b_used, logs, metadata=meta, log_rate_hz=args.log_rate,
+                             allow_infeasible=args.allow_infeasible, kcl_n_per_m=args.kcl, bcl_n_s_per_m=bcl)
     except (ValueError, OSError) as e:
         print(f"pneu run: {e}", file=sys.stderr)
         return 2
     print(render_run(r.report))
-    b_used = bench if bench is not None else Bench.load(_pneu.default_bench(args.scenario) or "")
-    meta = {"scenario": sc.to_toml(), "bench": b_used.to_toml()}
     try:
         if args.out:
-            out = Path(args.out)
-            out.mkdir(parents=True, exist_ok=True)
             _write_json(out / "report.json", r.report.to_dict())
-            every = _every(r.trace, args.log_rate)
-            r.save_mcap(str(out / f"{r.label}.mcap"), meta, every)
-            r.save_csv(str(out / f"{r.label}.csv"), every)
             if _have_matplotlib("run"):
-                _plot(r.label, r.trace, out)
-            print(f"wrote {out / 'report.json'} and the run's MCAP, CSV and figure in {out}")
-        if args.mcap:
-            r.save_mcap(args.mcap, meta, _every(r.trace, args.log_rate))
-        if args.csv:
-            r.save_csv(args.csv, _every(r.trace, args.log_rate))
+                _plot(label, r.preview.trace, out)
+            what = "MCAP, CSV and figure" if left_out is None else "MCAP log and figure"
+            print(f"wrote {out / 'report.json'} and the run's {what} in {out}")
+            if left_out is not None:
+                print(f"the CSV log is left out of {out}: the run lasts {sc['duration_s']:g} s, over "
+                      f"{_CSV_IN_OUT_MAX_S:g} s; give --csv {left_out} to write it (or --log-rate to thin the logs)")
     except OSError as e:
         print(f"pneu run: {e}", file=sys.stderr)
         return 2
@@ -642,7 +657,9 @@ def main(argv: list[str] | None = None) -> int:
     u.add_argument("--strict", action="store_true",
                    help="exit 1 when the run finishes with a warning (a window far from its Kcl, a limit cycle); "
                         "the report and logs are still written")
-    u.add_argument("--out", help="folder for report.json, the MCAP and CSV logs and the figure")
+    u.add_argument("--out", help="folder for report.json, the MCAP log, the figure, and the CSV log of a run up to "
+                                 "10 min (a longer run's CSV only with --csv); the logs stream to disk as the run "
+                                 "goes, so memory stays bounded whatever the duration")
     u.add_argument("--mcap", help="write the trace as MCAP")
     u.add_argument("--csv", help="write the trace as CSV")
     u.add_argument("--log-rate", type=_log_rate, help="rows per second in the MCAP and CSV logs (default: every sample)")

@@ -249,6 +249,63 @@ def simulate(
     return r
 
 
+@dataclasses.dataclass
+class LoggedRun:
+    """A run streamed to its log files by :func:`simulate_to_logs`.
+
+    - ``report``: the run's report, the one :func:`simulate` gives, bit for bit;
+    - ``preview``: a :class:`SimResult` of every row of a run of up to ``pneu.PREVIEW_ROWS``
+      rows (50 000: 100 s at 500 Hz), of every n-th row of a longer one (for its figure);
+    - ``rows``: the rows the run recorded (every controller sample);
+    - ``kept_rows``: the rows held in memory to measure it (its measure windows and its
+      last 30 s), whatever its length."""
+
+    report: Record
+    preview: SimResult
+    rows: int
+    kept_rows: int
+
+
+def simulate_to_logs(
+    scenario: Union["Scenario", PathLike],
+    bench: Union["Bench", PathLike, None] = None,
+    logs: "dict[PathLike, int] | None" = None,
+    *,
+    metadata: dict[str, str] | None = None,
+    log_rate_hz: float | None = None,
+    allow_infeasible: bool = False,
+    kcl_n_per_m: float | None = None,
+    bcl_n_s_per_m: float | None = None,
+    strict: bool = False,
+) -> LoggedRun:
+    """Run ``scenario`` on ``bench`` (as :func:`simulate`) with its rows streamed to log files
+    as it runs, so that memory stays bounded whatever the duration (a 1-hour run). ``logs``
+    maps each path to the n of every n-th row it gets (1: all); its format is its extension
+    (``.mcap``, ``.csv``, ``.jsonl``); ``log_rate_hz`` gives every log about that many rows a
+    second instead. ``metadata`` goes where a format has room for it (MCAP's
+    ``pneu`` record). Each file is written atomically and is in place only when the run
+    succeeds. With ``strict``, a run with warnings raises :class:`StrictRunError` (its
+    ``result`` is the preview, with the report), after its logs are written."""
+    from pneu.files import as_bench, as_scenario
+
+    sc = as_scenario(scenario)
+    if bench is None:
+        name = _pneu.default_bench(str(scenario)) if isinstance(scenario, str) else None
+        if name is None:
+            raise ValueError(f"give a bench for scenario {sc['name']!r} (pneu.bench_names() lists the shipped ones)")
+        bench = name
+    b = as_bench(bench)
+    files = [(os.fspath(p), Path(p).suffix.lstrip(".").lower(), int(every)) for p, every in (logs or {}).items()]
+    report, preview, rows, kept = _pneu.simulate_logged(sc._handle(), b._handle(), files, metadata, log_rate_hz,
+                                                        allow_infeasible, kcl_n_per_m, bcl_n_s_per_m)
+    r = SimResult(preview, sc["name"])
+    r.report = Record(json.loads(report))
+    warnings = [w for run in r.report["runs"] for w in run["warnings"]]
+    if strict and warnings:
+        raise StrictRunError(r, warnings)
+    return LoggedRun(r.report, r, rows, kept)
+
+
 class ControllerError(RuntimeError):
     """A run whose Python controller (:mod:`pneu.controllers`) failed at ``sample``
     (0-based, at ``time_s`` s), for ``reason``. ``result`` is the run up to the sample before,

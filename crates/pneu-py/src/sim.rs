@@ -419,6 +419,51 @@ fn simulate(
     Ok((report.to_json(), PyTrace::new(py, out.trace)))
 }
 
+/// Runs a parsed scenario on a built bench streamed to its logs, with memory bounded
+/// whatever the duration (`pneu_sim::run::logged`): `logs` are `(path, format, every)`, each
+/// log getting every n-th row, or about `log_rate_hz` rows a second when given;
+/// `metadata` goes where a format has room for it. Returns `(report_json, preview, rows,
+/// kept_rows)`: the preview holds every row of a run of up to `PREVIEW_ROWS` rows, every n-th
+/// of a longer one.
+#[pyfunction]
+#[pyo3(signature = (scenario, bench, logs, metadata = None, log_rate_hz = None, allow_infeasible = false, kcl = None, bcl = None))]
+#[allow(clippy::too_many_arguments)]
+fn simulate_logged(
+    py: Python<'_>,
+    scenario: &PyParsedScenario,
+    bench: &PyBuiltBench,
+    logs: Vec<(std::path::PathBuf, String, usize)>,
+    metadata: Option<std::collections::BTreeMap<String, String>>,
+    log_rate_hz: Option<f64>,
+    allow_infeasible: bool,
+    kcl: Option<f64>,
+    bcl: Option<f64>,
+) -> PyResult<(String, PyTrace, usize, usize)> {
+    use pneu_sim::run::logged::{Every, Log, logged_built};
+    let opt = RunOptions { allow_infeasible, tuning: kcl.map(|k| (k, bcl)), ..RunOptions::default() };
+    let (sc, b) = (&scenario.scenario, &bench.bench);
+    let logs: Vec<Log<'_>> = logs
+        .iter()
+        .map(|(path, format, every)| {
+            let every = log_rate_hz.map_or(Every::Rows(*every), Every::RateHz);
+            Ok(Log { format: pneu_sim::record::writer(format)?, path, every })
+        })
+        .collect::<Result<_, pneu_sim::SimError>>()
+        .map_err(error::sim)?;
+    let metadata = metadata.unwrap_or_default();
+    let out = py.detach(|| logged_built(b, bench.instance.clone(), sc, &opt, &logs, &metadata)).map_err(error::sim)?;
+    let mut report = Report::new(&sc.name, sc, Default::default());
+    report.runs.push(out.report);
+    Ok((report.to_json(), PyTrace::new(py, out.preview), out.rows, out.kept_rows))
+}
+
+/// The n of every n-th row that gives about `rate_hz` rows a second from rows `period_s`
+/// apart (`pneu_sim::run::logged::every_for`).
+#[pyfunction]
+fn log_every(period_s: f64, rate_hz: f64) -> usize {
+    pneu_sim::run::logged::every_for(period_s, rate_hz)
+}
+
 /// Runs a parsed scenario on a built bench with a Python object as the controller
 /// (`pneu.loop`'s protocol): `(report_json, Trace, stopped, error)`. `stopped` is `None`, or
 /// `(sample, time_s, reason)` where the controller failed and the run stopped (the trace
@@ -605,6 +650,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bench_check, m)?)?;
     m.add_function(wrap_pyfunction!(bench_new, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_logged, m)?)?;
+    m.add_function(wrap_pyfunction!(log_every, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_with, m)?)?;
     m.add_function(wrap_pyfunction!(measure_with, m)?)?;
     m.add_function(wrap_pyfunction!(linear_loop, m)?)?;
@@ -612,6 +659,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(measure, m)?)?;
     m.add_function(wrap_pyfunction!(design_map, m)?)?;
     m.add("MAX_DESIGN_GRID", pneu_sim::design::map::MAX_GRID)?;
+    m.add("PREVIEW_ROWS", pneu_sim::run::logged::PREVIEW_ROWS)?;
     m.add("MAX_TEXT_BYTES", pneu_sim::files::MAX_TEXT_BYTES)?;
     m.add_function(wrap_pyfunction!(size, m)?)?;
     m.add_function(wrap_pyfunction!(spring_region, m)?)?;

@@ -8,6 +8,7 @@
 pub mod drive;
 pub mod external;
 pub mod faults;
+pub mod logged;
 pub mod signals;
 
 use pneu_core::control::{Command, CommandKind, Controller, Measurement, References};
@@ -20,7 +21,7 @@ use crate::error::SimError;
 use crate::plant::SimPlant;
 use crate::plant::load::{LoadDrive, MotionSource};
 use crate::plant::sampled::SampledPlant;
-use crate::record::Trace;
+use crate::record::{Recorder, Trace};
 use crate::scenario::check::check;
 use crate::scenario::{Scenario, TuningStep};
 
@@ -73,9 +74,22 @@ pub fn run(bench: &Bench, scenario: &Scenario, opt: &RunOptions) -> Result<Run, 
 /// ([`Bench::instantiate`], [`Bench::from_toml_built`]), which the run consumes.
 pub fn run_built(bench: &Bench, inst: Instance, scenario: &Scenario, opt: &RunOptions) -> Result<Run, SimError> {
     let (sc, notes) = check_scenario(bench, &inst, scenario, opt)?;
-    let env = Env::new(bench, &sc, opt, &inst);
-    let (trace, _) = inst.controller.accept(Loop { plant: inst.plant, env: &env })?;
-    Ok(Run { trace, notes, stopped: None })
+    let mut trace = Trace::default();
+    let stopped = run_recorded(bench, inst, &sc, opt, &mut trace)?;
+    Ok(Run { trace, notes, stopped })
+}
+
+/// [`run_built`] on a scenario already checked ([`check_scenario`]), its rows given to `rec`
+/// as the run goes: where it stopped early, if it did.
+pub(crate) fn run_recorded(
+    bench: &Bench,
+    inst: Instance,
+    sc: &Scenario,
+    opt: &RunOptions,
+    rec: &mut dyn Recorder,
+) -> Result<Option<Stopped>, SimError> {
+    let env = Env::new(bench, sc, opt, &inst);
+    inst.controller.accept(Loop { plant: inst.plant, env: &env, rec })
 }
 
 /// Runs `scenario` on `bench`'s plant, sensors and valves with a controller of your own in
@@ -91,8 +105,9 @@ pub fn run_controller<C: Controller<f64> + Clone>(
     let (sc, notes) = check_scenario(bench, &inst, scenario, opt)?;
     check_kind(C::COMMAND, &inst)?;
     let env = Env::new(bench, &sc, opt, &inst);
-    let (trace, _) = loop_on(inst.plant, Native(controller), &env)?;
-    Ok(Run { trace, notes, stopped: None })
+    let mut trace = Trace::default();
+    let stopped = loop_on(inst.plant, Native(controller), &env, &mut trace)?;
+    Ok(Run { trace, notes, stopped })
 }
 
 /// Refuses a controller whose command kind is not what the bench's valves take.
@@ -108,11 +123,16 @@ fn check_kind(kind: CommandKind, inst: &Instance) -> Result<(), SimError> {
 }
 
 /// The loop of `ctl` on whichever plant the bench built.
-fn loop_on<C: LoopCtl>(plant: BuiltPlant, ctl: C, env: &Env<'_>) -> Result<(Trace, Option<Stopped>), SimError> {
+fn loop_on<C: LoopCtl>(
+    plant: BuiltPlant,
+    ctl: C,
+    env: &Env<'_>,
+    rec: &mut dyn Recorder,
+) -> Result<Option<Stopped>, SimError> {
     match plant {
-        BuiltPlant::Realistic(p) => simulate::<_, _, { crate::plant::STATE_LEN }>(p, ctl, env),
-        BuiltPlant::Model(p) => simulate::<_, _, { crate::plant::model_plant::MODEL_STATE_LEN }>(p, ctl, env),
-        BuiltPlant::Tubed(p) => simulate::<_, _, { crate::plant::tubed::TUBED_STATE_LEN }>(p, ctl, env),
+        BuiltPlant::Realistic(p) => simulate::<_, _, { crate::plant::STATE_LEN }>(p, ctl, env, rec),
+        BuiltPlant::Model(p) => simulate::<_, _, { crate::plant::model_plant::MODEL_STATE_LEN }>(p, ctl, env, rec),
+        BuiltPlant::Tubed(p) => simulate::<_, _, { crate::plant::tubed::TUBED_STATE_LEN }>(p, ctl, env, rec),
     }
 }
 
@@ -139,7 +159,8 @@ pub fn run_external(
     if let Err(reason) = ctl.ctl.reset() {
         return Err(SimError::Mismatch(format!("the controller's reset failed: {reason}")));
     }
-    let (trace, stopped) = loop_on(inst.plant, &mut ctl, &env)?;
+    let mut trace = Trace::default();
+    let stopped = loop_on(inst.plant, &mut ctl, &env, &mut trace)?;
     if ctl.untuned {
         notes.push("the scenario's tuning schedule was not used: the controller has no set_tuning(kcl, bcl)".into());
     }
@@ -266,12 +287,13 @@ impl LoopCtl for &mut External<'_> {
 struct Loop<'a> {
     plant: BuiltPlant,
     env: &'a Env<'a>,
+    rec: &'a mut dyn Recorder,
 }
 
 impl ControllerVisitor for Loop<'_> {
-    type Output = Result<(Trace, Option<Stopped>), SimError>;
+    type Output = Result<Option<Stopped>, SimError>;
     fn visit<C: Controller<f64> + Clone>(self, c: C) -> Self::Output {
-        loop_on(self.plant, Native(c), self.env)
+        loop_on(self.plant, Native(c), self.env, self.rec)
     }
 }
 
@@ -322,8 +344,13 @@ pub fn steps_per_sample(ts: f64, h: f64) -> Result<usize, SimError> {
     Ok(n as usize)
 }
 
-/// The loop: the trace, and where it stopped early if the controller failed.
-fn simulate<P, C, const N: usize>(mut plant: P, mut ctl: C, env: &Env<'_>) -> Result<(Trace, Option<Stopped>), SimError>
+/// The loop, its rows given to `rec`: where it stopped early if the controller failed.
+fn simulate<P, C, const N: usize>(
+    mut plant: P,
+    mut ctl: C,
+    env: &Env<'_>,
+    rec: &mut dyn Recorder,
+) -> Result<Option<Stopped>, SimError>
 where
     P: SimPlant<N>,
     C: LoopCtl,
@@ -354,7 +381,7 @@ where
     let signals = signals::columns(kind, &names);
     let width = signals.len();
     let n_cmd = kind.column_names().len();
-    let mut trace = Trace::new(signals, n / env.record_every + 1);
+    rec.begin(&signals, ts * env.record_every as f64, n / env.record_every + 1)?;
     let mut row = vec![0.0; width];
     let mut terms = vec![0.0; names.len()];
     let mut stopped = None;
@@ -443,7 +470,7 @@ where
             let (t0, t1) = rest.split_at_mut(terms.len());
             t0.copy_from_slice(&terms);
             t1.copy_from_slice(&tail);
-            trace.push(t, &row);
+            rec.record(t, &row)?;
         }
         let load = match motion {
             Some(mo) => LoadDrive::Motion(mo),
@@ -451,7 +478,7 @@ where
         };
         sp.integrate(&plant, t, held, load)?;
     }
-    Ok((trace, stopped))
+    Ok(stopped)
 }
 
 #[cfg(test)]
