@@ -204,6 +204,20 @@ def _restore(label: str, report: dict[str, Any], time_s: np.ndarray, cols: list[
     return r
 
 
+def _scenario_and_bench(scenario: Union["Scenario", PathLike],
+                        bench: Union["Bench", PathLike, None]) -> tuple["Scenario", "Bench"]:
+    """The scenario and bench objects of a run; without a bench, a shipped scenario's own."""
+    from pneu.files import as_bench, as_scenario
+
+    sc = as_scenario(scenario)
+    if bench is None:
+        name = _pneu.default_bench(str(scenario)) if isinstance(scenario, str) else None
+        if name is None:
+            raise ValueError(f"give a bench for scenario {sc['name']!r} (pneu.bench_names() lists the shipped ones)")
+        bench = name
+    return sc, as_bench(bench)
+
+
 def simulate(
     scenario: Union["Scenario", PathLike],
     bench: Union["Bench", PathLike, None] = None,
@@ -224,15 +238,7 @@ def simulate(
     ``controller``: an object of the :mod:`pneu.controllers` protocol runs in place of the
     bench's controller (the scenario's tuning goes to its optional ``set_tuning``); if it fails
     the run stops there and :class:`ControllerError` holds the result so far."""
-    from pneu.files import as_bench, as_scenario
-
-    sc = as_scenario(scenario)
-    if bench is None:
-        name = _pneu.default_bench(str(scenario)) if isinstance(scenario, str) else None
-        if name is None:
-            raise ValueError(f"give a bench for scenario {sc['name']!r} (pneu.bench_names() lists the shipped ones)")
-        bench = name
-    b = as_bench(bench)
+    sc, b = _scenario_and_bench(scenario, bench)
     stopped = None
     if controller is None:
         report, trace = _pneu.simulate(sc._handle(), b._handle(), allow_infeasible, kcl_n_per_m, bcl_n_s_per_m)
@@ -286,15 +292,7 @@ def simulate_to_logs(
     ``pneu`` record). Each file is written atomically and is in place only when the run
     succeeds. With ``strict``, a run with warnings raises :class:`StrictRunError` (its
     ``result`` is the preview, with the report), after its logs are written."""
-    from pneu.files import as_bench, as_scenario
-
-    sc = as_scenario(scenario)
-    if bench is None:
-        name = _pneu.default_bench(str(scenario)) if isinstance(scenario, str) else None
-        if name is None:
-            raise ValueError(f"give a bench for scenario {sc['name']!r} (pneu.bench_names() lists the shipped ones)")
-        bench = name
-    b = as_bench(bench)
+    sc, b = _scenario_and_bench(scenario, bench)
     files = [(os.fspath(p), Path(p).suffix.lstrip(".").lower(), int(every)) for p, every in (logs or {}).items()]
     report, preview, rows, kept = _pneu.simulate_logged(sc._handle(), b._handle(), files, metadata, log_rate_hz,
                                                         allow_infeasible, kcl_n_per_m, bcl_n_s_per_m)

@@ -179,14 +179,7 @@ pub struct SpringMetrics {
 /// the proportional valve when it has `valve_command`.
 pub fn spring(trace: &Trace, sc: &Scenario) -> Result<SpringMetrics, SimError> {
     let mut tally = SpringTally::new(trace.signals(), sc)?;
-    let cols = trace.columns();
-    let mut row = vec![0.0; cols.len()];
-    for (i, &t) in trace.time_s.iter().enumerate() {
-        for (v, c) in row.iter_mut().zip(&cols) {
-            *v = c[i];
-        }
-        tally.push(t, &row);
-    }
+    trace.for_each_row(|t, row| tally.push(t, row));
     Ok(tally.metrics())
 }
 

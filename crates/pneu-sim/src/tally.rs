@@ -73,14 +73,7 @@ impl Tally {
     /// The tally of a whole trace.
     pub fn of_trace(trace: &Trace, sc: &Scenario) -> Result<Self, SimError> {
         let mut tally = Tally::new(trace.signals(), sc)?;
-        let cols = trace.columns();
-        let mut row = vec![0.0; cols.len()];
-        for (i, &t) in trace.time_s.iter().enumerate() {
-            for (v, c) in row.iter_mut().zip(&cols) {
-                *v = c[i];
-            }
-            tally.push(t, &row);
-        }
+        trace.for_each_row(|t, row| tally.push(t, row));
         Ok(tally)
     }
 

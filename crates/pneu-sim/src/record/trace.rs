@@ -100,6 +100,17 @@ impl Trace {
         })
     }
 
+    /// Calls `f` with each row in time order: its time (s) and its values in signal order.
+    pub fn for_each_row(&self, mut f: impl FnMut(f64, &[f64])) {
+        let mut row = vec![0.0; self.columns.len()];
+        for (i, &t) in self.time_s.iter().enumerate() {
+            for (v, c) in row.iter_mut().zip(&self.columns) {
+                *v = c[i];
+            }
+            f(t, &row);
+        }
+    }
+
     /// Every column, in signal order.
     pub fn columns(&self) -> Vec<&[f64]> {
         self.columns.iter().map(Vec::as_slice).collect()

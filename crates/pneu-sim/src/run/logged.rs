@@ -180,19 +180,14 @@ impl<'a> Streamed<'a> {
             None => Tally::new(&[], self.sc)?,
         };
         let mut kept = Trace::new(self.kept.signals().to_vec(), self.kept.len() + self.tail.len());
-        let cols = self.kept.columns();
-        let mut row = vec![0.0; cols.len()];
         let mut tail = self.tail.into_iter().peekable();
-        for (i, &t) in self.kept.time_s.iter().enumerate() {
+        self.kept.for_each_row(|t, row| {
             while let Some((tt, r)) = tail.next_if(|(tt, _)| *tt < t) {
                 kept.push(tt, &r);
             }
             tail.next_if(|(tt, _)| *tt == t);
-            for (v, c) in row.iter_mut().zip(&cols) {
-                *v = c[i];
-            }
-            kept.push(t, &row);
-        }
+            kept.push(t, row);
+        });
         for (tt, r) in tail {
             kept.push(tt, &r);
         }
