@@ -228,9 +228,14 @@ fn a_bench_names_its_table_file_relative_to_itself() {
 
 /// The byte offset of the first chunk record (opcode 0x06) of an MCAP file.
 fn find_chunk(b: &[u8]) -> Option<usize> {
+    find_record(b, 0x06)
+}
+
+/// The byte offset of the first top-level record of opcode `op` of an MCAP file.
+fn find_record(b: &[u8], op: u8) -> Option<usize> {
     let mut i = 8;
     while i + 9 <= b.len() {
-        if b[i] == 0x06 {
+        if b[i] == op {
             return Some(i);
         }
         let len = u64::from_le_bytes(b[i + 1..i + 9].try_into().ok()?) as usize;
@@ -274,6 +279,21 @@ fn a_corrupt_mcap_is_an_error_not_a_panic() {
         *b ^= 0x5a;
     }
     assert!(Log::from_mcap_bytes(&garbled, p, &ColumnMap::identity(), 1e5).is_err());
+    // a chunk index whose (channel, offset) map is not a whole number of its 10-byte entries:
+    // the reader reads whole entries past the map's end, so every later field shifts, and a
+    // shifted string prefix asked for 4 GiB (fuzz target mcap_log,
+    // fuzz/seeds/mcap_log/oom-4b787e41); refused before the reader sees it
+    let index = find_record(&good, 0x08).expect("a chunk index in the summary");
+    let map_len = u32::from_le_bytes(good[index + 9 + 32..index + 9 + 36].try_into().unwrap());
+    assert_eq!(map_len % 10, 0, "a pneu log's chunk index holds whole entries");
+    let mut shifted = good.clone();
+    shifted[index + 9 + 32..index + 9 + 36].copy_from_slice(&(map_len + 2).to_le_bytes());
+    let e = Log::from_mcap_bytes(&shifted, p, &ColumnMap::identity(), 1e5).unwrap_err().to_string();
+    assert!(e.contains("an array of 10-byte entries claims"), "{e}");
+    // the fuzz input itself is refused with the same reason
+    let found = include_bytes!("../../../fuzz/seeds/mcap_log/oom-4b787e41");
+    let e = Log::from_mcap_bytes(found, p, &ColumnMap::identity(), 1e5).unwrap_err().to_string();
+    assert!(e.contains("10-byte entries"), "{e}");
     // the good file itself still reads
     assert!(Log::from_mcap_bytes(&good, p, &ColumnMap::identity(), 1e5).is_ok());
     for cut in (0..good.len()).step_by(good.len() / 97 + 1) {

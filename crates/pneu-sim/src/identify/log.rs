@@ -621,8 +621,13 @@ enum Field {
     Str,
     /// A u32-prefixed map of u32-prefixed strings.
     StrMap,
-    /// A u32-prefixed array or integer map (read entry by entry, but it must fit too).
+    /// A u32-prefixed byte string (a schema's data, borrowed as it is).
     Bytes,
+    /// A u32-prefixed array or integer map of fixed-size entries of this many bytes. The
+    /// reader reads whole entries while fewer than the prefix's bytes are read, so a length
+    /// that is not a multiple of the entry overruns the field and shifts every field after it
+    /// (found by `mcap_log` in a chunk index: the shifted compression string claimed 4 GiB).
+    Entries(usize),
 }
 
 /// The fields an MCAP record of opcode `op` begins with (the MCAP specification's layouts),
@@ -631,18 +636,18 @@ enum Field {
 /// the `identify_logs` fuzz target in schemas and channels, by `mcap_log` in the summary's
 /// index records): each must fit in its record.
 fn record_layout(op: u8) -> &'static [Field] {
-    use Field::{Bytes, Fixed, Str, StrMap};
+    use Field::{Bytes, Entries, Fixed, Str, StrMap};
     match op {
-        0x01 => &[Str, Str],                        // header: profile, library
-        0x03 => &[Fixed(2), Str, Str, Bytes],       // schema: id; name, encoding, data
-        0x04 => &[Fixed(4), Str, Str, StrMap],      // channel: ids; topic, encoding, metadata
-        0x07 => &[Fixed(2), Bytes],                 // message index: channel; entries
-        0x08 => &[Fixed(32), Bytes, Fixed(8), Str], // chunk index: ..., offsets, length, compression
-        0x09 => &[Fixed(16), Str, Str],             // attachment: times; name, media type
-        0x0A => &[Fixed(40), Str, Str],             // attachment index: ...; name, media type
-        0x0B => &[Fixed(42), Bytes],                // statistics: counts, times; per channel
-        0x0C => &[Str, StrMap],                     // metadata: name, metadata
-        0x0D => &[Fixed(16), Str],                  // metadata index: offset, length; name
+        0x01 => &[Str, Str],                              // header: profile, library
+        0x03 => &[Fixed(2), Str, Str, Bytes],             // schema: id; name, encoding, data
+        0x04 => &[Fixed(4), Str, Str, StrMap],            // channel: ids; topic, encoding, metadata
+        0x07 => &[Fixed(2), Entries(16)],                 // message index: channel; (time, offset)
+        0x08 => &[Fixed(32), Entries(10), Fixed(8), Str], // chunk index: ...; (channel, offset); compression
+        0x09 => &[Fixed(16), Str, Str],                   // attachment: times; name, media type
+        0x0A => &[Fixed(40), Str, Str],                   // attachment index: ...; name, media type
+        0x0B => &[Fixed(42), Entries(10)],                // statistics: counts, times; (channel, count)
+        0x0C => &[Str, StrMap],                           // metadata: name, metadata
+        0x0D => &[Fixed(16), Str],                        // metadata index: offset, length; name
         _ => &[],
     }
 }
@@ -663,13 +668,24 @@ fn check_prefixed_fields(op: u8, body: &[u8]) -> Result<(), String> {
         let end = (at + 4).checked_add(n).filter(|e| *e <= body.len());
         let end =
             end.ok_or_else(|| format!("a field claims {n} bytes; {} remain", body.len().saturating_sub(at + 4)))?;
-        if let Field::StrMap = f {
-            // a map: key and value strings, each u32-prefixed, inside its byte length
-            let mut j = at + 4;
-            while j < end {
-                let k = u32_at(body, j).filter(|k| j + 4 + k <= end).ok_or("a map entry overruns its map")?;
-                j += 4 + k;
+        match f {
+            Field::StrMap => {
+                // a map: key and value strings, each u32-prefixed, in pairs inside its byte
+                // length (an odd string would make the reader take its value from beyond it)
+                let (mut j, mut strings) = (at + 4, 0usize);
+                while j < end {
+                    let k = u32_at(body, j).filter(|k| j + 4 + k <= end).ok_or("a map entry overruns its map")?;
+                    j += 4 + k;
+                    strings += 1;
+                }
+                if strings % 2 == 1 {
+                    return Err("a map has a key without its value".into());
+                }
             }
+            Field::Entries(size) if n % size != 0 => {
+                return Err(format!("an array of {size}-byte entries claims {n} bytes"));
+            }
+            _ => {}
         }
         at = end;
     }
