@@ -13,7 +13,11 @@
 //! four times the \[Abry16\] bench's friction for its thrust.
 //!
 //! The plant step is the largest that keeps RK4 stable for the bench's stiffest mode
-//! ([`crate::bench::stability`]).
+//! ([`crate::bench::stability`]). A new bench whose step would fall below
+//! [`MIN_PLANT_STEP_S`] is refused: a moving mass far too light for its bore (1 kg on a 1 m
+//! bore: the friction scaled to that bore, 6 kN, through zero velocity is a mode of
+//! 1.2e7 1/s) would have its commissioning run for minutes at a fraction of a microsecond a
+//! step. The error names `mass_kg` and the lightest mass the bore allows.
 
 use serde::{Deserialize, Serialize};
 
@@ -54,6 +58,12 @@ impl ValveChoice {
         })
     }
 }
+
+/// The finest plant step (s) a new bench may need: 1 µs, a thousand RK4 steps a millisecond of
+/// simulated time. The commissioning simulates about a minute of it, and every bench of an
+/// ISO 15552 bore (up to 320 mm) with a moving mass of at least 1 kg needs no finer than
+/// about 2 µs ([`NewBench::bench`] refuses a finer one).
+pub const MIN_PLANT_STEP_S: f64 = 1e-6;
 
 /// The numbers `pneu bench new` asks for (SI).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -206,8 +216,66 @@ impl NewBench {
             tubes: self.tubes,
         };
         b.instantiate()?;
+        check_step(&b)?;
         Ok(b)
     }
+}
+
+/// Refuses a new bench whose stiffest mode needs a plant step below [`MIN_PLANT_STEP_S`]:
+/// the mass for a mode that scales with it (friction, end stops), named with the lightest mass
+/// that passes; otherwise the mode itself.
+fn check_step(b: &Bench) -> Result<(), SimError> {
+    use crate::bench::stability::{RK4_BOUND, modes};
+    let g = b.cylinder.geometry()?;
+    let fastest = |b: &Bench| modes(b, &g).first().copied();
+    let Some(worst) = fastest(b) else { return Ok(()) };
+    if worst.rate_per_s * MIN_PLANT_STEP_S <= RK4_BOUND {
+        return Ok(());
+    }
+    // the lightest passing mass, to 3 significant digits: doubled until it passes, then
+    // bisected (the mass modes fall as 1/M or 1/sqrt(M); a mode that does not, a spool's
+    // bandwidth say, never passes and is named instead)
+    let passes = |m: f64| {
+        let mut t = b.clone();
+        t.cylinder.moving_mass_kg = m;
+        fastest(&t).is_none_or(|w| w.rate_per_s * MIN_PLANT_STEP_S <= RK4_BOUND)
+    };
+    let mass = b.cylinder.moving_mass_kg;
+    let mut hi = mass;
+    for _ in 0..40 {
+        hi *= 2.0;
+        if passes(hi) {
+            let mut lo = hi / 2.0;
+            while hi - lo > 1e-3 * hi {
+                let mid = 0.5 * (lo + hi);
+                if passes(mid) { hi = mid } else { lo = mid }
+            }
+            return Err(SimError::In {
+                part: "cylinder",
+                source: pneu_core::ParamError::TooSmall {
+                    field: "mass_kg",
+                    value: mass,
+                    bound: estimate_up(hi),
+                    inclusive: true,
+                    rule: "the lightest moving mass for this bore whose stiffest plant mode (the friction scaled to the \
+                           bore through zero velocity, or the end stops) allows a plant step of 1 µs",
+                },
+            });
+        }
+    }
+    Err(SimError::Mismatch(format!(
+        "the {} ({:.3e} 1/s) needs a plant step of {:.2e} s, below the {MIN_PLANT_STEP_S:e} s a new bench may need; \
+         write this bench by hand",
+        worst.name,
+        worst.rate_per_s,
+        RK4_BOUND / worst.rate_per_s
+    )))
+}
+
+/// `x` rounded up to 3 significant digits (a bound that passes as it reads).
+fn estimate_up(x: f64) -> f64 {
+    let k = 2 - x.abs().log10().floor() as i32;
+    (x * 10f64.powi(k)).ceil() / 10f64.powi(k)
 }
 
 /// An assumption scaled from the \[Abry16\] bench, to 4 significant digits: it is an estimate,
@@ -242,6 +310,37 @@ mod tests {
         assert_eq!(estimate(123_456.0), 123_500.0);
         assert_eq!(estimate(-0.000_123_456), -0.000_123_5);
         assert_eq!(format!("{}", estimate(0.75 * 0.32 * 0.32)), "0.0768");
+    }
+
+    #[test]
+    fn a_mass_far_too_light_for_its_bore_is_refused_with_the_lightest_that_passes() {
+        let one = |bore_m: f64, mass_kg: f64| {
+            NewBench {
+                bore_m,
+                rod_m: 0.2 * bore_m,
+                stroke_m: 0.1,
+                mass_kg,
+                supply_pa: 6e5,
+                valve: ValveChoice::Servovalves,
+                through_rod: false,
+                datasheet: None,
+                tubes: None,
+                regulator: None,
+            }
+            .bench()
+        };
+        // 1 kg on a 1 m bore: 6 kN of scaled friction through zero velocity (1.2e7 1/s)
+        let e = one(1.0, 1.0).unwrap_err();
+        assert_eq!(e.field(), Some((Some("cylinder"), "mass_kg")), "{e}");
+        let SimError::In { source: pneu_core::ParamError::TooSmall { bound, .. }, .. } = e else { panic!("{e}") };
+        // the friction mode (Fs/v_eps + b)/M = (6e3/5e-4 + 1.5e3)/M must be <= 2.7/1e-6:
+        // M >= 4.45 kg; the bound is the bisection's, rounded up, so it passes and 1 % below fails
+        assert!((4.4..4.5).contains(&bound), "{bound}");
+        assert!(one(1.0, bound).is_ok());
+        assert!(one(1.0, 0.99 * bound).is_err());
+        // the largest ISO 15552 bore on a 1 kg mass passes, and so does the [Abry16] class
+        assert!(one(0.32, 1.0).is_ok());
+        assert!(one(0.1, 1.0).is_ok());
     }
 
     #[test]
