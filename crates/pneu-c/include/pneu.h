@@ -30,7 +30,8 @@
 // Success.
 #define PNEU_OK 0
 
-// A parameter is invalid; the message names it and its bound.
+// A parameter is invalid; the message names it and its bound (built without the `messages`
+// feature: names it only).
 #define PNEU_INVALID_PARAMETER 1
 
 // A pointer argument is null.
@@ -241,7 +242,9 @@ typedef struct {
 
 // An error: a code (`PNEU_OK` ...) and a NUL-terminated message, for example
 // `bcl_n_s_per_m = 1000 must be >= 7066.65 (...)`. A longer message is cut at
-// `PNEU_ERROR_MESSAGE_LEN - 1` bytes.
+// `PNEU_ERROR_MESSAGE_LEN - 1` bytes. A library built without the `messages` feature (for a
+// firmware short of flash) sets the same codes, and the message is then the invalid
+// parameter's name alone (`bcl_n_s_per_m`), or empty for the other codes.
 typedef struct {
   // `PNEU_OK` or the failure's code.
   int32_t code;

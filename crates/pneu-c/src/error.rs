@@ -1,12 +1,14 @@
 //! [`PneuError`]: the error code and message an `init` or `set_tuning` writes.
 
+#[cfg(feature = "messages")]
 use core::fmt::Write;
 
 use pneu_core::ParamError;
 
 /// Success.
 pub const PNEU_OK: i32 = 0;
-/// A parameter is invalid; the message names it and its bound.
+/// A parameter is invalid; the message names it and its bound (built without the `messages`
+/// feature: names it only).
 pub const PNEU_INVALID_PARAMETER: i32 = 1;
 /// A pointer argument is null.
 pub const PNEU_NULL_POINTER: i32 = 2;
@@ -20,7 +22,9 @@ pub const PNEU_ERROR_MESSAGE_LEN: usize = 160;
 
 /// An error: a code (`PNEU_OK` ...) and a NUL-terminated message, for example
 /// `bcl_n_s_per_m = 1000 must be >= 7066.65 (...)`. A longer message is cut at
-/// `PNEU_ERROR_MESSAGE_LEN - 1` bytes.
+/// `PNEU_ERROR_MESSAGE_LEN - 1` bytes. A library built without the `messages` feature (for a
+/// firmware short of flash) sets the same codes, and the message is then the invalid
+/// parameter's name alone (`bcl_n_s_per_m`), or empty for the other codes.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct PneuError {
@@ -44,11 +48,13 @@ impl PneuError {
 }
 
 /// Writes into a fixed buffer, cutting at a character boundary.
+#[cfg(feature = "messages")]
 struct Cursor<'a> {
     buf: &'a mut [u8],
     len: usize,
 }
 
+#[cfg(feature = "messages")]
 impl Write for Cursor<'_> {
     fn write_str(&mut self, s: &str) -> core::fmt::Result {
         for c in s.chars() {
@@ -67,6 +73,7 @@ impl Write for Cursor<'_> {
 /// Writes `x` with 6 significant digits (`1.5e+06`, `0.025`, `15809.4`) in `f32` arithmetic:
 /// the messages stay readable without linking core's float formatting (about 15 KiB on a
 /// Cortex-M).
+#[cfg(feature = "messages")]
 fn write_num(c: &mut Cursor<'_>, x: f64) {
     let x = x as f32;
     if x.is_nan() {
@@ -141,6 +148,7 @@ fn write_num(c: &mut Cursor<'_>, x: f64) {
 
 /// Writes a pneu-core parameter error, naming the parameter and its bound, with
 /// [`write_num`] for the numbers.
+#[cfg(feature = "messages")]
 fn write_param_error(c: &mut Cursor<'_>, e: &ParamError) {
     let rule = |c: &mut Cursor<'_>, r: &str| {
         if !r.is_empty() {
@@ -189,6 +197,7 @@ fn write_param_error(c: &mut Cursor<'_>, e: &ParamError) {
 
 /// Sets `*err` (when not null) to `PNEU_INVALID_PARAMETER` with pneu-core's error, prefixed
 /// by `what` when it is not empty; returns the code.
+#[cfg(feature = "messages")]
 pub(crate) fn report_param(err: *mut PneuError, what: &str, e: &ParamError) -> i32 {
     // SAFETY: the caller passes null or a valid, writable PneuError.
     if let Some(out) = unsafe { err.as_mut() } {
@@ -203,7 +212,36 @@ pub(crate) fn report_param(err: *mut PneuError, what: &str, e: &ParamError) -> i
     PNEU_INVALID_PARAMETER
 }
 
+/// Without the `messages` feature: sets `*err` (when not null) to `PNEU_INVALID_PARAMETER`
+/// with the invalid parameter's name only (`bcl_n_s_per_m`), and returns the code. No number
+/// is formatted and no sentence is linked.
+#[cfg(not(feature = "messages"))]
+pub(crate) fn report_param(err: *mut PneuError, _what: &str, e: &ParamError) -> i32 {
+    // SAFETY: the caller passes null or a valid, writable PneuError.
+    if let Some(out) = unsafe { err.as_mut() } {
+        out.code = PNEU_INVALID_PARAMETER;
+        out.message = [0; PNEU_ERROR_MESSAGE_LEN];
+        let name = e.field().as_bytes();
+        let n = name.len().min(PNEU_ERROR_MESSAGE_LEN - 1);
+        out.message[..n].copy_from_slice(&name[..n]);
+    }
+    PNEU_INVALID_PARAMETER
+}
+
+/// Sets `*err` (when not null) to `code` with `message`, and returns `code`. Without the
+/// `messages` feature the message stays empty: the code says what failed.
+#[cfg(not(feature = "messages"))]
+pub(crate) fn report(err: *mut PneuError, code: i32, _message: core::fmt::Arguments<'_>) -> i32 {
+    // SAFETY: the caller passes null or a valid, writable PneuError.
+    if let Some(e) = unsafe { err.as_mut() } {
+        *e = PneuError::ok();
+        e.code = code;
+    }
+    code
+}
+
 /// Sets `*err` (when not null) to `code` with `message`, and returns `code`.
+#[cfg(feature = "messages")]
 pub(crate) fn report(err: *mut PneuError, code: i32, message: core::fmt::Arguments<'_>) -> i32 {
     // SAFETY: the caller passes null or a valid, writable PneuError.
     if let Some(e) = unsafe { err.as_mut() } {
@@ -225,6 +263,7 @@ pub(crate) fn ok(err: *mut PneuError) -> i32 {
 }
 
 #[cfg(test)]
+#[cfg(feature = "messages")]
 mod tests {
     use super::*;
 

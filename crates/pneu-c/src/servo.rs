@@ -83,7 +83,8 @@ pub(crate) struct TableBuf {
 
 impl AsRef<[f32]> for TableBuf {
     fn as_ref(&self) -> &[f32] {
-        &self.data[..self.len]
+        // len <= PNEU_MAX_TABLE_FLOATS by construction; `get` keeps a panic path out
+        self.data.get(..self.len).unwrap_or(&[])
     }
 }
 
@@ -181,7 +182,10 @@ pub unsafe extern "C" fn pneu_servo_init(
         ]
     };
     for part in parts {
-        buf.data[buf.len..buf.len + part.len()].copy_from_slice(part);
+        // fits (checked above); zip rather than a range index keeps a panic path out
+        for (d, x) in buf.data.iter_mut().skip(buf.len).zip(part) {
+            *d = *x;
+        }
         buf.len += part.len();
     }
     let table = match FlowTable::new(np, nu, buf, neutral_voltage_v) {

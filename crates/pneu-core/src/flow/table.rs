@@ -65,6 +65,15 @@ pub struct FlowTable<T, S> {
     neutral: T,
 }
 
+/// `s[k]`, or 0 past its end: a valid table never reads past an end, and the fallback keeps
+/// the inverse free of panic paths (a firmware image then links no panic formatting).
+#[inline(always)]
+fn get<T: Real>(s: &[T], k: usize) -> T {
+    // a select of the address, then one load (cheaper on a Cortex-M than a select of the value)
+    let zero = T::ZERO;
+    *s.get(k).unwrap_or(&zero)
+}
+
 /// The largest table pressure (Pa absolute): 1000 bar.
 pub const MAX_PRESSURE_PA: f64 = 1e8;
 /// The largest table voltage magnitude (V).
@@ -89,8 +98,14 @@ impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
         if d.len() != need {
             return Err(ParamError::Shape { field: "flow_table", expected: need, found: d.len() });
         }
-        let (p, rest) = d.split_at(np);
-        let (u, q) = rest.split_at(nu);
+        // the lengths are checked above; `split_at_checked` and `get` keep every panic path
+        // (and core's formatting, which a panic links) out of a firmware's image
+        let Some((p, rest)) = d.split_at_checked(np) else {
+            return Err(ParamError::Shape { field: "flow_table", expected: need, found: d.len() });
+        };
+        let Some((u, q)) = rest.split_at_checked(nu) else {
+            return Err(ParamError::Shape { field: "flow_table", expected: need, found: d.len() });
+        };
         // plausible ranges, so that interpolation and the inverse stay finite: 1000 bar,
         // ±10 kV, ±1000 kg/s (a table of ±1e308 V commanded an infinite voltage)
         for &x in p {
@@ -103,23 +118,24 @@ impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
         for &x in q {
             less("mass_flows_kg_s", x.abs(), T::from_f64(MAX_FLOW_KG_S), "|mass flow| plausible for a valve")?;
         }
-        if let Some(i) = (1..np).find(|&i| !(p[i] > p[i - 1])) {
-            return Err(ParamError::NotSorted { field: "pressures_pa", index: i });
+        if let Some(i) = p.windows(2).position(|w| matches!(w, [a, b] if !(b > a))) {
+            return Err(ParamError::NotSorted { field: "pressures_pa", index: i + 1 });
         }
-        if let Some(j) = (1..nu).find(|&j| !(u[j] > u[j - 1])) {
-            return Err(ParamError::NotSorted { field: "voltages_v", index: j });
+        if let Some(j) = u.windows(2).position(|w| matches!(w, [a, b] if !(b > a))) {
+            return Err(ParamError::NotSorted { field: "voltages_v", index: j + 1 });
         }
         for (row, r) in q.chunks_exact(nu).enumerate() {
-            if let Some(j) = (1..nu).find(|&j| r[j] < r[j - 1]) {
-                return Err(ParamError::NotMonotonic { field: "mass_flows_kg_s", row, index: j });
+            if let Some(j) = r.windows(2).position(|w| matches!(w, [a, b] if b < a)) {
+                return Err(ParamError::NotMonotonic { field: "mass_flows_kg_s", row, index: j + 1 });
             }
         }
         finite("neutral_voltage_v", neutral_voltage_v)?;
-        if neutral_voltage_v < u[0] || neutral_voltage_v > u[nu - 1] {
+        let (u_lo, u_hi) = (get(u, 0), get(u, nu - 1));
+        if neutral_voltage_v < u_lo || neutral_voltage_v > u_hi {
             return Err(ParamError::TooLarge {
                 field: "neutral_voltage_v",
                 value: neutral_voltage_v.to_f64(),
-                bound: u[nu - 1].to_f64(),
+                bound: u_hi.to_f64(),
                 inclusive: true,
                 rule: "inside the table's voltage range",
             });
@@ -135,17 +151,17 @@ impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
     /// Pressure axis (Pa absolute), strictly increasing.
     #[inline]
     pub fn pressures_pa(&self) -> &[T] {
-        &self.data.as_ref()[..self.np]
+        self.data.as_ref().get(..self.np).unwrap_or(&[])
     }
     /// Voltage axis (V), strictly increasing.
     #[inline]
     pub fn voltages_v(&self) -> &[T] {
-        &self.data.as_ref()[self.np..self.np + self.nu]
+        self.data.as_ref().get(self.np..self.np + self.nu).unwrap_or(&[])
     }
     /// Mass flows (kg/s, positive into the chamber), row-major `[pressure][voltage]`.
     #[inline]
     pub fn flows_kg_s(&self) -> &[T] {
-        &self.data.as_ref()[self.np + self.nu..]
+        self.data.as_ref().get(self.np + self.nu..).unwrap_or(&[])
     }
     /// The voltage that closes the valve (V), returned on invalid input and preferred inside a
     /// zero-flow dead zone.
@@ -167,10 +183,13 @@ impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
     /// Bracketing index `i` (`p[i] <= p <= p[i+1]`) and weight `w ∈ [0, 1]`, `p` clamped.
     #[inline]
     fn bracket(axis: &[T], x: T) -> (usize, T) {
-        let n = axis.len();
-        let x = x.clamp_to(axis[0], axis[n - 1]);
-        let i = axis.partition_point(|&a| a <= x).clamp(1, n - 1) - 1;
-        let w = ((x - axis[i]) / (axis[i + 1] - axis[i])).clamp_to(T::ZERO, T::ONE);
+        // an axis has at least two points (checked at construction); the slice pattern and
+        // `get` only keep panic paths out of the image
+        let [first, .., last] = *axis else { return (0, T::ZERO) };
+        let x = x.clamp_to(first, last);
+        let i = axis.partition_point(|&a| a <= x).clamp(1, axis.len() - 1) - 1;
+        let (lo, hi) = (get(axis, i), get(axis, i + 1));
+        let w = ((x - lo) / (hi - lo)).clamp_to(T::ZERO, T::ONE);
         (i, w)
     }
 
@@ -178,7 +197,7 @@ impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
     #[inline]
     fn row(&self, i: usize, w: T, j: usize) -> T {
         let q = self.flows_kg_s();
-        let (a, b) = (q[i * self.nu + j], q[(i + 1) * self.nu + j]);
+        let (a, b) = (get(q, i * self.nu + j), get(q, (i + 1) * self.nu + j));
         a + w * (b - a)
     }
 
@@ -237,6 +256,16 @@ impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
         self.voltage_at(&self.at(p_pa), q_kg_s)
     }
 
+    /// The two flow rows (kg/s over the voltages) that bracket pressure row `i`, each `nu`
+    /// long; empty past the table's end (never for a bracket of a valid table).
+    #[inline]
+    fn rows(&self, i: usize) -> (&[T], &[T]) {
+        let q = self.flows_kg_s();
+        let nu = self.nu;
+        let pair = q.get(i * nu..).and_then(|r| r.get(..2 * nu)).unwrap_or(&[]);
+        pair.split_at_checked(nu).unwrap_or((&[], &[]))
+    }
+
     /// [`FlowTable::voltage`] on a bracketed row: the same result, bit for bit.
     pub fn voltage_at(&self, r: &PressureRow<T>, q_kg_s: T) -> VoltageCommand<T> {
         if !(r.p_pa.is_finite() && q_kg_s.is_finite()) {
@@ -244,25 +273,39 @@ impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
         }
         let u = self.voltages_v();
         let nu = self.nu;
-        let (i, w) = (r.i, r.w);
-        if q_kg_s < self.row(i, w, 0) {
-            return VoltageCommand { voltage_v: u[0], status: InverseStatus::SaturatedLow };
+        // the bracketing rows, found once for the whole search (row caching)
+        let (r0, r1) = self.rows(r.i);
+        if nu < 2 || r0.len() != nu || r1.len() != nu || u.len() != nu {
+            // never for a valid table (checked at construction)
+            return VoltageCommand { voltage_v: self.neutral, status: InverseStatus::InvalidInput };
         }
-        if q_kg_s > self.row(i, w, nu - 1) {
-            return VoltageCommand { voltage_v: u[nu - 1], status: InverseStatus::SaturatedHigh };
+        let w = r.w;
+        // `j.min(nu - 1)` is `j` on every call below; it lets the compiler drop the bounds
+        // checks of the search (each slice is `nu` long)
+        let row = |j: usize| {
+            let j = j.min(nu - 1);
+            let (a, b) = (get(r0, j), get(r1, j));
+            a + w * (b - a)
+        };
+        if q_kg_s < row(0) {
+            return VoltageCommand { voltage_v: get(u, 0), status: InverseStatus::SaturatedLow };
+        }
+        if q_kg_s > row(nu - 1) {
+            return VoltageCommand { voltage_v: get(u, nu - 1), status: InverseStatus::SaturatedHigh };
         }
         let interp = |j: usize, a: T, b: T| {
-            if b > a { u[j] + (q_kg_s - a) / (b - a) * (u[j + 1] - u[j]) } else { u[j] }
+            let (uj, uj1) = (get(u, j.min(nu - 1)), get(u, (j + 1).min(nu - 1)));
+            if b > a { uj + (q_kg_s - a) / (b - a) * (uj1 - uj) } else { uj }
         };
         // The row is non-decreasing in voltage, so both crossings are found by bisection.
         // lowest voltage reaching q: the first column k >= 1 with row(k) >= q
         let (mut a, mut b) = (1, nu - 1);
         while a < b {
             let m = (a + b) / 2;
-            if self.row(i, w, m) >= q_kg_s { b = m } else { a = m + 1 }
+            if row(m) >= q_kg_s { b = m } else { a = m + 1 }
         }
         let j = a - 1;
-        let (rj, rj1) = (self.row(i, w, j), self.row(i, w, j + 1));
+        let (rj, rj1) = (row(j), row(j + 1));
         let lo = interp(j, rj, rj1);
         if rj < q_kg_s && q_kg_s < rj1 {
             // q strictly inside a rising segment: the highest crossing is in the same segment
@@ -273,10 +316,10 @@ impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
         let (mut a, mut b) = (0, nu - 2);
         while a < b {
             let m = (a + b).div_ceil(2);
-            if self.row(i, w, m) <= q_kg_s { a = m } else { b = m - 1 }
+            if row(m) <= q_kg_s { a = m } else { b = m - 1 }
         }
-        let (ra, rb) = (self.row(i, w, a), self.row(i, w, a + 1));
-        let hi = if rb > ra { interp(a, ra, rb) } else { u[a + 1] };
+        let (ra, rb) = (row(a), row(a + 1));
+        let hi = if rb > ra { interp(a, ra, rb) } else { get(u, a + 1) };
         let hi = hi.max(lo);
         VoltageCommand { voltage_v: self.neutral.clamp_to(lo, hi), status: InverseStatus::Exact }
     }
