@@ -66,10 +66,20 @@ impl std::fmt::Display for LinkError {
 
 impl std::error::Error for LinkError {}
 
-/// The target: QEMU running the firmware's `pil` image, its UART on a Unix socket.
+/// The host's end of the link.
+enum Wire {
+    /// A Unix socket (a test's fake target, or a board's UART).
+    Socket(UnixStream),
+    /// The two named pipes QEMU's semihosting reads and writes: frames to the target, and a
+    /// reader thread's chunks of the target's answers (a pipe read has no timeout of its own).
+    Pipes { tx: std::fs::File, rx: std::sync::mpsc::Receiver<std::io::Result<Vec<u8>>> },
+}
+
+/// The target: QEMU running the firmware's `pil` image, linked by two named pipes that the
+/// firmware reads and writes through semihosting, a frame per call.
 pub struct Target {
     child: Option<Child>,
-    stream: UnixStream,
+    wire: Wire,
     decoder: Decoder,
     seq: u16,
     timeout: Duration,
@@ -81,9 +91,67 @@ pub struct Target {
 }
 
 impl Target {
-    /// Starts `qemu-system-arm` (Cortex-M4F, mps2-an386) on the image `elf` and waits up to
-    /// `timeout` for it to connect; every answer is then awaited up to `timeout` too.
+    /// Starts `qemu-system-arm` (Cortex-M4F, mps2-an386) on the image `elf`, linked by two
+    /// named pipes in a private folder (QEMU's working folder, where the firmware opens them by
+    /// semihosting); every answer is awaited up to `timeout`. About 20 times faster than the
+    /// UART ([`Target::start_uart`]), which passes a byte per QEMU main-loop turn.
     pub fn start(elf: &Path, timeout: Duration) -> Result<Target, LinkError> {
+        let (dir, _) = private_socket(elf)?;
+        let (to_target, from_target) = (dir.path().join("pil.to_target"), dir.path().join("pil.from_target"));
+        for fifo in [&to_target, &from_target] {
+            let made = Process::new("mkfifo")
+                .arg("-m")
+                .arg("600")
+                .arg(fifo)
+                .status()
+                .map_err(|e| LinkError::Start(format!("mkfifo: {e}")))?;
+            if !made.success() {
+                return Err(LinkError::Start(format!("mkfifo {} failed", fifo.display())));
+            }
+        }
+        // read and write: on Linux opening a named pipe so never blocks, so neither side waits
+        // for the other to open it (the target's answers arrive whenever QEMU writes them)
+        let both = |p: &Path| {
+            std::fs::OpenOptions::new()
+                .read(true)
+                .write(true)
+                .open(p)
+                .map_err(|e| LinkError::Start(format!("{}: {e}", p.display())))
+        };
+        let (tx, mut answers) = (both(&to_target)?, both(&from_target)?);
+        // QEMU runs in the private folder: the image's path must not be relative
+        let elf = elf.canonicalize().map_err(|e| LinkError::Start(format!("{}: {e}", elf.display())))?;
+        let child = Process::new("qemu-system-arm")
+            .args(["-cpu", "cortex-m4", "-machine", "mps2-an386", "-display", "none", "-monitor", "none"])
+            .args(["-semihosting-config", "enable=on,target=native", "-icount", "shift=0,sleep=off"])
+            .arg("-kernel")
+            .arg(elf)
+            .current_dir(dir.path())
+            .stdout(Stdio::inherit())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .map_err(|e| LinkError::Start(format!("qemu-system-arm: {e}")))?;
+        let (send, rx) = std::sync::mpsc::channel();
+        // the reader ends with the process (it holds a write end too, so it never sees EOF)
+        std::thread::spawn(move || {
+            let mut buf = vec![0u8; MAX_FRAME];
+            loop {
+                let r = answers.read(&mut buf).map(|k| buf[..k].to_vec());
+                let failed = r.is_err();
+                if send.send(r).is_err() || failed {
+                    return;
+                }
+            }
+        });
+        let mut t = Target::with(Wire::Pipes { tx, rx }, timeout);
+        t.child = Some(child);
+        t.dir = Some(dir);
+        Ok(t)
+    }
+
+    /// [`Target::start`] over QEMU's UART0 on a Unix socket (the firmware's fallback when
+    /// the pipes are absent): waits up to `timeout` for QEMU to connect.
+    pub fn start_uart(elf: &Path, timeout: Duration) -> Result<Target, LinkError> {
         let (dir, socket) = private_socket(elf)?;
         let listener =
             UnixListener::bind(&socket).map_err(|e| LinkError::Start(format!("{}: {e}", socket.display())))?;
@@ -124,16 +192,46 @@ impl Target {
     /// answer awaited up to `timeout`.
     pub fn over(stream: UnixStream, timeout: Duration) -> Result<Target, LinkError> {
         stream.set_read_timeout(Some(timeout)).map_err(LinkError::Io)?;
-        Ok(Target {
+        Ok(Target::with(Wire::Socket(stream), timeout))
+    }
+
+    fn with(wire: Wire, timeout: Duration) -> Target {
+        Target {
             child: None,
-            stream,
+            wire,
             decoder: Decoder::default(),
             seq: 0,
             timeout,
             socket: PathBuf::new(),
             dir: None,
             instructions: Vec::new(),
-        })
+        }
+    }
+
+    /// The next chunk of the target's bytes (up to `timeout` for it).
+    fn receive(&mut self, seq: u16) -> Result<Vec<u8>, LinkError> {
+        let timeout = self.timeout;
+        let chunk = match &mut self.wire {
+            Wire::Socket(stream) => {
+                let mut byte = [0u8; 256];
+                match stream.read(&mut byte) {
+                    Ok(k) => Ok(byte[..k].to_vec()),
+                    Err(e) if matches!(e.kind(), std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut) => {
+                        return Err(LinkError::Timeout { seq, after: timeout });
+                    }
+                    Err(e) => Err(e),
+                }
+            }
+            Wire::Pipes { rx, .. } => match rx.recv_timeout(timeout) {
+                Ok(r) => r,
+                Err(_) => return Err(LinkError::Timeout { seq, after: timeout }),
+            },
+        };
+        match chunk {
+            Ok(c) if c.is_empty() => Err(LinkError::Unexpected("the target closed the link".into())),
+            Ok(c) => Ok(c),
+            Err(e) => Err(LinkError::Io(e)),
+        }
     }
 
     /// Sends `msg` and returns the target's answer.
@@ -145,23 +243,20 @@ impl Target {
             .map_err(|e| LinkError::Unexpected(format!("cannot encode {msg:?}: {e}")))?
             .len();
         let frame = seal(&mut buf, seq, n).map_err(|error| LinkError::Corrupt { seq, error })?;
-        self.stream.write_all(frame).map_err(LinkError::Io)?;
+        match &mut self.wire {
+            Wire::Socket(s) => s.write_all(frame),
+            Wire::Pipes { tx, .. } => tx.write_all(frame),
+        }
+        .map_err(LinkError::Io)?;
         if matches!(msg, ToTarget::End) {
             return Ok(FromTarget::Ready { status: 0 });
         }
         let deadline = Instant::now() + self.timeout;
-        let mut byte = [0u8; 256];
         loop {
-            let got = match self.stream.read(&mut byte) {
-                Ok(0) => return Err(LinkError::Unexpected("the target closed the link".into())),
-                Ok(k) => k,
-                Err(e) if matches!(e.kind(), std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut) => {
-                    return Err(LinkError::Timeout { seq, after: self.timeout });
-                }
-                Err(e) => return Err(LinkError::Io(e)),
-            };
+            let byte = self.receive(seq)?;
+            let got = byte.len();
             // the target answers one frame at a time: the answer ends the chunk
-            for (i, &b) in byte[..got].iter().enumerate() {
+            for (i, &b) in byte.iter().enumerate() {
                 if let Some(r) = self.decoder.push(b) {
                     if i + 1 != got {
                         return Err(LinkError::Unexpected(format!(

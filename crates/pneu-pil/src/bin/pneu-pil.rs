@@ -1,9 +1,11 @@
-//! `pneu-pil ELF SCENARIO[@BENCH][:SECONDS]...`: runs each scenario (its first SECONDS, when
-//! given) twice on its bench, with the
+//! `pneu-pil [--uart] ELF SCENARIO[@BENCH][:SECONDS]...`: runs each scenario (its first
+//! SECONDS, when given) twice on its bench, with the
 //! target's controller (the firmware's `pil` image under QEMU) and with the same `f32`
 //! controller on the host, and compares the two traces bit for bit. Prints one line per
 //! scenario ending in MATCH or MISMATCH (the first differing sample and signal); exits 1 on a
-//! mismatch or a link failure.
+//! mismatch or a link failure. The link is a pair of named pipes the firmware reads and writes
+//! by semihosting (about 18 000 samples a second); `--uart` takes QEMU's UART0 on a socket
+//! instead (about 450).
 
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
@@ -34,6 +36,7 @@ struct Outcome {
 }
 
 fn run_one(
+    uart: bool,
     elf: &Path,
     scenario: &str,
     bench: &str,
@@ -48,7 +51,7 @@ fn run_one(
     let opt = RunOptions::default();
     let inst = b.instantiate()?;
     let start = |init: &ToTarget<'_>, tune: Option<ToTarget<'_>>| -> Result<Rc<RefCell<Target>>, Fail> {
-        let mut t = Target::start(elf, timeout)?;
+        let mut t = if uart { Target::start_uart(elf, timeout)? } else { Target::start(elf, timeout)? };
         for msg in std::iter::once(init.clone()).chain(tune) {
             match t.ask(&msg)? {
                 FromTarget::Ready { status: 0 } => {}
@@ -127,9 +130,13 @@ fn run_one(
 }
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let uart = args.first().is_some_and(|a| a == "--uart");
+    if uart {
+        args.remove(0);
+    }
     let Some((elf, runs)) = args.split_first() else {
-        eprintln!("usage: pneu-pil ELF SCENARIO[@BENCH][:SECONDS]...");
+        eprintln!("usage: pneu-pil [--uart] ELF SCENARIO[@BENCH][:SECONDS]...");
         std::process::exit(2);
     };
     let timeout = Duration::from_secs(10);
@@ -143,7 +150,7 @@ fn main() {
             Some((s, b)) => (s.to_string(), b.to_string()),
             None => (r.clone(), pneu_sim::reproduce::default_bench(&r).unwrap_or_default()),
         };
-        match run_one(&PathBuf::from(elf), &scenario, &bench, duration, timeout) {
+        match run_one(uart, &PathBuf::from(elf), &scenario, &bench, duration, timeout) {
             Ok(o) => {
                 let n = o.instructions.len().max(1) as u64;
                 let mean = o.instructions.iter().map(|&i| u64::from(i)).sum::<u64>() / n;
@@ -156,8 +163,10 @@ fn main() {
                     }
                 };
                 println!(
-                    "PIL {scenario} on M4F ({bench}): {} samples in {:.1} s, instructions per step mean {mean} max {max}; {verdict}",
-                    o.samples, o.wall_s
+                    "PIL {scenario} on M4F ({bench}{}): {} samples in {:.1} s, instructions per step mean {mean} max {max}; {verdict}",
+                    if uart { ", UART" } else { "" },
+                    o.samples,
+                    o.wall_s
                 );
             }
             Err(e) => {
