@@ -157,6 +157,9 @@ impl RunReport {
         }
         notes.extend(fault_notes(tally, sc, bench));
         let sp = if sc.spring.is_empty() { None } else { tally.spring() };
+        if !sc.spring.is_empty() && sp.is_none() {
+            notes.push(crate::tally::SPRING_LEFT_OUT.into());
+        }
         let (rms, max) = match (sc.motion.is_none(), tally.tracking_error_m()) {
             (true, Some((rms, max))) => (Some(1e3 * rms), Some(1e3 * max)),
             _ => (None, None),

@@ -47,12 +47,26 @@ pub struct Tally {
     pub last_s: f64,
 }
 
+/// The note of a \[Zheng16\] spring run whose controller recorded none of the terms its
+/// metrics need.
+pub const SPRING_LEFT_OUT: &str = "the [Zheng16] spring metrics are left out: the controller recorded neither the \
+     on/off valves' events and target masses nor a proportional valve's command (an external controller, or one \
+     on a processor in the loop)";
+
 impl Tally {
-    /// The tally of a run of `sc` recording `signals`; a signal the spring metrics need and
-    /// the run does not record is an error naming it.
+    /// The tally of a run of `sc` recording `signals`; a plant signal the spring metrics need
+    /// and the run does not record is an error naming it. A run whose controller records none
+    /// of the on/off controller's terms (an external controller: Python's, or one on a
+    /// processor in the loop) has no spring metrics ([`Tally::spring`] is `None`), and its
+    /// report says why ([`SPRING_LEFT_OUT`]).
     pub fn new(signals: &[Signal], sc: &Scenario) -> Result<Self, SimError> {
         let at = |name: &str| signals.iter().position(|s| s.name == name);
-        let spring = if sc.spring.is_empty() { None } else { Some(SpringTally::new(signals, sc)?) };
+        let terms = [sig::terms::EVENT_P, sig::terms::VALVE_COMMAND];
+        let spring = if sc.spring.is_empty() || terms.iter().all(|t| at(t).is_none()) {
+            None
+        } else {
+            Some(SpringTally::new(signals, sc)?)
+        };
         Ok(Tally {
             inputs_at: INPUTS.map(|(name, _, _)| at(name)),
             inputs: InputWatch::default(),
