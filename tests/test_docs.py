@@ -60,9 +60,19 @@ def _fnmatch_lines(want: list[str], got: list[str]) -> bool:
     return bool(got) and got[0] == want[0] and _fnmatch_lines(want[1:], got[1:])
 
 
+# the processor-in-the-loop example needs QEMU and the firmware's pil image, which the CI's
+# firmware/run builds before pytest (tests/test_pil.py fails the CI without them)
+PIL_ELF = DOCS.parent / "firmware/target/thumbv7em-none-eabihf/release/pil"
+PIL_READY = PIL_ELF.is_file() and __import__("shutil").which("qemu-system-arm") is not None
+
+
 @pytest.mark.parametrize("page", [p for p in PAGES if _blocks(p, "console")], ids=_id)
 def test_console_examples(page, tmp_path):
     for block in _blocks(page, "console"):
+        if "--pil" in block and not PIL_READY:
+            if os.environ.get("CI"):
+                pytest.fail(f"{page.name}: the CI builds {PIL_ELF} before pytest")
+            continue
         lines = block.splitlines()
         assert lines[0].startswith("$ "), block
         cmds: list[tuple[str, list[str]]] = []
@@ -78,7 +88,8 @@ def test_console_examples(page, tmp_path):
             if want and re.fullmatch(r"\[exit \d+\]", want[-1]):
                 code = int(want.pop()[6:-1])
             r = subprocess.run([sys.executable, "-m", "pneu.cli", *args[1:]], cwd=tmp_path, capture_output=True,
-                               text=True, check=False, env={**os.environ, "COLUMNS": "80"})
+                               text=True, check=False,
+                               env={**os.environ, "COLUMNS": "80", "PNEU_PIL_ELF": os.fspath(PIL_ELF)})
             got = (r.stdout + r.stderr).splitlines()
             assert _fnmatch_lines(want, got), f"{page.name}: `{cmd}` shows\n" + "\n".join(want) + "\nprints\n" + "\n".join(got)
             assert r.returncode == code, f"{page.name}: `{cmd}` exits {r.returncode}, the page implies {code}"

@@ -39,6 +39,7 @@ from pneu.linear import linearize, margins
 from pneu.studies import study
 from pneu.batch import BatchBench
 from pneu.fmu import cosimulate, export_fmu, scenario_inputs
+from pneu.pil import PilRun, simulate_pil
 
 __all__ = [
     "Backstepping",
@@ -76,6 +77,8 @@ __all__ = [
     "LoggedRun",
     "PREVIEW_ROWS",
     "simulate_to_logs",
+    "simulate_pil",
+    "PilRun",
     "SimulationError",
     "Spring",
     "SpringMetrics",

@@ -262,6 +262,22 @@ def write_text(path: str | os.PathLike[str], text: str) -> None: ...
 def log_every(period_s: float, rate_hz: float) -> int:
     """The n of every n-th row giving about ``rate_hz`` rows a second from rows ``period_s``
     apart (rounded half to even, at least 1)."""
+def simulate_pil(
+    elf: str | os.PathLike[str],
+    scenario: ParsedScenario,
+    bench: BuiltBench,
+    uart: bool = False,
+    allow_infeasible: bool = False,
+    kcl: float | None = None,
+    bcl: float | None = None,
+    timeout_s: float = 10.0,
+) -> tuple[str, Trace, tuple[int, float, str] | None, tuple[int, int], float]:
+    """The bench's controller on the emulated Cortex-M4F (image ``elf`` under QEMU) and on the
+    host: ``(report_json, trace, difference, (instructions_mean, instructions_max), wall_s)``,
+    the report and trace the target's run, ``difference`` the first differing ``(sample,
+    time_s, signal)`` or ``None``."""
+    ...
+
 def simulate_logged(
     scenario: ParsedScenario,
     bench: BuiltBench,

@@ -198,6 +198,8 @@ def _run(args: argparse.Namespace) -> int:
             return 2
         b_used = bench if bench is not None else Bench.load(_pneu.default_bench(args.scenario) or "")
         label = sc["name"]
+        if args.pil:
+            return _run_pil(args, sc, b_used, bcl)
         logs: dict[Any, int] = {}
         left_out = None
         if args.out:
@@ -233,6 +235,48 @@ def _run(args: argparse.Namespace) -> int:
         print(f"pneu run: {e}", file=sys.stderr)
         return 2
     if args.strict and any(run["warnings"] for run in r.report["runs"]):
+        print("pneu run: --strict: the run finished with warnings", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _run_pil(args: argparse.Namespace, sc: Any, bench: Any, bcl: float | None) -> int:
+    """``pneu run --pil m4f``: the run with the bench's controller on the emulated Cortex-M4F,
+    checked against the same f32 controller on the host; the target's run is reported, judged
+    and written as any run. Exit 1 when the traces differ."""
+    from pneu.pil import simulate_pil
+
+    p = simulate_pil(sc, bench, elf=args.pil_elf, allow_infeasible=args.allow_infeasible,
+                     kcl_n_per_m=args.kcl, bcl_n_s_per_m=bcl)
+    print(render_run(p.result.report))
+    print(p.verdict())
+    label = sc["name"]
+    t = p.result.time_s
+    every = 1 if args.log_rate is None or len(t) < 2 else _pneu.log_every(float(t[1] - t[0]), args.log_rate)
+    meta = {"scenario": sc.to_toml(), "bench": bench.to_toml()}
+    try:
+        files = [Path(f) for f in (args.mcap, args.csv) if f]
+        if args.out:
+            out = Path(args.out)
+            out.mkdir(parents=True, exist_ok=True)
+            _write_json(out / "report.json", {**p.result.report.to_dict(), "pil": {
+                "identical": p.identical, "difference": p.difference, "instructions_mean": p.instructions_mean,
+                "instructions_max": p.instructions_max}})
+            files.append(out / f"{label}.mcap")
+            if sc["duration_s"] <= _CSV_IN_OUT_MAX_S:
+                files.append(out / f"{label}.csv")
+            if _have_matplotlib("run"):
+                _plot(label, p.result.trace, out)
+        for f in files:
+            p.result.save(f, meta if f.suffix == ".mcap" else None, every)
+        if args.out:
+            print(f"wrote {out / 'report.json'} and the target's run in {out}")
+    except OSError as e:
+        print(f"pneu run: {e}", file=sys.stderr)
+        return 2
+    if not p.identical:
+        return 1
+    if args.strict and any(run["warnings"] for run in p.result.report["runs"]):
         print("pneu run: --strict: the run finished with warnings", file=sys.stderr)
         return 1
     return 0
@@ -663,6 +707,14 @@ def main(argv: list[str] | None = None) -> int:
     u.add_argument("--mcap", help="write the trace as MCAP")
     u.add_argument("--csv", help="write the trace as CSV")
     u.add_argument("--log-rate", type=_log_rate, help="rows per second in the MCAP and CSV logs (default: every sample)")
+    u.add_argument("--pil", choices=["m4f"],
+                   help="processor in the loop: the bench's controller (servo or predictive) in the firmware on an "
+                        "emulated Cortex-M4F (QEMU), checked sample by sample against the same f32 controller on "
+                        "the host; exit 1 when they differ. Needs qemu-system-arm and the firmware's pil image "
+                        "(a clone: cd firmware && cargo build --release --target thumbv7em-none-eabihf "
+                        "--features board-mps2-an386 --bin pil)")
+    u.add_argument("--pil-elf", help="the pil image (default: $PNEU_PIL_ELF, or "
+                                     "firmware/target/thumbv7em-none-eabihf/release/pil here or above)")
     u.set_defaults(func=_run)
     d = sub.add_parser("design", help="the design map: which (Kcl, Bcl) a bench holds, linear and simulated; "
                                       "for a spring bench its reachable (K, xe)")

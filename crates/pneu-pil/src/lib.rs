@@ -12,3 +12,5 @@ pub mod message;
 
 #[cfg(feature = "host")]
 pub mod host;
+#[cfg(feature = "host")]
+pub mod run;

@@ -457,6 +457,47 @@ fn simulate_logged(
     Ok((report.to_json(), PyTrace::new(py, out.preview), out.rows, out.kept_rows))
 }
 
+/// Runs a parsed scenario on a built bench with the bench's controller on the emulated
+/// Cortex-M4F (the firmware's `pil` image `elf` under QEMU) and the same `f32` controller on
+/// the host (`pneu_pil::run::run`): `(report_json, Trace, difference, instructions, wall_s)`.
+/// The report and the trace are the target's run; `difference` is `None` when the two traces
+/// are identical, else `(sample, time_s, signal)` of the first difference; `instructions`
+/// is the mean and the largest per step on the target. `uart` takes QEMU's UART in place of
+/// the semihosting pipes.
+#[pyfunction]
+#[pyo3(signature = (elf, scenario, bench, uart = false, allow_infeasible = false, kcl = None, bcl = None, timeout_s = 10.0))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn simulate_pil(
+    py: Python<'_>,
+    elf: std::path::PathBuf,
+    scenario: &PyParsedScenario,
+    bench: &PyBuiltBench,
+    uart: bool,
+    allow_infeasible: bool,
+    kcl: Option<f64>,
+    bcl: Option<f64>,
+    timeout_s: f64,
+) -> PyResult<(String, PyTrace, Option<(usize, f64, String)>, (u64, u32), f64)> {
+    use pneu_pil::run::{Link, run};
+    let opt = RunOptions { allow_infeasible, tuning: kcl.map(|k| (k, bcl)), ..RunOptions::default() };
+    if !(timeout_s.is_finite() && timeout_s > 0.0 && timeout_s <= 3600.0) {
+        return Err(error::invalid(format!("timeout_s = {timeout_s} must be in (0, 3600] s")));
+    }
+    let (sc, b) = (&scenario.scenario, &bench.bench);
+    let link = if uart { Link::Uart } else { Link::Pipes };
+    let timeout = std::time::Duration::from_secs_f64(timeout_s);
+    let out = py
+        .detach(|| run(&elf, b, sc, &opt, link, timeout).map_err(|e| e.to_string()))
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("processor in the loop: {e}")))?;
+    let rr = RunReport::of(&sc.name, "", b, sc, &out.target, Vec::new()).map_err(error::sim)?;
+    let mut report = Report::new(&sc.name, sc, Default::default());
+    report.runs.push(rr);
+    let n = out.instructions.len().max(1) as u64;
+    let mean = out.instructions.iter().map(|&i| u64::from(i)).sum::<u64>() / n;
+    let max = out.instructions.iter().copied().max().unwrap_or(0);
+    Ok((report.to_json(), PyTrace::new(py, out.target), out.difference, (mean, max), out.wall_s))
+}
+
 /// The n of every n-th row that gives about `rate_hz` rows a second from rows `period_s`
 /// apart (`pneu_sim::run::logged::every_for`).
 #[pyfunction]
@@ -651,6 +692,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bench_new, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_logged, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_pil, m)?)?;
     m.add_function(wrap_pyfunction!(log_every, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_with, m)?)?;
     m.add_function(wrap_pyfunction!(measure_with, m)?)?;
