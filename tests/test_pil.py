@@ -49,7 +49,7 @@ def test_a_zheng16_run_on_the_m4f_is_identical_and_says_its_spring_metrics_are_l
     assert r.identical, r.difference
     run = r.result.report["runs"][0]
     assert run["spring"] is None
-    assert any("spring metrics are left out" in n for n in run["notes"]), run["notes"]
+    assert any("spring metrics that would judge this run are left out" in n for n in run["notes"]), run["notes"]
 
 
 def test_pneu_run_pil_writes_the_target_run_and_exits_0_on_a_match(tmp_path):

@@ -63,7 +63,7 @@ pub fn run(
     link: Link,
     timeout: Duration,
 ) -> Result<PilRun, Fail> {
-    let bench = &b.name;
+    let bench = if b.name.is_empty() { "this bench" } else { b.name.as_str() };
     let inst = b.instantiate()?;
     let start = |init: &ToTarget<'_>, tune: Option<ToTarget<'_>>| -> Result<Rc<RefCell<Target>>, Fail> {
         let mut t = match link {

@@ -49,7 +49,8 @@ pub struct Tally {
 
 /// The note of a \[Zheng16\] spring run whose controller recorded none of the terms its
 /// metrics need.
-pub const SPRING_LEFT_OUT: &str = "the [Zheng16] spring metrics are left out: the controller recorded neither the \
+pub const SPRING_LEFT_OUT: &str = "the [Zheng16] spring metrics that would judge this run are left out, so it has no \
+     verdict: the controller recorded neither the \
      on/off valves' events and target masses nor a proportional valve's command (an external controller, or one \
      on a processor in the loop)";
 
