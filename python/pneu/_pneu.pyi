@@ -271,11 +271,11 @@ def simulate_pil(
     kcl: float | None = None,
     bcl: float | None = None,
     timeout_s: float = 10.0,
-) -> tuple[str, Trace, tuple[int, float, str] | None, tuple[int, int], float]:
+) -> tuple[str, Trace, tuple[int, float, str] | None, tuple[int, int], str, float]:
     """The bench's controller on the emulated Cortex-M4F (image ``elf`` under QEMU) and on the
-    host: ``(report_json, trace, difference, (instructions_mean, instructions_max), wall_s)``,
-    the report and trace the target's run, ``difference`` the first differing ``(sample,
-    time_s, signal)`` or ``None``."""
+    host: ``(report_json, trace, difference, (instructions_mean, instructions_max), verdict,
+    wall_s)``, the report and trace the target's run, ``difference`` the first differing
+    ``(sample, time_s, signal)`` or ``None``, ``verdict`` the comparison in words."""
     ...
 
 def simulate_logged(

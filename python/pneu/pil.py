@@ -43,6 +43,8 @@ class PilRun:
     #: Instructions per step on the target (SysTick under QEMU's ``-icount``): mean and largest.
     instructions_mean: int
     instructions_max: int
+    #: The comparison in words, ending in ``MATCH`` or ``MISMATCH``.
+    comparison: str
     #: Wall time of both runs (s).
     wall_s: float
 
@@ -53,13 +55,8 @@ class PilRun:
 
     def verdict(self) -> str:
         """One line: the match and the instructions per step."""
-        if self.difference is None:
-            v = "trace identical to the host-only f32 run: MATCH"
-        else:
-            i, t, s = self.difference
-            v = f"first difference at sample {i} (t = {t:g} s), signal {s}: MISMATCH"
         return (f"processor in the loop on the Cortex-M4F: {len(self.result)} samples in {self.wall_s:.1f} s, "
-                f"instructions per step mean {self.instructions_mean} max {self.instructions_max}; {v}")
+                f"instructions per step mean {self.instructions_mean} max {self.instructions_max}; {self.comparison}")
 
 
 def find_image(elf: PathLike | None = None) -> Path:
@@ -99,8 +96,8 @@ def simulate_pil(
     controller the target does not run is a ``RuntimeError``."""
     sc, b = _scenario_and_bench(scenario, bench)
     image = find_image(elf)
-    report, trace, difference, (mean, top), wall = _pneu.simulate_pil(
+    report, trace, difference, (mean, top), comparison, wall = _pneu.simulate_pil(
         os.fspath(image), sc._handle(), b._handle(), uart, allow_infeasible, kcl_n_per_m, bcl_n_s_per_m)
     r = SimResult(trace, sc["name"])
     r.report = Record(json.loads(report))
-    return PilRun(r, difference, mean, top, wall)
+    return PilRun(r, difference, mean, top, comparison, wall)

@@ -16,7 +16,7 @@ use pneu_sim::record::Trace;
 use pneu_sim::scenario::Scenario;
 use pneu_sim::{RunOptions, run_controller};
 
-use crate::host::{Local, OnOff, Remote, Servo, Target, first_difference};
+use crate::host::{Kind, Local, OnOff, Remote, Servo, Target, first_difference};
 use crate::message::{FromTarget, ToTarget};
 
 /// A failed PIL run: the link, the bench, or the target's refusal, in words.
@@ -50,6 +50,37 @@ pub struct PilRun {
     /// The first sample and signal where the two traces differ, `None` when identical
     /// ([`first_difference`]).
     pub difference: Option<(usize, f64, String)>,
+}
+
+impl PilRun {
+    /// The mean and the largest instructions per step on the target (0, 0 for no step).
+    pub fn instructions_mean_max(&self) -> (u64, u32) {
+        let n = self.instructions.len().max(1) as u64;
+        let mean = self.instructions.iter().map(|&i| u64::from(i)).sum::<u64>() / n;
+        (mean, self.instructions.iter().copied().max().unwrap_or(0))
+    }
+
+    /// The comparison in words, ending in `MATCH` or `MISMATCH`.
+    pub fn verdict(&self) -> String {
+        match &self.difference {
+            None => "trace identical to the host-only f32 run: MATCH".into(),
+            Some((i, t, s)) => format!("first difference at sample {i} (t = {t} s), signal {s}: MISMATCH"),
+        }
+    }
+}
+
+/// The run with the controller on the target; a link failure the controller met (it cannot
+/// fail a step itself) is the run's error.
+fn remote_run<K: Kind>(b: &Bench, sc: &Scenario, opt: &RunOptions, r: Remote<K>) -> Result<Trace, Fail>
+where
+    Remote<K>: pneu_core::control::Controller<f64> + Clone,
+{
+    let err = r.error.clone();
+    let trace = run_controller(b, sc, opt, r)?.trace;
+    match err.borrow_mut().take() {
+        Some(e) => Err(e.into()),
+        None => Ok(trace),
+    }
 }
 
 /// Runs scenario `sc` on bench `b` with the controller of the bench on the target (the
@@ -109,12 +140,7 @@ pub fn run(
             };
             let tune = ToTarget::Tune { kcl_n_per_m: kcl as f32, bcl_n_s_per_m: bcl.map(|b| b as f32) };
             let target = start(&init, Some(tune))?;
-            let r = Remote::new(target.clone(), Servo, ts, tuning)?;
-            let err = r.error.clone();
-            let remote = run_controller(b, sc, opt, r)?.trace;
-            if let Some(e) = err.borrow_mut().take() {
-                return Err(e.into());
-            }
+            let remote = remote_run(b, sc, opt, Remote::new(target.clone(), Servo, ts, tuning)?)?;
             (local, remote, target)
         }
         Built::Predictive(c) => {
@@ -123,12 +149,7 @@ pub fn run(
             let ts = c.params().control_period_s;
             let local = run_controller(b, sc, opt, Local::new(ctl, ts, None)?)?.trace;
             let target = start(&ToTarget::InitPredictive { params: p }, None)?;
-            let r = Remote::new(target.clone(), OnOff, ts, None)?;
-            let err = r.error.clone();
-            let remote = run_controller(b, sc, opt, r)?.trace;
-            if let Some(e) = err.borrow_mut().take() {
-                return Err(e.into());
-            }
+            let remote = remote_run(b, sc, opt, Remote::new(target.clone(), OnOff, ts, None)?)?;
             (local, remote, target)
         }
         _ => return Err(format!("{bench}: PIL runs the servo and the predictive controllers").into()),

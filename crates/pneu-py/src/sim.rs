@@ -459,10 +459,12 @@ fn simulate_logged(
 
 /// Runs a parsed scenario on a built bench with the bench's controller on the emulated
 /// Cortex-M4F (the firmware's `pil` image `elf` under QEMU) and the same `f32` controller on
-/// the host (`pneu_pil::run::run`): `(report_json, Trace, difference, instructions, wall_s)`.
+/// the host (`pneu_pil::run::run`): `(report_json, Trace, difference, instructions, verdict,
+/// wall_s)`.
 /// The report and the trace are the target's run; `difference` is `None` when the two traces
 /// are identical, else `(sample, time_s, signal)` of the first difference; `instructions`
-/// is the mean and the largest per step on the target. `uart` takes QEMU's UART in place of
+/// is the mean and the largest per step on the target, `verdict` the comparison in words
+/// (ending in `MATCH` or `MISMATCH`). `uart` takes QEMU's UART in place of
 /// the semihosting pipes.
 #[pyfunction]
 #[pyo3(signature = (elf, scenario, bench, uart = false, allow_infeasible = false, kcl = None, bcl = None, timeout_s = 10.0))]
@@ -477,7 +479,7 @@ fn simulate_pil(
     kcl: Option<f64>,
     bcl: Option<f64>,
     timeout_s: f64,
-) -> PyResult<(String, PyTrace, Option<(usize, f64, String)>, (u64, u32), f64)> {
+) -> PyResult<(String, PyTrace, Option<(usize, f64, String)>, (u64, u32), String, f64)> {
     use pneu_pil::run::{Link, run};
     let opt = RunOptions { allow_infeasible, tuning: kcl.map(|k| (k, bcl)), ..RunOptions::default() };
     if !(timeout_s.is_finite() && timeout_s > 0.0 && timeout_s <= 3600.0) {
@@ -492,10 +494,8 @@ fn simulate_pil(
     let rr = RunReport::of(&sc.name, "", b, sc, &out.target, Vec::new()).map_err(error::sim)?;
     let mut report = Report::new(&sc.name, sc, Default::default());
     report.runs.push(rr);
-    let n = out.instructions.len().max(1) as u64;
-    let mean = out.instructions.iter().map(|&i| u64::from(i)).sum::<u64>() / n;
-    let max = out.instructions.iter().copied().max().unwrap_or(0);
-    Ok((report.to_json(), PyTrace::new(py, out.target), out.difference, (mean, max), out.wall_s))
+    let (instructions, verdict) = (out.instructions_mean_max(), out.verdict());
+    Ok((report.to_json(), PyTrace::new(py, out.target), out.difference, instructions, verdict, out.wall_s))
 }
 
 /// The n of every n-th row that gives about `rate_hz` rows a second from rows `period_s`

@@ -45,16 +45,9 @@ fn main() {
         };
         match one() {
             Ok(o) => {
-                let n = o.instructions.len().max(1) as u64;
-                let mean = o.instructions.iter().map(|&i| u64::from(i)).sum::<u64>() / n;
-                let max = o.instructions.iter().copied().max().unwrap_or(0);
-                let verdict = match &o.difference {
-                    None => "trace identical to the host-only f32 run: MATCH".to_string(),
-                    Some((i, t, s)) => {
-                        ok = false;
-                        format!("first difference at sample {i} (t = {t} s), signal {s}: MISMATCH")
-                    }
-                };
+                let (mean, max) = o.instructions_mean_max();
+                ok &= o.difference.is_none();
+                let verdict = o.verdict();
                 println!(
                     "PIL {scenario} on M4F ({bench}{}): {} samples in {:.1} s, instructions per step mean {mean} max {max}; {verdict}",
                     if uart { ", UART" } else { "" },
