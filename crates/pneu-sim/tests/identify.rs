@@ -300,3 +300,40 @@ fn a_corrupt_mcap_is_an_error_not_a_panic() {
         let _ = Log::from_mcap_bytes(&good[..cut], p, &ColumnMap::identity(), 1e5);
     }
 }
+
+#[test]
+fn a_bootstrap_log_is_statistically_the_log_its_bench_records() {
+    // A log of the realistic bench (its sensor noise, seed 1) and a parametric-bootstrap log of
+    // the same bench made from it (fresh noise, seed 11): replayed on that bench, both leave
+    // errors of the same size, the sensor noise plus what a reset from noisy samples carries
+    // through its segment. Measured ratios (bootstrap / log): pressures 1.01 and 0.98, bound
+    // 0.85-1.2; position 0.73, bound 0.6-1.2. The position is short because the log's error
+    // also holds the replay's own approximation, the recorded motor force taken as linear
+    // between samples (peaks of 2.7 µm in the test above), which a world made by the replay
+    // cannot have: the bootstrap sees the noise, not that.
+    let b = bench("abry16_realistic");
+    let r = run(&b, &scenario("abry16_test1"), &RunOptions::default()).unwrap();
+    let opt = ReplayOptions { segment_s: 0.2, ..ReplayOptions::default() };
+    let rp = Replayer::new(&b, &mut Log::from_trace(&r.trace), opt).unwrap();
+    let syn = rp.synthetic(&b, 11).unwrap();
+    assert_eq!(syn.segments(), rp.segments(), "the bootstrap log keeps the log's segments");
+    let (real, boot) = (rp.run(&b).unwrap(), syn.run(&b).unwrap());
+    for (a, o) in real.errors.iter().zip(&boot.errors) {
+        let ratio = o.rms / a.rms;
+        println!("{}: log {:.4e}, bootstrap {:.4e}, ratio {ratio:.3}", a.signal, a.rms, o.rms);
+        let bound = if a.signal == "position_m" { 0.6..1.2 } else { 0.85..1.2 };
+        assert!(bound.contains(&ratio), "{}: {} against {}", a.signal, o.rms, a.rms);
+    }
+    // seeded and reproducible
+    let again = rp.synthetic(&b, 11).unwrap();
+    assert_eq!(again.samples().signals, syn.samples().signals);
+    assert_ne!(rp.synthetic(&b, 12).unwrap().samples().signals, syn.samples().signals);
+    // a bootstrap log of a bench with 30 % more dead volume is told apart from the bench's
+    let dv = ["cylinder.dead_volume_p_m3", "cylinder.dead_volume_n_m3"];
+    let other = perturbed(&b, &dv, 1.3);
+    let syn_other = rp.synthetic(&other, 11).unwrap();
+    let (own, wrong) = (syn_other.run(&other).unwrap(), syn_other.run(&b).unwrap());
+    // (measured: position 4.5x, pressures 1.15x and 1.09x on this short test)
+    assert!(wrong.errors[0].rms > 3.0 * own.errors[0].rms, "{:?} against {:?}", wrong.errors, own.errors);
+    assert!(wrong.errors.iter().zip(&own.errors).all(|(w, o)| w.rms > 1.05 * o.rms));
+}
