@@ -501,9 +501,6 @@ class Replayer:
         """Residuals for each row of ``values``, on ``threads`` threads."""
     def run(self, paths: list[str], values: list[float]) -> dict[str, Any]:
         """The replay: ``time_s``, ``valid``, ``recorded``, ``simulated``, ``errors``."""
-    def synthetic(self, paths: list[str], values: list[float], seed: int) -> Replayer:
-        """A parametric-bootstrap copy of the log: what the bench with the numbers set would
-        have recorded, with fresh sensor noise (``Replayer::synthetic``)."""
     def force_balance(self, half_window_s: float = 0.01) -> ForceBalance:
         """The log's friction force balance (``pneu_sim::identify::friction``)."""
     def bench_toml(self, paths: list[str], values: list[float]) -> str:

@@ -165,16 +165,6 @@ impl PyReplayer {
         Ok(d)
     }
 
-    /// A parametric-bootstrap copy of the log: what the bench with the numbers at `paths` set
-    /// to `values` would have recorded, with sensor noise seeded by `seed`
-    /// (`Replayer::synthetic`).
-    fn synthetic(&self, py: Python<'_>, paths: Vec<String>, values: Vec<f64>, seed: u64) -> PyResult<PyReplayer> {
-        let p: Vec<&str> = paths.iter().map(String::as_str).collect();
-        let b = self.inner.bench().with_values(&p, &values).map_err(error::sim)?;
-        let inner = py.detach(|| self.inner.synthetic(&b, seed)).map_err(error::sim)?;
-        Ok(PyReplayer { inner, issues: self.issues.clone(), issue_count: self.issue_count })
-    }
-
     /// The friction force balance of the log (`pneu_sim::identify::friction`).
     #[pyo3(signature = (half_window_s = 0.01))] // pneu_sim::identify::friction::HALF_WINDOW_S
     fn force_balance(&self, half_window_s: f64) -> PyResult<PyForceBalance> {

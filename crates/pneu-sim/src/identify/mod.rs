@@ -1,7 +1,6 @@
 //! Identification: from a recorded log of an actuator to a bench that predicts it.
 //! - [`log`]: reading logs (CSV, MCAP), their issues, resampling to the controller period;
 //! - [`replay`]: the plant driven by the recorded valve commands and load, against the log;
-//! - [`bootstrap`]: the log a fitted bench would have recorded, for a parametric bootstrap;
 //! - [`friction`]: friction from the force balance along the recorded motion;
 //! - [`subsets`]: the named parameter groups a fit can free, as bench paths;
 //! - [`plan`]: an excitation scenario for a chosen set of groups;
@@ -11,7 +10,6 @@
 //! `least_squares`) on [`replay::Replayer::residuals`] and
 //! [`friction::ForceBalance::residuals`]; this module holds everything they evaluate.
 
-pub mod bootstrap;
 pub mod flow_fit;
 pub mod friction;
 pub mod log;

@@ -24,7 +24,7 @@ use crate::bench::BuiltPlant;
 use crate::error::SimError;
 use crate::plant::load::{ForceSource, LoadDrive, MotionSource};
 use crate::plant::sampled::SampledPlant;
-use crate::plant::sensors::{SensorParams, Sensors, VelocityEstimator};
+use crate::plant::sensors::SensorParams;
 use crate::plant::{Plant, SimPlant, ix};
 
 /// What moves the piston in a replay.
@@ -422,50 +422,6 @@ impl Replayer {
             valid: s.valid.clone(),
             errors,
         })
-    }
-
-    /// A parametric-bootstrap copy of this log ([`super::bootstrap`]): what `truth` would
-    /// have recorded under the log's commands, load and segment resets, with fresh sensor
-    /// noise. The replay of `truth` gives the noise-free signals; each segment's jump moves
-    /// before its reset window ([`super::bootstrap::join_segments`]); `truth`'s sensors (their
-    /// noise and resolution, seeded by `seed`; no offsets, which the replayer took off) measure
-    /// them. Under an imposed motion the recorded position stays. The copy keeps this log's
-    /// resets, so its segments are this log's.
-    pub fn synthetic(&self, truth: &Bench, seed: u64) -> Result<Replayer, SimError> {
-        let run = self.run(truth)?;
-        let mut valid = self.samples.valid.clone();
-        let mut cols = run.simulated;
-        let ts = self.samples.period_s;
-        let w = ((self.opt.velocity_window_s / ts).round() as usize).max(1);
-        super::bootstrap::join_segments(&mut cols, &mut valid, &super::bootstrap::segment_starts(&self.segments()), w);
-        let mut sensors = Sensors::new(SensorParams {
-            pressure_offset_pa: [0.0, 0.0],
-            velocity: VelocityEstimator::Exact,
-            seed,
-            ..truth.sensors
-        });
-        let force = self.drive == Drive::Force;
-        let recorded_y = self.samples.get("position_m").unwrap_or(&[]).to_vec();
-        let (npp, npn) = (if force { 1 } else { 0 }, if force { 2 } else { 1 });
-        let mut out = self.clone();
-        let n = valid.len();
-        let (mut y, mut pp, mut pn) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        for k in 0..n {
-            let truth_y = if force { cols[0][k] } else { recorded_y.get(k).copied().unwrap_or(0.0) };
-            let r = sensors.sample(truth_y, 0.0, cols[npp][k], cols[npn][k], ts);
-            y[k] = if force { r.position_m } else { truth_y };
-            pp[k] = r.pressure_p_pa;
-            pn[k] = r.pressure_n_pa;
-        }
-        if force {
-            out.velocity = local_slope(&y, ts, w);
-            out.acceleration = local_slope(&out.velocity, ts, w);
-        }
-        for (name, col) in [("position_m", y), ("pressure_p_pa", pp), ("pressure_n_pa", pn)] {
-            out.samples.signals.insert(name.to_string(), col);
-        }
-        out.samples.valid = valid;
-        Ok(out)
     }
 
     /// The weighted residuals `(simulated - recorded)/scale` of the bench with the numbers at
