@@ -319,3 +319,44 @@ def test_a_datasheet_valves_rating_and_critical_ratio_are_recovered():
     for p in ident.parameters:
         assert abs(p.value / truth[p.name] - 1) < 0.05, (p.name, p.value, truth[p.name])
         assert p.ci_low <= truth[p.name] <= p.ci_high, p
+
+
+def test_the_segment_bootstrap_gives_intervals_beside_the_linearised_ones(tmp_path, capsys):
+    # friction +30 %: the force-balance stage alone, so that 40 replicates cost seconds
+    b0 = pneu.Bench.load("abry16_realistic")
+    true, truth = _perturbed(b0, ["friction"], 1.3)
+    log = pneu.simulate(pneu.Scenario.from_toml(plan(b0, ["friction"]), "plan.toml"), true)
+    a = identify(log, b0, ["friction"], bootstrap=40, seed=3)
+    refits = np.asarray(a.fit["bootstrap"]["refits"])
+    assert refits.shape == (40, 4) and a.fit["bootstrap"]["seed"] == 3
+    for i, p in enumerate(a.parameters):
+        assert p.identifiable and p.boot_low is not None and p.boot_high is not None and p.boot_bias is not None
+        assert p.boot_low < p.value < p.boot_high
+        # a 95 % interval of each kind holds the truth (both are checked over 40 actuators in
+        # benches/python/coverage_campaign.py; here one actuator, so a single miss would be a
+        # 1-in-20 event per parameter, and this seeded draw has none)
+        assert p.ci_low <= truth[p.name] <= p.ci_high and p.boot_low <= truth[p.name] <= p.boot_high, p.name
+        # the sandwich covariance is the bootstrap's linearisation: the two widths agree to
+        # the scatter of 40 replicates' 2.5 and 97.5 percentiles (measured 0.89-1.18)
+        ratio = (p.boot_high - p.boot_low) / (p.ci_high - p.ci_low)
+        assert 0.6 < ratio < 1.6, (p.name, ratio)
+        # the bias is the refits' mean minus the fit
+        assert p.boot_bias == pytest.approx(float(np.mean(refits[:, i])) - p.value, rel=1e-9, abs=1e-15)
+    assert "| bootstrap 95 % | bootstrap bias |" in a.table()
+    # seeded: the same draws again, other draws from another seed
+    again = identify(log, b0, ["friction"], bootstrap=20, seed=3)
+    other = identify(log, b0, ["friction"], bootstrap=20, seed=4)
+    assert np.array_equal(np.asarray(again.fit["bootstrap"]["refits"]), refits[:20])
+    assert not np.array_equal(np.asarray(other.fit["bootstrap"]["refits"]), refits[:20])
+    for bad in (5, 2001, -1, True):
+        with pytest.raises(ValueError, match=r"bootstrap = .*20 to 2000"):
+            identify(log, b0, ["friction"], bootstrap=bad)
+    with pytest.raises(ValueError, match=r"seed = -2: give a whole number >= 0"):
+        identify(log, b0, ["friction"], bootstrap=20, seed=-2)
+    # the command line: the columns in the report, and the bound named on a bad count
+    log.save_csv(tmp_path / "log.csv")
+    args = ["identify", str(tmp_path / "log.csv"), "--bench", "abry16_realistic", "--fit", "friction", "--out", str(tmp_path / "out")]
+    assert main(args + ["--bootstrap", "20", "--seed", "3"]) == 0
+    assert "bootstrap 95 %" in (tmp_path / "out" / "report.md").read_text()
+    assert main(args + ["--bootstrap", "5"]) == 2
+    assert "bootstrap = 5: give 0 (none) or 20 to 2000 replicates" in capsys.readouterr().err

@@ -448,7 +448,7 @@ def _identify(args: argparse.Namespace) -> int:
         counter = progress.Counter("pneu identify: fit stages")
         try:
             r = identify(what[0], b, args.fit, columns=_columns(args.column, "identify"), segment_s=args.segment,
-                         out=None, progress=counter)
+                         bootstrap=args.bootstrap, seed=args.seed, out=None, progress=counter)
         finally:
             counter.close()
         print(r.table())
@@ -826,6 +826,10 @@ def main(argv: list[str] | None = None) -> int:
                    help="map a log column to a pneu signal, e.g. 'x [mm]=position_m:mm' or 'p1=pressure_p_pa:bar_g' "
                         f"(repeat). Signals: {', '.join(signals)}. Units: {units}")
     i.add_argument("--segment", type=float, default=0.2, help="replay segment (s), default 0.2")
+    i.add_argument("--bootstrap", type=int, default=0, metavar="N",
+                   help="also give segment-bootstrap intervals and biases from N refits (20 to 2000; each costs "
+                        "about half the first fit); default 0, none")
+    i.add_argument("--seed", type=int, default=1, help="seed of the bootstrap's draws, default 1")
     i.set_defaults(func=_identify)
     sc = sub.add_parser("scenario", help="list, show or export a shipped scenario")
     sc.add_argument("action", choices=["list", "show", "export"])

@@ -37,6 +37,19 @@ The statistics, from the Jacobian ``J`` at the solution:
   (the friction filter 10 -> 14 ms; the replay segment doubled), and the difference is added
   in quadrature as one more standard deviation;
 - 95 % intervals ``value ± 1.96 σ``;
+- on request (``bootstrap=B``), a *segment (cluster) bootstrap* beside them: the clusters of
+  the sandwich (the replay's segments, the force balance's blocks) drawn with replacement,
+  each drawn ``c`` times weighting its residuals by ``√c``, and every stage fitted again from
+  the fitted values ``B`` times, with the friction refit carried into the replay stage. The
+  two stages' clusters are drawn independently: they rest on different sensors (force and
+  acceleration, pressures and position). The refits' spread is the estimator's scatter on
+  this log without the linearisation, so a parameter near a bound or with a curved cost
+  shows it; their mean minus the fit estimates the estimator's bias from its nonlinearity.
+  The interval is the basic bootstrap one, ``[2v - q97.5, 2v - q2.5]``, scaled about its
+  centre to carry the systematic term in quadrature. It costs ``B`` fits without their
+  systematic refits (each about half the first fit's time). It does not see a bias the log
+  cannot show (the method's own, for example a reset from a noisy sample): that is what the
+  systematic term and the coverage campaign (``benches/python/coverage_campaign.py``) are for;
 - a parameter is *not identifiable from this log* when its interval is wider than ±50 % of
   its value, or its correlation with another fitted parameter of the same stage exceeds 0.99
   in magnitude, or the log does not depend on it. Such a parameter keeps the bench's value in
@@ -69,6 +82,9 @@ MAX_CORRELATION = 0.99
 FRICTION_WINDOW_S = (0.010, 0.014)
 #: parameters that act in whole controller periods (scanned, not differentiated)
 QUANTISED = frozenset({"valves.delay_s"})
+#: the fewest bootstrap replicates that give a 95 % interval (its 2.5 and 97.5 percentiles
+#: lie between refits), and the most
+BOOTSTRAP_RANGE = (20, 2000)
 
 
 @dataclass(frozen=True)
@@ -145,6 +161,11 @@ class Parameter:
     ci_high: float
     identifiable: bool
     reason: str = ""
+    #: the segment bootstrap's 95 % interval and its bias estimate (mean refit minus
+    #: ``value``), when one was asked for; ``None`` otherwise (and for a scanned dead time)
+    boot_low: float | None = None
+    boot_high: float | None = None
+    boot_bias: float | None = None
 
     @property
     def written(self) -> float:
@@ -188,13 +209,19 @@ class Identification:
 
     def table(self) -> str:
         """The report as Markdown: parameters, replay errors, correlations, warnings."""
+        boot = any(p.boot_low is not None for p in self.parameters)
         lines = [
-            "| parameter | bench | fitted | 95 % interval | identifiable |",
-            "| --- | ---: | ---: | --- | --- |",
+            "| parameter | bench | fitted | 95 % interval | " + ("bootstrap 95 % | bootstrap bias | " if boot else "")
+            + "identifiable |",
+            "| --- | ---: | ---: | --- | " + ("--- | ---: | " if boot else "") + "--- |",
         ]
         for p in self.parameters:
             ok = "yes" if p.identifiable else f"**no**: {p.reason}"
-            lines.append(f"| {p.name} | {p.start:.4g} | {p.value:.4g} | [{p.ci_low:.4g}, {p.ci_high:.4g}] | {ok} |")
+            cells = ""
+            if boot:
+                cells = ("| — | — " if p.boot_low is None
+                     else f"| [{p.boot_low:.4g}, {p.boot_high:.4g}] | {100 * (p.boot_bias or 0.0) / max(abs(p.value), 1e-300):+.2f} % ")
+            lines.append(f"| {p.name} | {p.start:.4g} | {p.value:.4g} | [{p.ci_low:.4g}, {p.ci_high:.4g}] {cells}| {ok} |")
         lines += ["", "| replay error | before (RMS / peak) | after (RMS / peak) |", "| --- | ---: | ---: |"]
         for s in self.before:
             b, a = self.before[s], self.after[s]
@@ -259,8 +286,10 @@ class _Problem:
     ``fixed``."""
 
     def __init__(self, provider: Any, params: list[dict[str, Any]], threads: int,
-                 fixed: tuple[list[str], list[float]] = ([], [])) -> None:
+                 fixed: tuple[list[str], list[float]] = ([], []), resample: np.ndarray | None = None) -> None:
         self.rp = provider
+        #: a bootstrap draw: each residual's weight ``√c`` (its cluster drawn ``c`` times)
+        self.resample = resample
         self.params = params
         self.threads = threads
         self.paths = list(fixed[0]) + [p for q in params for p in q["paths"]]
@@ -281,7 +310,7 @@ class _Problem:
             # a trial point where the plant cannot be integrated: a cost the step is refused on
             r = np.full(self.size, 1e6) if self.size else np.full(1, 1e6)
         self.size = len(r)
-        return r
+        return r * self.resample if self.resample is not None and len(r) == len(self.resample) else r
 
     def jacobian(self, x: np.ndarray, hi: np.ndarray, r0: np.ndarray) -> np.ndarray:
         """Forward differences (0.1 % of each scaled value, stepping inward at a bound), the
@@ -292,6 +321,8 @@ class _Problem:
         self.nfev += len(x)
         try:
             rs = np.asarray(self.rp.residuals_many(self.paths, rows, self.threads))
+            if self.resample is not None:
+                rs = rs * self.resample[None, :]
         except _pneu.SimulationError:
             rs = np.array([self.residuals(x + step[i] * np.eye(len(x))[i]) for i in range(len(x))])
         return ((rs - r0[None, :]) / step[:, None]).T
@@ -314,13 +345,13 @@ class _Fit:
 
 
 def _fit(provider: Any, params: list[dict[str, Any]], threads: int, max_jacobians: int,
-         fixed: tuple[list[str], list[float]] = ([], []), passes: int = 2) -> _Fit:
+         fixed: tuple[list[str], list[float]] = ([], []), passes: int = 2, resample: np.ndarray | None = None) -> _Fit:
     """Weighted least squares of ``params`` on ``provider``, with the statistics of the
-    module's docstring."""
+    module's docstring; ``resample`` weights the residuals by a bootstrap draw."""
     from pneu._optional import require
 
     least_squares = require("scipy.optimize", "pneu.identify").least_squares
-    prob = _Problem(provider, params, threads, fixed)
+    prob = _Problem(provider, params, threads, fixed, resample)
     n = len(params)
     lo = np.array([q["lower"] for q in params]) / prob.scale
     hi = np.array([q["upper"] if q["upper"] < 1e300 else np.inf for q in params]) / prob.scale
@@ -429,6 +460,56 @@ def _scan_delay(rp: Any, q: dict[str, Any], smooth: list[dict[str, Any]], fixed:
     return best, sweep
 
 
+def _draw(provider: Any, rng: np.random.Generator) -> np.ndarray:
+    """One segment-bootstrap draw for ``provider``: its clusters (``segments()``) drawn with
+    replacement, as each residual's weight ``√c``."""
+    seg = np.asarray(provider.segments(), dtype=np.int64)
+    ids, at = np.unique(seg, return_inverse=True)
+    counts = rng.multinomial(len(ids), np.full(len(ids), 1.0 / len(ids)))
+    return np.tile(np.sqrt(counts[at].astype(float)), len(provider.weights()))
+
+
+def _bootstrap(rp: Any, stages: list[tuple[list[dict[str, Any]], _Fit, np.ndarray]],
+               held: tuple[list[str], list[float]], threads: int, max_jacobians: int, replicates: int, seed: int,
+               tick: Callable[[], None]) -> np.ndarray:
+    """The segment bootstrap of the module's docstring: ``replicates`` draws (from ``seed``),
+    each fitted again stage by stage from the fitted values, with ``held`` (a scanned dead
+    time) at its fitted value. Returns the refits, a row each, in the order of the stages'
+    parameters."""
+    rng = np.random.default_rng(seed)
+    balance = rp.force_balance(FRICTION_WINDOW_S[0]) if any(
+        qs[0]["paths"][0].startswith("friction.") for qs, _, _ in stages) else None
+    out = np.empty((replicates, sum(len(qs) for qs, _, _ in stages)))
+    for b in range(replicates):
+        fixed: tuple[list[str], list[float]] = (list(held[0]), list(held[1]))
+        row: list[float] = []
+        for qs, f, _ in stages:
+            start = [q | {"start": float(v)} for q, v in zip(qs, f.values)]
+            if qs[0]["paths"][0].startswith("friction."):
+                g = _fit(balance, start, threads, max_jacobians, resample=_draw(balance, rng))
+                fixed = (fixed[0] + [p for q in qs for p in q["paths"]],
+                         fixed[1] + [float(v) for q, v in zip(qs, g.values) for _ in q["paths"]])
+            else:
+                g = _fit(rp, start, threads, max_jacobians, fixed, resample=_draw(rp, rng))
+            row += [float(v) for v in g.values]
+        out[b] = row
+        tick()
+    return out
+
+
+def _boot_interval(value: float, refits: np.ndarray, systematic_sd: float) -> tuple[float, float, float]:
+    """The basic bootstrap 95 % interval ``[2v - q97.5, 2v - q2.5]`` of ``value`` from its
+    ``refits``, scaled about its centre so that its half-width carries ``1.96 *
+    systematic_sd`` in quadrature; and the bias estimate ``mean(refits) - value``."""
+    q_lo, q_hi = np.quantile(refits, [0.025, 0.975])
+    lo, hi = 2 * value - q_hi, 2 * value - q_lo
+    c, h = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    k = math.hypot(h, 1.96 * systematic_sd) / h if h > 0 else 1.0
+    if h <= 0:
+        lo, hi = c - 1.96 * systematic_sd, c + 1.96 * systematic_sd
+    return float(c - (c - lo) * k), float(c + (hi - c) * k), float(np.mean(refits) - value)
+
+
 def identify(
     log: Any,
     bench: Union[Bench, PathLike],
@@ -440,6 +521,8 @@ def identify(
     threads: int | None = None,
     max_jacobians: int = 25,
     systematic: bool = True,
+    bootstrap: int = 0,
+    seed: int = 1,
     out: PathLike | None = None,
     progress: Callable[[int, int], Any] | None = None,
 ) -> Identification:
@@ -451,14 +534,24 @@ def identify(
     ``{"t": "time_s:ms", "x": "position_m:mm", "p1": "pressure_p_pa:bar_g", "u1": "voltage_p_v"}``.
     ``segment_s`` is the free-running replay segment; ``drive`` ``"force"`` or ``"motion"``
     (default from the bench's load). ``systematic`` fits each stage a second time with its
-    method's setting changed and counts the difference in the intervals. With ``out`` the fitted bench, the report and the
+    method's setting changed and counts the difference in the intervals. ``bootstrap`` (0, or
+    20 to 2000 replicates) adds the segment bootstrap's intervals and bias beside the
+    linearised ones, its draws seeded by ``seed``. With ``out`` the fitted bench, the report and the
     before/after figure are written there (:meth:`Identification.write`). ``progress(done,
-    total)`` is called as the fit's stages finish (each fit and refit, the dead-time scan).
+    total)`` is called as the fit's stages finish (each fit and refit, the dead-time scan,
+    each bootstrap replicate).
     """
     from pneu._optional import require
 
     require("scipy.optimize", "pneu.identify")
     import time as _time
+
+    if isinstance(bootstrap, bool) or not isinstance(bootstrap, int) or not (
+            bootstrap == 0 or BOOTSTRAP_RANGE[0] <= bootstrap <= BOOTSTRAP_RANGE[1]):
+        raise ValueError(f"bootstrap = {bootstrap!r}: give 0 (none) or {BOOTSTRAP_RANGE[0]} to {BOOTSTRAP_RANGE[1]} "
+                         f"replicates (fewer cannot place a 95 % interval's percentiles between refits)")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"seed = {seed!r}: give a whole number >= 0")
 
     b = as_bench(bench)
     groups = _groups(fit)
@@ -478,7 +571,7 @@ def identify(
     # a dead time acts in whole controller periods: it is found by a scan, not a gradient
     delay = [q for q in rest if q["paths"][0] in QUANTISED]
     smooth = [q for q in rest if q["paths"][0] not in QUANTISED]
-    total = (1 + systematic) * (bool(fric) + bool(smooth)) + bool(delay)
+    total = (1 + systematic) * (bool(fric) + bool(smooth)) + bool(delay) + bootstrap
     done = 0
 
     def tick() -> None:
@@ -513,6 +606,12 @@ def identify(
             tick()
         stages.append((smooth, fr, sys_r))
     seconds = _time.perf_counter() - start
+    refits = None
+    if bootstrap and stages:
+        held = (list(delay[0]["paths"]), [fixed[1][fixed[0].index(delay[0]["paths"][0])]] * len(delay[0]["paths"])) \
+            if delay else ([], [])
+        refits = _bootstrap(rp, stages, held, threads, max_jacobians, bootstrap, seed, tick)
+    boot_seconds = _time.perf_counter() - start - seconds
     out_params: list[Parameter] = []
     warnings: list[str] = []
     n = len(params)
@@ -534,7 +633,10 @@ def identify(
             why = "; ".join(reasons)
             if reasons:
                 warnings.append(f"{q['name']} is not identifiable from this log ({why}); the fitted bench keeps {q['start']:.4g}")
-            out_params.append(Parameter(q["name"], list(q["paths"]), float(q["start"]), v, v - s, v + s, not reasons, why))
+            par = Parameter(q["name"], list(q["paths"]), float(q["start"]), v, v - s, v + s, not reasons, why)
+            if refits is not None:
+                par.boot_low, par.boot_high, par.boot_bias = _boot_interval(v, refits[:, i0 + i], float(sys_[i]))
+            out_params.append(par)
         if not f.success:
             warnings.append(f"the fit of {', '.join(q['name'] for q in qs)} stopped before converging: {f.message}")
         i0 += k
@@ -573,6 +675,8 @@ def identify(
             "drive": rp.drive(),
             "segment_s": segment_s,
             "delay_scan": scan_info if delay else None,
+            "bootstrap": None if refits is None else {"replicates": bootstrap, "seed": seed, "seconds": boot_seconds,
+                                                      "refits": refits.tolist()},
         },
         _replays={"before": before, "after": after},
     )
