@@ -5,7 +5,9 @@ own sensor-noise seed; its excitation plan (70 s) is recorded with that noise an
 from the nominal bench. The coverage is the fraction of (actuator, identifiable parameter)
 pairs whose true value lies inside its interval; a well-calibrated 95 % interval covers 95 %.
 
-    python benches/python/coverage_campaign.py [--n 40] [--seed 1]
+    python benches/python/coverage_campaign.py [--n 40] [--seed 1] [--bootstrap B]
+
+``tests/test_identify.py`` runs it (40 actuators, seed 1) and holds the coverage to 90-99 %.
 
 About 9 s per actuator on 2 cores (measured 2026-12-17: 5 min 49 s for 40). It prints one line per actuator,
 then the coverage per parameter and overall, with a Wilson 95 % interval on the fraction.
@@ -17,6 +19,7 @@ import argparse
 import json
 import math
 import random
+from typing import Any, Callable
 
 import pneu
 from pneu import _pneu
@@ -50,37 +53,61 @@ def wilson(k: int, n: int) -> tuple[float, float]:
     return (centre - half, centre + half)
 
 
+def campaign(n: int = 40, seed: int = 1, bootstrap: int = 0, threads: int | None = None,
+             say: Callable[[str], Any] = print) -> dict[str, dict[str, list[bool]]]:
+    """The campaign: ``n`` actuators drawn from ``seed``, each identified from the nominal
+    bench; per kind of interval (``"linearised"``, and ``"bootstrap"`` with ``bootstrap``
+    replicates) and per identifiable parameter, whether each true value lies inside. ``say``
+    gets a line per actuator."""
+    rng = random.Random(seed)
+    b0 = pneu.Bench.load("abry16_realistic")
+    sc = pneu.Scenario.from_toml(plan(b0, GROUPS), "plan.toml")
+    hits: dict[str, dict[str, list[bool]]] = {"linearised": {}, **({"bootstrap": {}} if bootstrap else {})}
+    for i in range(n):
+        true, truth = perturbed(b0, rng)
+        ident = identify(pneu.simulate(sc, true), b0, GROUPS, bootstrap=bootstrap, seed=i + 1, threads=threads)
+        misses = []
+        counted = 0
+        for p in ident.parameters:
+            if not p.identifiable:
+                continue
+            counted += 1
+            for kind, lo, hi in (("linearised", p.ci_low, p.ci_high), ("bootstrap", p.boot_low, p.boot_high)):
+                if kind not in hits or lo is None or hi is None:
+                    continue
+                inside = lo <= truth[p.name] <= hi
+                hits[kind].setdefault(p.name, []).append(inside)
+                if not inside:
+                    misses.append(f"{p.name} {100 * (p.value / truth[p.name] - 1):+.1f} % "
+                                  f"({kind} ±{50 * (hi - lo) / abs(p.value):.1f} %)")
+        say(f"actuator {i + 1:3d}: {counted} identifiable, " + ("all inside" if not misses else "outside: " + "; ".join(misses)))
+    return hits
+
+
+def coverage(hits: dict[str, list[bool]]) -> tuple[int, int]:
+    """Covered and total (actuator, parameter) pairs of one kind of interval."""
+    return sum(sum(h) for h in hits.values()), sum(len(h) for h in hits.values())
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=40)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--bootstrap", type=int, default=0, metavar="B",
+                    help="also the segment bootstrap's intervals, B replicates (20 or more)")
     args = ap.parse_args()
-    rng = random.Random(args.seed)
-    b0 = pneu.Bench.load("abry16_realistic")
-    sc = pneu.Scenario.from_toml(plan(b0, GROUPS), "plan.toml")
-    per: dict[str, list[bool]] = {}
-    for i in range(args.n):
-        true, truth = perturbed(b0, rng)
-        ident = identify(pneu.simulate(sc, true), b0, GROUPS)
-        misses = []
-        for p in ident.parameters:
-            if not p.identifiable:
-                continue
-            inside = p.ci_low <= truth[p.name] <= p.ci_high
-            per.setdefault(p.name, []).append(inside)
-            if not inside:
-                misses.append(f"{p.name} {100 * (p.value / truth[p.name] - 1):+.1f} % "
-                              f"(interval ±{50 * (p.ci_high - p.ci_low) / abs(p.value):.1f} %)")
-        print(f"actuator {i + 1:3d}: " + ("all inside" if not misses else "outside: " + "; ".join(misses)), flush=True)
-    print()
-    print("| parameter | covered | of | coverage |")
-    print("| --- | --- | --- | --- |")
-    for name, hits in sorted(per.items()):
-        print(f"| {name} | {sum(hits)} | {len(hits)} | {100 * sum(hits) / len(hits):.0f} % |")
-    k = sum(sum(h) for h in per.values())
-    n = sum(len(h) for h in per.values())
-    lo, hi = wilson(k, n)
-    print(f"| all | {k} | {n} | {100 * k / n:.1f} % (Wilson 95 %: {100 * lo:.1f}-{100 * hi:.1f} %) |")
+    hits = campaign(args.n, args.seed, args.bootstrap, say=lambda line: print(line, flush=True))
+    for kind, per in hits.items():
+        print()
+        print(f"{kind} intervals:")
+        print()
+        print("| parameter | covered | of | coverage |")
+        print("| --- | --- | --- | --- |")
+        for name, h in sorted(per.items()):
+            print(f"| {name} | {sum(h)} | {len(h)} | {100 * sum(h) / len(h):.0f} % |")
+        k, n = coverage(per)
+        lo, hi = wilson(k, n)
+        print(f"| all | {k} | {n} | {100 * k / n:.1f} % (Wilson 95 %: {100 * lo:.1f}-{100 * hi:.1f} %) |")
 
 
 if __name__ == "__main__":
