@@ -2,7 +2,8 @@
 campaign of ``benches/python/coverage_campaign.py``: 40 actuators, every parameter of the
 friction, dead-volume, heat-exchange and valve groups off by a random 5-30 % (either sign),
 each with its own sensor noise, identified from the nominal realistic [Abry16] bench. About
-6 min on 2 cores: its own file, so that it runs beside the rest of the suite."""
+8-9 min on 2 cores beside the rest of the suite (measured 2026-12-25): its own file, so that
+it runs on a worker of its own."""
 
 from __future__ import annotations
 

@@ -7,7 +7,7 @@ pairs whose true value lies inside its interval; a well-calibrated 95 % interval
 
     python benches/python/coverage_campaign.py [--n 40] [--seed 1] [--bootstrap B]
 
-``tests/test_identify.py`` runs it (40 actuators, seed 1) and holds the coverage to 90-99 %.
+``tests/test_coverage.py`` runs it (40 actuators, seed 1) and holds the coverage to 90-99 %.
 
 About 9 s per actuator on 2 cores (measured 2026-12-17: 5 min 49 s for 40). It prints one line per actuator,
 then the coverage per parameter and overall, with a Wilson 95 % interval on the fraction.
