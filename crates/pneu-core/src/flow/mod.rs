@@ -2,7 +2,6 @@
 //! datasheets with its conversions, the servovalve flow table
 //! of \[Abry16\] Sec. III-C with its inverse, and the valve model behind the default table.
 
-mod axis;
 #[cfg(feature = "std")]
 mod csv;
 mod flux_table;

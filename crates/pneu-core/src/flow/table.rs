@@ -12,7 +12,6 @@
 
 use crate::Real;
 use crate::error::{ParamError, finite, less, positive};
-use crate::flow::axis::AxisIndex;
 
 /// How the inverse met the request.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -64,8 +63,6 @@ pub struct FlowTable<T, S> {
     nu: usize,
     data: S,
     neutral: T,
-    /// The lookups of the pressure and voltage axes, made once from `data`.
-    index: [AxisIndex<T>; 2],
 }
 
 /// `s[k]`, or 0 past its end: a valid table never reads past an end, and the fallback keeps
@@ -143,15 +140,12 @@ impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
                 rule: "inside the table's voltage range",
             });
         }
-        Ok(Self::from_valid(np, nu, data, neutral_voltage_v))
+        Ok(FlowTable { np, nu, data, neutral: neutral_voltage_v })
     }
 
     /// Wraps a table known to be valid (the crate's own generated tables).
     pub(crate) fn from_valid(np: usize, nu: usize, data: S, neutral_voltage_v: T) -> Self {
-        let d = data.as_ref();
-        let (p, u) = (d.get(..np).unwrap_or(&[]), d.get(np..np + nu).unwrap_or(&[]));
-        let index = [AxisIndex::new(p), AxisIndex::new(u)];
-        FlowTable { np, nu, data, neutral: neutral_voltage_v, index }
+        FlowTable { np, nu, data, neutral: neutral_voltage_v }
     }
 
     /// Pressure axis (Pa absolute), strictly increasing.
@@ -186,16 +180,14 @@ impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
         false
     }
 
-    /// Bracketing index `i` (`p[i] <= p <= p[i+1]`) and weight `w ∈ [0, 1]`, `p` clamped, on
-    /// the axis `axis` with its lookup `index` ([`AxisIndex`]: arithmetic on a uniform axis,
-    /// bisection otherwise, the same `i` either way).
+    /// Bracketing index `i` (`p[i] <= p <= p[i+1]`) and weight `w ∈ [0, 1]`, `p` clamped.
     #[inline]
-    fn bracket(axis: &[T], index: &AxisIndex<T>, x: T) -> (usize, T) {
+    fn bracket(axis: &[T], x: T) -> (usize, T) {
         // an axis has at least two points (checked at construction); the slice pattern and
         // `get` only keep panic paths out of the image
         let [first, .., last] = *axis else { return (0, T::ZERO) };
         let x = x.clamp_to(first, last);
-        let i = index.interval(axis, x);
+        let i = axis.partition_point(|&a| a <= x).clamp(1, axis.len() - 1) - 1;
         let (lo, hi) = (get(axis, i), get(axis, i + 1));
         let w = ((x - lo) / (hi - lo)).clamp_to(T::ZERO, T::ONE);
         (i, w)
@@ -215,8 +207,8 @@ impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
         if !(p_pa.is_finite() && u_v.is_finite()) {
             return T::ZERO;
         }
-        let (i, w) = Self::bracket(self.pressures_pa(), &self.index[0], p_pa);
-        let (j, s) = Self::bracket(self.voltages_v(), &self.index[1], u_v);
+        let (i, w) = Self::bracket(self.pressures_pa(), p_pa);
+        let (j, s) = Self::bracket(self.voltages_v(), u_v);
         let (a, b) = (self.row(i, w, j), self.row(i, w, j + 1));
         a + s * (b - a)
     }
@@ -235,7 +227,7 @@ impl<T: Real, S: AsRef<[T]>> FlowTable<T, S> {
         if !p_pa.is_finite() {
             return PressureRow { p_pa, i: 0, w: T::ZERO };
         }
-        let (i, w) = Self::bracket(self.pressures_pa(), &self.index[0], p_pa);
+        let (i, w) = Self::bracket(self.pressures_pa(), p_pa);
         PressureRow { p_pa, i, w }
     }
 
