@@ -104,6 +104,42 @@ def test_parity_python_stepped_controller_reproduces_the_rust_runner():
         c2.step_many(z, z, z, z, z, z, z, z, z, np.zeros(3))
 
 
+def test_step_many_writes_into_out_bit_for_bit_and_refuses_bad_buffers():
+    # out= reuses a previous call's arrays: the same dict and arrays back, the same values as
+    # a fresh call, bit for bit, with the table (voltages) and without
+    a = pneu.simulate("abry16_test2", bench="abry16_realistic")
+    n = 3000
+    log = dict(position_m=a["meas_position_m"][:n], velocity_m_s=a["meas_velocity_m_s"][:n],
+               pressure_p_pa=a["meas_pressure_p_pa"][:n], pressure_n_pa=a["meas_pressure_n_pa"][:n],
+               ref_position_m=a["ref_position_m"][:n], ref_stiffness_n_per_m=a["ref_stiffness_n_per_m"][:n])
+    for c in (pneu.Backstepping(), pneu.Backstepping(table=pneu.FlowTable.default())):
+        fresh = c.step_many(**log)
+        c.reset()
+        out = {k: np.full(n, -7.0) for k in fresh}
+        arrays = dict(out)
+        assert c.step_many(**log, out=out) is out
+        assert all(out[k] is arrays[k] for k in out)
+        for k in fresh:
+            assert np.array_equal(out[k], fresh[k], equal_nan=True), k
+        assert not np.any(out["qm_p_kg_s"] == -7.0)
+    ro = np.zeros(n)
+    ro.flags.writeable = False
+    bad = {
+        "has no array": {k: v for k, v in out.items() if k != "voltage_n_v"},
+        "not an output": {**out, "speed": np.zeros(n)},
+        "has 2999 values": {**out, "z1_m": np.zeros(n - 1)},
+        "float64": {**out, "z1_m": np.zeros(n, dtype=np.float32)},
+        "contiguous": {**out, "z1_m": np.zeros(2 * n)[::2]},
+        "not writeable": {**out, "z1_m": ro},
+        # one array under two names, and an input written as an output
+        "given twice": {**out, "z1_m": out["z3_n"]},
+        "also as an input": {**out, "z1_m": log["position_m"]},
+    }
+    for words, o in bad.items():
+        with pytest.raises(ValueError, match=words):
+            c.step_many(**log, out=o)
+
+
 @pytest.mark.parametrize("bench", ["abry16_realistic", "abry16_single_valve", "abry16_single_rod"])
 def test_bench_controller_gives_the_runs_commands_bit_for_bit(bench):
     # the controller a bench describes (its characterised table, tuning, model and gains),
@@ -136,7 +172,8 @@ def test_step_many_defaults_are_step_defaults():
     # step's defaults are in its Rust signature, step_many's in Python: held equal here
     step = inspect.signature(pneu._pneu.Backstepping.step).parameters
     many = inspect.signature(pneu.Backstepping.step_many).parameters
-    assert list(step) == list(many)
+    # and step_many's last parameter, out (its output buffers), has no counterpart in step
+    assert list(step) + ["out"] == list(many) and many["out"].default is None
     assert all(step[k].default == many[k].default for k in step)
     assert "ref_stiffness_n_per_m" in step and step["ref_stiffness_n_per_m"].default == 3e5
 

@@ -1,6 +1,7 @@
 """Python call overhead of the controllers, measured in one run with timeit: ``step`` with
-positional and with keyword arguments, ``step_many`` per sample, each with and without the
-flow table, beside an empty Python call. Usage: ``python benches/python/calls.py``."""
+positional and with keyword arguments, ``step_many`` per sample into fresh arrays and into a
+previous call's (``out=``), each with and without the flow table, beside an empty Python call.
+Usage: ``python benches/python/calls.py``."""
 
 from __future__ import annotations
 
@@ -26,7 +27,11 @@ def main() -> None:
         kw = per_call(lambda: c.step(position_m=1e-3, velocity_m_s=0.0, pressure_p_pa=4e5, pressure_n_pa=4e5,
                                      ref_stiffness_n_per_m=3e5), 200_000)
         many = per_call(lambda: c.step_many(y, z, p, p), 5) / n
-        print(f"{label}: step positional {pos:.0f} ns, step keywords {kw:.0f} ns, step_many {many:.0f} ns/sample")
+        # the same log into the previous call's arrays (out=): no new memory, no page faults
+        reuse = c.step_many(y, z, p, p)
+        into = per_call(lambda: c.step_many(y, z, p, p, out=reuse), 5) / n
+        print(f"{label}: step positional {pos:.0f} ns, step keywords {kw:.0f} ns, step_many {many:.0f} ns/sample, "
+              f"into out= {into:.0f} ns/sample")
 
 
 if __name__ == "__main__":

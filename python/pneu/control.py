@@ -50,12 +50,20 @@ class Backstepping(_pneu.Backstepping):
         ref_jerk_m_s3: npt.ArrayLike = 0.0,
         ref_stiffness_n_per_m: npt.ArrayLike = 3e5,
         ref_stiffness_rate_n_per_m_s: npt.ArrayLike = 0.0,
+        out: dict[str, npt.NDArray[np.float64]] | None = None,
     ) -> dict[str, npt.NDArray[np.float64]]:
         """:meth:`step` over a whole log in one call (the GIL released): array-likes of one
         length (lists, arrays, a scalar broadcast), named and defaulted as in :meth:`step`
         and as the trace columns are named (``position_m``, ``ref_stiffness_n_per_m``).
         Returns ``{term: array}`` for the law's terms (``qm_p_kg_s`` ... ``fault_bits``) and
-        the voltages (NaN without a flow table)."""
+        the voltages (NaN without a flow table).
+
+        ``out``: such a dict (a previous call's, or one of writable, contiguous float64
+        arrays of the log's length under the same names), written in place and returned.
+        Logs run one after another then reuse their memory, where fresh output arrays
+        cost the operating system's page faults, about half the call for the law alone
+        (BENCHMARKS.md). A missing or extra name, a wrong length or dtype, a
+        read-only array, or an array given twice or also as an input is a ``ValueError``."""
         args = [position_m, velocity_m_s, pressure_p_pa, pressure_n_pa, ref_position_m, ref_velocity_m_s,
                 ref_acceleration_m_s2, ref_jerk_m_s3, ref_stiffness_n_per_m, ref_stiffness_rate_n_per_m_s]
         arrays = [np.asarray(a, dtype=np.float64) for a in args]
@@ -64,7 +72,8 @@ class Backstepping(_pneu.Backstepping):
             raise ValueError(f"position_m must be one-dimensional, got shape {n}")
         # a scalar goes as one value, which the Rust loop repeats: no n-long copy of it
         cols = [a.reshape(1) if a.ndim == 0 else np.ascontiguousarray(a) for a in arrays]
-        return super().step_many(*cols)  # type: ignore[no-any-return]
+        y, v, pp, pn, r, rv, ra, rj, rk, rkd = cols
+        return super().step_many(y, v, pp, pn, r, rv, ra, rj, rk, rkd, out=out)  # type: ignore[no-any-return]
 
 
 class PredictiveController(_pneu.PredictiveController):

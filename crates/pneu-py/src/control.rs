@@ -1,6 +1,6 @@
 //! Controllers with per-sample `step` and a vectorised `step_many`. Wrappers only.
 
-use numpy::{PyArray1, PyReadonlyArray1};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -125,6 +125,31 @@ impl PyBackstepping {
             Law::SingleValve(s) => s.law_mut(),
         }
     }
+    /// `n` samples of the log `inputs` (the ten columns of `step_many`, each `n` long or one
+    /// value) into `columns` (the outputs, each `n` long), the GIL released.
+    fn run_log(&mut self, py: Python<'_>, inputs: &[&[f64]], n: usize, columns: &mut [&mut [f64]]) {
+        let stride: Vec<usize> = inputs.iter().map(|s| usize::from(s.len() == n)).collect();
+        py.detach(|| {
+            for i in 0..n {
+                let s = |k: usize| inputs[k][i * stride[k]];
+                let r = Reference {
+                    position_m: s(4),
+                    velocity_m_s: s(5),
+                    acceleration_m_s2: s(6),
+                    jerk_m_s3: s(7),
+                    stiffness_n_per_m: s(8),
+                    stiffness_rate_n_per_m_s: s(9),
+                };
+                let (o, u) = self.step_raw(&meas(s(0), s(1), s(2), s(3)), &r);
+                let terms = o.terms();
+                let row = terms.iter().copied().chain([u.0, u.1]);
+                for (c, v) in columns.iter_mut().zip(row) {
+                    c[i] = v;
+                }
+            }
+        });
+    }
+
     fn step_raw(&mut self, m: &Measurement<f64>, r: &Reference<f64>) -> (BacksteppingOutput<f64>, (f64, f64)) {
         match &mut self.0 {
             Law::Flows(l) => (l.step(m, r), (f64::NAN, f64::NAN)),
@@ -186,8 +211,10 @@ impl PyBackstepping {
 
     /// Runs a whole log through the controller: arrays of equal length in, a dict of arrays
     /// out (`qm_p_kg_s`, `qm_n_kg_s`, `qm_a_kg_s`, `qm_t_kg_s`, `z1_m` ... `voltage_n_v`,
-    /// `fault_bits`). Releases the GIL.
-    #[pyo3(signature = (position_m, velocity_m_s, pressure_p_pa, pressure_n_pa, ref_position_m, ref_velocity_m_s, ref_acceleration_m_s2, ref_jerk_m_s3, ref_stiffness_n_per_m, ref_stiffness_rate_n_per_m_s))]
+    /// `fault_bits`). With `out` (such a dict, for example a previous call's, of float64
+    /// arrays of the log's length) the columns are written into its arrays and `out` is
+    /// returned: no new memory per call. Releases the GIL.
+    #[pyo3(signature = (position_m, velocity_m_s, pressure_p_pa, pressure_n_pa, ref_position_m, ref_velocity_m_s, ref_acceleration_m_s2, ref_jerk_m_s3, ref_stiffness_n_per_m, ref_stiffness_rate_n_per_m_s, out=None))]
     #[allow(clippy::too_many_arguments)]
     fn step_many<'py>(
         &mut self,
@@ -202,6 +229,7 @@ impl PyBackstepping {
         ref_jerk_m_s3: PyReadonlyArray1<'py, f64>,
         ref_stiffness_n_per_m: PyReadonlyArray1<'py, f64>,
         ref_stiffness_rate_n_per_m_s: PyReadonlyArray1<'py, f64>,
+        out: Option<Bound<'py, PyDict>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let cols = [
             &position_m,
@@ -241,32 +269,46 @@ impl PyBackstepping {
                 slices[bad].len()
             )));
         }
-        let stride: Vec<usize> = slices.iter().map(|s| usize::from(s.len() == n)).collect();
-        let mut out = vec![vec![0.0; n]; BacksteppingOutput::<f64>::TERM_NAMES.len() + 2];
-        py.detach(|| {
-            for i in 0..n {
-                let s = |k: usize| slices[k][i * stride[k]];
-                let r = Reference {
-                    position_m: s(4),
-                    velocity_m_s: s(5),
-                    acceleration_m_s2: s(6),
-                    jerk_m_s3: s(7),
-                    stiffness_n_per_m: s(8),
-                    stiffness_rate_n_per_m_s: s(9),
-                };
-                let (o, u) = self.step_raw(&meas(s(0), s(1), s(2), s(3)), &r);
-                let terms = o.terms();
-                let row = terms.iter().copied().chain([u.0, u.1]);
-                for (c, v) in out.iter_mut().zip(row) {
-                    c[i] = v;
-                }
+        let names: Vec<&str> =
+            BacksteppingOutput::<f64>::TERM_NAMES.iter().copied().chain(["voltage_p_v", "voltage_n_v"]).collect();
+        let Some(d) = out else {
+            let mut fresh = vec![vec![0.0; n]; names.len()];
+            let mut columns: Vec<&mut [f64]> = fresh.iter_mut().map(|c| c.as_mut_slice()).collect();
+            self.run_log(py, &slices, n, &mut columns);
+            let d = PyDict::new(py);
+            for (name, col) in names.iter().zip(fresh) {
+                d.set_item(name, PyArray1::from_vec(py, col))?;
             }
-        });
-        let names = BacksteppingOutput::<f64>::TERM_NAMES.iter().copied().chain(["voltage_p_v", "voltage_n_v"]);
-        let d = PyDict::new(py);
-        for (name, col) in names.zip(out) {
-            d.set_item(name, PyArray1::from_vec(py, col))?;
+            return Ok(d);
+        };
+        // the caller's arrays, each borrowed for writing: numpy's borrow checking refuses one
+        // array given twice, or an input array given as an output
+        if let Some(extra) = d.keys().iter().find(|k| k.extract::<&str>().map_or(true, |k| !names.contains(&k))) {
+            return Err(error::invalid(format!("out has {extra}, which is not an output of step_many")));
         }
+        let mut held: Vec<PyReadwriteArray1<'py, f64>> = Vec::with_capacity(names.len());
+        for name in &names {
+            let a = d.get_item(name)?.ok_or_else(|| error::invalid(format!("out has no array {name:?}")))?;
+            let a = a
+                .cast_into::<PyArray1<f64>>()
+                .map_err(|_| error::invalid(format!("out[{name:?}] must be a one-dimensional float64 array")))?;
+            let w = a.try_readwrite().map_err(|e| {
+                error::invalid(format!(
+                    "out[{name:?}] cannot be written: {e} (an array given twice, or also as an input, is refused)"
+                ))
+            })?;
+            let len = w.as_array().len();
+            if len != n {
+                return Err(error::invalid(format!("out[{name:?}] has {len} values, the log {n}")));
+            }
+            held.push(w);
+        }
+        let mut columns: Vec<&mut [f64]> = held
+            .iter_mut()
+            .map(|w| w.as_slice_mut())
+            .collect::<Result<_, _>>()
+            .map_err(|e| error::invalid(format!("out's arrays must be contiguous: {e}")))?;
+        self.run_log(py, &slices, n, &mut columns);
         Ok(d)
     }
 
