@@ -332,9 +332,10 @@ def test_the_segment_bootstrap_gives_intervals_beside_the_linearised_ones(tmp_pa
     for i, p in enumerate(a.parameters):
         assert p.identifiable and p.boot_low is not None and p.boot_high is not None and p.boot_bias is not None
         assert p.boot_low < p.value < p.boot_high
-        # a 95 % interval of each kind holds the truth (both are checked over 40 actuators in
-        # benches/python/coverage_campaign.py; here one actuator, so a single miss would be a
-        # 1-in-20 event per parameter, and this seeded draw has none)
+        # a 95 % interval of each kind holds the truth (the linearised one is checked over 40
+        # actuators by tests/test_coverage.py, the bootstrap's over 20 in BENCHMARKS.md; here
+        # one actuator, so a single miss would be a 1-in-20 event per parameter, and this
+        # seeded draw has none)
         assert p.ci_low <= truth[p.name] <= p.ci_high and p.boot_low <= truth[p.name] <= p.boot_high, p.name
         # the sandwich covariance is the bootstrap's linearisation: the two widths agree to
         # the scatter of 40 replicates' 2.5 and 97.5 percentiles (measured 0.89-1.18)

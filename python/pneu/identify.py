@@ -82,6 +82,12 @@ MAX_CORRELATION = 0.99
 FRICTION_WINDOW_S = (0.010, 0.014)
 #: parameters that act in whole controller periods (scanned, not differentiated)
 QUANTISED = frozenset({"valves.delay_s"})
+
+
+def _from_force_balance(q: dict[str, Any]) -> bool:
+    """Whether fit parameter ``q`` is fitted from the force balance (the friction group) and
+    not from the replay: the one place that splits the two methods."""
+    return bool(q["paths"][0].startswith("friction."))
 #: the fewest bootstrap replicates that give a 95 % interval (its 2.5 and 97.5 percentiles
 #: lie between refits), and the most
 BOOTSTRAP_RANGE = (20, 2000)
@@ -477,15 +483,15 @@ def _bootstrap(rp: Any, stages: list[tuple[list[dict[str, Any]], _Fit, np.ndarra
     time) at its fitted value. Returns the refits, a row each, in the order of the stages'
     parameters."""
     rng = np.random.default_rng(seed)
-    balance = rp.force_balance(FRICTION_WINDOW_S[0]) if any(
-        qs[0]["paths"][0].startswith("friction.") for qs, _, _ in stages) else None
+    balance = rp.force_balance(FRICTION_WINDOW_S[0]) if any(_from_force_balance(qs[0]) for qs, _, _ in stages) \
+        else None
     out = np.empty((replicates, sum(len(qs) for qs, _, _ in stages)))
     for b in range(replicates):
         fixed: tuple[list[str], list[float]] = (list(held[0]), list(held[1]))
         row: list[float] = []
         for qs, f, _ in stages:
             start = [q | {"start": float(v)} for q, v in zip(qs, f.values)]
-            if qs[0]["paths"][0].startswith("friction."):
+            if _from_force_balance(qs[0]):
                 g = _fit(balance, start, threads, max_jacobians, resample=_draw(balance, rng))
                 fixed = (fixed[0] + [p for q in qs for p in q["paths"]],
                          fixed[1] + [float(v) for q, v in zip(qs, g.values) for _ in q["paths"]])
@@ -566,8 +572,8 @@ def identify(
     # friction from the force balance, the rest from the replay with that friction; each
     # fit again with its method's setting changed (filter window, segment length), the
     # difference counting as a systematic uncertainty
-    fric = [q for q in params if q["paths"][0].startswith("friction.")]
-    rest = [q for q in params if not q["paths"][0].startswith("friction.")]
+    fric = [q for q in params if _from_force_balance(q)]
+    rest = [q for q in params if not _from_force_balance(q)]
     # a dead time acts in whole controller periods: it is found by a scan, not a gradient
     delay = [q for q in rest if q["paths"][0] in QUANTISED]
     smooth = [q for q in rest if q["paths"][0] not in QUANTISED]
@@ -593,9 +599,9 @@ def identify(
         fixed = ([p for q in fric for p in q["paths"]], [float(v) for q, v in zip(fric, ff.values) for _ in q["paths"]])
     if delay:
         period = float(rp.period_s())
-        d, sweep = _scan_delay(rp, delay[0], smooth, fixed, threads, period, max_jacobians)
+        delay_s, sweep = _scan_delay(rp, delay[0], smooth, fixed, threads, period, max_jacobians)
         tick()
-        fixed = (fixed[0] + list(delay[0]["paths"]), fixed[1] + [d] * len(delay[0]["paths"]))
+        fixed = (fixed[0] + list(delay[0]["paths"]), fixed[1] + [delay_s] * len(delay[0]["paths"]))
         scan_info = {"parameter": delay[0]["name"], "period_s": period, "costs": sweep}
     if smooth:
         fr = _fit(rp, smooth, threads, max_jacobians, fixed)
@@ -608,8 +614,7 @@ def identify(
     seconds = _time.perf_counter() - start
     refits = None
     if bootstrap and stages:
-        held = (list(delay[0]["paths"]), [fixed[1][fixed[0].index(delay[0]["paths"][0])]] * len(delay[0]["paths"])) \
-            if delay else ([], [])
+        held = (list(delay[0]["paths"]), [delay_s] * len(delay[0]["paths"])) if delay else ([], [])
         refits = _bootstrap(rp, stages, held, threads, max_jacobians, bootstrap, seed, tick)
     boot_seconds = _time.perf_counter() - start - seconds
     out_params: list[Parameter] = []
@@ -642,10 +647,9 @@ def identify(
         i0 += k
     if delay:
         q = delay[0]
-        d = fixed[1][fixed[0].index(q["paths"][0])]
         # resolved to one controller period; the scan's costs are in the report
-        out_params.append(Parameter(q["name"], list(q["paths"]), float(q["start"]), d, d - period / 2, d + period / 2, True,
-                                    ""))
+        out_params.append(Parameter(q["name"], list(q["paths"]), float(q["start"]), delay_s, delay_s - period / 2,
+                                    delay_s + period / 2, True, ""))
     paths = [p for q in out_params for p in q.paths]
     written = [float(p.written) for p in out_params for _ in p.paths]
     before = rp.run(paths, [float(p.start) for p in out_params for _ in p.paths])
