@@ -9,8 +9,8 @@ use common::{bench, scenario};
 use pneu_sim::SimError;
 use pneu_sim::bench::Bench;
 use pneu_sim::record::csv::Csv;
-use pneu_sim::record::mcap::{Mcap, to_mcap};
-use pneu_sim::record::save_trace;
+use pneu_sim::record::mcap::{Mcap, McapCdr, to_mcap};
+use pneu_sim::record::{cdr, save_trace};
 
 #[test]
 fn benches_round_trip_through_toml() {
@@ -84,5 +84,51 @@ fn mcap_and_csv_logs_read_back() {
     }
     // no temporary file left behind
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2);
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn an_mcap_cdr_log_holds_every_value_bit_for_bit_under_a_ros2_schema() {
+    let mut sc = scenario("abry16_test2");
+    sc.duration_s = 0.5;
+    let mut tr = common::run(&bench("abry16_ideal"), &sc);
+    // a value that is not finite stays what it was (JSON would write null)
+    let k = tr.signals().iter().position(|s| s.name == "position_m").unwrap();
+    tr.push(tr.time_s[tr.len() - 1] + 1e-3, &{
+        let mut row: Vec<f64> = tr.columns().iter().map(|c| c[c.len() - 1]).collect();
+        row[k] = f64::NAN;
+        row
+    });
+    let dir = std::env::temp_dir().join(format!("pneu-cdr-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("run.mcap");
+    save_trace(&McapCdr, &tr, &path).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let json = to_mcap(&tr).unwrap();
+    let (mut n, mut checked) = (0, 0);
+    let cols = tr.columns();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        assert_eq!(m.channel.message_encoding, "cdr");
+        let schema = m.channel.schema.as_ref().unwrap();
+        assert_eq!(schema.encoding, "ros2msg");
+        let group = &m.channel.topic[1..];
+        assert_eq!(schema.name, cdr::schema_name(group));
+        let names = cdr::fields(std::str::from_utf8(&schema.data).unwrap()).unwrap();
+        let s = m.sequence as usize;
+        assert_eq!(m.log_time, (tr.time_s[s] * 1e9).round() as u64, "sample {s}");
+        for (name, v) in names.iter().zip(cdr::decode(&m.data, names.len()).unwrap()) {
+            let i = tr.signals().iter().position(|x| x.name == name).unwrap();
+            assert_eq!(tr.signals()[i].group, group, "{name}");
+            assert_eq!(v.to_bits(), cols[i][s].to_bits(), "{name} at sample {s}");
+            checked += 1;
+        }
+        n += 1;
+    }
+    // every signal of every row, once
+    assert_eq!(checked, tr.len() * tr.signals().len());
+    // the same messages as the JSON log, a fraction of its bytes
+    assert_eq!(n, mcap::MessageStream::new(&json).unwrap().count());
+    assert!(bytes.len() < json.len(), "{} bytes against {} in JSON", bytes.len(), json.len());
     std::fs::remove_dir_all(dir).unwrap();
 }

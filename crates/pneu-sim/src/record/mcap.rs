@@ -1,9 +1,16 @@
 //! MCAP export of a [`Trace`] for Foxglove: one channel per signal group (`/state`,
-//! `/measurement`, `/reference`, `/command`, `/controller`, ...), JSON messages with a JSON
-//! schema whose properties carry each signal's unit in their description, nanosecond log
-//! times, zstd-compressed chunks (no message indexes), and a `pneu` metadata record (the pneu version, every
-//! signal's unit as JSON, and what the caller adds: the bench and scenario as TOML).
-//! Foxglove's Plot panel shows e.g. `/state.position_m`.
+//! `/measurement`, `/reference`, `/command`, `/controller`, ...), nanosecond log times,
+//! zstd-compressed chunks (no message indexes), and a `pneu` metadata record (the pneu
+//! version, every signal's unit as JSON, and what the caller adds: the bench and scenario as
+//! TOML). Foxglove's Plot panel shows e.g. `/state.position_m`.
+//!
+//! Two message encodings, one container:
+//! - [`Mcap`] (`mcap`, the default): JSON messages with a JSON schema whose properties carry
+//!   each signal's unit in their description; readable by any JSON tool, and a value that is
+//!   not finite becomes `null`.
+//! - [`McapCdr`] (`mcap-cdr`): ROS 2 messages, a `float64` per signal in CDR ([`super::cdr`]);
+//!   about a third of the bytes to compress, faster to write, the values bit for
+//!   bit, NaN included. For long runs at the full log rate.
 
 use super::{Columns, Head, RowWriter, Signal, Trace, TraceWriter, WriteSeek};
 use std::collections::BTreeMap;
@@ -40,9 +47,22 @@ fn err(e: impl std::fmt::Display) -> std::io::Error {
     std::io::Error::other(McapError(e.to_string()))
 }
 
-/// The MCAP format (`.mcap`), with the metadata in the `pneu` metadata record.
+/// The MCAP format (`.mcap`) with JSON messages, with the metadata in the `pneu` metadata
+/// record.
 #[derive(Debug, Clone, Copy)]
 pub struct Mcap;
+
+/// The MCAP format with ROS 2 CDR messages (`mcap-cdr`; files still end in `.mcap`), with
+/// the same channels, times and metadata record as [`Mcap`].
+#[derive(Debug, Clone, Copy)]
+pub struct McapCdr;
+
+/// How a channel's messages are encoded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Encoding {
+    Json,
+    Cdr,
+}
 
 impl TraceWriter for Mcap {
     fn name(&self) -> &'static str {
@@ -50,46 +70,76 @@ impl TraceWriter for Mcap {
     }
 
     fn open<'w>(&self, head: &Head<'_>, out: &'w mut dyn WriteSeek) -> std::io::Result<Box<dyn RowWriter + 'w>> {
-        let signals = head.signals;
-        let mut groups: Vec<&'static str> = Vec::new();
-        for s in signals {
-            if !groups.contains(&s.group) {
-                groups.push(s.group);
-            }
-        }
-        let mut w = mcap::WriteOptions::new()
-            .compression_level(ZSTD_LEVEL)
-            .chunk_size(Some(CHUNK_BYTES))
-            .emit_message_indexes(false)
-            .create(out)
-            .map_err(err)?;
-        let mut channels = Vec::new();
-        for g in &groups {
-            let idx: Vec<usize> = (0..signals.len()).filter(|&i| signals[i].group == *g).collect();
-            let mut props = serde_json::Map::new();
-            for &i in &idx {
-                let s = signals[i];
-                let unit = s.unit();
-                let description = if unit.is_empty() { s.name.to_string() } else { format!("{} [{unit}]", s.name) };
-                // null: a value that was not finite
-                props.insert(
-                    s.name.to_string(),
-                    serde_json::json!({ "type": ["number", "null"], "description": description }),
-                );
-            }
-            let schema = serde_json::json!({ "type": "object", "title": format!("pneu.{g}"), "properties": props });
-            let sid = w.add_schema(&format!("pneu.{g}"), "jsonschema", schema.to_string().as_bytes()).map_err(err)?;
-            let cid = w.add_channel(sid, &format!("/{g}"), "json", &BTreeMap::new()).map_err(err)?;
-            channels.push(Channel { id: cid, fields: idx.iter().map(|&i| (signals[i].name, i)).collect() });
-        }
-        let mut meta = head.metadata.clone();
-        meta.insert("pneu_version".into(), env!("CARGO_PKG_VERSION").into());
-        let units: serde_json::Map<String, serde_json::Value> =
-            signals.iter().map(|s| (s.name.to_string(), serde_json::Value::from(s.unit()))).collect();
-        meta.insert("units".into(), serde_json::Value::Object(units).to_string());
-        w.write_metadata(&mcap::records::Metadata { name: "pneu".into(), metadata: meta }).map_err(err)?;
-        Ok(Box::new(Messages { w, channels, width: signals.len(), sequence: 0, buf: String::new() }))
+        open(Encoding::Json, head, out)
     }
+}
+
+impl TraceWriter for McapCdr {
+    fn name(&self) -> &'static str {
+        "mcap-cdr"
+    }
+
+    fn open<'w>(&self, head: &Head<'_>, out: &'w mut dyn WriteSeek) -> std::io::Result<Box<dyn RowWriter + 'w>> {
+        open(Encoding::Cdr, head, out)
+    }
+}
+
+/// Starts an MCAP log of `head`'s signals with messages in `encoding`.
+fn open<'w>(
+    encoding: Encoding,
+    head: &Head<'_>,
+    out: &'w mut dyn WriteSeek,
+) -> std::io::Result<Box<dyn RowWriter + 'w>> {
+    let signals = head.signals;
+    let mut groups: Vec<&'static str> = Vec::new();
+    for s in signals {
+        if !groups.contains(&s.group) {
+            groups.push(s.group);
+        }
+    }
+    let mut w = mcap::WriteOptions::new()
+        .compression_level(ZSTD_LEVEL)
+        .chunk_size(Some(CHUNK_BYTES))
+        .emit_message_indexes(false)
+        .create(out)
+        .map_err(err)?;
+    let mut channels = Vec::new();
+    for g in &groups {
+        let idx: Vec<usize> = (0..signals.len()).filter(|&i| signals[i].group == *g).collect();
+        let fields = idx.iter().map(|&i| (signals[i].name, i)).collect();
+        if encoding == Encoding::Cdr {
+            let units: Vec<(&str, &str)> = idx.iter().map(|&i| (signals[i].name, signals[i].unit())).collect();
+            let text = super::cdr::schema(&units);
+            let sid = w.add_schema(&super::cdr::schema_name(g), super::cdr::SCHEMA_ENCODING, text.as_bytes());
+            let sid = sid.map_err(err)?;
+            let cid = w.add_channel(sid, &format!("/{g}"), super::cdr::MESSAGE_ENCODING, &BTreeMap::new());
+            channels.push(Channel { id: cid.map_err(err)?, fields });
+            continue;
+        }
+        let mut props = serde_json::Map::new();
+        for &i in &idx {
+            let s = signals[i];
+            let unit = s.unit();
+            let description = if unit.is_empty() { s.name.to_string() } else { format!("{} [{unit}]", s.name) };
+            // null: a value that was not finite
+            props.insert(
+                s.name.to_string(),
+                serde_json::json!({ "type": ["number", "null"], "description": description }),
+            );
+        }
+        let schema = serde_json::json!({ "type": "object", "title": format!("pneu.{g}"), "properties": props });
+        let sid = w.add_schema(&format!("pneu.{g}"), "jsonschema", schema.to_string().as_bytes()).map_err(err)?;
+        let cid = w.add_channel(sid, &format!("/{g}"), "json", &BTreeMap::new()).map_err(err)?;
+        channels.push(Channel { id: cid, fields });
+    }
+    let mut meta = head.metadata.clone();
+    meta.insert("pneu_version".into(), env!("CARGO_PKG_VERSION").into());
+    let units: serde_json::Map<String, serde_json::Value> =
+        signals.iter().map(|s| (s.name.to_string(), serde_json::Value::from(s.unit()))).collect();
+    meta.insert("units".into(), serde_json::Value::Object(units).to_string());
+    w.write_metadata(&mcap::records::Metadata { name: "pneu".into(), metadata: meta }).map_err(err)?;
+    let width = signals.len();
+    Ok(Box::new(Messages { w, encoding, channels, width, sequence: 0, text: String::new(), bytes: Vec::new() }))
 }
 
 /// One channel: its id and its fields (name, index in the row).
@@ -98,13 +148,17 @@ struct Channel {
     fields: Vec<(&'static str, usize)>,
 }
 
-/// The messages of an MCAP log: a JSON message per channel a row.
+/// The messages of an MCAP log: a message per channel a row.
 struct Messages<'w> {
     w: mcap::Writer<&'w mut dyn WriteSeek>,
+    encoding: Encoding,
     channels: Vec<Channel>,
     width: usize,
     sequence: u32,
-    buf: String,
+    /// A JSON message being written.
+    text: String,
+    /// A CDR message being written.
+    bytes: Vec<u8>,
 }
 
 impl RowWriter for Messages<'_> {
@@ -113,7 +167,18 @@ impl RowWriter for Messages<'_> {
         let mut number = zmij::Buffer::new();
         let ns = (t_s * 1e9).round().max(0.0) as u64;
         for ch in &self.channels {
-            let buf = &mut self.buf;
+            let header = mcap::records::MessageHeader {
+                channel_id: ch.id,
+                sequence: self.sequence,
+                log_time: ns,
+                publish_time: ns,
+            };
+            if self.encoding == Encoding::Cdr {
+                super::cdr::encode(ch.fields.iter().map(|(_, i)| values[*i]), &mut self.bytes);
+                self.w.write_to_known_channel(&header, &self.bytes).map_err(err)?;
+                continue;
+            }
+            let buf = &mut self.text;
             buf.clear();
             buf.push('{');
             for (k, (n, i)) in ch.fields.iter().enumerate() {
@@ -128,12 +193,6 @@ impl RowWriter for Messages<'_> {
                 buf.push_str(if v.is_finite() { number.format_finite(v) } else { "null" });
             }
             buf.push('}');
-            let header = mcap::records::MessageHeader {
-                channel_id: ch.id,
-                sequence: self.sequence,
-                log_time: ns,
-                publish_time: ns,
-            };
             self.w.write_to_known_channel(&header, buf.as_bytes()).map_err(err)?;
         }
         self.sequence = self.sequence.wrapping_add(1);

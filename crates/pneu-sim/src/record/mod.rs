@@ -6,6 +6,7 @@
 //! one line in the registration list [`WRITERS`]: [`save`] and the Python `save` then write
 //! it for its file extension.
 
+pub mod cdr;
 pub mod csv;
 pub mod jsonl;
 pub mod mcap;
@@ -90,7 +91,8 @@ pub trait RowWriter {
 
 /// An output format of a trace.
 pub trait TraceWriter: Sync {
-    /// The format's name (`"csv"`), also its file extension.
+    /// The format's name (`"csv"`), also the file extension that picks it by default
+    /// (`"mcap-cdr"` is picked by name only; its files end in `.mcap`).
     fn name(&self) -> &'static str;
     /// Starts a log of `head`'s signals in `out` (a buffered file or memory; [`save`] and
     /// [`AtomicFile`] make it atomic); its rows follow through the [`RowWriter`].
@@ -99,7 +101,7 @@ pub trait TraceWriter: Sync {
 
 // --8<-- [start:writers]
 /// The registration list of output formats.
-pub const WRITERS: &[&dyn TraceWriter] = &[&csv::Csv, &mcap::Mcap, &jsonl::JsonLines];
+pub const WRITERS: &[&dyn TraceWriter] = &[&csv::Csv, &mcap::Mcap, &mcap::McapCdr, &jsonl::JsonLines];
 // --8<-- [end:writers]
 
 /// The writer of format `name` (a [`TraceWriter::name`]).
