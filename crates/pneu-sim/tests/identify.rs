@@ -51,33 +51,35 @@ fn replay_on_the_true_bench_is_exact_without_noise_and_a_wrong_bench_is_worse() 
 }
 
 #[test]
-fn a_pneu_mcap_log_reads_as_its_measured_signals() {
+fn a_pneu_mcap_log_reads_as_its_measured_signals_in_either_encoding() {
     let b = bench("abry16_realistic");
     let sc = scenario("abry16_test2");
     let r = run(&b, &sc, &RunOptions::default()).unwrap();
     let dir = tempdir();
-    let path = dir.join("run.mcap");
-    pneu_sim::record::save_trace(&pneu_sim::record::mcap::Mcap, &r.trace, &path).unwrap();
-    let log = Log::read(&path, &ColumnMap::identity(), 1e5).unwrap();
-    assert!(log.issues.is_empty(), "{:?}", log.issues);
-    // the measured position, not the true one, and the times, to the nanosecond of MCAP
-    for (sig, col) in [
-        ("position_m", "meas_position_m"),
-        ("external_force_n", "external_force_n"),
-        ("pressure_p_pa", "meas_pressure_p_pa"),
-    ] {
-        let (got, want) = (&log.signals[sig], r.trace.col(col).unwrap());
-        assert_eq!(got.values.len(), want.len(), "{sig}");
-        let bad = got.values.iter().zip(want).position(|(a, b)| a != b);
-        assert!(
-            bad.is_none(),
-            "{sig} differs at row {bad:?}: {:?} against {:?}",
-            bad.map(|k| got.values[k]),
-            bad.map(|k| want[k])
-        );
-        assert!(got.time_s.iter().zip(&r.trace.time_s).all(|(a, b)| (a - b).abs() < 1e-9));
+    for format in ["mcap", "mcap-cdr"] {
+        let path = dir.join(format!("run-{format}.mcap"));
+        pneu_sim::record::save_trace(pneu_sim::record::writer(format).unwrap(), &r.trace, &path).unwrap();
+        let log = Log::read(&path, &ColumnMap::identity(), 1e5).unwrap();
+        assert!(log.issues.is_empty(), "{format}: {:?}", log.issues);
+        // the measured position, not the true one, and the times, to the nanosecond of MCAP
+        for (sig, col) in [
+            ("position_m", "meas_position_m"),
+            ("external_force_n", "external_force_n"),
+            ("pressure_p_pa", "meas_pressure_p_pa"),
+        ] {
+            let (got, want) = (&log.signals[sig], r.trace.col(col).unwrap());
+            assert_eq!(got.values.len(), want.len(), "{format} {sig}");
+            let bad = got.values.iter().zip(want).position(|(a, b)| a != b);
+            assert!(
+                bad.is_none(),
+                "{format} {sig} differs at row {bad:?}: {:?} against {:?}",
+                bad.map(|k| got.values[k]),
+                bad.map(|k| want[k])
+            );
+            assert!(got.time_s.iter().zip(&r.trace.time_s).all(|(a, b)| (a - b).abs() < 1e-9));
+        }
+        assert!(log.signals.contains_key("voltage_p_v"));
     }
-    assert!(log.signals.contains_key("voltage_p_v"));
 }
 
 fn tempdir() -> std::path::PathBuf {
@@ -299,4 +301,40 @@ fn a_corrupt_mcap_is_an_error_not_a_panic() {
     for cut in (0..good.len()).step_by(good.len() / 97 + 1) {
         let _ = Log::from_mcap_bytes(&good[..cut], p, &ColumnMap::identity(), 1e5);
     }
+}
+
+/// An MCAP file of one channel `/t` with `schema` (`ros2msg`), encoded as `encoding`, holding
+/// one message of `data`.
+fn one_channel_mcap(schema: &[u8], encoding: &str, data: &[u8]) -> Vec<u8> {
+    let mut out = std::io::Cursor::new(Vec::new());
+    let mut w = mcap::Writer::new(&mut out).unwrap();
+    let sid = w.add_schema("pneu/msg/T", "ros2msg", schema).unwrap();
+    let cid = w.add_channel(sid, "/t", encoding, &std::collections::BTreeMap::new()).unwrap();
+    let h = mcap::records::MessageHeader { channel_id: cid, sequence: 0, log_time: 1_000_000, publish_time: 1_000_000 };
+    w.write_to_known_channel(&h, data).unwrap();
+    w.finish().unwrap();
+    drop(w);
+    out.into_inner()
+}
+
+#[test]
+fn cdr_channels_of_other_types_or_sizes_are_refused_by_name_and_nan_is_flagged() {
+    let p = std::path::Path::new("cdr.mcap");
+    let read = |b: &[u8]| Log::from_mcap_bytes(b, p, &ColumnMap::identity(), 1e5);
+    let one = |v: f64| [&[0u8, 1, 0, 0][..], &v.to_le_bytes()].concat();
+    // a float64 field reads, at its log time
+    let log = read(&one_channel_mcap(b"float64 position_m  # m\n", "cdr", &one(0.01))).unwrap();
+    assert_eq!(log.signals["position_m"].values, [0.01]);
+    assert_eq!(log.signals["position_m"].time_s, [1e-3]);
+    // a NaN is a flagged bad value, as JSON's null is
+    let log = read(&one_channel_mcap(b"float64 position_m\n", "cdr", &one(f64::NAN))).unwrap();
+    assert!(log.signals["position_m"].values[0].is_nan());
+    assert!(format!("{:?}", log.issues).contains("NaN"), "{:?}", log.issues);
+    // another field type, a message of the wrong size, an unknown encoding: errors that say which
+    let e = read(&one_channel_mcap(b"int32 count\n", "cdr", &[0, 1, 0, 0, 1, 0, 0, 0])).unwrap_err().to_string();
+    assert!(e.contains("/t") && e.contains("count is int32"), "{e}");
+    let e = read(&one_channel_mcap(b"float64 a\nfloat64 b\n", "cdr", &one(1.0))).unwrap_err().to_string();
+    assert!(e.contains("/t message 0") && e.contains("16 expected"), "{e}");
+    let e = read(&one_channel_mcap(b"float64 a\n", "protobuf", &one(1.0))).unwrap_err().to_string();
+    assert!(e.contains("/t") && e.contains("\"protobuf\""), "{e}");
 }

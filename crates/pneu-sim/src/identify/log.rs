@@ -19,6 +19,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use crate::error::SimError;
+use crate::record::cdr;
 
 /// A gap is a time step larger than this many median steps.
 pub const GAP_FACTOR: f64 = 2.5;
@@ -335,8 +336,9 @@ impl Log {
         Self::from_csv_text(&text, path, map, atmosphere_pa)
     }
 
-    /// Reads an MCAP log: every JSON channel's numeric fields, each on its channel's log
-    /// times. A field maps by its name, or by `/topic.field` (which wins). pneu's own MCAP
+    /// Reads an MCAP log: the numeric fields of every JSON channel and of every CDR channel
+    /// of `float64` fields (pneu's `mcap-cdr` logs, [`cdr`]), each on its channel's log
+    /// times. A channel in any other encoding is an error that names it. A field maps by its name, or by `/topic.field` (which wins). pneu's own MCAP
     /// (`/measurement`, `/command`, `/state`, ...) reads with the identity map.
     ///
     /// A malformed file is an error, never a panic: every record's length is checked against
@@ -353,17 +355,26 @@ impl Log {
     fn mcap_unguarded(bytes: &[u8], path: &Path, map: &ColumnMap, atmosphere_pa: f64) -> Result<Log, SimError> {
         let perr = |message: String| SimError::Parse { path: path.into(), line: None, message };
         let stream = || mcap::MessageStream::new(bytes).map_err(|e| perr(format!("not a readable MCAP file: {e}")));
-        // first pass: which fields exist (a `meas_` twin hides the true signal)
+        // first pass: how each channel is read, and which fields exist (a `meas_` twin hides
+        // the true signal)
         let mut fields = std::collections::BTreeSet::new();
+        let mut channels: BTreeMap<u16, McapChannel> = BTreeMap::new();
         for (k, msg) in stream()?.enumerate() {
             let msg = msg.map_err(|e| perr(format!("MCAP message {k}: {e}")))?;
-            if msg.channel.message_encoding != "json" {
-                return Err(perr(format!(
-                    "channel {} is encoded as {:?}; pneu reads JSON channels",
-                    msg.channel.topic, msg.channel.message_encoding
-                )));
-            }
-            if let Ok(serde_json::Value::Object(o)) = serde_json::from_slice::<serde_json::Value>(&msg.data) {
+            let ch = match channels.entry(msg.channel.id) {
+                std::collections::btree_map::Entry::Occupied(e) => e.into_mut(),
+                std::collections::btree_map::Entry::Vacant(e) => {
+                    let c = McapChannel::of(&msg.channel)
+                        .map_err(|m| perr(format!("channel {}: {m}", msg.channel.topic)))?;
+                    if let McapChannel::Cdr(names) = &c {
+                        fields.extend(names.iter().cloned());
+                    }
+                    e.insert(c)
+                }
+            };
+            if let (McapChannel::Json, Ok(serde_json::Value::Object(o))) =
+                (ch, serde_json::from_slice::<serde_json::Value>(&msg.data))
+            {
                 fields.extend(o.keys().cloned());
             }
         }
@@ -381,26 +392,36 @@ impl Log {
                 continue;
             }
             *lt = t;
-            let v: serde_json::Value =
-                serde_json::from_slice(&msg.data).map_err(|e| perr(format!("{topic} message {k}: {e}")))?;
-            let Some(obj) = v.as_object() else { continue };
-            for (field, x) in obj {
+            // each field's value, or the text of a value that is not a finite number
+            let values: Vec<(String, Result<f64, String>)> = match channels.get(&msg.channel.id) {
+                Some(McapChannel::Cdr(names)) => {
+                    let v =
+                        cdr::decode(&msg.data, names.len()).map_err(|m| perr(format!("{topic} message {k}: {m}")))?;
+                    names
+                        .iter()
+                        .cloned()
+                        .zip(v.map(|x| if x.is_finite() { Ok(x) } else { Err(x.to_string()) }))
+                        .collect()
+                }
+                _ => {
+                    let v: serde_json::Value =
+                        serde_json::from_slice(&msg.data).map_err(|e| perr(format!("{topic} message {k}: {e}")))?;
+                    let Some(obj) = v.as_object() else { continue };
+                    obj.iter().map(|(f, x)| (f.clone(), x.as_f64().ok_or_else(|| x.to_string()))).collect()
+                }
+            };
+            for (field, x) in values {
                 let full = format!("{topic}.{field}");
                 let twin = fields.contains(&format!("meas_{field}"));
-                let tgt = map.entries.get(&full).cloned().or_else(|| map.target(field, twin));
+                let tgt = map.entries.get(&full).cloned().or_else(|| map.target(&field, twin));
                 let Some((sig, f, gauge)) = tgt else { continue };
                 if sig == "time_s" {
                     continue;
                 }
-                match x.as_f64() {
-                    Some(v) => log.push(&at, &sig, t, v, atmosphere_pa, (f, gauge)),
-                    None => {
-                        log.issue(LogIssue::BadValue {
-                            at: at(),
-                            signal: sig.clone(),
-                            value: x.to_string(),
-                            range: "numbers".into(),
-                        });
+                match x {
+                    Ok(v) => log.push(&at, &sig, t, v, atmosphere_pa, (f, gauge)),
+                    Err(value) => {
+                        log.issue(LogIssue::BadValue { at: at(), signal: sig.clone(), value, range: "numbers".into() });
                         let s = log.signals.entry(sig).or_default();
                         s.time_s.push(t);
                         s.values.push(f64::NAN);
@@ -707,6 +728,32 @@ fn median_step(t: &[f64]) -> f64 {
     }
     let mid = d.len() / 2;
     *d.select_nth_unstable_by(mid, f64::total_cmp).1
+}
+
+/// How the messages of one MCAP channel are read.
+enum McapChannel {
+    /// JSON objects of numbers.
+    Json,
+    /// CDR messages of these `float64` fields, from the channel's `ros2msg` schema.
+    Cdr(Vec<String>),
+}
+
+impl McapChannel {
+    /// The reading of `channel`, or why pneu cannot read it.
+    fn of(channel: &mcap::Channel<'_>) -> Result<McapChannel, String> {
+        match channel.message_encoding.as_str() {
+            "json" => Ok(McapChannel::Json),
+            cdr::MESSAGE_ENCODING => match channel.schema.as_deref() {
+                Some(s) if s.encoding == cdr::SCHEMA_ENCODING => {
+                    let text =
+                        std::str::from_utf8(&s.data).map_err(|_| "its ros2msg schema is not UTF-8".to_string())?;
+                    cdr::fields(text).map(McapChannel::Cdr)
+                }
+                _ => Err("its CDR messages have no ros2msg schema".into()),
+            },
+            e => Err(format!("encoded as {e:?}; pneu reads JSON channels and CDR channels of float64 fields")),
+        }
+    }
 }
 
 #[cfg(test)]
