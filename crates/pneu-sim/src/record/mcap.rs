@@ -27,6 +27,10 @@ const ZSTD_LEVEL: u32 = 1;
 /// the compressor sees more of each channel's repeats. It is also what a streamed log holds
 /// in memory.
 const CHUNK_BYTES: u64 = 4 << 20;
+// One compression thread, the caller's: the crate's default, a zstd worker per core, was
+// slower, because every small write of a record then takes the workers' locks. On a 10-minute
+// [Abry16] test 5 (`pneu run --mcap`, best of three alternated runs): JSON 3.56 s against
+// 3.70 s with the workers, CDR 2.12 s against 2.40 s.
 // No message indexes: they are optional in MCAP (readers find messages through the chunk
 // indexes, which stay), they are not compressed, and at 16 bytes a message they were half of
 // the compressed file.
@@ -101,6 +105,7 @@ fn open<'w>(
         .compression_level(ZSTD_LEVEL)
         .chunk_size(Some(CHUNK_BYTES))
         .emit_message_indexes(false)
+        .compression_threads(0)
         .create(out)
         .map_err(err)?;
     let mut channels = Vec::new();
