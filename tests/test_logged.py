@@ -6,6 +6,9 @@ import json
 import subprocess
 import sys
 
+import numpy as np
+import pytest
+
 import pneu
 
 
@@ -29,8 +32,6 @@ def test_a_streamed_run_gives_the_in_memory_report_and_log_bytes(tmp_path):
 
 
 def test_a_streamed_run_refuses_an_unknown_format_and_keeps_no_temporary_file(tmp_path):
-    import pytest
-
     with pytest.raises(ValueError, match="unknown output format"):
         pneu.simulate_to_logs("abry16_test2", logs={tmp_path / "s.parquet": 1})
     (tmp_path / "f").write_text("a file")
@@ -56,3 +57,44 @@ def test_pneu_run_leaves_a_long_runs_csv_to_the_csv_option(tmp_path):
     assert len((tmp_path / "thin.csv").read_text().splitlines()) == 330_000 // 50 + 1
     report = json.loads((tmp_path / "o" / "report.json").read_text())
     assert report["runs"][0]["tracking"]["verdict"] == "healthy"
+
+
+def test_a_cdr_mcap_log_decodes_with_the_ros2_reader_to_every_value_bit_for_bit(tmp_path):
+    # the `cdr` encoding (pneu run --mcap-encoding cdr): the mcap-ros2-support decoder, which
+    # knows nothing of pneu, reads each channel's ros2msg schema and gives back every value of
+    # the trace exactly, on its sample's log time; the streamed log is the saved one, byte for byte
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    streamed = pneu.simulate_to_logs("abry16_test2", logs={tmp_path / "s.mcap": 1}, mcap_encoding="cdr")
+    whole = pneu.simulate("abry16_test2")
+    whole.save_mcap(tmp_path / "w.mcap", encoding="cdr")
+    assert (tmp_path / "s.mcap").read_bytes() == (tmp_path / "w.mcap").read_bytes()
+    arrays = whole.trace.arrays()
+    seen = {name: [] for name in whole.trace.names()}
+    with open(tmp_path / "s.mcap", "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for schema, channel, message, decoded in reader.iter_decoded_messages():
+            assert schema.encoding == "ros2msg" and channel.message_encoding == "cdr"
+            assert message.log_time == round(whole.time_s[message.sequence] * 1e9)
+            for name in decoded.__slots__:
+                seen[name].append(getattr(decoded, name))
+    for name, values in seen.items():
+        assert np.array_equal(np.array(values), arrays[name], equal_nan=True), name
+    assert streamed.rows == 7500
+    with pytest.raises(ValueError, match="MCAP encoding 'protobuf': one of json, cdr"):
+        whole.save_mcap(tmp_path / "x.mcap", encoding="protobuf")
+
+
+def test_pneu_run_writes_cdr_logs_on_request(tmp_path):
+    args = [sys.executable, "-m", "pneu.cli", "run", "abry16_test2", "--mcap", "c.mcap", "--mcap-encoding", "cdr"]
+    r = subprocess.run(args, cwd=tmp_path, capture_output=True, text=True, check=False)
+    assert r.returncode == 0, r.stderr
+    from mcap.reader import make_reader
+
+    with open(tmp_path / "c.mcap", "rb") as f:
+        channels = make_reader(f).get_summary().channels.values()
+    assert {c.topic for c in channels} >= {"/state", "/measurement", "/command"}
+    assert {c.message_encoding for c in channels} == {"cdr"}
+    bad = subprocess.run(args[:-1] + ["xml"], cwd=tmp_path, capture_output=True, text=True, check=False)
+    assert bad.returncode == 2 and "invalid choice: 'xml'" in bad.stderr

@@ -14,6 +14,7 @@ from pneu import _pneu, progress
 from pneu._optional import require
 from pneu._pneu import Tuning
 from pneu.files import check_output, check_output_folder, write_atomic
+from pneu.results import MCAP_ENCODINGS, mcap_format
 from pneu.sizing import ORDERS
 from pneu.tables import render, render_run
 
@@ -157,7 +158,7 @@ def _reproduce(args: argparse.Namespace) -> int:
             meta = {"scenario": _pneu.scenario_toml(s["scenario"]["name"]), "entry": name}
             if label in benches:
                 meta["bench"] = _pneu.bench_toml(benches[label])
-            tr.save(out / "mcap" / f"{label}.mcap", "mcap", meta, _every(tr, args.log_rate))
+            tr.save(out / "mcap" / f"{label}.mcap", mcap_format(args.mcap_encoding), meta, _every(tr, args.log_rate))
         if plots:
             from pneu import figures
 
@@ -177,6 +178,9 @@ def _reproduce(args: argparse.Namespace) -> int:
 # --out writes a run's CSV log up to this simulated duration (s); a longer run's CSV (1.3 GB for
 # an hour at 500 Hz) is written only when asked for with --csv
 _CSV_IN_OUT_MAX_S = 600.0
+_MCAP_ENCODING_HELP = ("the MCAP logs' messages: json (default; any JSON tool reads them) or cdr (ROS 2 float64 "
+                       "messages, which Foxglove and the ROS 2 tools read: every value bit for bit, NaN included, "
+                       "and about twice as fast to write, for long runs at the full log rate)")
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -216,7 +220,8 @@ def _run(args: argparse.Namespace) -> int:
             logs[Path(args.csv)] = 1
         meta = {"scenario": sc.to_toml(), "bench": b_used.to_toml()}
         r = simulate_to_logs(sc, b_used, logs, metadata=meta, log_rate_hz=args.log_rate,
-                             allow_infeasible=args.allow_infeasible, kcl_n_per_m=args.kcl, bcl_n_s_per_m=bcl)
+                             allow_infeasible=args.allow_infeasible, kcl_n_per_m=args.kcl, bcl_n_s_per_m=bcl,
+                             mcap_encoding=args.mcap_encoding)
     except (ValueError, OSError) as e:
         print(f"pneu run: {e}", file=sys.stderr)
         return 2
@@ -268,7 +273,8 @@ def _run_pil(args: argparse.Namespace, sc: Any, bench: Any, bcl: float | None) -
             if _have_matplotlib("run"):
                 _plot(label, p.result.trace, out)
         for f in files:
-            p.result.save(f, meta if f.suffix == ".mcap" else None, every)
+            mcap = f.suffix == ".mcap"
+            p.result.save(f, meta if mcap else None, every, mcap_format(args.mcap_encoding) if mcap else None)
         if args.out:
             print(f"wrote {out / 'report.json'} and the target's run in {out}")
     except OSError as e:
@@ -690,6 +696,7 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--only", default="", help="comma-separated entries, of: " + _names("entry"))
     r.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     r.add_argument("--log-rate", type=_log_rate, help="rows per second in the MCAP logs (default: every sample)")
+    r.add_argument("--mcap-encoding", choices=list(MCAP_ENCODINGS), default="json", help=_MCAP_ENCODING_HELP)
     r.set_defaults(func=_reproduce)
     u = sub.add_parser("run", help="run a scenario (shipped name or .toml) on a bench (shipped name or .toml)")
     u.add_argument("scenario", help="a shipped scenario (" + _names("scenario") + ") or a scenario .toml")
@@ -707,6 +714,7 @@ def main(argv: list[str] | None = None) -> int:
     u.add_argument("--mcap", help="write the trace as MCAP")
     u.add_argument("--csv", help="write the trace as CSV")
     u.add_argument("--log-rate", type=_log_rate, help="rows per second in the MCAP and CSV logs (default: every sample)")
+    u.add_argument("--mcap-encoding", choices=list(MCAP_ENCODINGS), default="json", help=_MCAP_ENCODING_HELP)
     u.add_argument("--pil", choices=["m4f"],
                    help="processor in the loop: the bench's controller (servo or predictive) in the firmware on an "
                         "emulated Cortex-M4F (QEMU), checked sample by sample against the same f32 controller on "

@@ -179,18 +179,23 @@ class SimResult:
     def save(
         self, path: PathLike, metadata: dict[str, str] | None = None, every: int = 1, format: str | None = None
     ) -> None:
-        """Write the run to ``path`` (atomically) in ``format``: ``"csv"``, ``"mcap"`` or
-        ``"jsonl"`` (JSON Lines), by default the file's extension. ``metadata`` (e.g. the bench
+        """Write the run to ``path`` (atomically) in ``format``: ``"csv"``, ``"mcap"`` (JSON
+        messages), ``"mcap-cdr"`` (ROS 2 CDR messages, see :meth:`save_mcap`) or ``"jsonl"``
+        (JSON Lines), by default the file's extension. ``metadata`` (e.g. the bench
         and scenario as TOML) goes where the format has room for it (MCAP's ``pneu`` record);
         ``every`` keeps every n-th sample. An unknown format is a ``ValueError`` listing them."""
         fmt = format if format is not None else Path(path).suffix.lstrip(".").lower()
         self.trace.save(os.fspath(path), fmt, metadata, every)
 
-    def save_mcap(self, path: PathLike, metadata: dict[str, str] | None = None, every: int = 1) -> None:
+    def save_mcap(
+        self, path: PathLike, metadata: dict[str, str] | None = None, every: int = 1, encoding: str = "json"
+    ) -> None:
         """Write the run as MCAP (atomically, zstd chunks); ``metadata`` (e.g. the bench and
         scenario as TOML) goes into its ``pneu`` metadata record beside the version and units;
-        ``every`` keeps every n-th sample."""
-        self.save(path, metadata, every, format="mcap")
+        ``every`` keeps every n-th sample. ``encoding`` is that of the messages: ``"json"``,
+        or ``"cdr"`` (a ROS 2 ``float64`` per signal: the values bit for bit, NaN included,
+        and several times faster to write, for long runs)."""
+        self.save(path, metadata, every, format=mcap_format(encoding))
 
     def save_csv(self, path: PathLike, every: int = 1) -> None:
         """Write the run as CSV (atomically), every ``every``-th sample."""
@@ -272,6 +277,18 @@ class LoggedRun:
     kept_rows: int
 
 
+# the output format of each MCAP message encoding (pneu_sim::record::mcap)
+MCAP_ENCODINGS = {"json": "mcap", "cdr": "mcap-cdr"}
+
+
+def mcap_format(encoding: str) -> str:
+    """The output format (``"mcap"`` or ``"mcap-cdr"``) of the MCAP message ``encoding``
+    (``"json"`` or ``"cdr"``); any other is a ``ValueError`` that lists them."""
+    if encoding not in MCAP_ENCODINGS:
+        raise ValueError(f"MCAP encoding {encoding!r}: one of {', '.join(MCAP_ENCODINGS)}")
+    return MCAP_ENCODINGS[encoding]
+
+
 def simulate_to_logs(
     scenario: Union["Scenario", PathLike],
     bench: Union["Bench", PathLike, None] = None,
@@ -283,17 +300,25 @@ def simulate_to_logs(
     kcl_n_per_m: float | None = None,
     bcl_n_s_per_m: float | None = None,
     strict: bool = False,
+    mcap_encoding: str = "json",
 ) -> LoggedRun:
     """Run ``scenario`` on ``bench`` (as :func:`simulate`) with its rows streamed to log files
     as it runs, so that memory stays bounded whatever the duration (a 1-hour run). ``logs``
     maps each path to the n of every n-th row it gets (1: all); its format is its extension
-    (``.mcap``, ``.csv``, ``.jsonl``); ``log_rate_hz`` gives every log about that many rows a
-    second instead. ``metadata`` goes where a format has room for it (MCAP's
+    (``.mcap``, ``.csv``, ``.jsonl``), and ``mcap_encoding`` that of the MCAP logs' messages
+    (``"json"`` or ``"cdr"``, see :meth:`SimResult.save_mcap`); ``log_rate_hz`` gives every
+    log about that many rows a second instead. ``metadata`` goes where a format has room for it (MCAP's
     ``pneu`` record). Each file is written atomically and is in place only when the run
     succeeds. With ``strict``, a run with warnings raises :class:`StrictRunError` (its
     ``result`` is the preview, with the report), after its logs are written."""
     sc, b = _scenario_and_bench(scenario, bench)
-    files = [(os.fspath(p), Path(p).suffix.lstrip(".").lower(), int(every)) for p, every in (logs or {}).items()]
+    mcap = mcap_format(mcap_encoding)
+
+    def format_of(p: PathLike) -> str:
+        ext = Path(p).suffix.lstrip(".").lower()
+        return mcap if ext == "mcap" else ext
+
+    files = [(os.fspath(p), format_of(p), int(every)) for p, every in (logs or {}).items()]
     report, preview, rows, kept = _pneu.simulate_logged(sc._handle(), b._handle(), files, metadata, log_rate_hz,
                                                         allow_infeasible, kcl_n_per_m, bcl_n_s_per_m)
     r = SimResult(preview, sc["name"])
