@@ -1,9 +1,10 @@
 """A long run in bounded memory (issue 34 part 7): ``pneu run --out`` on [Abry16] test 5 lasting
 ``--hours`` (default 1), with its wall time and peak RSS, beside the same run streamed with no
-log (the simulation and its report alone) and with ``--log-rate 50``, measured in one run.
+log (the simulation and its report alone), with the MCAP log's messages in CDR
+(``--mcap-encoding cdr``) and with ``--log-rate 50``, measured in one run.
 Usage: ``python benches/python/long_run.py [--hours 1] [--python PYTHON]``; ``--python``
 runs the ``pneu run`` rows with another environment's pneu (an older build, for old beside
-new)."""
+new; a build without ``--mcap-encoding`` skips that row)."""
 
 from __future__ import annotations
 
@@ -46,8 +47,13 @@ def main() -> None:
         print(f"{a.hours:g} h of test 5: {r.rows} rows, {r.kept_rows} kept in memory to measure them")
         print(f"the run and its report alone (no log): {alone:.1f} s")
         run = [a.python, "-m", "pneu.cli", "run", "long.toml", "--bench", "abry16_realistic"]
+        has_cdr = "--mcap-encoding" in subprocess.run(run[:4] + ["--help"], capture_output=True, text=True).stdout
         for label, extra in (("pneu run --out (MCAP every row, figure)", ["--out", "o"]),
+                             ("pneu run --out --mcap-encoding cdr", ["--out", "oc", "--mcap-encoding", "cdr"]),
                              ("pneu run --out --log-rate 50", ["--out", "o50", "--log-rate", "50"])):
+            if "--mcap-encoding" in extra and not has_cdr:
+                print(f"{label}: not in this build")
+                continue
             wall, rss = child(run + extra, cwd)
             size = sum(p.stat().st_size for p in (cwd / extra[1]).iterdir()) / 1e6
             print(f"{label}: {wall:.1f} s wall ({wall / alone:.1f}x the run alone), peak RSS {rss:.0f} MB, "
