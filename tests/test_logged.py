@@ -12,6 +12,16 @@ import pytest
 import pneu
 
 
+def _messages_with_crcs_checked(path):
+    """The messages of an MCAP file, read by the mcap package with every chunk's CRC and the
+    data section's CRC checked (pneu writes the container itself, record/mcap_file.rs)."""
+    from mcap.records import Message
+    from mcap.stream_reader import StreamReader
+
+    with open(path, "rb") as f:
+        return [r for r in StreamReader(f, validate_crcs=True).records if isinstance(r, Message)]
+
+
 def test_a_streamed_run_gives_the_in_memory_report_and_log_bytes(tmp_path):
     meta = {"scenario": "test 2"}
     streamed = pneu.simulate_to_logs("abry16_test2", logs={tmp_path / "s.mcap": 1, tmp_path / "s.csv": 10},
@@ -22,6 +32,8 @@ def test_a_streamed_run_gives_the_in_memory_report_and_log_bytes(tmp_path):
     whole.save_csv(tmp_path / "w.csv", every=10)
     assert (tmp_path / "s.mcap").read_bytes() == (tmp_path / "w.mcap").read_bytes()
     assert (tmp_path / "s.csv").read_bytes() == (tmp_path / "w.csv").read_bytes()
+    # seven channels a row, every CRC right
+    assert len(_messages_with_crcs_checked(tmp_path / "s.mcap")) == 7 * 7500
     # 15 s at 500 Hz: 7500 rows, all of them in the preview; three windows of 3.5 s and the
     # last 30 s (the whole run) are what the report reads
     assert streamed.rows == len(whole.time_s) == 7500 and len(streamed.preview.time_s) == 7500
@@ -82,6 +94,7 @@ def test_a_cdr_mcap_log_decodes_with_the_ros2_reader_to_every_value_bit_for_bit(
     for name, values in seen.items():
         assert np.array_equal(np.array(values), arrays[name], equal_nan=True), name
     assert streamed.rows == 7500
+    assert len(_messages_with_crcs_checked(tmp_path / "s.mcap")) == 7 * 7500
     with pytest.raises(ValueError, match="MCAP encoding 'protobuf': one of json, cdr"):
         whole.save_mcap(tmp_path / "x.mcap", encoding="protobuf")
 

@@ -2,7 +2,8 @@
 //! `/measurement`, `/reference`, `/command`, `/controller`, ...), nanosecond log times,
 //! zstd-compressed chunks (no message indexes), and a `pneu` metadata record (the pneu
 //! version, every signal's unit as JSON, and what the caller adds: the bench and scenario as
-//! TOML). Foxglove's Plot panel shows e.g. `/state.position_m`.
+//! TOML). Foxglove's Plot panel shows e.g. `/state.position_m`. This file says what the
+//! channels and messages are; [`super::mcap_file`] writes the container.
 //!
 //! Two message encodings, one container:
 //! - [`Mcap`] (`mcap`, the default): JSON messages with a JSON schema whose properties carry
@@ -12,6 +13,7 @@
 //!   about a third of the bytes to compress, faster to write, the values bit for
 //!   bit, NaN included. For long runs at the full log rate.
 
+use super::mcap_file::McapFile;
 use super::{Columns, Head, RowWriter, Signal, Trace, TraceWriter, WriteSeek};
 use std::collections::BTreeMap;
 use std::io::Cursor;
@@ -22,15 +24,11 @@ use std::io::Cursor;
 /// \[Abry16\] test 5 (300 000 rows), level 9 took 14.2 s and gave 115.7 MB, level 3 6.6 s and
 /// 130.9 MB, level 1 6.1 s and 107.9 MB: level 1 is both the fastest and the smallest here,
 /// and compression was three quarters of a long run's time at level 9.
-const ZSTD_LEVEL: u32 = 1;
-/// Chunk size (bytes before compression): 4 MiB, larger than the crate's default so that
-/// the compressor sees more of each channel's repeats. It is also what a streamed log holds
-/// in memory.
-const CHUNK_BYTES: u64 = 4 << 20;
-// One compression thread, the caller's: the crate's default, a zstd worker per core, was
-// slower, because every small write of a record then takes the workers' locks. On a 10-minute
-// [Abry16] test 5 (`pneu run --mcap`, best of three alternated runs): JSON 3.56 s against
-// 3.70 s with the workers, CDR 2.12 s against 2.40 s.
+const ZSTD_LEVEL: i32 = 1;
+/// Chunk size (bytes before compression): 4 MiB, larger than the mcap crate's default so
+/// that the compressor sees more of each channel's repeats. A streamed log holds three such
+/// buffers in memory ([`McapFile`]: one being gathered, one being compressed, one spare).
+const CHUNK_BYTES: usize = 4 << 20;
 // No message indexes: they are optional in MCAP (readers find messages through the chunk
 // indexes, which stay), they are not compressed, and at 16 bytes a message they were half of
 // the compressed file.
@@ -46,10 +44,6 @@ impl std::fmt::Display for McapError {
 }
 
 impl std::error::Error for McapError {}
-
-fn err(e: impl std::fmt::Display) -> std::io::Error {
-    std::io::Error::other(McapError(e.to_string()))
-}
 
 /// The MCAP format (`.mcap`) with JSON messages, with the metadata in the `pneu` metadata
 /// record.
@@ -101,13 +95,8 @@ fn open<'w>(
             groups.push(s.group);
         }
     }
-    let mut w = mcap::WriteOptions::new()
-        .compression_level(ZSTD_LEVEL)
-        .chunk_size(Some(CHUNK_BYTES))
-        .emit_message_indexes(false)
-        .compression_threads(0)
-        .create(out)
-        .map_err(err)?;
+    let library = concat!("pneu/", env!("CARGO_PKG_VERSION"));
+    let mut w = McapFile::new(out, library, CHUNK_BYTES, ZSTD_LEVEL)?;
     let mut channels = Vec::new();
     for g in &groups {
         let idx: Vec<usize> = (0..signals.len()).filter(|&i| signals[i].group == *g).collect();
@@ -115,10 +104,9 @@ fn open<'w>(
         if encoding == Encoding::Cdr {
             let units: Vec<(&str, &str)> = idx.iter().map(|&i| (signals[i].name, signals[i].unit())).collect();
             let text = super::cdr::schema(&units);
-            let sid = w.add_schema(&super::cdr::schema_name(g), super::cdr::SCHEMA_ENCODING, text.as_bytes());
-            let sid = sid.map_err(err)?;
-            let cid = w.add_channel(sid, &format!("/{g}"), super::cdr::MESSAGE_ENCODING, &BTreeMap::new());
-            channels.push(Channel { id: cid.map_err(err)?, fields });
+            let sid = w.add_schema(&super::cdr::schema_name(g), super::cdr::SCHEMA_ENCODING, text.as_bytes())?;
+            let id = w.add_channel(sid, &format!("/{g}"), super::cdr::MESSAGE_ENCODING)?;
+            channels.push(Channel { id, fields });
             continue;
         }
         let mut props = serde_json::Map::new();
@@ -133,16 +121,16 @@ fn open<'w>(
             );
         }
         let schema = serde_json::json!({ "type": "object", "title": format!("pneu.{g}"), "properties": props });
-        let sid = w.add_schema(&format!("pneu.{g}"), "jsonschema", schema.to_string().as_bytes()).map_err(err)?;
-        let cid = w.add_channel(sid, &format!("/{g}"), "json", &BTreeMap::new()).map_err(err)?;
-        channels.push(Channel { id: cid, fields });
+        let sid = w.add_schema(&format!("pneu.{g}"), "jsonschema", schema.to_string().as_bytes())?;
+        let id = w.add_channel(sid, &format!("/{g}"), "json")?;
+        channels.push(Channel { id, fields });
     }
     let mut meta = head.metadata.clone();
     meta.insert("pneu_version".into(), env!("CARGO_PKG_VERSION").into());
     let units: serde_json::Map<String, serde_json::Value> =
         signals.iter().map(|s| (s.name.to_string(), serde_json::Value::from(s.unit()))).collect();
     meta.insert("units".into(), serde_json::Value::Object(units).to_string());
-    w.write_metadata(&mcap::records::Metadata { name: "pneu".into(), metadata: meta }).map_err(err)?;
+    w.write_metadata("pneu", &meta)?;
     let width = signals.len();
     Ok(Box::new(Messages { w, encoding, channels, width, sequence: 0, text: String::new(), bytes: Vec::new() }))
 }
@@ -155,7 +143,7 @@ struct Channel {
 
 /// The messages of an MCAP log: a message per channel a row.
 struct Messages<'w> {
-    w: mcap::Writer<&'w mut dyn WriteSeek>,
+    w: McapFile<'w>,
     encoding: Encoding,
     channels: Vec<Channel>,
     width: usize,
@@ -172,15 +160,9 @@ impl RowWriter for Messages<'_> {
         let mut number = zmij::Buffer::new();
         let ns = (t_s * 1e9).round().max(0.0) as u64;
         for ch in &self.channels {
-            let header = mcap::records::MessageHeader {
-                channel_id: ch.id,
-                sequence: self.sequence,
-                log_time: ns,
-                publish_time: ns,
-            };
             if self.encoding == Encoding::Cdr {
                 super::cdr::encode(ch.fields.iter().map(|(_, i)| values[*i]), &mut self.bytes);
-                self.w.write_to_known_channel(&header, &self.bytes).map_err(err)?;
+                self.w.message(ch.id, self.sequence, ns, &self.bytes)?;
                 continue;
             }
             let buf = &mut self.text;
@@ -198,15 +180,14 @@ impl RowWriter for Messages<'_> {
                 buf.push_str(if v.is_finite() { number.format_finite(v) } else { "null" });
             }
             buf.push('}');
-            self.w.write_to_known_channel(&header, buf.as_bytes()).map_err(err)?;
+            self.w.message(ch.id, self.sequence, ns, buf.as_bytes())?;
         }
         self.sequence = self.sequence.wrapping_add(1);
         Ok(())
     }
 
-    fn finish(mut self: Box<Self>) -> std::io::Result<()> {
-        self.w.finish().map_err(err)?;
-        Ok(())
+    fn finish(self: Box<Self>) -> std::io::Result<()> {
+        self.w.finish()
     }
 }
 

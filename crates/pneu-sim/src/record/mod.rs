@@ -10,6 +10,7 @@ pub mod cdr;
 pub mod csv;
 pub mod jsonl;
 pub mod mcap;
+pub mod mcap_file;
 pub mod trace;
 
 pub use trace::{Signal, Trace};
