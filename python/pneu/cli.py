@@ -180,7 +180,7 @@ def _reproduce(args: argparse.Namespace) -> int:
 _CSV_IN_OUT_MAX_S = 600.0
 _MCAP_ENCODING_HELP = ("the MCAP logs' messages: json (default; any JSON tool reads them) or cdr (ROS 2 float64 "
                        "messages, which Foxglove and the ROS 2 tools read: every value bit for bit, NaN included, "
-                       "and about twice as fast to write, for long runs at the full log rate)")
+                       "and several times faster to write, for long runs at the full log rate)")
 
 
 def _run(args: argparse.Namespace) -> int:
