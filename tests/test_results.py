@@ -59,7 +59,7 @@ def test_save_picks_the_output_format_by_extension(tmp_path):
     assert np.array_equal(back["time_s"].to_numpy(), r.time_s[::50])
     r.save(tmp_path / "r.txt", format="csv")
     assert (tmp_path / "r.txt").read_text().startswith("time_s,")
-    with pytest.raises(ValueError, match="output format .*parquet.*csv, mcap, jsonl"):
+    with pytest.raises(ValueError, match="output format .*parquet.*csv, mcap, mcap-cdr, jsonl"):
         r.save(tmp_path / "r.parquet")
     assert not (tmp_path / "r.parquet").exists()
 

@@ -77,7 +77,8 @@ class Trace:
     ) -> None:
         """Write in output format ``format`` (``csv``; ``mcap``: JSON messages, one channel
         per group, ns times, zstd chunks, a ``pneu`` metadata record with the version, the
-        units and ``metadata``; ``jsonl``: one JSON object per row), every ``every``-th row,
+        units and ``metadata``; ``mcap-cdr``: the same with ROS 2 CDR messages, a ``float64``
+        per signal; ``jsonl``: one JSON object per row), every ``every``-th row,
         atomically. An unknown format is a ``ValueError`` that lists the formats."""
 
 def unit_of(name: str) -> str:

@@ -98,7 +98,7 @@ impl PyTrace {
         self.time.bind(py).len()
     }
     /// Writes the trace to `path` in output format `format` (`pneu_sim::record::WRITERS`:
-    /// csv, mcap, jsonl), atomically; `metadata` (e.g. `bench`, `scenario` TOML) goes where
+    /// csv, mcap, mcap-cdr, jsonl), atomically; `metadata` (e.g. `bench`, `scenario` TOML) goes where
     /// the format has room for it (MCAP's `pneu` record); `every` keeps every n-th row.
     #[pyo3(signature = (path, format, metadata = None, every = 1))]
     fn save(
